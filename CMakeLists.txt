@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.25)
+project(skelpipe VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SKELPIPE_BUILD_TESTS "Build the test suite" ON)
+option(SKELPIPE_BUILD_BENCH "Build the Google Benchmark programs in bench/" OFF)
+option(SKELPIPE_WERROR "Treat compiler warnings as errors" OFF)
+option(SKELPIPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(warnings)
+include(dependencies)
+
+add_subdirectory(src)
+if(SKELPIPE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SKELPIPE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

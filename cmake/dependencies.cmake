@@ -1,0 +1,14 @@
+# All dependencies come from Debian packages (scripts/install-deps.sh installs them).
+find_package(TinyGLTF REQUIRED)            # TinyGLTF::TinyGLTF, io/ only
+find_package(nlohmann_json 3 REQUIRED)     # nlohmann_json::nlohmann_json, io/ and JSON output
+find_package(glm REQUIRED)                 # glm::glm
+find_package(yaml-cpp REQUIRED)            # yaml-cpp, pipeline/ only
+find_package(CLI11 REQUIRED)               # CLI11::CLI11, cli/ only
+find_package(OpenMesh QUIET)               # mesh/ only (later stages)
+if(SKELPIPE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(SKELPIPE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+find_package(Threads REQUIRED)

@@ -1,0 +1,28 @@
+// Writing files so that a failed or interrupted run never leaves a partial one: bytes go to a
+// temporary file in the destination's folder, which is renamed over the destination only when
+// complete (rename is atomic within a file system).
+#pragma once
+
+#include <filesystem>
+#include <span>
+#include <string_view>
+
+#include "skelpipe/error.h"
+
+namespace skelpipe::io {
+
+// Temporary name used while writing `destination`: ".NAME.skelpipe-tmp-PID-N" in the same folder.
+std::filesystem::path temporary_path_for(const std::filesystem::path& destination);
+
+// Writes `bytes` to `destination` atomically. On error nothing is left behind.
+Status write_file_atomic(const std::filesystem::path& destination, std::span<const char> bytes);
+
+// Several files that belong together (a .gltf and its .bin): all are written to temporary files
+// first, then renamed in order, the last one (the .gltf) last. On error the temporaries are removed.
+struct PendingFile {
+  std::filesystem::path destination;
+  std::span<const char> bytes;
+};
+Status write_files_atomic(std::span<const PendingFile> files);
+
+}  // namespace skelpipe::io

@@ -1,0 +1,27 @@
+// Writes a Scene as glTF 2.0: .glb or .gltf (+ one .bin), chosen by the output's extension.
+//
+// What the scene does not change is written as it was read: meshes, materials, textures, images,
+// cameras, extras, extensions (unknown ones too) and animation channels skelpipe does not model
+// (KHR_animation_pointer). Animations that a stage changed get new accessors in one tightly packed,
+// 4-byte aligned bufferView (key times of equal samplers shared, with min/max); accessors and
+// bufferViews nobody refers to any more are dropped, and all buffers are merged into one.
+// Writing is atomic: a failed write leaves no file behind.
+#pragma once
+
+#include <filesystem>
+
+#include "skelpipe/error.h"
+#include "skelpipe/io/gltf_reader.h"
+
+namespace skelpipe::io {
+
+struct WriteReport {
+  std::size_t bytes = 0;               // size of the written .glb, or .gltf + .bin
+  int animations_rewritten = 0;        // animations whose data changed and got new accessors
+  int accessors_dropped = 0;           // accessors no longer referenced
+  std::vector<std::string> warnings;
+};
+
+Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& out);
+
+}  // namespace skelpipe::io

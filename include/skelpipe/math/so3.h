@@ -1,0 +1,84 @@
+// SO(3): rotations, their exponential coordinates and the skew-matrix maps. Conventions:
+// math/conventions.h; formulas: KINEMATICS.md "Rotation representations".
+#pragma once
+
+#include <optional>
+
+#include "skelpipe/math/quat.h"
+#include "skelpipe/math/types.h"
+
+namespace skelpipe {
+
+// The skew-symmetric matrix with hat(w) * p == cross(w, p).
+Mat3 hat(const Vec3& w);
+// Inverse of hat. Reads the skew-symmetric part, (m - m^T) / 2, so vee(hat(w)) == w exactly and a
+// matrix with a symmetric error gives the nearest vector.
+Vec3 vee(const Mat3& m);
+
+// A rotation, stored as a unit quaternion (always unit: every factory and product normalises).
+class So3 {
+ public:
+  So3() = default;  // identity
+  static So3 identity();
+
+  // Exponential map: the rotation by |rotvec| radians about rotvec / |rotvec| (Rodrigues'
+  // formula, KINEMATICS.md), any magnitude. Computed in quaternion form, (sin(t/2) n, cos(t/2));
+  // below kExpSeriesBelow the Taylor series of sin(t/2)/t and cos(t/2) replaces the division
+  // (F. S. Grassia, "Practical parameterization of rotations using the exponential map",
+  // J. Graphics Tools 3(3), 1998, section 3).
+  static So3 exp(const Vec3& rotvec);
+  // angle radians about unit_axis. Precondition: |unit_axis| = 1 (normalised anyway).
+  static So3 from_angle_axis(double angle, const Vec3& unit_axis);
+  // Precondition: | |q| - 1 | <= kUnitNormTolerance (asserted); q is normalised.
+  static So3 from_quat(const Quat& q);
+  // Precondition: det(r) > 0 (asserted). r is re-orthonormalised first when it is not
+  // orthonormal to 1e-12 (polar decomposition, nearest_rotation()), then converted by Shepperd.
+  static So3 from_matrix(const Mat3& r);
+
+  // Logarithm: the rotation vector r with |r| = angle() in [0, pi]. At exactly pi both +-r are
+  // valid; the sign follows canonical() of the quaternion. Accurate near 0 (no cancellation:
+  // 2 atan2(|v|, w) / |v|) and near pi (from a matrix, Shepperd already took the axis from the
+  // symmetric part of R and the sign from the skew part).
+  Vec3 log() const;
+
+  // The stored unit quaternion; its sign is whatever the construction produced. Use
+  // canonical(quat()) for a deterministic sign.
+  const Quat& quat() const { return q_; }
+  Mat3 matrix() const;
+  So3 inverse() const;
+  So3 operator*(const So3& rhs) const;  // applies rhs first, then *this
+  Vec3 operator*(const Vec3& v) const;  // rotates v
+  double angle() const;                 // in [0, pi]
+
+  // Below this |rotvec| (radians) exp() uses the Taylor series; the first omitted term is
+  // t^6 / 322560 relative, < 1e-28 here.
+  static constexpr double kExpSeriesBelow = 1e-4;
+
+ private:
+  explicit So3(const Quat& unit_q) : q_(unit_q) {}
+  Quat q_;
+};
+
+// Same rotation within tol (quaternion distance up to sign; see same_rotation(Quat, ...)).
+bool same_rotation(const So3& a, const So3& b, double tol);
+
+// Angle in [0, pi] and unit axis. By convention the identity (angle exactly 0) has axis (1, 0, 0);
+// a 180-degree rotation has the axis whose first non-zero component is positive.
+struct AngleAxis {
+  double angle;
+  Vec3 axis;
+};
+AngleAxis angle_axis(const So3& r);
+
+// max_ij |(m^T m - I)_ij|: 0 for a rotation (or a reflection).
+double orthonormality_error(const Mat3& m);
+
+// The rotation nearest to m in the Frobenius norm: the orthogonal factor of the polar
+// decomposition m = Q S, by Higham's scaled Newton iteration
+// X <- (g X + X^-T / g) / 2, g = sqrt(|X^-1|_F / |X|_F)
+// (N. J. Higham, "Computing the polar decomposition -- with applications", SIAM J. Sci. Stat.
+// Comput. 7(4), 1986). nullopt when det(m) <= 0 or m is not finite: a reflection or a singular
+// matrix has no nearest rotation worth trusting.
+std::optional<Mat3> nearest_rotation(const Mat3& m);
+
+}  // namespace skelpipe

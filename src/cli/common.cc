@@ -1,0 +1,46 @@
+#include "cli/common.h"
+
+#include <iostream>
+
+namespace skelpipe::cli {
+
+void print_error(const Error& error) { std::cerr << "error: " << error.message() << "\n"; }
+
+void print_warnings(const io::Asset& asset) {
+  for (const std::string& w : asset.warnings)
+    std::cerr << "warning: " << asset.path.string() << ": " << w << "\n";
+}
+
+std::optional<io::Asset> load(const std::string& path) {
+  auto asset = io::read_gltf(path);
+  if (!asset) {
+    print_error(asset.error());
+    return std::nullopt;
+  }
+  return std::move(*asset);
+}
+
+void append_json_string(std::string& out, std::string_view s) {
+  out.push_back('"');
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20) {
+          static constexpr char kHex[] = "0123456789abcdef";
+          out += "\\u00";
+          out.push_back(kHex[c >> 4]);
+          out.push_back(kHex[c & 15]);
+        } else {
+          out.push_back(static_cast<char>(c));
+        }
+    }
+  }
+  out.push_back('"');
+}
+
+}  // namespace skelpipe::cli

@@ -1,0 +1,45 @@
+// skelpipe copy IN OUT: read and write, the identity pipeline (.gltf <-> .glb).
+#include <filesystem>
+#include <iostream>
+
+#include "cli/common.h"
+#include "cli/verbs.h"
+#include "skelpipe/io/gltf_writer.h"
+
+namespace skelpipe::cli {
+
+VerbRun add_copy_verb(CLI::App& app) {
+  struct Args {
+    std::string in, out;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "copy", "Read a glTF file and write it back (.gltf or .glb, by OUT's extension)");
+  cmd->add_option("IN", args->in, "input .gltf or .glb")->required();
+  cmd->add_option("OUT", args->out, "output .gltf (+ .bin beside it) or .glb")->required();
+  cmd->footer(
+      "Everything skelpipe does not model (meshes, materials, images, extensions, "
+      "KHR_animation_pointer channels) is kept; buffers are merged into one, data: URIs move into "
+      "the GLB binary chunk. The output is written to a temporary file and renamed into place.\n\n"
+      "Example:\n  skelpipe copy fixtures/two_bone_arm.gltf out/two_bone_arm.glb");
+  return [args] {
+    std::error_code ec;
+    if (std::filesystem::equivalent(args->in, args->out, ec)) {
+      print_error(fail(args->out, ": is the input file; skelpipe never overwrites its input"));
+      return kExitUsageError;
+    }
+    auto asset = load(args->in);
+    if (!asset) return kExitDataError;
+    print_warnings(*asset);
+    auto written = io::write_gltf(*asset, args->out);
+    if (!written) {
+      print_error(written.error());
+      return kExitDataError;
+    }
+    for (const std::string& w : written->warnings) std::cerr << "warning: " << args->out << ": " << w << "\n";
+    std::cout << "wrote " << args->out << " (" << written->bytes << " bytes)\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace skelpipe::cli

@@ -1,0 +1,164 @@
+// skelpipe inspect FILE: what a glTF file holds, for people (text) and scripts (--json).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/common.h"
+#include "cli/verbs.h"
+#include "skelpipe/model/hierarchy.h"
+
+namespace skelpipe::cli {
+namespace {
+
+using nlohmann::json;
+
+// The key rate of an animation: 1 / the median spacing of its key times, rounded to 1e-3 Hz; 0
+// with fewer than two keys.
+double detected_rate(const Animation& a) {
+  std::vector<double> spacing;
+  for (const Sampler& s : a.samplers)
+    for (std::size_t k = 1; k < s.times.size(); ++k) spacing.push_back(s.times[k] - s.times[k - 1]);
+  if (spacing.empty()) return 0.0;
+  auto mid = spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2);
+  std::nth_element(spacing.begin(), mid, spacing.end());
+  return std::round(1000.0 / *mid) / 1000.0;
+}
+
+json describe(const io::Asset& asset) {
+  const Scene& scene = asset.scene;
+  json out;
+  out["file"] = asset.path.string();
+  out["nodes"] = scene.nodes.size();
+  out["scenes"] = json::array();
+  for (std::size_t s = 0; s < scene.scenes.size(); ++s) {
+    json roots = json::array();
+    for (NodeId r : scene.scenes[s]) roots.push_back(r.value);
+    out["scenes"].push_back({{"index", s}, {"roots", roots}, {"default", static_cast<int>(s) == scene.default_scene}});
+  }
+  const std::vector<int> depth = node_depths(scene);
+  out["skins"] = json::array();
+  for (std::size_t s = 0; s < scene.skins.size(); ++s) {
+    const Skin& skin = scene.skins[s];
+    // Depth inside the skin: joints whose parent is not a joint of this skin start at 0.
+    std::map<int, int> skin_depth;
+    int max_depth = 0;
+    json joints = json::array();
+    std::vector<bool> in_skin(scene.nodes.size(), false);
+    for (NodeId j : skin.joints) in_skin[static_cast<std::size_t>(j.value)] = true;
+    for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+      NodeId id = skin.joints[j];
+      int d = 0;
+      for (NodeId p = scene.node(id).parent; p.valid(); p = scene.node(p).parent)
+        if (in_skin[static_cast<std::size_t>(p.value)]) ++d;
+      max_depth = std::max(max_depth, d);
+      NodeId parent = scene.node(id).parent;
+      joints.push_back({{"joint", j}, {"node", id.value}, {"name", scene.node(id).name}, {"depth", d},
+                        {"parent_node", parent.valid() ? json(parent.value) : json(nullptr)}});
+    }
+    out["skins"].push_back({{"index", s},
+                            {"name", skin.name},
+                            {"joint_count", skin.joints.size()},
+                            {"skeleton", skin.skeleton.valid() ? json(skin.skeleton.value) : json(nullptr)},
+                            {"max_depth", max_depth},
+                            {"joints", joints}});
+  }
+  (void)depth;
+  out["animations"] = json::array();
+  for (std::size_t i = 0; i < scene.animations.size(); ++i) {
+    const Animation& a = scene.animations[i];
+    json keys = json::object(), channels = json::object();
+    std::map<std::string, int> interpolation;
+    for (const Channel& c : a.channels) {
+      const Sampler& s = a.samplers[static_cast<std::size_t>(c.sampler)];
+      std::string path(to_string(c.path));
+      keys[path] = keys.value(path, 0) + static_cast<int>(s.key_count());
+      channels[path] = channels.value(path, 0) + 1;
+      ++interpolation[std::string(to_string(s.interpolation))];
+    }
+    out["animations"].push_back({{"index", i},
+                                 {"name", a.name},
+                                 {"start", a.start_time()},
+                                 {"end", a.end_time()},
+                                 {"duration", a.end_time() - a.start_time()},
+                                 {"channels", a.channels.size()},
+                                 {"passthrough_channels", io::passthrough_channel_count(asset, a.source_index)},
+                                 {"channels_per_path", channels},
+                                 {"keys_per_path", keys},
+                                 {"interpolation", interpolation},
+                                 {"key_rate_hz", detected_rate(a)}});
+  }
+  json kinds = {{"float", 0}, {"normalized", 0}, {"integer", 0}, {"sparse", 0}};
+  for (const io::AccessorInfo& info : io::describe_accessors(asset)) {
+    if (info.sparse) kinds["sparse"] = kinds["sparse"].get<int>() + 1;
+    const char* kind = info.component_type == "FLOAT" ? "float" : info.normalized ? "normalized" : "integer";
+    kinds[kind] = kinds[kind].get<int>() + 1;
+  }
+  out["accessors"] = kinds;
+  out["warnings"] = asset.warnings;
+  return out;
+}
+
+void print_text(const json& d) {
+  std::printf("%s\n", d["file"].get<std::string>().c_str());
+  std::printf("  nodes: %zu, scenes: %zu, skins: %zu, animations: %zu\n", d["nodes"].get<std::size_t>(),
+              d["scenes"].size(), d["skins"].size(), d["animations"].size());
+  const json& acc = d["accessors"];
+  std::printf("  accessors: %d float, %d normalized, %d integer, %d sparse\n", acc["float"].get<int>(),
+              acc["normalized"].get<int>(), acc["integer"].get<int>(), acc["sparse"].get<int>());
+  for (const json& skin : d["skins"]) {
+    std::printf("\nskin %zu \"%s\": %zu joints, depth %d, skeleton %s\n", skin["index"].get<std::size_t>(),
+                skin["name"].get<std::string>().c_str(), skin["joint_count"].get<std::size_t>(),
+                skin["max_depth"].get<int>(),
+                skin["skeleton"].is_null() ? "(none)" : std::to_string(skin["skeleton"].get<int>()).c_str());
+    for (const json& j : skin["joints"])
+      std::printf("  %*s%s  (joint %zu, node %d)\n", 2 * j["depth"].get<int>(), "",
+                  j["name"].get<std::string>().c_str(), j["joint"].get<std::size_t>(), j["node"].get<int>());
+  }
+  for (const json& a : d["animations"]) {
+    std::printf("\nanimation %zu \"%s\": %.4f s (%.4f to %.4f), %zu channels", a["index"].get<std::size_t>(),
+                a["name"].get<std::string>().c_str(), a["duration"].get<double>(), a["start"].get<double>(),
+                a["end"].get<double>(), a["channels"].get<std::size_t>());
+    if (a["passthrough_channels"].get<int>() > 0)
+      std::printf(" + %d passed through", a["passthrough_channels"].get<int>());
+    std::printf(", key rate %.3f Hz\n", a["key_rate_hz"].get<double>());
+    for (auto& [path, keys] : a["keys_per_path"].items())
+      std::printf("  %-12s %5d channels %8d keys\n", path.c_str(), a["channels_per_path"][path].get<int>(),
+                  keys.get<int>());
+    std::string interp;
+    for (auto& [name, n] : a["interpolation"].items())
+      interp += (interp.empty() ? "" : ", ") + name + " x" + std::to_string(n.get<int>());
+    if (!interp.empty()) std::printf("  interpolation: %s\n", interp.c_str());
+  }
+}
+
+}  // namespace
+
+VerbRun add_inspect_verb(CLI::App& app) {
+  struct Args {
+    std::string file;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("inspect", "Show the scenes, skins and animations of a glTF file");
+  cmd->add_option("FILE", args->file, "input .gltf or .glb")->required();
+  cmd->add_flag("--json", args->json, "print JSON instead of text");
+  cmd->footer("Examples:\n  skelpipe inspect walk.glb\n  skelpipe inspect walk.glb --json | jq '.animations[].duration'");
+  return [args] {
+    auto asset = load(args->file);
+    if (!asset) return kExitDataError;
+    json d = describe(*asset);
+    if (args->json) {
+      std::cout << d.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
+    } else {
+      print_warnings(*asset);
+      print_text(d);
+    }
+    return kExitOk;
+  };
+}
+
+}  // namespace skelpipe::cli

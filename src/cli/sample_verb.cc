@@ -1,0 +1,251 @@
+// skelpipe sample FILE: joint transforms at chosen times, as JSON (format skelpipe-samples/1).
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "cli/common.h"
+#include "cli/verbs.h"
+#include "skelpipe/io/atomic_file.h"
+#include "skelpipe/sample/pose.h"
+
+namespace skelpipe::cli {
+namespace {
+
+struct Args {
+  std::string file;
+  std::string animation = "all";
+  double fps = 0;
+  std::string times;
+  bool keys = false;
+  std::string out;
+};
+
+// The times to sample one animation at, per the chosen mode.
+std::vector<double> sample_times(const Animation& a, const Args& args, const std::vector<double>& list) {
+  const double end = a.end_time();
+  std::vector<double> times;
+  if (args.keys) {
+    std::vector<double> keys = a.key_times();
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (i > 0) times.push_back(0.5 * (keys[i - 1] + keys[i]));
+      times.push_back(keys[i]);
+    }
+  } else if (args.fps > 0) {
+    // i / fps from t = 0 (where players start a clip) to the last key, then the exact end. An end
+    // within a thousandth of a frame of the last grid time replaces it rather than adding a
+    // near-duplicate sample (float key times rarely land exactly on i / fps).
+    const auto frames = static_cast<std::size_t>(std::floor(end * args.fps));
+    for (std::size_t i = 0; i <= frames; ++i) times.push_back(static_cast<double>(i) / args.fps);
+    const double on_grid = 1e-3 / args.fps;
+    if (end - times.back() <= on_grid) times.back() = end;
+    else times.push_back(end);
+  } else {
+    for (double t : list) times.push_back(std::clamp(t, 0.0, end));
+  }
+  return times;
+}
+
+void append_vec(std::string& out, const double* v, int n) {
+  out.push_back('[');
+  for (int i = 0; i < n; ++i) {
+    if (i) out.push_back(',');
+    append_number(out, v[i]);
+  }
+  out.push_back(']');
+}
+
+template <typename F>
+void append_series(std::string& out, const char* key, std::size_t count, int n, F value) {
+  out += "\"";
+  out += key;
+  out += "\":[";
+  double v[4];
+  for (std::size_t i = 0; i < count; ++i) {
+    if (i) out.push_back(',');
+    value(i, v);
+    append_vec(out, v, n);
+  }
+  out.push_back(']');
+}
+
+}  // namespace
+
+VerbRun add_sample_verb(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "sample", "Sample animations at chosen times: joints' world and local transforms as JSON");
+  cmd->add_option("FILE", args->file, "input .gltf or .glb")->required();
+  cmd->add_option("--animation", args->animation, "animation index, name, or 'all'")
+      ->capture_default_str();
+  auto* fps = cmd->add_option("--fps", args->fps, "sample i/N from 0 to the clip's last key, plus the exact end")
+                  ->check(CLI::PositiveNumber);
+  auto* times = cmd->add_option("--times", args->times, "comma-separated times in seconds (clamped to [0, end])");
+  auto* keys = cmd->add_flag("--keys", args->keys, "every key time of the animation and the midpoints between");
+  fps->excludes(times)->excludes(keys);
+  times->excludes(keys);
+  cmd->add_option("--out", args->out, "write the JSON here (atomically) instead of stdout");
+  cmd->footer(
+      "Interpolation is glTF 2.0 Appendix C (STEP, LINEAR with slerp, CUBICSPLINE Hermite), clamped "
+      "outside the keys; world transforms are forward kinematics from the scene roots. Joints are "
+      "listed per skin in skin.joints order; rotations are [x, y, z, w].\n\n"
+      "Examples:\n  skelpipe sample walk.glb --fps 30\n"
+      "  skelpipe sample walk.glb --animation run --times 0,0.5,1 --out run.json");
+  return [args, fps, times, keys] {
+    if (!*fps && !*times && !*keys) {
+      print_error(fail("sample: choose one of --fps N, --times T1,T2,... or --keys"));
+      return kExitUsageError;
+    }
+    std::vector<double> list;
+    if (*times) {
+      std::stringstream ss(args->times);
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        double t = 0;
+        auto r = std::from_chars(item.data(), item.data() + item.size(), t);
+        if (r.ec != std::errc() || r.ptr != item.data() + item.size() || !std::isfinite(t)) {
+          print_error(fail("sample: --times: \"", item, "\" is not a number"));
+          return kExitUsageError;
+        }
+        list.push_back(t);
+      }
+      if (list.empty()) {
+        print_error(fail("sample: --times: no times given"));
+        return kExitUsageError;
+      }
+    }
+    auto asset = load(args->file);
+    if (!asset) return kExitDataError;
+    print_warnings(*asset);
+    const Scene& scene = asset->scene;
+
+    std::vector<std::size_t> chosen;
+    if (args->animation == "all") {
+      for (std::size_t i = 0; i < scene.animations.size(); ++i) chosen.push_back(i);
+    } else {
+      std::size_t index = 0;
+      auto r = std::from_chars(args->animation.data(), args->animation.data() + args->animation.size(), index);
+      bool numeric = r.ec == std::errc() && r.ptr == args->animation.data() + args->animation.size();
+      for (std::size_t i = 0; i < scene.animations.size(); ++i)
+        if ((numeric && i == index) || (!numeric && scene.animations[i].name == args->animation))
+          chosen.push_back(i);
+      if (chosen.empty()) {
+        std::string names;
+        for (const Animation& a : scene.animations) names += (names.empty() ? "" : ", ") + ("\"" + a.name + "\"");
+        print_error(fail(args->file, ": no animation ", args->animation, " (", scene.animations.size(),
+                         " animations: ", names.empty() ? "none" : names, ")"));
+        return kExitDataError;
+      }
+    }
+
+    std::string out = "{\"format\":\"skelpipe-samples/1\",\"source\":";
+    append_json_string(out, args->file);
+    out += ",\"skins\":[";
+    for (std::size_t s = 0; s < scene.skins.size(); ++s) {
+      const Skin& skin = scene.skins[s];
+      out += s ? ",{" : "{";
+      out += "\"index\":" + std::to_string(s) + ",\"name\":";
+      append_json_string(out, skin.name);
+      out += ",\"joints\":[";
+      for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+        out += j ? ",{\"node\":" : "{\"node\":";
+        out += std::to_string(skin.joints[j].value) + ",\"name\":";
+        append_json_string(out, scene.node(skin.joints[j]).name);
+        out += "}";
+      }
+      out += "]}";
+    }
+    out += "],\"animations\":[";
+    Pose pose;
+    std::vector<Mat4> world;
+    std::vector<Quat> world_rot;
+    for (std::size_t n = 0; n < chosen.size(); ++n) {
+      const Animation& a = scene.animations[chosen[n]];
+      std::vector<double> ts = sample_times(a, *args, list);
+      // Sample every time once and keep what the output needs: the joints' values, stored
+      // [time][slot] where slot numbers the nodes that are a joint of some skin.
+      std::vector<int> slot(scene.nodes.size(), -1);
+      std::vector<std::size_t> joint_nodes;
+      for (const Skin& skin : scene.skins)
+        for (NodeId j : skin.joints)
+          if (slot[static_cast<std::size_t>(j.value)] < 0) {
+            slot[static_cast<std::size_t>(j.value)] = static_cast<int>(joint_nodes.size());
+            joint_nodes.push_back(static_cast<std::size_t>(j.value));
+          }
+      const std::size_t nodes = joint_nodes.size();
+      std::vector<Vec3> wpos(ts.size() * nodes);
+      std::vector<Quat> wrot(ts.size() * nodes), lrot(ts.size() * nodes);
+      std::vector<Vec3> ltra(ts.size() * nodes), lsca(ts.size() * nodes);
+      PoseSampler sampler(scene, &a);
+      for (std::size_t i = 0; i < ts.size(); ++i) {
+        sampler.sample(ts[i], pose);
+        sampler.world_transforms(pose, world);
+        sampler.world_rotations(pose, world_rot);
+        for (std::size_t k = 0; k < nodes; ++k) {
+          const std::size_t node = joint_nodes[k];
+          wpos[i * nodes + k] = Vec3(world[node][3]);
+          wrot[i * nodes + k] = world_rot[node];
+          lrot[i * nodes + k] = pose.rotation[node];
+          ltra[i * nodes + k] = pose.translation[node];
+          lsca[i * nodes + k] = pose.scale[node];
+        }
+      }
+      out += n ? ",{" : "{";
+      out += "\"index\":" + std::to_string(chosen[n]) + ",\"name\":";
+      append_json_string(out, a.name);
+      out += ",\"start\":";
+      append_number(out, a.start_time());
+      out += ",\"end\":";
+      append_number(out, a.end_time());
+      out += ",\"duration\":";  // playback length: players start every clip at t = 0
+      append_number(out, a.end_time());
+      out += ",\"times\":";
+      append_vec(out, ts.data(), static_cast<int>(ts.size()));
+      out += ",\"skins\":[";
+      for (std::size_t s = 0; s < scene.skins.size(); ++s) {
+        out += s ? ",{\"joints\":[" : "{\"joints\":[";
+        const Skin& skin = scene.skins[s];
+        for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+          const auto k = static_cast<std::size_t>(slot[static_cast<std::size_t>(skin.joints[j].value)]);
+          out += j ? ",{" : "{";
+          auto vec3 = [&](const std::vector<Vec3>& v) {
+            return [&v, k, nodes](std::size_t i, double* o) {
+              const Vec3& p = v[i * nodes + k];
+              o[0] = p.x, o[1] = p.y, o[2] = p.z;
+            };
+          };
+          auto quat = [&](const std::vector<Quat>& v) {
+            return [&v, k, nodes](std::size_t i, double* o) {
+              const Quat& q = v[i * nodes + k];
+              o[0] = q.x, o[1] = q.y, o[2] = q.z, o[3] = q.w;
+            };
+          };
+          append_series(out, "world_position", ts.size(), 3, vec3(wpos));
+          out += ",";
+          append_series(out, "world_rotation", ts.size(), 4, quat(wrot));
+          out += ",";
+          append_series(out, "local_rotation", ts.size(), 4, quat(lrot));
+          out += ",";
+          append_series(out, "local_translation", ts.size(), 3, vec3(ltra));
+          out += ",";
+          append_series(out, "local_scale", ts.size(), 3, vec3(lsca));
+          out += "}";
+        }
+        out += "]}";
+      }
+      out += "]}";
+    }
+    out += "]}\n";
+    if (args->out.empty()) {
+      std::cout << out;
+      return kExitOk;
+    }
+    if (Status s = io::write_file_atomic(args->out, out); !s) {
+      print_error(s.error());
+      return kExitDataError;
+    }
+    return kExitOk;
+  };
+}
+
+}  // namespace skelpipe::cli

@@ -1,0 +1,25 @@
+// The skelpipe command line: one file per verb (<verb>_verb.cc), each adding its subcommand.
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace skelpipe::cli {
+
+// Exit codes of every verb (README, "Exit codes").
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitDataError = 1;   // a bad input file, a failed stage
+inline constexpr int kExitUsageError = 2;  // bad arguments or configuration
+
+// A verb adds its subcommand (options bound to its own state) and returns what runs it when the
+// subcommand was chosen. The returned function reports its own errors on stderr and returns the
+// exit code.
+using VerbRun = std::function<int()>;
+
+VerbRun add_inspect_verb(CLI::App& app);
+VerbRun add_sample_verb(CLI::App& app);
+VerbRun add_copy_verb(CLI::App& app);
+VerbRun add_rotation_verb(CLI::App& app);
+
+}  // namespace skelpipe::cli

@@ -1,0 +1,270 @@
+#include "io/accessor.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <optional>
+
+namespace skelpipe::io {
+
+int components_of_type(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT2: return 4;
+    case TINYGLTF_TYPE_MAT3: return 9;
+    case TINYGLTF_TYPE_MAT4: return 16;
+    default: return 0;
+  }
+}
+
+int component_size(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+const char* component_type_name(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return "BYTE";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "UNSIGNED_BYTE";
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return "SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "UNSIGNED_SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "UNSIGNED_INT";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return "FLOAT";
+    default: return "unknown";
+  }
+}
+
+namespace {
+
+// Reads one component at `p` (possibly unaligned) as a double.
+double read_component(const unsigned char* p, int component_type, bool normalized) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      auto c = static_cast<std::int8_t>(*p);
+      return normalized ? std::max(c / 127.0, -1.0) : c;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return normalized ? *p / 255.0 : *p;
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      std::int16_t c;
+      std::memcpy(&c, p, 2);
+      return normalized ? std::max(c / 32767.0, -1.0) : c;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      std::uint16_t c;
+      std::memcpy(&c, p, 2);
+      return normalized ? c / 65535.0 : c;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      std::uint32_t c;
+      std::memcpy(&c, p, 4);
+      return normalized ? c / 4294967295.0 : c;
+    }
+    default: return 0.0;
+  }
+}
+
+// A contiguous byte range of a buffer, checked: [view.byteOffset + offset, +length) inside both
+// the bufferView and the buffer's data.
+struct ByteRange {
+  const unsigned char* data = nullptr;
+  std::uint64_t length = 0;
+};
+
+Result<ByteRange> view_range(const tinygltf::Model& model, int view_index, const std::string& what) {
+  if (view_index < 0 || static_cast<std::size_t>(view_index) >= model.bufferViews.size())
+    return fail(what, ": bufferView ", view_index, " does not exist (", model.bufferViews.size(),
+                " bufferViews)");
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(view_index)];
+  if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size())
+    return fail("bufferViews[", view_index, "].buffer: buffer ", view.buffer, " does not exist");
+  const tinygltf::Buffer& buffer = model.buffers[static_cast<std::size_t>(view.buffer)];
+  std::uint64_t end = std::uint64_t{view.byteOffset} + view.byteLength;
+  if (view.byteOffset > buffer.data.size() || end > buffer.data.size())
+    return fail("bufferViews[", view_index, "]: bytes [", view.byteOffset, ", ", end,
+                ") run past buffers[", view.buffer, "] (", buffer.data.size(), " bytes)");
+  return ByteRange{buffer.data.data() + view.byteOffset, view.byteLength};
+}
+
+// Where `count` elements of an accessor (or of its sparse part) lie, after checking that every byte
+// of them is inside the bufferView and the buffer.
+struct ElementLayout {
+  const unsigned char* base = nullptr;
+  std::uint64_t stride = 0;
+  std::uint64_t column_stride = 0;  // matrices only
+  int rows = 1;
+  int columns = 1;
+};
+
+Result<ElementLayout> check_layout(const tinygltf::Model& model, int view_index,
+                                   std::uint64_t byte_offset, std::uint64_t count, int components,
+                                   int columns, int component_type, const std::string& what) {
+  auto range = view_range(model, view_index, what);
+  if (!range) return range.error();
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(view_index)];
+  const auto csize = static_cast<std::uint64_t>(component_size(component_type));
+  ElementLayout layout;
+  layout.columns = columns;
+  layout.rows = components / columns;
+  // glTF 2.0 3.6.2.4: matrix columns start on 4-byte boundaries (matters for byte/short MAT2/3).
+  layout.column_stride = (csize * static_cast<std::uint64_t>(layout.rows) + 3u) & ~std::uint64_t{3};
+  const std::uint64_t element_size =
+      columns == 1 ? csize * static_cast<std::uint64_t>(components)
+                   : layout.column_stride * static_cast<std::uint64_t>(columns);
+  layout.stride = view.byteStride != 0 ? view.byteStride : element_size;
+  if (view.byteStride != 0 && view.byteStride < element_size)
+    return fail(what, ": bufferViews[", view_index, "].byteStride ", view.byteStride,
+                " is smaller than one element (", element_size, " bytes)");
+  if ((byte_offset + view.byteOffset) % csize != 0)
+    return fail(what, ": byteOffset ", byte_offset, " + bufferViews[", view_index, "].byteOffset ",
+                view.byteOffset, " is not a multiple of the component size ", csize);
+  // count <= 2^32 and stride <= 2^32 here in practice; the division form cannot overflow anyway.
+  if (count > 0 && (byte_offset > range->length || element_size > range->length - byte_offset ||
+                    (count - 1) > (range->length - byte_offset - element_size) / layout.stride))
+    return fail(what, ": ", count, " elements of ", element_size, " bytes (stride ", layout.stride,
+                ") from byte ", byte_offset, " run past bufferViews[", view_index, "], which has ",
+                range->length, " bytes");
+  layout.base = range->data + byte_offset;
+  return layout;
+}
+
+// Decodes `count` elements laid out as `layout` into `out` (count * components doubles).
+void decode_elements(const ElementLayout& layout, std::uint64_t count, int component_type,
+                     bool normalized, double* out) {
+  const auto csize = static_cast<std::uint64_t>(component_size(component_type));
+  for (std::uint64_t e = 0; e < count; ++e) {
+    const unsigned char* element = layout.base + e * layout.stride;
+    for (int col = 0; col < layout.columns; ++col)
+      for (int row = 0; row < layout.rows; ++row)
+        *out++ = read_component(element + static_cast<std::uint64_t>(col) * layout.column_stride +
+                                    static_cast<std::uint64_t>(row) * csize,
+                                component_type, normalized);
+  }
+}
+
+}  // namespace
+
+Status check_accessor_bounds(const tinygltf::Model& model, int index) {
+  const std::string what = "accessors[" + std::to_string(index) + "]";
+  const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
+  const int components = components_of_type(a.type);
+  if (components == 0) return fail(what, ".type: unknown accessor type ", a.type);
+  if (component_size(a.componentType) == 0)
+    return fail(what, ".componentType: unknown component type ", a.componentType);
+  const int columns = a.type == TINYGLTF_TYPE_MAT2 ? 2 : a.type == TINYGLTF_TYPE_MAT3 ? 3
+                      : a.type == TINYGLTF_TYPE_MAT4 ? 4 : 1;
+  if (a.bufferView >= 0) {
+    auto layout = check_layout(model, a.bufferView, a.byteOffset, a.count, components, columns,
+                               a.componentType, what);
+    if (!layout) return layout.error();
+  }
+  if (a.sparse.isSparse && a.sparse.count > 0) {
+    const auto n = static_cast<std::uint64_t>(a.sparse.count);
+    if (component_size(a.sparse.indices.componentType) == 0)
+      return fail(what, ".sparse.indices.componentType: unknown component type");
+    auto indices = check_layout(model, a.sparse.indices.bufferView,
+                                static_cast<std::uint64_t>(a.sparse.indices.byteOffset), n, 1, 1,
+                                a.sparse.indices.componentType, what + ".sparse.indices");
+    if (!indices) return indices.error();
+    auto values = check_layout(model, a.sparse.values.bufferView,
+                               static_cast<std::uint64_t>(a.sparse.values.byteOffset), n, components,
+                               columns, a.componentType, what + ".sparse.values");
+    if (!values) return values.error();
+  }
+  return Status::ok();
+}
+
+Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
+                                      const std::string& where) {
+  const std::string what = where + " (accessors[" + std::to_string(index) + "])";
+  if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size())
+    return fail(where, ": accessor ", index, " does not exist (", model.accessors.size(),
+                " accessors)");
+  const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
+  DecodedAccessor out;
+  out.components = components_of_type(a.type);
+  out.component_type = a.componentType;
+  out.normalized = a.normalized;
+  out.sparse = a.sparse.isSparse;
+  out.count = a.count;
+  if (out.components == 0) return fail(what, ": unknown accessor type ", a.type);
+  if (component_size(a.componentType) == 0)
+    return fail(what, ": unknown componentType ", a.componentType);
+  if (a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                       a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+    return fail(what, ": normalized is not allowed with ", component_type_name(a.componentType));
+  const int columns = a.type == TINYGLTF_TYPE_MAT2 ? 2 : a.type == TINYGLTF_TYPE_MAT3 ? 3
+                      : a.type == TINYGLTF_TYPE_MAT4 ? 4 : 1;
+
+  // Check every byte range before allocating, so a lying count costs nothing. An accessor without a
+  // bufferView (zeros, then sparse values if any) is the one case where count is not backed by
+  // bytes: cap it by the total buffer size (one element per byte is more than real files need).
+  const std::uint64_t elements = a.count;
+  const auto ncomp = static_cast<std::uint64_t>(out.components);
+  std::optional<ElementLayout> dense;
+  if (a.bufferView >= 0) {
+    auto layout = check_layout(model, a.bufferView, a.byteOffset, elements, out.components, columns,
+                               a.componentType, what);
+    if (!layout) return layout.error();
+    dense = *layout;
+  } else {
+    std::uint64_t total_bytes = 0;
+    for (const tinygltf::Buffer& b : model.buffers) total_bytes += b.data.size();
+    if (elements > std::max<std::uint64_t>(total_bytes, 1u << 16))
+      return fail(what, ": count ", a.count, " is larger than the file's data can describe");
+  }
+  out.values.assign(elements * ncomp, 0.0);
+  if (dense) decode_elements(*dense, elements, a.componentType, a.normalized, out.values.data());
+
+  if (a.sparse.isSparse) {
+    const std::string sp = what + ".sparse";
+    if (a.sparse.count < 1 || static_cast<std::uint64_t>(a.sparse.count) > elements)
+      return fail(sp, ".count: ", a.sparse.count, " must be in [1, accessor count ", a.count, "]");
+    const auto n = static_cast<std::uint64_t>(a.sparse.count);
+    const int itype = a.sparse.indices.componentType;
+    if (itype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+        itype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        itype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      return fail(sp, ".indices.componentType: ", itype, " is not an unsigned integer type");
+    auto index_layout = check_layout(model, a.sparse.indices.bufferView,
+                                     static_cast<std::uint64_t>(a.sparse.indices.byteOffset), n, 1,
+                                     1, itype, sp + ".indices");
+    if (!index_layout) return index_layout.error();
+    auto value_layout = check_layout(model, a.sparse.values.bufferView,
+                                     static_cast<std::uint64_t>(a.sparse.values.byteOffset), n,
+                                     out.components, columns, a.componentType, sp + ".values");
+    if (!value_layout) return value_layout.error();
+    std::vector<double> indices(n);
+    decode_elements(*index_layout, n, itype, false, indices.data());
+    std::vector<double> values(n * ncomp);
+    decode_elements(*value_layout, n, a.componentType, a.normalized, values.data());
+    for (std::uint64_t i = 0; i < n; ++i) {
+      const auto idx = static_cast<std::uint64_t>(indices[i]);
+      if (idx >= elements)
+        return fail(sp, ".indices[", i, "]: index ", idx, " is out of range (count ", a.count, ")");
+      if (i > 0 && idx <= static_cast<std::uint64_t>(indices[i - 1]))
+        return fail(sp, ".indices[", i, "]: index ", idx, " is not greater than the one before (",
+                    static_cast<std::uint64_t>(indices[i - 1]), ")");
+      std::copy_n(values.data() + i * ncomp, ncomp, out.values.data() + idx * ncomp);
+    }
+  }
+  return out;
+}
+
+}  // namespace skelpipe::io

@@ -1,0 +1,60 @@
+#include "skelpipe/io/atomic_file.h"
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace skelpipe::io {
+
+std::filesystem::path temporary_path_for(const std::filesystem::path& destination) {
+  static std::atomic<unsigned> counter{0};
+  std::string name = "." + destination.filename().string() + ".skelpipe-tmp-" +
+                     std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  return destination.parent_path() / name;
+}
+
+Status write_files_atomic(std::span<const PendingFile> files) {
+  std::vector<std::filesystem::path> temporaries;
+  auto discard = [&temporaries] {
+    std::error_code ignored;
+    for (const auto& t : temporaries) std::filesystem::remove(t, ignored);
+  };
+  for (const PendingFile& f : files) {
+    std::filesystem::path tmp = temporary_path_for(f.destination);
+    temporaries.push_back(tmp);
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) {
+      int err = errno;
+      discard();
+      return fail(f.destination.string(), ": cannot create: ", std::strerror(err));
+    }
+    out.write(f.bytes.data(), static_cast<std::streamsize>(f.bytes.size()));
+    out.close();
+    if (!out) {
+      discard();
+      return fail(f.destination.string(), ": write failed (disk full?)");
+    }
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    std::filesystem::rename(temporaries[i], files[i].destination, ec);
+    if (ec) {
+      discard();
+      return fail(files[i].destination.string(), ": cannot rename the temporary file into place: ",
+                  ec.message());
+    }
+  }
+  return Status::ok();
+}
+
+Status write_file_atomic(const std::filesystem::path& destination, std::span<const char> bytes) {
+  PendingFile file{destination, bytes};
+  return write_files_atomic(std::span<const PendingFile>(&file, 1));
+}
+
+}  // namespace skelpipe::io

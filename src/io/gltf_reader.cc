@@ -1,0 +1,650 @@
+#include "skelpipe/io/gltf_reader.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <set>
+
+#include "io/accessor.h"
+#include "io/source_document.h"
+#include "io/uri.h"
+#include "skelpipe/math/approx.h"
+#include "skelpipe/math/transform.h"
+#include "skelpipe/model/hierarchy.h"
+
+namespace skelpipe::io {
+namespace {
+
+using nlohmann::json;
+
+// tinygltf takes the size as unsigned int; larger files are refused up front.
+constexpr std::uint64_t kMaxFileBytes = std::uint64_t{2} << 30;
+constexpr std::uint32_t kGlbMagic = 0x46546C67;      // "glTF"
+constexpr std::uint32_t kChunkJson = 0x4E4F534A;     // "JSON"
+constexpr std::uint32_t kChunkBin = 0x004E4942;      // "BIN\0"
+constexpr double kMinQuatNorm = 1e-9;                 // below this a quaternion has no direction
+
+std::uint32_t read_u32(const std::vector<unsigned char>& bytes, std::size_t at) {
+  std::uint32_t v;
+  std::memcpy(&v, bytes.data() + at, 4);
+  return v;  // glTF is little-endian, as is every machine skelpipe targets
+}
+
+Result<std::vector<unsigned char>> read_file_bytes(const std::filesystem::path& path) {
+  std::error_code ec;
+  auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) return fail("no such file");
+  if (std::filesystem::is_directory(status)) return fail("is a directory, not a glTF file");
+  std::uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) return fail("cannot read: ", ec.message());
+  if (size > kMaxFileBytes) return fail("file is ", size, " bytes; the limit is ", kMaxFileBytes);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail("cannot open for reading");
+  std::vector<unsigned char> bytes(size);
+  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
+    return fail("read error");
+  return bytes;
+}
+
+struct Container {
+  bool binary = false;
+  std::string_view json_text;
+  std::uint64_t bin_size = 0;  // GLB BIN chunk length, 0 when there is none
+  bool has_bin = false;
+};
+
+// GLB 2.0 container (glTF 2.0 section 4.4): 12-byte header, JSON chunk, optional BIN chunk.
+Result<Container> parse_container(const std::vector<unsigned char>& bytes) {
+  Container c;
+  if (bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic) {
+    c.binary = true;
+    if (bytes.size() < 20) return fail("GLB header: file is ", bytes.size(), " bytes, truncated");
+    std::uint32_t version = read_u32(bytes, 4), length = read_u32(bytes, 8);
+    if (version != 2) return fail("GLB header: version ", version, ", expected 2");
+    if (length > bytes.size())
+      return fail("GLB header: declares ", length, " bytes but the file has ", bytes.size(),
+                  " (truncated)");
+    std::uint32_t json_length = read_u32(bytes, 12), json_type = read_u32(bytes, 16);
+    if (json_type != kChunkJson) return fail("GLB chunk 0: type is not JSON");
+    if (std::uint64_t{20} + json_length > length)
+      return fail("GLB chunk 0 (JSON): length ", json_length, " runs past the end of the file (",
+                  length, " bytes)");
+    c.json_text = std::string_view(reinterpret_cast<const char*>(bytes.data() + 20), json_length);
+    std::uint64_t next = (std::uint64_t{20} + json_length + 3u) & ~std::uint64_t{3};
+    if (next + 8 <= length) {
+      std::uint32_t bin_length = read_u32(bytes, next), bin_type = read_u32(bytes, next + 4);
+      if (bin_type == kChunkBin) {
+        if (next + 8 + bin_length > length)
+          return fail("GLB chunk 1 (BIN): length ", bin_length, " runs past the end of the file (",
+                      length, " bytes, truncated)");
+        c.has_bin = true;
+        c.bin_size = bin_length;
+      }
+    }
+    return c;
+  }
+  c.json_text = std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  return c;
+}
+
+Result<json> parse_json(std::string_view text) {
+  if (text.empty()) return fail("empty file (expected glTF JSON or GLB)");
+  try {
+    json doc = json::parse(text.begin(), text.end());
+    if (!doc.is_object()) return fail("JSON: the top level is not an object");
+    return doc;
+  } catch (const json::exception& e) {
+    return fail("invalid JSON: ", e.what());
+  }
+}
+
+// Buffers are checked here, before tinygltf reads them, so each error names the buffer and no
+// declared size is ever allocated before the bytes behind it are known to exist.
+Status check_buffers(const json& doc, const Container& c, const std::filesystem::path& base_dir) {
+  auto it = doc.find("buffers");
+  if (it == doc.end()) return Status::ok();
+  if (!it->is_array()) return fail("buffers: not an array");
+  for (std::size_t i = 0; i < it->size(); ++i) {
+    const json& b = (*it)[i];
+    const std::string at = "buffers[" + std::to_string(i) + "]";
+    if (!b.is_object()) return fail(at, ": not an object");
+    auto length = b.find("byteLength");
+    if (length == b.end() || !length->is_number_integer() || length->get<std::int64_t>() < 1)
+      return fail(at, ".byteLength: missing or not a positive integer");
+    auto declared = length->get<std::uint64_t>();
+    auto uri = b.find("uri");
+    if (uri == b.end()) {
+      if (!c.binary || i != 0)
+        return fail(at, ": has no uri and is not the GLB-stored buffer");
+      if (!c.has_bin) return fail(at, ": refers to the GLB BIN chunk, which the file does not have");
+      if (declared > c.bin_size)
+        return fail(at, ".byteLength: ", declared, " bytes declared, the GLB BIN chunk has ",
+                    c.bin_size);
+      continue;
+    }
+    if (!uri->is_string()) return fail(at, ".uri: not a string");
+    const std::string& u = uri->get_ref<const std::string&>();
+    if (is_data_uri(u)) {
+      auto size = data_uri_decoded_size(u);
+      if (!size) return fail(at, ".uri: data URI is not base64");
+      if (declared > *size)
+        return fail(at, ".byteLength: ", declared, " bytes declared, the data URI holds ", *size);
+      continue;
+    }
+    std::filesystem::path file = base_dir / uri_to_path(u);
+    std::error_code ec;
+    auto status = std::filesystem::status(file, ec);
+    if (ec || !std::filesystem::is_regular_file(status))
+      return fail(at, ".uri: external buffer \"", u, "\" not found (", file.string(), ")");
+    std::uint64_t size = std::filesystem::file_size(file, ec);
+    if (ec || declared > size)
+      return fail(at, ".byteLength: ", declared, " bytes declared, \"", u, "\" has ", size);
+  }
+  return Status::ok();
+}
+
+bool is_index(const json& v) { return v.is_number_integer() && v.get<std::int64_t>() >= 0; }
+
+// The fields of accessors and bufferViews, checked on the JSON before tinygltf parses them, so that
+// an error names the exact property (tinygltf's own messages do not say which object).
+Status check_accessor_fields(const json& doc) {
+  const std::size_t views = doc.contains("bufferViews") && doc["bufferViews"].is_array() ? doc["bufferViews"].size() : 0;
+  const std::size_t buffers = doc.contains("buffers") && doc["buffers"].is_array() ? doc["buffers"].size() : 0;
+  auto check_view_ref = [views](const json& obj, const std::string& at, bool required) -> Status {
+    auto v = obj.find("bufferView");
+    if (v == obj.end()) return required ? Status(fail(at, ".bufferView: missing")) : Status::ok();
+    if (!is_index(*v) || v->get<std::uint64_t>() >= views)
+      return fail(at, ".bufferView: ", v->dump(), " is not a bufferView index (", views, " bufferViews)");
+    return Status::ok();
+  };
+  auto check_offset = [](const json& obj, const std::string& at) -> Status {
+    auto o = obj.find("byteOffset");
+    if (o != obj.end() && !is_index(*o)) return fail(at, ".byteOffset: ", o->dump(), " is not a non-negative integer");
+    return Status::ok();
+  };
+  if (auto it = doc.find("bufferViews"); it != doc.end()) {
+    if (!it->is_array()) return fail("bufferViews: not an array");
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const json& v = (*it)[i];
+      const std::string at = "bufferViews[" + std::to_string(i) + "]";
+      if (!v.is_object()) return fail(at, ": not an object");
+      auto b = v.find("buffer");
+      if (b == v.end() || !is_index(*b) || b->get<std::uint64_t>() >= buffers)
+        return fail(at, ".buffer: missing or not a buffer index (", buffers, " buffers)");
+      auto length = v.find("byteLength");
+      if (length == v.end() || !is_index(*length) || length->get<std::int64_t>() < 1)
+        return fail(at, ".byteLength: missing or not a positive integer");
+      if (Status s = check_offset(v, at); !s) return s;
+      if (auto stride = v.find("byteStride"); stride != v.end()) {
+        if (!is_index(*stride) || stride->get<std::int64_t>() < 4 || stride->get<std::int64_t>() > 252 ||
+            stride->get<std::int64_t>() % 4 != 0)
+          return fail(at, ".byteStride: ", stride->dump(), " is not a multiple of 4 in [4, 252]");
+      }
+    }
+  }
+  if (auto it = doc.find("accessors"); it != doc.end()) {
+    if (!it->is_array()) return fail("accessors: not an array");
+    static const std::set<std::int64_t> kComponentTypes = {5120, 5121, 5122, 5123, 5125, 5126};
+    static const std::set<std::string> kTypes = {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const json& a = (*it)[i];
+      const std::string at = "accessors[" + std::to_string(i) + "]";
+      if (!a.is_object()) return fail(at, ": not an object");
+      auto count = a.find("count");
+      if (count == a.end() || !count->is_number_integer() || count->get<std::int64_t>() < 1)
+        return fail(at, ".count: ", count == a.end() ? std::string("missing") : count->dump(),
+                    ", expected an integer >= 1");
+      if (count->get<std::uint64_t>() > 0xFFFFFFFFull)
+        return fail(at, ".count: ", count->dump(), " is larger than any glTF buffer can hold");
+      auto ctype = a.find("componentType");
+      if (ctype == a.end() || !ctype->is_number_integer() || !kComponentTypes.count(ctype->get<std::int64_t>()))
+        return fail(at, ".componentType: ", ctype == a.end() ? std::string("missing") : ctype->dump(),
+                    " is not a glTF component type");
+      auto type = a.find("type");
+      if (type == a.end() || !type->is_string() || !kTypes.count(type->get<std::string>()))
+        return fail(at, ".type: ", type == a.end() ? std::string("missing") : type->dump(),
+                    " is not SCALAR, VEC2-4 or MAT2-4");
+      if (Status s = check_view_ref(a, at, false); !s) return s;
+      if (Status s = check_offset(a, at); !s) return s;
+      if (auto sp = a.find("sparse"); sp != a.end()) {
+        const std::string sat = at + ".sparse";
+        if (!sp->is_object()) return fail(sat, ": not an object");
+        auto scount = sp->find("count");
+        if (scount == sp->end() || !scount->is_number_integer() || scount->get<std::int64_t>() < 1 ||
+            scount->get<std::int64_t>() > count->get<std::int64_t>())
+          return fail(sat, ".count: must be an integer in [1, ", count->get<std::int64_t>(), "]");
+        for (const char* part : {"indices", "values"}) {
+          auto p = sp->find(part);
+          if (p == sp->end() || !p->is_object()) return fail(sat, ".", part, ": missing");
+          if (Status s = check_view_ref(*p, sat + "." + part, true); !s) return s;
+          if (Status s = check_offset(*p, sat + "." + part); !s) return s;
+        }
+        auto itype = (*sp)["indices"].find("componentType");
+        if (itype == (*sp)["indices"].end() || !itype->is_number_integer() ||
+            (itype->get<std::int64_t>() != 5121 && itype->get<std::int64_t>() != 5123 &&
+             itype->get<std::int64_t>() != 5125))
+          return fail(sat, ".indices.componentType: must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+      }
+    }
+  }
+  return Status::ok();
+}
+
+// tinygltf would decode every image; skelpipe passes images through by URI or bufferView.
+bool keep_image_undecoded(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                          const unsigned char*, int, void*) {
+  return true;
+}
+
+std::string trim(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  for (char& ch : s)
+    if (ch == '\n') ch = ';';
+  return s;
+}
+
+Result<tinygltf::Model> load_model(const std::vector<unsigned char>& bytes, const Container& c,
+                                   const std::filesystem::path& base_dir,
+                                   std::vector<std::string>& warnings) {
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(keep_image_undecoded, nullptr);
+  tinygltf::Model model;
+  std::string err, warn;
+  bool ok = c.binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
+                                                    static_cast<unsigned>(bytes.size()),
+                                                    base_dir.string())
+                     : loader.LoadASCIIFromString(&model, &err, &warn, c.json_text.data(),
+                                                  static_cast<unsigned>(c.json_text.size()),
+                                                  base_dir.string());
+  if (!warn.empty()) warnings.push_back("tinygltf: " + trim(warn));
+  if (!ok) return fail(trim(err.empty() ? std::string("could not be parsed as glTF") : err));
+  return model;
+}
+
+Vec3 vec3_or(const std::vector<double>& v, Vec3 fallback) {
+  return v.size() == 3 ? Vec3(v[0], v[1], v[2]) : fallback;
+}
+
+std::string index_path(const char* array, std::size_t i) {
+  return std::string(array) + "[" + std::to_string(i) + "]";
+}
+
+Status read_nodes(const tinygltf::Model& model, Scene& scene, std::vector<std::string>& warnings) {
+  const std::size_t n = model.nodes.size();
+  scene.nodes.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const tinygltf::Node& src = model.nodes[i];
+    Node& node = scene.nodes[i];
+    const std::string at = index_path("nodes", i);
+    node.name = src.name;
+    node.translation = vec3_or(src.translation, Vec3(0.0));
+    node.scale = vec3_or(src.scale, Vec3(1.0));
+    if (src.rotation.size() == 4)
+      node.rotation = Quat::xyzw(src.rotation[0], src.rotation[1], src.rotation[2], src.rotation[3]);
+    if (src.matrix.size() == 16) {
+      Mat4 m;
+      for (int col = 0; col < 4; ++col)
+        for (int row = 0; row < 4; ++row)
+          m[col][row] = src.matrix[static_cast<std::size_t>(col * 4 + row)];  // column-major
+      node.matrix = m;
+      if (auto trs = decompose_trs(m)) {
+        node.translation = trs->translation;
+        node.rotation = trs->rotation;
+        node.scale = trs->scale;
+      }
+    }
+    for (double c : {node.translation.x, node.translation.y, node.translation.z, node.scale.x,
+                     node.scale.y, node.scale.z, node.rotation.x, node.rotation.y, node.rotation.z,
+                     node.rotation.w})
+      if (!std::isfinite(c)) return fail(at, ": transform has a non-finite value");
+    const double norm = node.rotation.norm();
+    if (!(norm > kMinQuatNorm)) return fail(at, ".rotation: quaternion norm ", norm, ", expected 1");
+    if (std::abs(norm - 1.0) > kUnitNormTolerance)
+      warnings.push_back(at + ".rotation: quaternion norm " + std::to_string(norm) +
+                         ", normalised (expected 1 +/- " + std::to_string(kUnitNormTolerance) + ")");
+    node.rotation = node.rotation.normalized();
+    if (src.mesh >= 0) {
+      if (static_cast<std::size_t>(src.mesh) >= model.meshes.size())
+        return fail(at, ".mesh: mesh ", src.mesh, " does not exist");
+      const tinygltf::Mesh& mesh = model.meshes[static_cast<std::size_t>(src.mesh)];
+      node.mesh = src.mesh;
+      if (!mesh.primitives.empty())
+        node.morph_target_count = static_cast<int>(mesh.primitives[0].targets.size());
+      node.weights = !src.weights.empty() ? src.weights : mesh.weights;
+    }
+    node.skin = src.skin;
+    for (std::size_t k = 0; k < src.children.size(); ++k) {
+      int child = src.children[k];
+      const std::string ck = at + ".children[" + std::to_string(k) + "]";
+      if (child < 0 || static_cast<std::size_t>(child) >= n)
+        return fail(ck, ": node ", child, " does not exist (", n, " nodes)");
+      if (static_cast<std::size_t>(child) == i) return fail(ck, ": node is its own child");
+      Node& c = scene.nodes[static_cast<std::size_t>(child)];
+      if (c.parent.valid())
+        return fail(ck, ": node ", child, " already has parent ", c.parent.value,
+                    " (a node has at most one parent)");
+      c.parent = NodeId(static_cast<std::int32_t>(i));
+      node.children.push_back(NodeId(child));
+    }
+  }
+  // With one parent per node, the hierarchy is a forest unless some nodes form a cycle; those are
+  // exactly the nodes no root reaches.
+  std::vector<NodeId> order = topological_order(scene);
+  if (order.size() != n) {
+    std::vector<bool> reached(n, false);
+    for (NodeId id : order) reached[static_cast<std::size_t>(id.value)] = true;
+    std::size_t first = 0;
+    while (reached[first]) ++first;
+    std::string cycle = std::to_string(first);
+    NodeId at = scene.nodes[first].parent;
+    for (std::size_t steps = 0; at.valid() && at.value != static_cast<int>(first) && steps < 8;
+         ++steps, at = scene.node(at).parent)
+      cycle = std::to_string(at.value) + " -> " + cycle;
+    return fail(index_path("nodes", first), ".children: node cycle (", cycle, " -> ...)");
+  }
+  for (std::size_t s = 0; s < model.scenes.size(); ++s) {
+    std::vector<NodeId> roots;
+    for (int root : model.scenes[s].nodes) {
+      if (root < 0 || static_cast<std::size_t>(root) >= n)
+        return fail(index_path("scenes", s), ".nodes: node ", root, " does not exist");
+      roots.push_back(NodeId(root));
+    }
+    scene.scenes.push_back(std::move(roots));
+  }
+  scene.default_scene = model.defaultScene;
+  return Status::ok();
+}
+
+Status read_skins(const tinygltf::Model& model, Scene& scene) {
+  for (std::size_t i = 0; i < model.skins.size(); ++i) {
+    const tinygltf::Skin& src = model.skins[i];
+    const std::string at = index_path("skins", i);
+    Skin skin;
+    skin.name = src.name;
+    for (std::size_t j = 0; j < src.joints.size(); ++j) {
+      int node = src.joints[j];
+      if (node < 0 || static_cast<std::size_t>(node) >= scene.nodes.size())
+        return fail(at, ".joints[", j, "]: node ", node, " does not exist");
+      skin.joints.push_back(NodeId(node));
+    }
+    if (src.skeleton >= 0) {
+      if (static_cast<std::size_t>(src.skeleton) >= scene.nodes.size())
+        return fail(at, ".skeleton: node ", src.skeleton, " does not exist");
+      skin.skeleton = NodeId(src.skeleton);
+    }
+    skin.inverse_bind_matrices.assign(skin.joints.size(), Mat4(1.0));
+    if (src.inverseBindMatrices >= 0) {
+      auto ibm = read_accessor(model, src.inverseBindMatrices, at + ".inverseBindMatrices");
+      if (!ibm) return ibm.error();
+      if (ibm->components != 16 || ibm->component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
+        return fail(at, ".inverseBindMatrices: expected MAT4 FLOAT");
+      if (ibm->count < skin.joints.size())
+        return fail(at, ".inverseBindMatrices: ", ibm->count, " matrices for ",
+                    skin.joints.size(), " joints");
+      for (std::size_t j = 0; j < skin.joints.size(); ++j)
+        for (int k = 0; k < 16; ++k)
+          skin.inverse_bind_matrices[j][k / 4][k % 4] = ibm->values[j * 16 + static_cast<std::size_t>(k)];
+    }
+    scene.skins.push_back(std::move(skin));
+  }
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
+    int s = scene.nodes[i].skin;
+    if (s >= 0 && static_cast<std::size_t>(s) >= scene.skins.size())
+      return fail(index_path("nodes", i), ".skin: skin ", s, " does not exist");
+  }
+  return Status::ok();
+}
+
+std::optional<Path> path_from_string(const std::string& s) {
+  if (s == "translation") return Path::translation;
+  if (s == "rotation") return Path::rotation;
+  if (s == "scale") return Path::scale;
+  if (s == "weights") return Path::weights;
+  return std::nullopt;
+}
+
+Result<Interpolation> interpolation_of(const json& sampler, const std::string& at) {
+  auto it = sampler.find("interpolation");
+  if (it == sampler.end()) return Interpolation::linear;  // glTF default
+  if (!it->is_string()) return fail(at, ".interpolation: not a string");
+  const auto& s = it->get_ref<const std::string&>();
+  if (s == "LINEAR") return Interpolation::linear;
+  if (s == "STEP") return Interpolation::step;
+  if (s == "CUBICSPLINE") return Interpolation::cubic_spline;
+  return fail(at, ".interpolation: \"", s, "\" is not STEP, LINEAR or CUBICSPLINE");
+}
+
+Result<int> index_field(const json& obj, const char* key, const std::string& at) {
+  auto it = obj.find(key);
+  if (it == obj.end()) return fail(at, ".", key, ": missing");
+  if (!it->is_number_integer() || it->get<std::int64_t>() < 0 ||
+      it->get<std::int64_t>() > std::numeric_limits<int>::max())
+    return fail(at, ".", key, ": not a valid index");
+  return static_cast<int>(it->get<std::int64_t>());
+}
+
+// Reads samplers[index] as the sampler of a `path` channel on `target`.
+Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, Path path,
+                             const Node& target, const std::string& at) {
+  Sampler s;
+  auto interpolation = interpolation_of(sampler, at);
+  if (!interpolation) return interpolation.error();
+  s.interpolation = *interpolation;
+  s.components = components_of(path, target);
+  if (s.components == 0)
+    return fail(at, ": weights channel on a node whose mesh has no morph targets");
+  auto input_index = index_field(sampler, "input", at);
+  if (!input_index) return input_index.error();
+  auto output_index = index_field(sampler, "output", at);
+  if (!output_index) return output_index.error();
+
+  auto input = read_accessor(model, *input_index, at + ".input");
+  if (!input) return input.error();
+  if (input->components != 1 || input->component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
+    return fail(at, ".input (accessors[", *input_index, "]): key times must be SCALAR FLOAT");
+  if (input->count == 0) return fail(at, ".input (accessors[", *input_index, "]): no keys");
+  s.times = std::move(input->values);
+  for (std::size_t k = 0; k < s.times.size(); ++k) {
+    if (!std::isfinite(s.times[k]))
+      return fail(at, ".input (accessors[", *input_index, "]): key ", k, " time is not finite");
+    if (k > 0 && !(s.times[k] > s.times[k - 1]))
+      return fail(at, ".input (accessors[", *input_index, "]): key ", k, " (t=", s.times[k],
+                  ") is not after key ", k - 1, " (t=", s.times[k - 1],
+                  "); key times must strictly increase");
+  }
+
+  const std::string out_at = at + ".output (accessors[" + std::to_string(*output_index) + "])";
+  auto output = read_accessor(model, *output_index, at + ".output");
+  if (!output) return output.error();
+  const int expected_type_components = path == Path::weights ? 1 : s.components;
+  if (output->components != expected_type_components)
+    return fail(out_at, ": ", to_string(path), " needs ",
+                path == Path::rotation ? "VEC4" : path == Path::weights ? "SCALAR" : "VEC3",
+                " values, got ", output->components, " components");
+  const bool float_or_normalized =
+      output->component_type == TINYGLTF_COMPONENT_TYPE_FLOAT || output->normalized;
+  if (path == Path::rotation && !float_or_normalized)
+    return fail(out_at, ": rotations must be FLOAT or normalized BYTE/SHORT");
+  const std::size_t expected = s.times.size() * s.stride();
+  if (output->values.size() != expected)
+    return fail(out_at, ": ", output->values.size() / static_cast<std::size_t>(s.components),
+                " values for ", s.times.size(), " keys, expected ",
+                expected / static_cast<std::size_t>(s.components),
+                s.interpolation == Interpolation::cubic_spline ? " (3 per key for CUBICSPLINE)" : "");
+  for (std::size_t v = 0; v < output->values.size(); ++v)
+    if (!std::isfinite(output->values[v]))
+      return fail(out_at, ": key ", v / s.stride(), " has a non-finite value");
+  s.values = std::move(output->values);
+  return s;
+}
+
+Status read_animations(const json& doc, const tinygltf::Model& model, Scene& scene,
+                       std::vector<AnimationOrigin>& origins) {
+  auto it = doc.find("animations");
+  if (it == doc.end()) return Status::ok();
+  if (!it->is_array()) return fail("animations: not an array");
+  for (std::size_t ai = 0; ai < it->size(); ++ai) {
+    const json& src = (*it)[ai];
+    const std::string at = index_path("animations", ai);
+    if (!src.is_object()) return fail(at, ": not an object");
+    Animation anim;
+    anim.source_index = static_cast<int>(ai);
+    if (auto name = src.find("name"); name != src.end() && name->is_string())
+      anim.name = name->get<std::string>();
+    AnimationOrigin origin;
+    const json empty = json::array();
+    auto samplers_it = src.find("samplers");
+    auto channels_it = src.find("channels");
+    const json& samplers = samplers_it != src.end() && samplers_it->is_array() ? *samplers_it : empty;
+    const json& channels = channels_it != src.end() && channels_it->is_array() ? *channels_it : empty;
+    std::vector<int> model_sampler(samplers.size(), -1);  // source sampler -> model sampler
+    for (std::size_t ci = 0; ci < channels.size(); ++ci) {
+      const json& ch = channels[ci];
+      const std::string cat = at + ".channels[" + std::to_string(ci) + "]";
+      if (!ch.is_object()) return fail(cat, ": not an object");
+      auto target = ch.find("target");
+      if (target == ch.end() || !target->is_object()) return fail(cat, ".target: missing");
+      auto path_it = target->find("path");
+      if (path_it == target->end() || !path_it->is_string()) return fail(cat, ".target.path: missing");
+      auto path = path_from_string(path_it->get<std::string>());
+      if (!path || target->find("node") == target->end()) {
+        origin.passthrough.push_back(static_cast<int>(ci));  // e.g. KHR_animation_pointer
+        continue;
+      }
+      auto node = index_field(*target, "node", cat + ".target");
+      if (!node) return node.error();
+      if (static_cast<std::size_t>(*node) >= scene.nodes.size())
+        return fail(cat, ".target.node: node ", *node, " does not exist (", scene.nodes.size(),
+                    " nodes)");
+      auto sampler = index_field(ch, "sampler", cat);
+      if (!sampler) return sampler.error();
+      if (static_cast<std::size_t>(*sampler) >= samplers.size())
+        return fail(cat, ".sampler: sampler ", *sampler, " does not exist (", samplers.size(),
+                    " samplers)");
+      int& ms = model_sampler[static_cast<std::size_t>(*sampler)];
+      const Node& target_node = scene.nodes[static_cast<std::size_t>(*node)];
+      const std::string sat = at + ".samplers[" + std::to_string(*sampler) + "]";
+      if (ms < 0) {
+        auto s = read_sampler(model, samplers[static_cast<std::size_t>(*sampler)], *path,
+                              target_node, sat);
+        if (!s) return s.error();
+        ms = static_cast<int>(anim.samplers.size());
+        anim.samplers.push_back(std::move(*s));
+        origin.sampler_source.push_back(*sampler);
+      } else if (anim.samplers[static_cast<std::size_t>(ms)].components !=
+                 components_of(*path, target_node)) {
+        return fail(cat, ": shares ", sat, " with a channel of another value size");
+      }
+      anim.channels.push_back(Channel{NodeId(*node), *path, ms});
+      origin.channel_source.push_back(static_cast<int>(ci));
+    }
+    origin.fingerprint = fingerprint(anim);
+    scene.animations.push_back(std::move(anim));
+    origins.push_back(std::move(origin));
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+std::uint64_t fingerprint(const Animation& animation) {
+  // splitmix64-style mixing over every word the writer would emit; 2^-64 collision odds.
+  std::uint64_t h = 0x9E3779B97F4A7C15ull;
+  auto mix = [&h](std::uint64_t v) {
+    h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+    h ^= h >> 31;
+  };
+  for (char c : animation.name) mix(static_cast<unsigned char>(c));
+  mix(animation.samplers.size());
+  for (const Sampler& s : animation.samplers) {
+    mix(static_cast<std::uint64_t>(s.interpolation));
+    mix(static_cast<std::uint64_t>(s.components));
+    mix(s.times.size());
+    for (double t : s.times) mix(std::bit_cast<std::uint64_t>(t));
+    mix(s.values.size());
+    for (double v : s.values) mix(std::bit_cast<std::uint64_t>(v));
+  }
+  mix(animation.channels.size());
+  for (const Channel& c : animation.channels) {
+    mix(static_cast<std::uint64_t>(c.node.value));
+    mix(static_cast<std::uint64_t>(c.path));
+    mix(static_cast<std::uint64_t>(c.sampler));
+  }
+  return h;
+}
+
+Result<Asset> read_gltf(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  auto bytes = read_file_bytes(path);
+  if (!bytes) return bytes.error().at(file);
+  auto container = parse_container(*bytes);
+  if (!container) return container.error().at(file);
+  auto doc = parse_json(container->json_text);
+  if (!doc) return doc.error().at(file);
+  const std::filesystem::path base_dir = path.parent_path();
+  if (Status s = check_buffers(*doc, *container, base_dir); !s) return s.error().at(file);
+  if (Status s = check_accessor_fields(*doc); !s) return s.error().at(file);
+
+  Asset asset;
+  asset.path = path;
+  auto source = std::make_shared<SourceDocument>();
+  source->path = path;
+  source->binary = container->binary;
+  auto model = load_model(*bytes, *container, base_dir, asset.warnings);
+  if (!model) return model.error().at(file);
+  source->model = std::move(*model);
+  bytes->clear();
+  bytes->shrink_to_fit();
+  source->json = std::move(*doc);
+
+  for (std::size_t i = 0; i < source->model.accessors.size(); ++i)
+    if (Status s = check_accessor_bounds(source->model, static_cast<int>(i)); !s)
+      return s.error().at(file);
+  if (Status s = read_nodes(source->model, asset.scene, asset.warnings); !s) return s.error().at(file);
+  if (Status s = read_skins(source->model, asset.scene); !s) return s.error().at(file);
+  if (Status s = read_animations(source->json, source->model, asset.scene, source->animations); !s)
+    return s.error().at(file);
+  asset.source = std::move(source);
+  return asset;
+}
+
+std::vector<AccessorInfo> describe_accessors(const Asset& asset) {
+  std::vector<AccessorInfo> out;
+  if (!asset.source) return out;
+  static const char* kTypes[] = {"?", "SCALAR", "VEC2", "VEC3", "VEC4"};
+  const auto& accessors = asset.source->model.accessors;
+  for (std::size_t i = 0; i < accessors.size(); ++i) {
+    const tinygltf::Accessor& a = accessors[i];
+    AccessorInfo info;
+    info.index = static_cast<int>(i);
+    info.component_type = component_type_name(a.componentType);
+    switch (a.type) {
+      case TINYGLTF_TYPE_MAT2: info.type = "MAT2"; break;
+      case TINYGLTF_TYPE_MAT3: info.type = "MAT3"; break;
+      case TINYGLTF_TYPE_MAT4: info.type = "MAT4"; break;
+      default: {
+        int c = components_of_type(a.type);
+        info.type = c >= 1 && c <= 4 ? kTypes[c] : "?";
+      }
+    }
+    info.normalized = a.normalized;
+    info.sparse = a.sparse.isSparse;
+    info.count = a.count;
+    out.push_back(std::move(info));
+  }
+  return out;
+}
+
+int passthrough_channel_count(const Asset& asset, int source_index) {
+  if (!asset.source || source_index < 0 ||
+      static_cast<std::size_t>(source_index) >= asset.source->animations.size())
+    return 0;
+  return static_cast<int>(asset.source->animations[static_cast<std::size_t>(source_index)].passthrough.size());
+}
+
+}  // namespace skelpipe::io

@@ -1,0 +1,463 @@
+#include "skelpipe/io/gltf_writer.h"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <unordered_map>
+
+#include "io/source_document.h"
+#include "io/uri.h"
+#include "skelpipe/io/atomic_file.h"
+
+namespace skelpipe::io {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kFloat = 5126;
+constexpr std::int64_t kPendingView = -2;  // marks new accessors until their bufferView exists
+constexpr std::uint32_t kGlbMagic = 0x46546C67, kChunkJson = 0x4E4F534A, kChunkBin = 0x004E4942;
+
+void align4(std::vector<char>& bytes, char fill = 0) {
+  while (bytes.size() % 4 != 0) bytes.push_back(fill);
+}
+
+// Every place the core spec (and the extensions skelpipe knows) refers to an accessor.
+template <typename F>
+void for_each_accessor_ref(json& doc, F&& f) {
+  auto each_value = [&f](json& obj) {
+    if (obj.is_object())
+      for (auto& [key, ref] : obj.items()) f(ref);
+  };
+  if (auto meshes = doc.find("meshes"); meshes != doc.end() && meshes->is_array())
+    for (json& mesh : *meshes) {
+      auto prims = mesh.find("primitives");
+      if (prims == mesh.end() || !prims->is_array()) continue;
+      for (json& p : *prims) {
+        if (auto a = p.find("attributes"); a != p.end()) each_value(*a);
+        if (auto i = p.find("indices"); i != p.end()) f(*i);
+        if (auto t = p.find("targets"); t != p.end() && t->is_array())
+          for (json& target : *t) each_value(target);
+      }
+    }
+  if (auto skins = doc.find("skins"); skins != doc.end() && skins->is_array())
+    for (json& skin : *skins)
+      if (auto i = skin.find("inverseBindMatrices"); i != skin.end()) f(*i);
+  if (auto anims = doc.find("animations"); anims != doc.end() && anims->is_array())
+    for (json& anim : *anims)
+      if (auto s = anim.find("samplers"); s != anim.end() && s->is_array())
+        for (json& sampler : *s) {
+          if (auto i = sampler.find("input"); i != sampler.end()) f(*i);
+          if (auto o = sampler.find("output"); o != sampler.end()) f(*o);
+        }
+  if (auto nodes = doc.find("nodes"); nodes != doc.end() && nodes->is_array())
+    for (json& node : *nodes)
+      if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
+        each_value(node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]);
+}
+
+// Every place that refers to a bufferView.
+template <typename F>
+void for_each_view_ref(json& doc, F&& f) {
+  if (auto accessors = doc.find("accessors"); accessors != doc.end() && accessors->is_array())
+    for (json& a : *accessors) {
+      if (auto v = a.find("bufferView"); v != a.end()) f(*v);
+      if (auto sp = a.find("sparse"); sp != a.end() && sp->is_object())
+        for (const char* part : {"indices", "values"})
+          if (auto p = sp->find(part); p != sp->end() && p->contains("bufferView"))
+            f((*p)["bufferView"]);
+    }
+  if (auto images = doc.find("images"); images != doc.end() && images->is_array())
+    for (json& image : *images)
+      if (auto v = image.find("bufferView"); v != image.end()) f(*v);
+  if (auto meshes = doc.find("meshes"); meshes != doc.end() && meshes->is_array())
+    for (json& mesh : *meshes)
+      if (auto prims = mesh.find("primitives"); prims != mesh.end() && prims->is_array())
+        for (json& p : *prims)
+          if (p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression"))
+            f(p["extensions"]["KHR_draco_mesh_compression"]["bufferView"]);
+}
+
+template <typename ForEach>
+std::vector<bool> referenced(json& doc, std::size_t count, ForEach for_each) {
+  std::vector<bool> used(count, false);
+  for_each(doc, [&](json& ref) {
+    if (ref.is_number_integer() && ref.get<std::int64_t>() >= 0 &&
+        static_cast<std::size_t>(ref.get<std::int64_t>()) < count)
+      used[static_cast<std::size_t>(ref.get<std::int64_t>())] = true;
+  });
+  return used;
+}
+
+// Removes the entries of doc[array] that were referenced before (`before`) and are not any more
+// (`after`), renumbering every reference. Entries nothing known referred to in the first place
+// are kept: an extension skelpipe does not know may use them.
+template <typename ForEach>
+int drop_unreferenced(json& doc, const char* array, const std::vector<bool>& before,
+                      ForEach for_each) {
+  if (!doc.contains(array)) return 0;
+  json& items = doc[array];
+  const std::size_t count = items.size();
+  std::vector<bool> after = referenced(doc, count, for_each);
+  std::vector<std::int64_t> remap(count, -1);
+  json kept = json::array();
+  for (std::size_t i = 0; i < count; ++i) {
+    bool was = i < before.size() ? before[i] : true;
+    if (was && !after[i]) continue;
+    remap[i] = static_cast<std::int64_t>(kept.size());
+    kept.push_back(std::move(items[i]));
+  }
+  const int dropped = static_cast<int>(count - kept.size());
+  if (dropped == 0) {
+    items = std::move(kept);
+    return 0;
+  }
+  items = std::move(kept);
+  for_each(doc, [&](json& ref) {
+    if (ref.is_number_integer() && ref.get<std::int64_t>() >= 0 &&
+        static_cast<std::size_t>(ref.get<std::int64_t>()) < count)
+      ref = remap[static_cast<std::size_t>(ref.get<std::int64_t>())];
+  });
+  if (items.empty()) doc.erase(array);
+  return dropped;
+}
+
+// New animation data: float accessors packed into one bufferView, key times shared between
+// samplers that have the same ones.
+class AnimationData {
+ public:
+  explicit AnimationData(json& accessors) : accessors_(accessors) {}
+
+  int add_times(const std::vector<double>& times) {
+    std::uint64_t h = hash(times);
+    auto [lo, hi] = shared_times_.equal_range(h);
+    for (auto it = lo; it != hi; ++it)
+      if (*it->second.first == times) return it->second.second;
+    json a = add(times, 1, "SCALAR");
+    a["min"] = json::array({static_cast<float>(times.front())});
+    a["max"] = json::array({static_cast<float>(times.back())});
+    int index = push(std::move(a));
+    shared_times_.emplace(h, std::make_pair(&times, index));
+    return index;
+  }
+
+  // `path` is the path of the channels that use the sampler, if any do.
+  int add_values(const Sampler& s, std::optional<Path> path) {
+    const bool scalar = path ? *path == Path::weights : s.components != 3 && s.components != 4;
+    const char* type = scalar ? "SCALAR" : s.components == 4 ? "VEC4" : "VEC3";
+    return push(add(s.values, scalar ? 1 : s.components, type));
+  }
+
+  // Points the new accessors at bufferView `view_index`, known only once the old accessors and
+  // views are compacted (which also renumbers the new accessors: hence the marker, not indices).
+  static void place(json& accessors, int view_index) {
+    for (json& a : accessors)
+      if (a.value("bufferView", std::int64_t{0}) == kPendingView) a["bufferView"] = view_index;
+  }
+  const std::vector<char>& bytes() const { return bytes_; }
+  bool empty() const { return created_.empty(); }
+
+ private:
+  static std::uint64_t hash(const std::vector<double>& v) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (double d : v) {
+      std::uint64_t bits;
+      std::memcpy(&bits, &d, 8);
+      h = (h ^ bits) * 1099511628211ull;
+    }
+    return h;
+  }
+
+  json add(const std::vector<double>& values, int components, const char* type) {
+    json a = {{"bufferView", kPendingView},
+              {"byteOffset", bytes_.size()},
+              {"componentType", kFloat},
+              {"count", values.size() / static_cast<std::size_t>(components)},
+              {"type", type}};
+    std::size_t at = bytes_.size();
+    bytes_.resize(at + values.size() * 4);
+    char* out = bytes_.data() + at;
+    for (double v : values) {
+      auto f = static_cast<float>(v);
+      std::memcpy(out, &f, 4);
+      out += 4;
+    }
+    return a;
+  }
+
+  int push(json a) {
+    accessors_.push_back(std::move(a));
+    int index = static_cast<int>(accessors_.size() - 1);
+    created_.push_back(index);
+    return index;
+  }
+
+  json& accessors_;
+  std::vector<char> bytes_;
+  std::vector<int> created_;
+  std::unordered_multimap<std::uint64_t, std::pair<const std::vector<double>*, int>> shared_times_;
+};
+
+// A document for a scene built in code (no source file): asset, nodes, skins, scenes.
+json document_for(const Scene& scene) {
+  json doc = {{"asset", {{"version", "2.0"}, {"generator", "skelpipe"}}}};
+  if (!scene.nodes.empty()) {
+    json nodes = json::array();
+    for (const Node& n : scene.nodes) {
+      json node = json::object();
+      if (!n.name.empty()) node["name"] = n.name;
+      if (n.matrix) {
+        json m = json::array();
+        for (int c = 0; c < 4; ++c)
+          for (int r = 0; r < 4; ++r) m.push_back((*n.matrix)[c][r]);
+        node["matrix"] = m;
+      } else {
+        node["translation"] = {n.translation.x, n.translation.y, n.translation.z};
+        node["rotation"] = {n.rotation.x, n.rotation.y, n.rotation.z, n.rotation.w};
+        node["scale"] = {n.scale.x, n.scale.y, n.scale.z};
+      }
+      if (!n.children.empty()) {
+        node["children"] = json::array();
+        for (NodeId c : n.children) node["children"].push_back(c.value);
+      }
+      nodes.push_back(std::move(node));
+    }
+    doc["nodes"] = std::move(nodes);
+  }
+  json scenes = json::array();
+  for (const auto& roots : scene.scenes) {
+    json s = {{"nodes", json::array()}};
+    for (NodeId r : roots) s["nodes"].push_back(r.value);
+    scenes.push_back(std::move(s));
+  }
+  if (scenes.empty() && !scene.nodes.empty()) {
+    json s = {{"nodes", json::array()}};
+    for (std::size_t i = 0; i < scene.nodes.size(); ++i)
+      if (!scene.nodes[i].parent.valid()) s["nodes"].push_back(i);
+    scenes.push_back(std::move(s));
+  }
+  if (!scenes.empty()) {
+    doc["scenes"] = std::move(scenes);
+    doc["scene"] = scene.default_scene >= 0 ? scene.default_scene : 0;
+  }
+  return doc;
+}
+
+Result<std::vector<unsigned char>> read_whole_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail("cannot open ", path.string());
+  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
+}
+
+bool ends_with_glb(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".glb";
+}
+
+}  // namespace
+
+Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& out) {
+  const Scene& scene = asset.scene;
+  const SourceDocument* source = asset.source.get();
+  const std::string out_name = out.string();
+  std::string ext = out.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".glb" && ext != ".gltf")
+    return fail(out_name, ": output must end in .glb or .gltf");
+  const bool binary = ends_with_glb(out);
+  WriteReport report;
+
+  json doc = source ? source->json : document_for(scene);
+  json original_anims = doc.contains("animations") ? doc["animations"] : json::array();
+  const std::size_t original_accessors = doc.contains("accessors") ? doc["accessors"].size() : 0;
+  const std::size_t original_views = doc.contains("bufferViews") ? doc["bufferViews"].size() : 0;
+  const std::vector<bool> accessors_before =
+      referenced(doc, original_accessors, [](json& d, auto&& f) { for_each_accessor_ref(d, f); });
+  const std::vector<bool> views_before =
+      referenced(doc, original_views, [](json& d, auto&& f) { for_each_view_ref(d, f); });
+
+  // Animations: the untouched ones verbatim, the changed ones rebuilt around their pass-through
+  // channels.
+  if (!doc.contains("accessors")) doc["accessors"] = json::array();
+  AnimationData data(doc["accessors"]);
+  json anims = json::array();
+  for (const Animation& a : scene.animations) {
+    const AnimationOrigin* origin =
+        source && a.source_index >= 0 &&
+                static_cast<std::size_t>(a.source_index) < source->animations.size()
+            ? &source->animations[static_cast<std::size_t>(a.source_index)]
+            : nullptr;
+    if (origin && fingerprint(a) == origin->fingerprint) {
+      anims.push_back(original_anims[static_cast<std::size_t>(a.source_index)]);
+      continue;
+    }
+    ++report.animations_rewritten;
+    json anim = origin ? original_anims[static_cast<std::size_t>(a.source_index)] : json::object();
+    if (!a.name.empty()) anim["name"] = a.name;
+    json samplers = json::array(), channels = json::array();
+    std::vector<std::optional<Path>> sampler_path(a.samplers.size());
+    for (const Channel& c : a.channels) sampler_path[static_cast<std::size_t>(c.sampler)] = c.path;
+    for (std::size_t k = 0; k < a.samplers.size(); ++k) {
+      const Sampler& s = a.samplers[k];
+      if (s.times.empty()) return fail(out_name, ": animation \"", a.name, "\" sampler ", k, " has no keys");
+      samplers.push_back({{"input", data.add_times(s.times)},
+                          {"output", data.add_values(s, sampler_path[k])},
+                          {"interpolation", to_string(s.interpolation)}});
+    }
+    for (const Channel& c : a.channels)
+      channels.push_back({{"sampler", c.sampler},
+                          {"target", {{"node", c.node.value}, {"path", to_string(c.path)}}}});
+    if (origin) {
+      std::map<std::int64_t, std::size_t> moved;  // source sampler -> new index
+      const json& src = original_anims[static_cast<std::size_t>(a.source_index)];
+      for (int ci : origin->passthrough) {
+        json ch = src["channels"][static_cast<std::size_t>(ci)];
+        std::int64_t old = ch.value("sampler", std::int64_t{-1});
+        if (old >= 0 && static_cast<std::size_t>(old) < src["samplers"].size()) {
+          auto [it, inserted] = moved.emplace(old, samplers.size());
+          if (inserted) samplers.push_back(src["samplers"][static_cast<std::size_t>(old)]);
+          ch["sampler"] = it->second;
+        }
+        channels.push_back(std::move(ch));
+      }
+    }
+    if (channels.empty()) continue;  // glTF requires at least one channel; the clip is gone
+    anim["samplers"] = std::move(samplers);
+    anim["channels"] = std::move(channels);
+    anims.push_back(std::move(anim));
+  }
+  if (anims.empty()) doc.erase("animations");
+  else doc["animations"] = std::move(anims);
+
+  // Compact: accessors the rewritten animations no longer use, then the bufferViews behind them.
+  report.accessors_dropped = drop_unreferenced(
+      doc, "accessors", accessors_before, [](json& d, auto&& f) { for_each_accessor_ref(d, f); });
+  drop_unreferenced(doc, "bufferViews", views_before,
+                    [](json& d, auto&& f) { for_each_view_ref(d, f); });
+
+  // One buffer: every kept bufferView's bytes, then the new animation data, then (GLB) images.
+  std::vector<char> bin;
+  json views = doc.contains("bufferViews") ? doc["bufferViews"] : json::array();
+  for (json& v : views) {
+    auto b = v.value("buffer", std::int64_t{-1});
+    auto offset = v.value("byteOffset", std::uint64_t{0});
+    auto length = v.value("byteLength", std::uint64_t{0});
+    if (!source || b < 0 || static_cast<std::size_t>(b) >= source->model.buffers.size() ||
+        offset + length > source->model.buffers[static_cast<std::size_t>(b)].data.size())
+      return fail(out_name, ": a bufferView refers to data that was not read");
+    const auto& data_bytes = source->model.buffers[static_cast<std::size_t>(b)].data;
+    align4(bin);
+    v["buffer"] = 0;
+    v["byteOffset"] = bin.size();
+    bin.insert(bin.end(), data_bytes.begin() + static_cast<std::ptrdiff_t>(offset),
+               data_bytes.begin() + static_cast<std::ptrdiff_t>(offset + length));
+  }
+  if (!data.empty()) {
+    align4(bin);
+    json view = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.bytes().size()}};
+    bin.insert(bin.end(), data.bytes().begin(), data.bytes().end());
+    AnimationData::place(doc["accessors"], static_cast<int>(views.size()));
+    views.push_back(std::move(view));
+  }
+  if (doc.contains("accessors") && doc["accessors"].empty()) doc.erase("accessors");
+
+  const std::filesystem::path source_dir = source ? source->path.parent_path() : std::filesystem::path();
+  const std::filesystem::path out_dir = out.parent_path();
+  if (auto images = doc.find("images"); images != doc.end() && images->is_array()) {
+    for (std::size_t i = 0; i < images->size(); ++i) {
+      json& image = (*images)[i];
+      if (!image.contains("uri") || !image["uri"].is_string()) continue;
+      const std::string uri = image["uri"].get<std::string>();
+      std::optional<std::vector<unsigned char>> bytes;
+      std::string mime;
+      if (is_data_uri(uri)) {
+        if (!binary) continue;  // a data URI is fine in .gltf
+        bytes = decode_data_uri(uri, &mime);
+        if (!bytes) return fail(out_name, ": images[", i, "].uri: malformed data URI");
+      } else {
+        std::filesystem::path file = source_dir / uri_to_path(uri);
+        if (binary) {
+          if (auto read = read_whole_file(file)) {
+            bytes = std::move(*read);
+            mime = image.value("mimeType", mime_from_extension(file));
+          } else {
+            report.warnings.push_back("images[" + std::to_string(i) + "].uri: \"" + uri +
+                                      "\" not found; the .glb refers to it by URI");
+          }
+        }
+        if (!bytes) {
+          // Keep it external, reachable from where the output is written.
+          std::error_code ec;
+          std::filesystem::path rel = std::filesystem::relative(
+              std::filesystem::absolute(file, ec), std::filesystem::absolute(out_dir.empty() ? "." : out_dir, ec), ec);
+          if (!ec && !rel.empty()) image["uri"] = path_to_uri(rel);
+          continue;
+        }
+      }
+      align4(bin);
+      json view = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes->size()}};
+      bin.insert(bin.end(), bytes->begin(), bytes->end());
+      views.push_back(std::move(view));
+      image.erase("uri");
+      image["bufferView"] = views.size() - 1;
+      if (!mime.empty()) image["mimeType"] = mime;
+    }
+  }
+  if (views.empty()) doc.erase("bufferViews");
+  else doc["bufferViews"] = std::move(views);
+
+  const std::filesystem::path bin_path = std::filesystem::path(out).replace_extension(".bin");
+  if (bin.empty()) {
+    doc.erase("buffers");
+  } else {
+    json buffer = json::object();
+    if (doc.contains("buffers") && !doc["buffers"].empty()) {
+      const json& first = doc["buffers"][0];
+      for (const char* key : {"name", "extras", "extensions"})
+        if (first.contains(key)) buffer[key] = first[key];
+    }
+    align4(bin);
+    buffer["byteLength"] = bin.size();
+    if (!binary) buffer["uri"] = path_to_uri(bin_path.filename());
+    doc["buffers"] = json::array({std::move(buffer)});
+  }
+
+  std::string text = doc.dump(binary ? -1 : 2, ' ', false, json::error_handler_t::replace);
+  if (binary) {
+    while (text.size() % 4 != 0) text.push_back(' ');
+    std::vector<char> glb;
+    auto put = [&glb](std::uint32_t v) {
+      char b[4];
+      std::memcpy(b, &v, 4);
+      glb.insert(glb.end(), b, b + 4);
+    };
+    std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+    if (total > 0xFFFFFFFFull) return fail(out_name, ": a .glb cannot exceed 4 GiB");
+    put(kGlbMagic);
+    put(2);
+    put(static_cast<std::uint32_t>(total));
+    put(static_cast<std::uint32_t>(text.size()));
+    put(kChunkJson);
+    glb.insert(glb.end(), text.begin(), text.end());
+    if (!bin.empty()) {
+      put(static_cast<std::uint32_t>(bin.size()));
+      put(kChunkBin);
+      glb.insert(glb.end(), bin.begin(), bin.end());
+    }
+    report.bytes = glb.size();
+    if (Status s = write_file_atomic(out, glb); !s) return s.error();
+  } else {
+    text.push_back('\n');
+    std::vector<PendingFile> files;
+    if (!bin.empty()) files.push_back({bin_path, bin});
+    files.push_back({out, std::span<const char>(text.data(), text.size())});
+    report.bytes = text.size() + bin.size();
+    if (Status s = write_files_atomic(files); !s) return s.error();
+  }
+  return report;
+}
+
+}  // namespace skelpipe::io

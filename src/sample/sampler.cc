@@ -1,0 +1,73 @@
+#include "skelpipe/sample/sampler.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "skelpipe/math/slerp.h"
+
+namespace skelpipe {
+
+std::size_t find_key(std::span<const double> times, double t, std::size_t hint) {
+  const std::size_t n = times.size();
+  if (n < 2 || !(t > times[0])) return 0;
+  if (t >= times[n - 1]) return n - 1;
+  if (hint < n - 1 && times[hint] <= t) {
+    if (t < times[hint + 1]) return hint;
+    if (hint + 2 < n && t < times[hint + 2]) return hint + 1;
+  }
+  auto it = std::upper_bound(times.begin(), times.end(), t);
+  return static_cast<std::size_t>(it - times.begin()) - 1;
+}
+
+namespace {
+
+void normalize(std::span<double> q) {
+  double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (n > 0)
+    for (double& c : q) c /= n;
+}
+
+}  // namespace
+
+void evaluate(const Sampler& s, bool rotation, double t, std::span<double> out, std::size_t* hint) {
+  const std::size_t n = s.key_count();
+  const auto c = static_cast<std::size_t>(s.components);
+  if (n == 0) return;
+  const std::size_t k = find_key(s.times, t, hint ? *hint : 0);
+  if (hint) *hint = k;
+  const bool cubic = s.interpolation == Interpolation::cubic_spline;
+  // Clamped ends, and STEP: the key's own value.
+  if (n == 1 || t <= s.times[0] || t >= s.times[n - 1] || s.interpolation == Interpolation::step) {
+    std::span<const double> v = s.value(k);
+    std::copy(v.begin(), v.end(), out.begin());
+    if (rotation) normalize(out);
+    return;
+  }
+  const double t0 = s.times[k], t1 = s.times[k + 1];
+  const double td = t1 - t0;
+  const double u = (t - t0) / td;
+  if (!cubic) {
+    std::span<const double> a = s.value(k), b = s.value(k + 1);
+    if (rotation) {
+      Quat q = slerp(Quat::xyzw(a[0], a[1], a[2], a[3]).normalized(),
+                     Quat::xyzw(b[0], b[1], b[2], b[3]).normalized(), u);
+      out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+      return;
+    }
+    for (std::size_t i = 0; i < c; ++i) out[i] = a[i] + u * (b[i] - a[i]);
+    return;
+  }
+  // Appendix C, cubic Hermite spline: p(u) = (2u^3 - 3u^2 + 1) v_k + td (u^3 - 2u^2 + u) b_k
+  //                                       + (-2u^3 + 3u^2) v_k+1 + td (u^3 - u^2) a_k+1,
+  // keys stored as (in-tangent a, value v, out-tangent b).
+  const double u2 = u * u, u3 = u2 * u;
+  const double h00 = 2 * u3 - 3 * u2 + 1, h10 = td * (u3 - 2 * u2 + u);
+  const double h01 = -2 * u3 + 3 * u2, h11 = td * (u3 - u2);
+  const double* key0 = s.values.data() + k * 3 * c;
+  const double* key1 = key0 + 3 * c;
+  for (std::size_t i = 0; i < c; ++i)
+    out[i] = h00 * key0[c + i] + h10 * key0[2 * c + i] + h01 * key1[c + i] + h11 * key1[i];
+  if (rotation) normalize(out);
+}
+
+}  // namespace skelpipe

@@ -1,0 +1,41 @@
+include(GoogleTest)
+
+# One test binary per module (tests/<module>/*_test.cc), as the style guide asks.
+function(skelpipe_module_tests module)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(skelpipe_${module}_tests ${sources})
+  target_include_directories(skelpipe_${module}_tests PRIVATE ${PROJECT_SOURCE_DIR}/src
+                                                              ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(skelpipe_${module}_tests PRIVATE skelpipe::core GTest::gtest_main
+                                                         skelpipe_warnings ${ARGN})
+  target_compile_definitions(skelpipe_${module}_tests PRIVATE
+      SKELPIPE_CORPUS_DIR="${SKELPIPE_CORPUS_DIR}"
+      SKELPIPE_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/fixtures")
+  gtest_discover_tests(skelpipe_${module}_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "SKELPIPE_CORPUS_DIR=${SKELPIPE_CORPUS_DIR}")
+endfunction()
+
+# The third-party corpus lives beside the repository (../shared/corpus), never inside it.
+set(SKELPIPE_CORPUS_DIR "${PROJECT_SOURCE_DIR}/../shared/corpus" CACHE PATH
+    "Folder of the shared glTF corpus")
+
+skelpipe_module_tests(math)
+skelpipe_module_tests(model)
+skelpipe_module_tests(io nlohmann_json::nlohmann_json)
+skelpipe_module_tests(sample)
+
+# Tests that run the skelpipe executable against independent references (Python: numpy, scipy;
+# Node: the Khronos glTF-Validator). They find the binary and the corpus through the environment.
+set(SKELPIPE_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 (has numpy and scipy)")
+file(GLOB skelpipe_py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.py
+                                              ${CMAKE_CURRENT_SOURCE_DIR}/acceptance/test_*.py)
+foreach(script ${skelpipe_py_tests})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME py.${name} COMMAND ${SKELPIPE_PYTHON} ${script})
+  set_tests_properties(py.${name} PROPERTIES
+      ENVIRONMENT "SKELPIPE_BIN=$<TARGET_FILE:skelpipe>;SKELPIPE_CORPUS_DIR=${SKELPIPE_CORPUS_DIR};SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR};SKELPIPE_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tests/tools"
+      TIMEOUT 900)
+endforeach()

@@ -39,25 +39,39 @@ json describe(const io::Asset& asset) {
     for (NodeId r : scene.scenes[s]) roots.push_back(r.value);
     out["scenes"].push_back({{"index", s}, {"roots", roots}, {"default", static_cast<int>(s) == scene.default_scene}});
   }
-  const std::vector<int> depth = node_depths(scene);
   out["skins"] = json::array();
   for (std::size_t s = 0; s < scene.skins.size(); ++s) {
     const Skin& skin = scene.skins[s];
-    // Depth inside the skin: joints whose parent is not a joint of this skin start at 0.
-    std::map<int, int> skin_depth;
-    int max_depth = 0;
+    // The joint tree in hierarchy order (depth first from the joints whose parent is not a joint
+    // of this skin), with depth counted inside the skin.
+    std::vector<int> joint_of(scene.nodes.size(), -1);
+    for (std::size_t j = 0; j < skin.joints.size(); ++j)
+      joint_of[static_cast<std::size_t>(skin.joints[j].value)] = static_cast<int>(j);
     json joints = json::array();
-    std::vector<bool> in_skin(scene.nodes.size(), false);
-    for (NodeId j : skin.joints) in_skin[static_cast<std::size_t>(j.value)] = true;
-    for (std::size_t j = 0; j < skin.joints.size(); ++j) {
-      NodeId id = skin.joints[j];
-      int d = 0;
-      for (NodeId p = scene.node(id).parent; p.valid(); p = scene.node(p).parent)
-        if (in_skin[static_cast<std::size_t>(p.value)]) ++d;
-      max_depth = std::max(max_depth, d);
-      NodeId parent = scene.node(id).parent;
-      joints.push_back({{"joint", j}, {"node", id.value}, {"name", scene.node(id).name}, {"depth", d},
-                        {"parent_node", parent.valid() ? json(parent.value) : json(nullptr)}});
+    int max_depth = 0;
+    std::vector<std::pair<NodeId, int>> stack;  // (node, depth), iterative: rigs can be deep
+    for (auto it = skin.joints.rbegin(); it != skin.joints.rend(); ++it) {
+      NodeId parent = scene.node(*it).parent;
+      bool root = true;
+      for (NodeId p = parent; p.valid(); p = scene.node(p).parent)
+        if (joint_of[static_cast<std::size_t>(p.value)] >= 0) { root = false; break; }
+      if (root) stack.emplace_back(*it, 0);
+    }
+    std::vector<bool> listed(scene.nodes.size(), false);
+    while (!stack.empty()) {
+      auto [id, d] = stack.back();
+      stack.pop_back();
+      const int j = joint_of[static_cast<std::size_t>(id.value)];
+      if (j >= 0 && !listed[static_cast<std::size_t>(id.value)]) {
+        listed[static_cast<std::size_t>(id.value)] = true;
+        max_depth = std::max(max_depth, d);
+        NodeId parent = scene.node(id).parent;
+        joints.push_back({{"joint", j}, {"node", id.value}, {"name", scene.node(id).name}, {"depth", d},
+                          {"parent_node", parent.valid() ? json(parent.value) : json(nullptr)}});
+      }
+      const auto& children = scene.node(id).children;
+      for (auto c = children.rbegin(); c != children.rend(); ++c)
+        stack.emplace_back(*c, j >= 0 ? d + 1 : d);
     }
     out["skins"].push_back({{"index", s},
                             {"name", skin.name},
@@ -66,7 +80,6 @@ json describe(const io::Asset& asset) {
                             {"max_depth", max_depth},
                             {"joints", joints}});
   }
-  (void)depth;
   out["animations"] = json::array();
   for (std::size_t i = 0; i < scene.animations.size(); ++i) {
     const Animation& a = scene.animations[i];

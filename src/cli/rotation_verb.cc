@@ -129,10 +129,10 @@ std::optional<double> parse_number(std::string_view text) {
 double clean(double v) { return v + 0.0; }
 
 struct Report {
-  Quat quat;                 // canonical, w >= 0
+  Quat quat;  // canonical, w >= 0
   Mat3 matrix;
-  Vec3 rotvec;               // in output units
-  double angle;              // in output units
+  Vec3 rotvec;   // in output units
+  double angle;  // in output units
   Vec3 axis;
   std::vector<std::pair<EulerSequence, EulerDecomposition>> euler;  // angles in output units
 };
@@ -189,7 +189,8 @@ void print_text(const Report& rep, bool degrees) {
   std::printf("rotation (active, column vectors; angles in %s)\n", degrees ? "degrees" : "radians");
   row("quaternion (x, y, z, w)", {rep.quat.x, rep.quat.y, rep.quat.z, rep.quat.w});
   for (int r = 0; r < 3; ++r)
-    row(r == 0 ? "matrix (row by row)" : "", {rep.matrix[0][r], rep.matrix[1][r], rep.matrix[2][r]});
+    row(r == 0 ? "matrix (row by row)" : "",
+        {rep.matrix[0][r], rep.matrix[1][r], rep.matrix[2][r]});
   row(rotvec_label.c_str(), {rep.rotvec.x, rep.rotvec.y, rep.rotvec.z});
   row(angle_label.c_str(), {rep.angle});
   row("axis", {rep.axis.x, rep.axis.y, rep.axis.z});
@@ -247,7 +248,8 @@ int run_rotation(const RotationArgs& args) {
   std::vector<double> v;
   for (std::size_t i = 0; i < texts.size(); ++i) {
     const std::optional<double> x = parse_number(texts[i]);
-    if (!x) return usage_error("value " + std::to_string(i + 1) + " '" + texts[i] + "' is not a number");
+    if (!x)
+      return usage_error("value " + std::to_string(i + 1) + " '" + texts[i] + "' is not a number");
     if (!std::isfinite(*x))
       return data_error("value " + std::to_string(i + 1) + " '" + texts[i] + "' is not finite");
     v.push_back(*x);

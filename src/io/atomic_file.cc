@@ -44,6 +44,9 @@ Status write_files_atomic(std::span<const PendingFile> files) {
     std::error_code ec;
     std::filesystem::rename(temporaries[i], files[i].destination, ec);
     if (ec) {
+      // The files belong together: those already in place are useless without this one.
+      std::error_code ignored;
+      for (std::size_t k = 0; k < i; ++k) std::filesystem::remove(files[k].destination, ignored);
       discard();
       return fail(files[i].destination.string(), ": cannot rename the temporary file into place: ",
                   ec.message());

@@ -130,7 +130,9 @@ Status check_buffers(const json& doc, const Container& c, const std::filesystem:
     if (is_data_uri(u)) {
       auto size = data_uri_decoded_size(u);
       if (!size) return fail(at, ".uri: data URI is not base64");
-      if (declared > *size)
+      // tinygltf takes a data URI only when it holds exactly byteLength bytes; say so here, where
+      // the buffer can be named (its own message quotes the whole URI).
+      if (declared != *size)
         return fail(at, ".byteLength: ", declared, " bytes declared, the data URI holds ", *size);
       continue;
     }
@@ -428,7 +430,8 @@ Result<int> index_field(const json& obj, const char* key, const std::string& at)
 
 // Reads samplers[index] as the sampler of a `path` channel on `target`.
 Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, Path path,
-                             const Node& target, const std::string& at) {
+                             const Node& target, const std::string& at,
+                             std::vector<std::string>& warnings) {
   Sampler s;
   auto interpolation = interpolation_of(sampler, at);
   if (!interpolation) return interpolation.error();
@@ -478,11 +481,26 @@ Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, 
     if (!std::isfinite(output->values[v]))
       return fail(out_at, ": key ", v / s.stride(), " has a non-finite value");
   s.values = std::move(output->values);
+  if (path == Path::rotation && s.interpolation != Interpolation::cubic_spline) {
+    // Keys are rotations: make them unit once here so that sampling never has to. Quantised
+    // (normalized integer) keys are off unit length by design; float keys that are off by more
+    // than the tolerance are worth a word.
+    for (std::size_t k = 0; k < s.key_count(); ++k) {
+      double* q = s.values.data() + 4 * k;
+      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      if (!(norm > kMinQuatNorm))
+        return fail(out_at, ": key ", k, " (t=", s.times[k], ") is a zero quaternion");
+      if (!output->normalized && std::abs(norm - 1.0) > kUnitNormTolerance)
+        warnings.push_back(out_at + ": key " + std::to_string(k) + " quaternion norm " +
+                           std::to_string(norm) + ", normalised");
+      for (int c = 0; c < 4; ++c) q[c] /= norm;
+    }
+  }
   return s;
 }
 
 Status read_animations(const json& doc, const tinygltf::Model& model, Scene& scene,
-                       std::vector<AnimationOrigin>& origins) {
+                       std::vector<AnimationOrigin>& origins, std::vector<std::string>& warnings) {
   auto it = doc.find("animations");
   if (it == doc.end()) return Status::ok();
   if (!it->is_array()) return fail("animations: not an array");
@@ -529,7 +547,7 @@ Status read_animations(const json& doc, const tinygltf::Model& model, Scene& sce
       const std::string sat = at + ".samplers[" + std::to_string(*sampler) + "]";
       if (ms < 0) {
         auto s = read_sampler(model, samplers[static_cast<std::size_t>(*sampler)], *path,
-                              target_node, sat);
+                              target_node, sat, warnings);
         if (!s) return s.error();
         ms = static_cast<int>(anim.samplers.size());
         anim.samplers.push_back(std::move(*s));
@@ -607,8 +625,11 @@ Result<Asset> read_gltf(const std::filesystem::path& path) {
       return s.error().at(file);
   if (Status s = read_nodes(source->model, asset.scene, asset.warnings); !s) return s.error().at(file);
   if (Status s = read_skins(source->model, asset.scene); !s) return s.error().at(file);
-  if (Status s = read_animations(source->json, source->model, asset.scene, source->animations); !s)
+  if (Status s = read_animations(source->json, source->model, asset.scene, source->animations,
+                                 asset.warnings); !s)
     return s.error().at(file);
+  source->nodes = asset.scene.nodes;
+  source->skins = asset.scene.skins;
   asset.source = std::move(source);
   return asset;
 }

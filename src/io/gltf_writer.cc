@@ -124,11 +124,20 @@ int drop_unreferenced(json& doc, const char* array, const std::vector<bool>& bef
   return dropped;
 }
 
-// New animation data: float accessors packed into one bufferView, key times shared between
-// samplers that have the same ones.
-class AnimationData {
+// New data (animations, and inverse bind matrices of a scene built in code): float accessors
+// packed into one bufferView, key times shared between samplers that have the same ones.
+class NewData {
  public:
-  explicit AnimationData(json& accessors) : accessors_(accessors) {}
+  explicit NewData(json& accessors) : accessors_(accessors) {}
+
+  int add_matrices(const std::vector<Mat4>& matrices) {
+    std::vector<double> values;
+    values.reserve(matrices.size() * 16);
+    for (const Mat4& m : matrices)
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) values.push_back(m[c][r]);
+    return push(add(values, 16, "MAT4"));
+  }
 
   int add_times(const std::vector<double>& times) {
     std::uint64_t h = hash(times);
@@ -200,32 +209,115 @@ class AnimationData {
   std::unordered_multimap<std::uint64_t, std::pair<const std::vector<double>*, int>> shared_times_;
 };
 
-// A document for a scene built in code (no source file): asset, nodes, skins, scenes.
-json document_for(const Scene& scene) {
-  json doc = {{"asset", {{"version", "2.0"}, {"generator", "skelpipe"}}}};
-  if (!scene.nodes.empty()) {
-    json nodes = json::array();
-    for (const Node& n : scene.nodes) {
-      json node = json::object();
-      if (!n.name.empty()) node["name"] = n.name;
-      if (n.matrix) {
-        json m = json::array();
-        for (int c = 0; c < 4; ++c)
-          for (int r = 0; r < 4; ++r) m.push_back((*n.matrix)[c][r]);
-        node["matrix"] = m;
-      } else {
-        node["translation"] = {n.translation.x, n.translation.y, n.translation.z};
-        node["rotation"] = {n.rotation.x, n.rotation.y, n.rotation.z, n.rotation.w};
-        node["scale"] = {n.scale.x, n.scale.y, n.scale.z};
-      }
-      if (!n.children.empty()) {
-        node["children"] = json::array();
-        for (NodeId c : n.children) node["children"].push_back(c.value);
-      }
-      nodes.push_back(std::move(node));
-    }
-    doc["nodes"] = std::move(nodes);
+// Sets a node's transform properties in `node` from the model: its matrix, or T, R and S.
+void put_transform(json& node, const Node& n) {
+  node.erase("matrix");
+  node.erase("translation");
+  node.erase("rotation");
+  node.erase("scale");
+  if (n.matrix) {
+    json m = json::array();
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) m.push_back((*n.matrix)[c][r]);
+    node["matrix"] = m;
+    return;
   }
+  if (n.translation != Vec3(0.0)) node["translation"] = {n.translation.x, n.translation.y, n.translation.z};
+  if (!(n.rotation == Quat())) node["rotation"] = {n.rotation.x, n.rotation.y, n.rotation.z, n.rotation.w};
+  if (n.scale != Vec3(1.0)) node["scale"] = {n.scale.x, n.scale.y, n.scale.z};
+}
+
+bool same_transform(const Node& a, const Node& b) {
+  return a.translation == b.translation && a.rotation == b.rotation && a.scale == b.scale &&
+         a.matrix == b.matrix;
+}
+
+json node_json(const Node& n) {
+  json node = json::object();
+  if (!n.name.empty()) node["name"] = n.name;
+  put_transform(node, n);
+  if (!n.children.empty()) {
+    node["children"] = json::array();
+    for (NodeId c : n.children) node["children"].push_back(c.value);
+  }
+  if (n.skin >= 0) node["skin"] = n.skin;
+  return node;
+}
+
+// Brings doc's nodes up to date with the scene: nodes as read (`read`) are patched where a stage
+// changed them (transform, name, children); nodes past them are new and appended, new roots
+// joining the default scene.
+void patch_nodes(json& doc, const Scene& scene, const std::vector<Node>& read) {
+  if (scene.nodes.empty()) return;
+  json& nodes = doc["nodes"];
+  if (!nodes.is_array()) nodes = json::array();
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
+    const Node& now = scene.nodes[i];
+    if (i >= read.size()) {
+      nodes.push_back(node_json(now));
+      continue;
+    }
+    json& node = nodes[i];
+    const Node& was = read[i];
+    if (!same_transform(now, was)) {
+      // A stage that moved a node given as a matrix changed its TRS: write that instead.
+      Node changed = now;
+      if (now.matrix && was.matrix && *now.matrix == *was.matrix) changed.matrix.reset();
+      put_transform(node, changed);
+    }
+    if (now.name != was.name) node["name"] = now.name;
+    if (now.children != was.children) {
+      node["children"] = json::array();
+      for (NodeId c : now.children) node["children"].push_back(c.value);
+      if (now.children.empty()) node.erase("children");
+    }
+  }
+  std::vector<bool> in_scene(scene.nodes.size(), false);
+  if (doc.contains("scenes"))
+    for (const json& s : doc["scenes"])
+      for (const json& n : s.value("nodes", json::array()))
+        if (n.is_number_integer() && n.get<std::size_t>() < in_scene.size()) in_scene[n.get<std::size_t>()] = true;
+  for (std::size_t i = read.size(); i < scene.nodes.size(); ++i) {
+    if (scene.nodes[i].parent.valid() || in_scene[i]) continue;
+    if (!doc.contains("scenes") || doc["scenes"].empty()) doc["scenes"] = json::array({{{"nodes", json::array()}}});
+    const std::size_t target = doc.value("scene", 0);
+    doc["scenes"][target < doc["scenes"].size() ? target : 0]["nodes"].push_back(i);
+    if (!doc.contains("scene")) doc["scene"] = 0;
+  }
+}
+
+// Likewise for skins; changed inverse bind matrices become new data.
+template <typename NewMatrices>
+void patch_skins(json& doc, const Scene& scene, const std::vector<Skin>& read, NewMatrices&& add_matrices) {
+  if (scene.skins.empty()) return;
+  json& skins = doc["skins"];
+  if (!skins.is_array()) skins = json::array();
+  for (std::size_t i = 0; i < scene.skins.size(); ++i) {
+    const Skin& now = scene.skins[i];
+    const Skin* was = i < read.size() ? &read[i] : nullptr;
+    if (!was) skins.push_back(json::object());
+    json& skin = skins[i];
+    if (!was || now.joints != was->joints) {
+      skin["joints"] = json::array();
+      for (NodeId j : now.joints) skin["joints"].push_back(j.value);
+    }
+    if (!was || now.name != was->name) {
+      if (now.name.empty()) skin.erase("name");
+      else skin["name"] = now.name;
+    }
+    if (!was || now.skeleton != was->skeleton) {
+      if (now.skeleton.valid()) skin["skeleton"] = now.skeleton.value;
+      else skin.erase("skeleton");
+    }
+    if (!was || now.inverse_bind_matrices != was->inverse_bind_matrices) {
+      if (now.inverse_bind_matrices.empty()) skin.erase("inverseBindMatrices");  // identity
+      else skin["inverseBindMatrices"] = add_matrices(now.inverse_bind_matrices);
+    }
+  }
+}
+
+// The scenes of a scene built in code: as given, else one holding every root.
+json scenes_for(const Scene& scene) {
   json scenes = json::array();
   for (const auto& roots : scene.scenes) {
     json s = {{"nodes", json::array()}};
@@ -238,11 +330,7 @@ json document_for(const Scene& scene) {
       if (!scene.nodes[i].parent.valid()) s["nodes"].push_back(i);
     scenes.push_back(std::move(s));
   }
-  if (!scenes.empty()) {
-    doc["scenes"] = std::move(scenes);
-    doc["scene"] = scene.default_scene >= 0 ? scene.default_scene : 0;
-  }
-  return doc;
+  return scenes;
 }
 
 Result<std::vector<unsigned char>> read_whole_file(const std::filesystem::path& path) {
@@ -270,7 +358,11 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
   const bool binary = ends_with_glb(out);
   WriteReport report;
 
-  json doc = source ? source->json : document_for(scene);
+  json doc = source ? source->json : json{{"asset", {{"version", "2.0"}, {"generator", "skelpipe"}}}};
+  if (!source && !scene.nodes.empty()) {
+    doc["scenes"] = scenes_for(scene);
+    doc["scene"] = scene.default_scene >= 0 ? scene.default_scene : 0;
+  }
   json original_anims = doc.contains("animations") ? doc["animations"] : json::array();
   const std::size_t original_accessors = doc.contains("accessors") ? doc["accessors"].size() : 0;
   const std::size_t original_views = doc.contains("bufferViews") ? doc["bufferViews"].size() : 0;
@@ -279,10 +371,19 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
   const std::vector<bool> views_before =
       referenced(doc, original_views, [](json& d, auto&& f) { for_each_view_ref(d, f); });
 
+  if (!doc.contains("accessors")) doc["accessors"] = json::array();
+  NewData data(doc["accessors"]);
+
+  // Nodes and skins: what a stage changed is patched into the file's own objects; a scene built in
+  // code has no objects yet, so all of it is new.
+  static const std::vector<Node> kNoNodes;
+  static const std::vector<Skin> kNoSkins;
+  patch_nodes(doc, scene, source ? source->nodes : kNoNodes);
+  patch_skins(doc, scene, source ? source->skins : kNoSkins,
+              [&data](const std::vector<Mat4>& m) { return data.add_matrices(m); });
+
   // Animations: the untouched ones verbatim, the changed ones rebuilt around their pass-through
   // channels.
-  if (!doc.contains("accessors")) doc["accessors"] = json::array();
-  AnimationData data(doc["accessors"]);
   json anims = json::array();
   for (const Animation& a : scene.animations) {
     const AnimationOrigin* origin =
@@ -294,6 +395,8 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
       anims.push_back(original_anims[static_cast<std::size_t>(a.source_index)]);
       continue;
     }
+    const bool has_channels = !a.channels.empty() || (origin && !origin->passthrough.empty());
+    if (!has_channels) continue;  // glTF requires at least one channel: the clip is gone, data too
     ++report.animations_rewritten;
     json anim = origin ? original_anims[static_cast<std::size_t>(a.source_index)] : json::object();
     if (!a.name.empty()) anim["name"] = a.name;
@@ -324,7 +427,6 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
         channels.push_back(std::move(ch));
       }
     }
-    if (channels.empty()) continue;  // glTF requires at least one channel; the clip is gone
     anim["samplers"] = std::move(samplers);
     anim["channels"] = std::move(channels);
     anims.push_back(std::move(anim));
@@ -359,7 +461,7 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
     align4(bin);
     json view = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.bytes().size()}};
     bin.insert(bin.end(), data.bytes().begin(), data.bytes().end());
-    AnimationData::place(doc["accessors"], static_cast<int>(views.size()));
+    NewData::place(doc["accessors"], static_cast<int>(views.size()));
     views.push_back(std::move(view));
   }
   if (doc.contains("accessors") && doc["accessors"].empty()) doc.erase("accessors");

@@ -29,6 +29,8 @@ class SourceDocument {
   nlohmann::json json;   // the glTF JSON exactly as in the file
   tinygltf::Model model; // typed view of the same JSON; owns the resolved buffer bytes
   std::vector<AnimationOrigin> animations;  // one per source animation
+  std::vector<Node> nodes;                  // the nodes as read: a scene node that differs is patched
+  std::vector<Skin> skins;                  // the skins as read, likewise
 };
 
 // A 64-bit fingerprint of everything the writer would put in the file for `animation`.

@@ -18,7 +18,14 @@ Quat Quat::xyzw(double x_, double y_, double z_, double w_) {
 
 Quat Quat::identity() { return Quat{}; }
 
-double Quat::norm() const { return std::hypot(std::hypot(x, y), std::hypot(z, w)); }
+// norm() sits on the sampling hot path (three calls per slerp) and hypot is several times slower
+// than a square root, so the sum of squares is used whenever it cannot have under- or overflowed;
+// only extreme magnitudes take the careful path.
+double Quat::norm() const {
+  const double n2 = x * x + y * y + z * z + w * w;
+  if (n2 > 1e-290 && n2 < 1e290) return std::sqrt(n2);
+  return std::hypot(std::hypot(x, y), std::hypot(z, w));
+}
 
 Quat Quat::normalized() const {
   const double n = norm();

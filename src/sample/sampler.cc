@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "skelpipe/math/slerp.h"
 
@@ -21,10 +22,19 @@ std::size_t find_key(std::span<const double> times, double t, std::size_t hint) 
 
 namespace {
 
+// Makes q unit length when it is not already (to the last bits): io/ stores keys unit, so this is
+// a comparison for them, and a division only for quantised data or callers' own samplers.
 void normalize(std::span<double> q) {
-  double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  if (n > 0)
-    for (double& c : q) c /= n;
+  const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  if (std::abs(n2 - 1.0) <= 4 * std::numeric_limits<double>::epsilon() || !(n2 > 0)) return;
+  const double inv = 1.0 / std::sqrt(n2);
+  for (double& c : q) c *= inv;
+}
+
+Quat unit_quat(std::span<const double> v) {
+  double q[4] = {v[0], v[1], v[2], v[3]};
+  normalize(q);
+  return Quat::xyzw(q[0], q[1], q[2], q[3]);
 }
 
 }  // namespace
@@ -49,8 +59,7 @@ void evaluate(const Sampler& s, bool rotation, double t, std::span<double> out, 
   if (!cubic) {
     std::span<const double> a = s.value(k), b = s.value(k + 1);
     if (rotation) {
-      Quat q = slerp(Quat::xyzw(a[0], a[1], a[2], a[3]).normalized(),
-                     Quat::xyzw(b[0], b[1], b[2], b[3]).normalized(), u);
+      Quat q = slerp(unit_quat(a), unit_quat(b), u);
       out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
       return;
     }

@@ -539,7 +539,6 @@ class Gltf:
         which: "all" = every channel's input; "nodes" = channels that target node TRS/weights
         (KHR_animation_pointer node pointers included); "plain" = channels that are not
         KHR_animation_pointer channels."""
-        anim = self.animations[anim_index]
         chans = self.channels(anim_index, pointer=True)
         inputs = set()
         for ch in chans:
@@ -549,7 +548,6 @@ class Gltf:
             if which == "plain" and ch.pointer is not None:
                 continue
             inputs.add(ch.sampler["input"])
-        del anim
         if not inputs:
             return np.zeros(0)
         allt = np.concatenate([self.accessor(i)[:, 0] for i in sorted(inputs)])

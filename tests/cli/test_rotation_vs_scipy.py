@@ -119,9 +119,9 @@ class RotationVsScipy(unittest.TestCase):
             self.assertEqual(list(axis), [1.0, 0.0, 0.0])  # identity: x by convention
         else:
             self.assertLess(rot_distance(Rotation.from_rotvec(axis * angle), ref), ROT_TOL)
-        if abs(angle - math.pi) < 1e-12:
-            first_nonzero = next(c for c in axis if abs(c) > 1e-12)
-            self.assertGreater(first_nonzero, 0.0)  # deterministic sign at 180 degrees
+        if q[3] == 0.0:  # exactly 180 degrees: the axis sign is a convention, not the data's
+            first_nonzero = next(c for c in axis if c != 0.0)
+            self.assertGreater(first_nonzero, 0.0)
 
         # All 24 Euler decompositions.
         self.assertEqual(sorted(rep["euler"]), sorted(SEQUENCES))
@@ -164,17 +164,19 @@ class RotationVsScipy(unittest.TestCase):
     @staticmethod
     def rotations():
         diag = np.ones(3) / math.sqrt(3)
+        skew = np.array([0.36, 0.48, 0.8])  # unit
         cases = [
             ("identity", Rotation.identity()),
             ("180 about x", Rotation.from_rotvec([math.pi, 0, 0])),
             ("180 about y", Rotation.from_rotvec([0, math.pi, 0])),
             ("180 about z", Rotation.from_rotvec([0, 0, math.pi])),
             ("180 about the diagonal", Rotation.from_rotvec(math.pi * diag)),
-            ("180 about (1, -1, 0)", Rotation.from_rotvec(math.pi * np.array([1, -1, 0]) / math.sqrt(2))),
-            ("pi - 1e-6 about a skew axis", Rotation.from_rotvec((math.pi - 1e-6) * np.array([0.36, 0.48, 0.8]))),
+            ("180 about (1, -1, 0)",
+             Rotation.from_rotvec(math.pi * np.array([1, -1, 0]) / math.sqrt(2))),
+            ("pi - 1e-6 about a skew axis", Rotation.from_rotvec((math.pi - 1e-6) * skew)),
             ("90 about x", Rotation.from_rotvec([math.pi / 2, 0, 0])),
             ("1e-9 rad about x", Rotation.from_rotvec([1e-9, 0, 0])),
-            ("1e-9 rad about a skew axis", Rotation.from_rotvec(1e-9 * np.array([0.36, -0.48, 0.8]))),
+            ("1e-9 rad about a skew axis", Rotation.from_rotvec(1e-9 * skew)),
         ]
         rng = np.random.default_rng(SEED)
         for i in range(12):
@@ -239,7 +241,8 @@ class RotationVsScipy(unittest.TestCase):
         for seq in SEQUENCES:
             for i in range(3):
                 lo, hi = (0.05, math.pi - 0.05) if is_proper(seq) else (-1.5, 1.5)
-                angles = [rng.uniform(-math.pi, math.pi), rng.uniform(lo, hi), rng.uniform(-math.pi, math.pi)]
+                angles = [rng.uniform(-math.pi, math.pi), rng.uniform(lo, hi),
+                          rng.uniform(-math.pi, math.pi)]
                 with self.subTest(seq=seq, angles=angles, seed=SEED):
                     rep, _ = self.query("euler:" + seq, angles)
                     ref = Rotation.from_euler(seq, angles)

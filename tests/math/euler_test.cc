@@ -220,25 +220,29 @@ TEST(So3ToEuler, IsAccurateNearGimbalLock) {
           EXPECT_FALSE(d.gimbal_lock);
         }
         // Quaternion distance ~ half the rotation error, which is at most ~|off| in lock.
-        EXPECT_ROT_NEAR(euler_to_so3(seq, d.angles), r, d.gimbal_lock ? std::abs(off) + 1e-15 : 1e-14);
+        EXPECT_ROT_NEAR(euler_to_so3(seq, d.angles), r,
+                        d.gimbal_lock ? std::abs(off) + 1e-15 : 1e-14);
       }
 }
 
 TEST(So3ToEuler, LockPutsTheOuterRotationIntoTheFirstAngle) {
   // Rx(a) Ry(90) Rz(c) = Rx(a + c) Ry(90), since Ry(90) Rz(c) Ry(90)^-1 = Rx(c).
-  EulerDecomposition d = so3_to_euler(seq_named("XYZ"), euler_to_so3(seq_named("XYZ"), Vec3(0.3, kPi / 2, 0.4)));
+  auto decompose = [](std::string_view seq, const Vec3& angles) {
+    return so3_to_euler(seq_named(seq), euler_to_so3(seq_named(seq), angles));
+  };
+  EulerDecomposition d = decompose("XYZ", Vec3(0.3, kPi / 2, 0.4));
   EXPECT_TRUE(d.gimbal_lock);
   EXPECT_VEC3_NEAR(d.angles, Vec3(0.7, kPi / 2, 0.0), 1e-15);
   // Ry(-90) Rz(c) = Rx(-c) Ry(-90).
-  d = so3_to_euler(seq_named("XYZ"), euler_to_so3(seq_named("XYZ"), Vec3(0.3, -kPi / 2, 0.4)));
+  d = decompose("XYZ", Vec3(0.3, -kPi / 2, 0.4));
   EXPECT_VEC3_NEAR(d.angles, Vec3(-0.1, -kPi / 2, 0.0), 1e-15);
   // Extrinsic xyz (a, 90, c) = Rz(c) Ry(90) Rx(a) = Rz(c - a) Ry(90): the zeroed angle is still
   // angles[2] (the fixed-z one), so angles[0] = a - c.
-  d = so3_to_euler(seq_named("xyz"), euler_to_so3(seq_named("xyz"), Vec3(0.3, kPi / 2, 0.4)));
+  d = decompose("xyz", Vec3(0.3, kPi / 2, 0.4));
   EXPECT_TRUE(d.gimbal_lock);
   EXPECT_VEC3_NEAR(d.angles, Vec3(-0.1, kPi / 2, 0.0), 1e-15);
   // Proper ZXZ at 0: Rz(a) Rz(c) = Rz(a + c).
-  d = so3_to_euler(seq_named("ZXZ"), euler_to_so3(seq_named("ZXZ"), Vec3(0.3, 0.0, 0.4)));
+  d = decompose("ZXZ", Vec3(0.3, 0.0, 0.4));
   EXPECT_TRUE(d.gimbal_lock);
   EXPECT_VEC3_NEAR(d.angles, Vec3(0.7, 0.0, 0.0), 1e-15);
 }

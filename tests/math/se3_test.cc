@@ -50,7 +50,8 @@ TEST(Twist, HatIsTheVelocityOfAPoint) {
     SCOPED_TRACE(label);
     for (const auto& p : samples::points()) {
       const Vec4 vel = hat(xi) * homogeneous(p.value);
-      EXPECT_VEC3_NEAR(Vec3(vel), glm::cross(xi.w, p.value) + xi.v, 1e-12 * (1 + glm::length(p.value)));
+      EXPECT_VEC3_NEAR(Vec3(vel), glm::cross(xi.w, p.value) + xi.v,
+                       1e-12 * (1 + glm::length(p.value)));
       EXPECT_EQ(vel.w, 0.0);
     }
   }
@@ -113,7 +114,8 @@ TEST(Se3, LogOfExpIsIdentityBelowPi) {
     SCOPED_TRACE(label);
     // Near pi, v = V^-1 t is conditioned like 1/(pi - |w|) in the w direction.
     const double scale = 1 + glm::length(xi.v);
-    EXPECT_TWIST_NEAR(Se3::exp(xi).log(), xi, 1e-15 * scale / std::max(kPi - glm::length(xi.w), 1e-3));
+    EXPECT_TWIST_NEAR(Se3::exp(xi).log(), xi,
+                      1e-15 * scale / std::max(kPi - glm::length(xi.w), 1e-3));
   }
 }
 
@@ -130,8 +132,9 @@ TEST(Se3, ExpIsAccurateOnBothSidesOfTheSeriesThreshold) {
 TEST(Se3, TimesInverseIsIdentity) {
   for (const auto& [label, g] : samples::rigid_motions()) {
     SCOPED_TRACE(label);
-    EXPECT_MAT4_NEAR((g * g.inverse()).matrix(), Mat4(1.0), 4e-15 * (1 + glm::length(g.translation)));
-    EXPECT_MAT4_NEAR((g.inverse() * g).matrix(), Mat4(1.0), 4e-15 * (1 + glm::length(g.translation)));
+    const double tol = 4e-15 * (1 + glm::length(g.translation));
+    EXPECT_MAT4_NEAR((g * g.inverse()).matrix(), Mat4(1.0), tol);
+    EXPECT_MAT4_NEAR((g.inverse() * g).matrix(), Mat4(1.0), tol);
     EXPECT_MAT4_NEAR(g.inverse().matrix(), glm::inverse(g.matrix()), 1e-14);
   }
 }
@@ -171,9 +174,11 @@ TEST(Se3, AdjointMatchesConjugation) {
     SCOPED_TRACE(label);
     for (const auto& xi : samples::twists()) {
       SCOPED_TRACE(xi.label);
-      const double scale = (1 + glm::length(g.translation)) * (1 + glm::length(xi.value.v) + glm::length(xi.value.w));
+      const double scale = (1 + glm::length(g.translation)) *
+                           (1 + glm::length(xi.value.v) + glm::length(xi.value.w));
       EXPECT_TWIST_NEAR(g.adjoint(xi.value),
-                        vee_twist(g.matrix() * hat(xi.value) * g.inverse().matrix()), 1e-14 * scale);
+                        vee_twist(g.matrix() * hat(xi.value) * g.inverse().matrix()),
+                        1e-14 * scale);
     }
   }
 }
@@ -201,7 +206,8 @@ TEST(Se3, AdjointMovesExpAcrossFrames) {
 
 TEST(Se3, RevoluteTwistExpIsRotationAboutTheAxisPoint) {
   // exp(theta xi) with xi = (-w x q, w) is [[R, (I - R) q], [0, 1]] (KINEMATICS.md).
-  const Vec3 axes[] = {Vec3(0, 0, 1), samples::unit(Vec3(1, 1, 0)), samples::unit(Vec3(0.3, -0.5, 0.8))};
+  const Vec3 axes[] = {Vec3(0, 0, 1), samples::unit(Vec3(1, 1, 0)),
+                       samples::unit(Vec3(0.3, -0.5, 0.8))};
   const Vec3 points[] = {Vec3(0.0), Vec3(1, 2, 3), Vec3(-0.5, 0.25, 4)};
   for (const Vec3& w : axes)
     for (const Vec3& q : points)
@@ -214,8 +220,8 @@ TEST(Se3, RevoluteTwistExpIsRotationAboutTheAxisPoint) {
         EXPECT_VEC3_NEAR(g * q, q, 1e-14);                          // the axis point stays
         EXPECT_VEC3_NEAR(g * (q + 2.0 * w), q + 2.0 * w, 1e-14);  // and so does the whole axis
         if (std::abs(theta) < kPi) {
-          EXPECT_TWIST_NEAR(Se3::exp(theta * revolute_twist(w, q)).log(), theta * revolute_twist(w, q),
-                            1e-13);
+          const Twist xi = theta * revolute_twist(w, q);
+          EXPECT_TWIST_NEAR(Se3::exp(xi).log(), xi, 1e-13);
         }
       }
 }

@@ -97,8 +97,9 @@ TEST(So3, ExpIsAccurateOnBothSidesOfTheSeriesThreshold) {
     const Vec3 w = theta * n;
     const long double lt = static_cast<long double>(theta);
     const long double k = std::sin(lt / 2) / lt;
-    const Quat expected = Quat::xyzw(static_cast<double>(k * w.x), static_cast<double>(k * w.y),
-                                     static_cast<double>(k * w.z), static_cast<double>(std::cos(lt / 2)));
+    const Quat expected =
+        Quat::xyzw(static_cast<double>(k * w.x), static_cast<double>(k * w.y),
+                   static_cast<double>(k * w.z), static_cast<double>(std::cos(lt / 2)));
     EXPECT_QUAT_NEAR(So3::exp(w).quat(), expected, 2e-16);
     EXPECT_VEC3_NEAR(So3::exp(w).log(), w, 1e-15 * theta);
   }

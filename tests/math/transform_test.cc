@@ -29,7 +29,8 @@ Mat4 scale_matrix(const Vec3& s) {
 
 std::vector<samples::Labeled<Trs>> trs_samples() {
   std::vector<samples::Labeled<Trs>> out;
-  const Vec3 scales[] = {Vec3(1.0), Vec3(2, 0.5, 3), Vec3(-1, 1, 1), Vec3(-0.01, 100, 1), Vec3(1e-3)};
+  const Vec3 scales[] = {Vec3(1.0), Vec3(2, 0.5, 3), Vec3(-1, 1, 1), Vec3(-0.01, 100, 1),
+                         Vec3(1e-3)};
   std::size_t n = 0;
   for (const auto& [label, r] : samples::rotations()) {
     const Vec3 s = scales[n % std::size(scales)];

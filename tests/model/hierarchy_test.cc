@@ -16,7 +16,8 @@ using testing::SceneBuilder;
 std::size_t at(NodeId id) { return static_cast<std::size_t>(id.value); }
 
 // Nodes stored children before parents, two trees and a lone root:
-//   0 "leaf_a" <- 2 "mid" <- 4 "root_a";  1 "leaf_b" <- 2 "mid";  3 "lone";  6 "leaf_c" <- 5 "root_b"
+//   0 "leaf_a" <- 2 "mid" <- 4 "root_a";  1 "leaf_b" <- 2 "mid";  3 "lone";  6 "leaf_c" <- 5
+//   "root_b"
 struct OutOfOrder {
   Scene scene;
   NodeId leaf_a, leaf_b, mid, lone, root_a, root_b, leaf_c;
@@ -80,9 +81,7 @@ TEST(TopologicalOrder, VisitsRootsInIndexOrder) {
   EXPECT_EQ(order.front(), s.lone);
 }
 
-TEST(TopologicalOrder, IsEmptyForAnEmptyScene) {
-  EXPECT_TRUE(topological_order(Scene{}).empty());
-}
+TEST(TopologicalOrder, IsEmptyForAnEmptyScene) { EXPECT_TRUE(topological_order(Scene{}).empty()); }
 
 TEST(NodeDepths, CountsAncestors) {
   OutOfOrder s = out_of_order_scene();

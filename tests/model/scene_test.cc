@@ -20,8 +20,7 @@ Animation animation_of(std::vector<Sampler> samplers) {
 }
 
 TEST(Animation, StartAndEndAreTheExtremeKeysOverAllSamplers) {
-  Animation a = animation_of({linear({0.5, 1.0, 3.0}, {0, 0, 0}, 1),
-                              step({0.25, 2.0}, {0, 0}, 1),
+  Animation a = animation_of({linear({0.5, 1.0, 3.0}, {0, 0, 0}, 1), step({0.25, 2.0}, {0, 0}, 1),
                               linear({1.0, 3.5}, {0, 0}, 1)});
   EXPECT_EQ(a.start_time(), 0.25);
   EXPECT_EQ(a.end_time(), 3.5);
@@ -48,10 +47,9 @@ TEST(Animation, StartIsNotClampedToZero) {
 }
 
 TEST(Animation, KeyTimesAreSortedAndUnique) {
-  Animation a = animation_of({linear({0.5, 1.0, 3.0}, {0, 0, 0}, 1),
-                              step({0.25, 1.0, 2.0}, {0, 0, 0}, 1),
-                              linear({}, {}, 1),
-                              linear({0.5, 3.0}, {0, 0}, 1)});
+  Animation a =
+      animation_of({linear({0.5, 1.0, 3.0}, {0, 0, 0}, 1), step({0.25, 1.0, 2.0}, {0, 0, 0}, 1),
+                    linear({}, {}, 1), linear({0.5, 3.0}, {0, 0}, 1)});
   EXPECT_EQ(a.key_times(), (std::vector<double>{0.25, 0.5, 1.0, 2.0, 3.0}));
   EXPECT_TRUE(Animation{}.key_times().empty());
 }
@@ -63,10 +61,9 @@ TEST(Sampler, StrideIsComponentsForLinearAndStep) {
 
 TEST(Sampler, ValueOfACubicSplineKeySkipsItsInTangent) {
   // Per key: in-tangent, value, out-tangent (glTF 2.0, Appendix C), 3 components each.
-  Sampler s = cubic({0.0, 1.0, 2.0},
-                    {10, 11, 12, 20, 21, 22, 30, 31, 32,    // key 0
-                     40, 41, 42, 50, 51, 52, 60, 61, 62,    // key 1
-                     70, 71, 72, 80, 81, 82, 90, 91, 92},   // key 2
+  Sampler s = cubic({0.0, 1.0, 2.0}, {10, 11, 12, 20, 21, 22, 30, 31, 32,   // key 0
+                                      40, 41, 42, 50, 51, 52, 60, 61, 62,   // key 1
+                                      70, 71, 72, 80, 81, 82, 90, 91, 92},  // key 2
                     3);
   EXPECT_EQ(s.key_count(), 3u);
   EXPECT_EQ(s.stride(), 9u);

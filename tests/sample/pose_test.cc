@@ -25,7 +25,8 @@ std::atomic<long> g_allocations{0};
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
@@ -83,16 +84,17 @@ TEST(PoseSampler, WorldTransformsAreProductsAlongTheChain) {
   std::vector<Mat4> world;
   sampler.world_transforms(pose, world);
   ASSERT_EQ(world.size(), 4u);
-  // root: T(0,1,0). mid: root * T(0,0.5,0) * Rz(90). tip: mid * T(0,0.25,0) * S(2): its x axis is
-  // Rz(90) (2, 0, 0) = (0, 2, 0), its y axis (-2, 0, 0), its origin (0, 1.5, 0) + Rz(90) (0, 0.25, 0).
-  expect_mat_near(world[at(t.root)], columns({1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 1, 0, 1}),
-                  kTol);
-  expect_mat_near(world[at(t.mid)], columns({0, 1, 0, 0}, {-1, 0, 0, 0}, {0, 0, 1, 0}, {0, 1.5, 0, 1}),
-                  kTol);
+  // root: T(0,1,0). mid: root * T(0,0.5,0) * Rz(90). tip: mid * T(0,0.25,0) * S(2): its x axis
+  // is Rz(90) (2, 0, 0) = (0, 2, 0), its y axis (-2, 0, 0), its origin
+  // (0, 1.5, 0) + Rz(90) (0, 0.25, 0) = (-0.25, 1.5, 0).
+  expect_mat_near(world[at(t.root)],
+                  columns({1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 1, 0, 1}), kTol);
+  expect_mat_near(world[at(t.mid)],
+                  columns({0, 1, 0, 0}, {-1, 0, 0, 0}, {0, 0, 1, 0}, {0, 1.5, 0, 1}), kTol);
   expect_mat_near(world[at(t.tip)],
                   columns({0, 2, 0, 0}, {-2, 0, 0, 0}, {0, 0, 2, 0}, {-0.25, 1.5, 0, 1}), kTol);
-  expect_mat_near(world[at(t.prop)], columns({1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {3, 0, 0, 1}),
-                  kTol);
+  expect_mat_near(world[at(t.prop)],
+                  columns({1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {3, 0, 0, 1}), kTol);
 }
 
 TEST(PoseSampler, RestPoseWithoutAnimationIsTheNodesOwnTransforms) {
@@ -221,10 +223,10 @@ TEST(PoseSampler, WorldRotationsAreProductsOfLocalRotations) {
   EXPECT_TRUE(same_rotation(world[at(c)], quat_about_z(0.8), 1e-12));
   // Rz(0.8) * Rx(90 deg) = (cos 0.4 sin 45, sin 0.4 sin 45, sin 0.4 cos 45, cos 0.4 cos 45).
   const double h = std::sqrt(0.5);
-  EXPECT_TRUE(same_rotation(world[at(d)],
-                            Quat::xyzw(std::cos(0.4) * h, std::sin(0.4) * h, std::sin(0.4) * h,
-                                       std::cos(0.4) * h),
-                            1e-12));
+  EXPECT_TRUE(same_rotation(
+      world[at(d)],
+      Quat::xyzw(std::cos(0.4) * h, std::sin(0.4) * h, std::sin(0.4) * h, std::cos(0.4) * h),
+      1e-12));
 }
 
 TEST(PoseSampler, HandlesAChain100000DeepWithoutRecursion) {
@@ -276,6 +278,17 @@ TEST(PoseSampler, RepeatedSamplingMakesNoHeapAllocation) {
   EXPECT_EQ(capacity(), before);
   EXPECT_EQ(pose.translation.data(), translation_data);
   EXPECT_EQ(world.data(), world_data);
+}
+
+// Guards the tests above against a counter that counts nothing.
+std::vector<int>* volatile g_sink = nullptr;
+TEST(AllocationCounter, SeesAHeapAllocation) {
+  g_allocations = 0;
+  g_counting = true;
+  g_sink = new std::vector<int>(100);
+  g_counting = false;
+  EXPECT_GE(g_allocations.load(), 2);  // the vector object and its elements
+  delete g_sink;
 }
 
 TEST(SkeletonHeight, IsTheDiagonalOfTheBoxAroundTheJointsAtRest) {

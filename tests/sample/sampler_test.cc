@@ -42,9 +42,9 @@ void expect_same_rotation(const std::vector<double>& got, const Quat& want, doub
     plus = std::max(plus, std::abs(got[i] - w[i]));
     minus = std::max(minus, std::abs(got[i] + w[i]));
   }
-  EXPECT_LE(std::min(plus, minus), tol) << "got (" << got[0] << ", " << got[1] << ", " << got[2]
-                                        << ", " << got[3] << "), want (" << w[0] << ", " << w[1]
-                                        << ", " << w[2] << ", " << w[3] << ") up to sign";
+  EXPECT_LE(std::min(plus, minus), tol)
+      << "got (" << got[0] << ", " << got[1] << ", " << got[2] << ", " << got[3] << "), want ("
+      << w[0] << ", " << w[1] << ", " << w[2] << ", " << w[3] << ") up to sign";
 }
 
 void expect_values(const std::vector<double>& got, const std::vector<double>& want, double tol) {
@@ -110,9 +110,9 @@ TEST(FindKey, AnyHintGivesTheAnswerWithoutHintAcrossRandomTimes) {
       const double at = q % 5 == 0 ? times[rng() % n] : when(rng);
       const std::size_t want = brute_force_key(times, at);
       ASSERT_EQ(find_key(times, at), want) << "seed " << seed << " t=" << at;
-      for (std::size_t hint : {std::size_t{0}, want, want + 1, want + 2, want - 1, n - 1, n,
-                               n + 7, static_cast<std::size_t>(rng() % (n + 3)),
-                               std::numeric_limits<std::size_t>::max()})
+      for (std::size_t hint :
+           {std::size_t{0}, want, want + 1, want + 2, want - 1, n - 1, n, n + 7,
+            static_cast<std::size_t>(rng() % (n + 3)), std::numeric_limits<std::size_t>::max()})
         ASSERT_EQ(find_key(times, at, hint), want)
             << "seed " << seed << " round " << round << " t=" << at << " hint=" << hint;
     }
@@ -275,8 +275,8 @@ TEST(EvaluateCubicSpline, IgnoresTheFirstInTangentAndTheLastOutTangent) {
   Sampler s = cubic_keys_of_known_polynomial({0.0, 0.5, 2.0, 3.0});
   // NaN would poison any result that used them, even with a zero weight.
   for (std::size_t c = 0; c < 3; ++c) {
-    s.values[c] = kNaN;                          // key 0 in-tangent
-    s.values[3 * 3 * 3 + 6 + c] = kNaN;          // key 3 out-tangent
+    s.values[c] = kNaN;                  // key 0 in-tangent
+    s.values[3 * 3 * 3 + 6 + c] = kNaN;  // key 3 out-tangent
   }
   for (double t : {-1.0, 0.0, 0.1, 0.5, 1.0, 2.2, 2.9, 3.0, 4.0}) {
     std::vector<double> v = eval(s, t);
@@ -290,8 +290,10 @@ TEST(EvaluateCubicSpline, NormalizesRotations) {
   // both values 1/2, giving (q0 + q1) / 2 with norm cos(22.5 deg) < 1. Normalised, that is the
   // rotation halfway between: 45 degrees about Z.
   const double h = std::sqrt(0.5);
-  Sampler s = cubic({0.0, 1.0}, {0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0,
-                                 0, 0, 0, 0, 0, 0, h, h, 0, 0, 0, 0}, 4);
+  Sampler s = cubic({0.0, 1.0},
+                    {0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0,   // key 0: in-tangent, value, out-tangent
+                     0, 0, 0, 0, 0, 0, h, h, 0, 0, 0, 0},  // key 1
+                    4);
   std::vector<double> mid = eval(s, 0.5, true);
   EXPECT_NEAR(norm4(mid), 1.0, 1e-12);
   expect_same_rotation(mid, Quat::xyzw(0, 0, std::sin(kPi / 8), std::cos(kPi / 8)), 1e-12);
@@ -304,8 +306,7 @@ TEST(EvaluateCubicSpline, NormalizesRotations) {
 
 TEST(Evaluate, ClampsBeforeTheFirstAndAfterTheLastKey) {
   std::vector<Sampler> samplers = {
-      step({1.0, 2.0}, {3, 4, 5, 6, 7, 8}, 3),
-      linear({1.0, 2.0}, {3, 4, 5, 6, 7, 8}, 3),
+      step({1.0, 2.0}, {3, 4, 5, 6, 7, 8}, 3), linear({1.0, 2.0}, {3, 4, 5, 6, 7, 8}, 3),
       // CUBICSPLINE: the end values (not tangents) are held.
       cubic({1.0, 2.0}, {9, 9, 9, 3, 4, 5, 9, 9, 9, -9, -9, -9, 6, 7, 8, -9, -9, -9}, 3)};
   for (const Sampler& s : samplers) {
@@ -329,9 +330,9 @@ TEST(Evaluate, ClampsRotationsToTheEndKeys) {
 }
 
 TEST(Evaluate, ASingleKeyHoldsEverywhere) {
-  std::vector<Sampler> samplers = {step({0.8}, {1.5, 0.5, 1.5}, 3),
-                                   linear({0.8}, {1.5, 0.5, 1.5}, 3),
-                                   cubic({0.8}, {kNaN, kNaN, kNaN, 1.5, 0.5, 1.5, kNaN, kNaN, kNaN}, 3)};
+  std::vector<Sampler> samplers = {
+      step({0.8}, {1.5, 0.5, 1.5}, 3), linear({0.8}, {1.5, 0.5, 1.5}, 3),
+      cubic({0.8}, {kNaN, kNaN, kNaN, 1.5, 0.5, 1.5, kNaN, kNaN, kNaN}, 3)};
   for (const Sampler& s : samplers) {
     SCOPED_TRACE(std::string(to_string(s.interpolation)));
     for (double t : {-1.0, 0.0, 0.8, 0.81, 100.0})

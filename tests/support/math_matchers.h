@@ -1,6 +1,7 @@
 // GoogleTest assertions for the math value types. Every one reports both values and the
 // measured distance on failure.
-//   EXPECT_ROT_NEAR(a, b, tol)    Quat or So3, equal as rotations (q ~ -q): min(|a-b|, |a+b|) <= tol
+//   EXPECT_ROT_NEAR(a, b, tol)    Quat or So3, the same rotation (q ~ -q):
+//                                 min(|a - b|, |a + b|) <= tol
 //   EXPECT_QUAT_NEAR(a, b, tol)   Quat, component-wise (sign matters)
 //   EXPECT_VEC3_NEAR, EXPECT_MAT3_NEAR, EXPECT_MAT4_NEAR, EXPECT_TWIST_NEAR: max |component| <= tol
 #pragma once

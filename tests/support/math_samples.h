@@ -36,7 +36,9 @@ inline std::uint64_t seed() {
 }
 
 // One generator per sample set (stream), so adding draws to one set does not shift another.
-inline std::mt19937_64 rng(std::uint64_t stream) { return std::mt19937_64(seed() * 1000003u + stream); }
+inline std::mt19937_64 rng(std::uint64_t stream) {
+  return std::mt19937_64(seed() * 1000003u + stream);
+}
 
 inline std::string random_label(const char* what, int i) {
   return std::string("random ") + what + " #" + std::to_string(i) + " (SKELPIPE_TEST_SEED=" +
@@ -136,8 +138,10 @@ inline std::vector<Labeled<Twist>> twists() {
       {"pure translation", Twist{Vec3(0.5, -1.0, 2.0), Vec3(0.0)}},
       {"pure rotation", Twist{Vec3(0.0), Vec3(0.1, 0.7, -0.3)}},
       {"1e-9 rad with translation", Twist{Vec3(0.4, 0.2, -0.9), 1e-9 * skew}},
-      {"just below the Se3 series threshold", Twist{Vec3(1, 2, 3), 0.999999 * Se3::kSeriesBelow * skew}},
-      {"just above the Se3 series threshold", Twist{Vec3(1, 2, 3), 1.000001 * Se3::kSeriesBelow * skew}},
+      {"just below the Se3 series threshold",
+       Twist{Vec3(1, 2, 3), 0.999999 * Se3::kSeriesBelow * skew}},
+      {"just above the Se3 series threshold",
+       Twist{Vec3(1, 2, 3), 1.000001 * Se3::kSeriesBelow * skew}},
       {"revolute about z through (1, 2, 0), 1 rad",
        revolute_twist(Vec3(0, 0, 1), Vec3(1, 2, 0))},
       {"pi - 1e-6 about a skew axis", Twist{Vec3(-0.3, 0.8, 0.1), (kPi - 1e-6) * skew}},

@@ -12,8 +12,8 @@
 #pragma once
 
 #include <cmath>
-#include <numbers>
 #include <cstddef>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <utility>
@@ -34,7 +34,8 @@ inline Quat quat_about_x(double angle_rad) {
 }
 
 // A local transform; `trs(Vec3(0, 1, 0))` is a pure translation.
-inline Trs trs(const Vec3& translation, const Quat& rotation = Quat(), const Vec3& scale = Vec3(1.0)) {
+inline Trs trs(const Vec3& translation, const Quat& rotation = Quat(),
+               const Vec3& scale = Vec3(1.0)) {
   Trs t;
   t.translation = translation;
   t.rotation = rotation;

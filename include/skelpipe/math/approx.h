@@ -10,10 +10,11 @@
 namespace skelpipe {
 
 // A quaternion read from a file is accepted as a rotation when | |q| - 1 | <= this, and is then
-// normalised (with a warning naming where). STYLE.md's value: float32 quaternions that an exporter
-// normalised are within ~1e-7, so 1e-3 flags unnormalised or corrupt data. Caveat for io/: glTF
-// normalized-integer rotations carry quantisation error (signed byte: up to sqrt(4) * 0.5/127 ~ 8e-3 in
-// norm), which is expected, not corrupt; decode and normalise those before applying this test.
+// normalised (with a warning naming where). STYLE.md's value: float32 quaternions that an
+// exporter normalised are within ~1e-7, so 1e-3 flags unnormalised or corrupt data. Caveat for
+// io/: glTF normalized-integer rotations carry quantisation error (signed byte: up to
+// sqrt(4) * 0.5/127 ~ 8e-3 in norm), which is expected, not corrupt; decode and normalise those
+// before applying this test.
 inline constexpr double kUnitNormTolerance = 1e-3;
 
 // A 3x3 matrix is "orthonormal" when max_ij |(M^T M - I)_ij| <= this (orthonormality_error() in

@@ -14,7 +14,8 @@
 // - Matrices are column-major (glTF and GLM agree: m[column][row]), act on column
 //   vectors: p' = M * p. "row-major" appears only at text surfaces and is named so.
 // - Frame names: `a_T_b` maps coordinates in frame b to frame a, so
-//   model_T_joint = model_T_parent * parent_T_joint. The inverse bind matrix is joint_T_model at bind.
+//   model_T_joint = model_T_parent * parent_T_joint. The inverse bind matrix is joint_T_model
+//   at bind.
 // - Local transform L = T * R * S (glTF). A matrix that is not decomposable into T*R*S is
 //   rejected, not approximated (transform.h).
 // - hat(w) is the skew matrix with hat(w) * p == cross(w, p); vee is its inverse.

@@ -18,7 +18,7 @@
 // so3_to_euler() sets angles[2] -- the third angle as written, for intrinsic AND extrinsic
 // sequences -- to 0, puts the whole outer rotation into angles[0], snaps the middle angle to
 // its exact lock value, and sets gimbal_lock = true. The rebuilt rotation then differs from the
-// input by at most about kGimbalLockTolerance radians. (scipy makes the same choice.)
+// input by at most about kGimbalLockTolerance radians. (scipy also zeroes the third angle.)
 #pragma once
 
 #include <array>

@@ -21,7 +21,8 @@ struct Quat {
   Quat operator-() const;   // (-x, -y, -z, -w): the same rotation
 };
 
-// Euclidean dot product of the 4-vectors. For unit quaternions |dot(a, b)| = cos(angle(a^-1 b) / 2).
+// Euclidean dot product of the 4-vectors. For unit quaternions
+// |dot(a, b)| = cos(angle(a^-1 b) / 2).
 double dot(const Quat& a, const Quat& b);
 
 // Hamilton product (KINEMATICS.md): (w1 w2 - v1.v2, w1 v2 + w2 v1 + v1 x v2).
@@ -31,7 +32,7 @@ Quat operator*(const Quat& a, const Quat& b);
 // Exact (component-wise) equality; use same_rotation() to compare rotations.
 bool operator==(const Quat& a, const Quat& b);
 
-// Rotates v by q: q v q*. Precondition: q unit (not checked; the result is scaled by |q|^2).
+// Rotates v by q: q v q*. Precondition: q unit (not checked: a non-unit q gives no rotation).
 Vec3 rotate(const Quat& q, const Vec3& v);
 
 // True when a and b are the same rotation up to sign: min(|a - b|, |a + b|) <= tol, the

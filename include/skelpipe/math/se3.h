@@ -60,9 +60,9 @@ class Se3 {
   Twist log() const;
 
   Mat4 matrix() const;
-  Se3 inverse() const;                     // (R^T, -R^T t)
-  Se3 operator*(const Se3& rhs) const;     // applies rhs first
-  Vec3 operator*(const Vec3& point) const; // R p + t (a point, not a direction)
+  Se3 inverse() const;                      // (R^T, -R^T t)
+  Se3 operator*(const Se3& rhs) const;      // applies rhs first
+  Vec3 operator*(const Vec3& point) const;  // R p + t (a point, not a direction)
 
   // Ad_g xi with Ad_g = [[R, hat(t) R], [0, R]] on (v, w): (R v + t x (R w), R w). Maps a twist in
   // the coordinates of this motion's source frame to its target frame:
@@ -70,8 +70,8 @@ class Se3 {
   Twist adjoint(const Twist& xi) const;
 
   // Below this rotation angle (radians) exp() and log() use Taylor series for the V
-  // coefficients; the direct formulas lose ~eps/t^2 relative there. First omitted term
-  // ~ t^8 / 4e7 relative, < 1e-23 at the threshold.
+  // coefficients; the direct formulas lose ~eps/t^2 relative there. The first omitted series
+  // terms are < 1e-22 relative at the threshold.
   static constexpr double kSeriesBelow = 1e-2;
 };
 

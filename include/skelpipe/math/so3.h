@@ -50,8 +50,8 @@ class So3 {
   Vec3 operator*(const Vec3& v) const;  // rotates v
   double angle() const;                 // in [0, pi]
 
-  // Below this |rotvec| (radians) exp() uses the Taylor series; the first omitted term is
-  // t^6 / 322560 relative, < 1e-28 here.
+  // Below this |rotvec| (radians) exp() uses the Taylor series; the first omitted terms are
+  // at most t^6 / 46080 relative, < 1e-28 here.
   static constexpr double kExpSeriesBelow = 1e-4;
 
  private:

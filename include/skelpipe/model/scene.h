@@ -45,7 +45,8 @@ enum class Interpolation { step, linear, cubic_spline };
 
 // A keyframe track: `times` strictly increasing (seconds); `values` holds `components` doubles per
 // key for STEP and LINEAR, and three groups (in-tangent, value, out-tangent) per key for
-// CUBICSPLINE, as glTF stores them. Rotations are (x, y, z, w).
+// CUBICSPLINE, as glTF stores them. Rotations are (x, y, z, w); io/ stores STEP and LINEAR rotation
+// keys unit length (CUBICSPLINE ones as in the file: Appendix C normalises the curve instead).
 struct Sampler {
   Interpolation interpolation = Interpolation::linear;
   int components = 0;  // 3 (translation, scale), 4 (rotation), morph target count (weights)

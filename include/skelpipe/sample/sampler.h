@@ -18,8 +18,9 @@ std::size_t find_key(std::span<const double> times, double t, std::size_t hint =
 // - LINEAR lerps, or for rotations slerps along the shortest arc;
 // - CUBICSPLINE is the cubic Hermite of Appendix C with tangents scaled by the key spacing;
 // - before the first key and after the last, the end values.
-// With `rotation` the result is normalised (Appendix C asks it of CUBICSPLINE; for the other
-// modes it only removes quantisation error from normalized-integer data).
+// With `rotation` the result is a unit quaternion: Appendix C normalises CUBICSPLINE results, and
+// STEP/LINEAR keys that are not unit (quantised data; io/ already stores read keys unit) are
+// normalised before use, so slerp sees rotations.
 void evaluate(const Sampler& sampler, bool rotation, double t, std::span<double> out,
               std::size_t* hint = nullptr);
 

@@ -1,0 +1,128 @@
+#include "skelpipe/io/atomic_file.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <stdlib.h>
+
+namespace skelpipe::io {
+namespace {
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "skelpipe_io_XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) ADD_FAILURE() << "mkdtemp failed";
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+  std::vector<std::string> entries() const {
+    std::vector<std::string> out;
+    for (const auto& e : std::filesystem::directory_iterator(path_))
+      out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::span<const char> span_of(const std::string& s) { return {s.data(), s.size()}; }
+
+TEST(TemporaryPathFor, IsAHiddenFileInTheSameFolder) {
+  const std::filesystem::path dest = "/some/folder/out.glb";
+  const std::filesystem::path a = temporary_path_for(dest);
+  const std::filesystem::path b = temporary_path_for(dest);
+  EXPECT_EQ(a.parent_path(), dest.parent_path());  // same file system: rename is atomic
+  EXPECT_TRUE(a.filename().string().starts_with(".out.glb.skelpipe-tmp-")) << a;
+  EXPECT_NE(a, b) << "two writes in one process must not share a temporary";
+}
+
+TEST(WriteFileAtomic, WritesTheBytesAndNothingElse) {
+  TempDir dir;
+  const std::string bytes("binary\0data\n", 12);
+  ASSERT_TRUE(write_file_atomic(dir / "a.bin", span_of(bytes)));
+  EXPECT_EQ(file_bytes(dir / "a.bin"), bytes);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.bin"}));
+}
+
+TEST(WriteFileAtomic, ReplacesAnExistingFile) {
+  TempDir dir;
+  ASSERT_TRUE(write_file_atomic(dir / "a.txt", span_of(std::string(1000, 'x'))));
+  ASSERT_TRUE(write_file_atomic(dir / "a.txt", span_of("short")));
+  EXPECT_EQ(file_bytes(dir / "a.txt"), "short");
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.txt"}));
+}
+
+TEST(WriteFileAtomic, FailsInAMissingFolderAndLeavesNothing) {
+  TempDir dir;
+  Status s = write_file_atomic(dir / "missing" / "a.txt", span_of("x"));
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message().find("a.txt"), std::string::npos) << s.error().message();
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(WriteFileAtomic, KeepsTheOldFileWhenTheNewOneCannotBeWritten) {
+  TempDir dir;
+  ASSERT_TRUE(write_file_atomic(dir / "a.txt", span_of("old")));
+  // A folder in the way of the rename: the old content must stay and no temporary remain.
+  std::filesystem::create_directories(dir / "b.txt" / "occupied");
+  Status s = write_file_atomic(dir / "b.txt", span_of("new"));
+  EXPECT_FALSE(s);
+  EXPECT_EQ(file_bytes(dir / "a.txt"), "old");
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.txt", "b.txt"}));
+}
+
+TEST(WriteFilesAtomic, WritesEveryFile) {
+  TempDir dir;
+  const std::string bin = "BIN", gltf = "{}";
+  const std::vector<PendingFile> files = {{dir / "x.bin", span_of(bin)},
+                                          {dir / "x.gltf", span_of(gltf)}};
+  ASSERT_TRUE(write_files_atomic(files));
+  EXPECT_EQ(file_bytes(dir / "x.bin"), "BIN");
+  EXPECT_EQ(file_bytes(dir / "x.gltf"), "{}");
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"x.bin", "x.gltf"}));
+}
+
+TEST(WriteFilesAtomic, LeavesNoFileWhenALaterOneFails) {
+  TempDir dir;
+  const std::string bin = "BIN", gltf = "{}";
+  // The second file's folder is missing: creating its temporary fails.
+  const std::vector<PendingFile> files = {{dir / "x.bin", span_of(bin)},
+                                          {dir / "missing" / "x.gltf", span_of(gltf)}};
+  EXPECT_FALSE(write_files_atomic(files));
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(WriteFilesAtomic, LeavesNoFileWhenTheLastRenameFails) {
+  TempDir dir;
+  const std::string bin = "BIN", gltf = "{}";
+  std::filesystem::create_directories(dir / "x.gltf" / "occupied");
+  const std::vector<PendingFile> files = {{dir / "x.bin", span_of(bin)},
+                                          {dir / "x.gltf", span_of(gltf)}};
+  EXPECT_FALSE(write_files_atomic(files));
+  // "On error the temporaries are removed": and the .bin renamed before the failure must not
+  // stay behind as a file without its .gltf.
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"x.gltf"}));
+}
+
+}  // namespace
+}  // namespace skelpipe::io

@@ -8,13 +8,14 @@ set_target_properties(skelpipe_math PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # skelpipe_core: scene model, glTF io, sampling. tinygltf and nlohmann_json stay private: no public
 # header may include them (io/ is the only layer that sees tinygltf).
-file(GLOB skelpipe_core_sources CONFIGURE_DEPENDS model/*.cc io/*.cc sample/*.cc)
+file(GLOB skelpipe_core_sources CONFIGURE_DEPENDS model/*.cc io/*.cc sample/*.cc stages/*.cc
+     pipeline/*.cc)
 add_library(skelpipe_core STATIC ${skelpipe_core_sources})
 add_library(skelpipe::core ALIAS skelpipe_core)
 target_include_directories(skelpipe_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                                          PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(skelpipe_core PUBLIC skelpipe_math
-                                    PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
+                                    PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json yaml-cpp
                                             skelpipe_warnings)
 
 # The command line. Each verb lives in its own cli/<verb>_verb.cc.

@@ -26,6 +26,8 @@ skelpipe_module_tests(math)
 skelpipe_module_tests(model)
 skelpipe_module_tests(io nlohmann_json::nlohmann_json)
 skelpipe_module_tests(sample)
+skelpipe_module_tests(stages)
+skelpipe_module_tests(pipeline)
 
 # Tests that run the skelpipe executable against independent references (Python: numpy, scipy;
 # Node: the Khronos glTF-Validator). They find the binary and the corpus through the environment.

@@ -21,5 +21,8 @@ VerbRun add_inspect_verb(CLI::App& app);
 VerbRun add_sample_verb(CLI::App& app);
 VerbRun add_copy_verb(CLI::App& app);
 VerbRun add_rotation_verb(CLI::App& app);
+VerbRun add_run_verb(CLI::App& app);
+VerbRun add_check_verb(CLI::App& app);
+VerbRun add_stages_verb(CLI::App& app);
 
 }  // namespace skelpipe::cli

@@ -1,0 +1,106 @@
+// Stage options: each option is declared once, and that one declaration parses it, supplies its
+// default, checks its type and range, and documents it for `skelpipe stages NAME`.
+//
+//   ResampleOptions o;                      // defaults live in the struct
+//   in.read("fps", o.fps, {.doc = "output rate", .unit = "Hz", .min = 0, .min_exclusive = true});
+//   if (Status s = in.finish(); !s) return s.error();   // unknown keys, wrong types, ranges
+//
+// Values come from an OptionSource: the YAML of a pipeline file (src/pipeline/), a map in tests,
+// or the flags of a one-shot verb. Stages never see yaml-cpp.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "skelpipe/error.h"
+
+namespace skelpipe {
+
+struct OptionSpec {
+  std::string_view doc;                  // one line, shown by `skelpipe stages NAME`
+  std::string_view unit = {};            // "s", "Hz", "m", "deg"; empty when unitless
+  std::optional<double> min = {};        // numbers: allowed range
+  std::optional<double> max = {};
+  bool min_exclusive = false;            // min itself not allowed ("> 0")
+  std::vector<std::string_view> choices = {};  // strings: the allowed values
+  bool required = false;
+};
+
+enum class OptionType { boolean, integer, number, string, numbers, strings };
+std::string_view to_string(OptionType type);
+
+// What `skelpipe stages NAME` prints for one option.
+struct OptionDescription {
+  std::string name;
+  OptionType type = OptionType::string;
+  std::string default_value;  // as YAML would spell it; empty for none
+  std::string doc, unit, range;
+};
+
+// Where option values come from.
+class OptionSource {
+ public:
+  struct Value {
+    enum class Kind { scalar, list, other } kind = Kind::scalar;
+    std::string text;                // scalar
+    std::vector<std::string> items;  // list of scalars
+    bool null = false;               // scalar given as null / ~
+    std::string where;               // the value's position: "pipeline/x.yaml:12:7", "--set resample.fps"
+    std::string key_where;           // the option name's position; `where` when there is none
+  };
+  virtual ~OptionSource() = default;
+  virtual std::vector<std::string> names() const = 0;  // every option given
+  virtual std::optional<Value> get(std::string_view name) const = 0;
+  virtual std::string where() const = 0;  // the stage's own position, for errors without an option
+};
+
+// An OptionSource over (name, value) pairs: tests and one-shot verbs. Lists are "[a, b]" or "a,b".
+class MapOptionSource final : public OptionSource {
+ public:
+  MapOptionSource(std::vector<std::pair<std::string, std::string>> values, std::string where);
+  std::vector<std::string> names() const override;
+  std::optional<Value> get(std::string_view name) const override;
+  std::string where() const override { return where_; }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> values_;
+  std::string where_;
+};
+
+class OptionReader {
+ public:
+  // `source` null: nothing is read; the reader only records declarations (for help).
+  OptionReader(const OptionSource* source, std::string stage);
+
+  void read(std::string_view name, bool& value, const OptionSpec& spec);
+  void read(std::string_view name, int& value, const OptionSpec& spec);
+  void read(std::string_view name, double& value, const OptionSpec& spec);
+  void read(std::string_view name, std::string& value, const OptionSpec& spec);
+  void read(std::string_view name, std::vector<double>& value, const OptionSpec& spec);
+  void read(std::string_view name, std::vector<std::string>& value, const OptionSpec& spec);
+
+  bool given(std::string_view name) const;
+  // The first error met while reading, else unknown options (with a "did you mean").
+  Status finish();
+  // An error about one option, positioned where it was given (or at the stage).
+  Error error(std::string_view name, std::string_view message) const;
+
+  const std::vector<OptionDescription>& declared() const { return declared_; }
+  bool describing_only() const { return source_ == nullptr; }
+
+ private:
+  template <typename T>
+  void read_value(std::string_view name, T& value, OptionType type, const OptionSpec& spec);
+
+  const OptionSource* source_;
+  std::string stage_;
+  std::vector<OptionDescription> declared_;
+  std::optional<Error> first_error_;
+};
+
+// The closest of `candidates` to `word` when it is close enough to be a likely typo, else empty.
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
+
+}  // namespace skelpipe

@@ -1,0 +1,77 @@
+// A stage is a thin wrapper around a pure function: the function does the work (and most tests
+// call it); the stage reads options and plugs it into a pipeline.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "skelpipe/error.h"
+#include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/stages/option_reader.h"
+
+namespace skelpipe {
+
+// One file going through a pipeline.
+struct Job {
+  std::filesystem::path input;
+  std::filesystem::path output;    // empty when the pipeline writes nothing
+  std::optional<io::Asset> asset;  // set by `load`
+};
+
+// Figures a stage reports for one file ("max_error_m": 4.2e-5), shown in the run report.
+struct Figure {
+  std::string name;
+  double value = 0;
+  std::string unit;
+};
+
+struct StageReport {
+  std::vector<Figure> figures;
+  std::vector<std::string> warnings;  // each names the file's glTF path it is about
+};
+
+struct RunContext {
+  StageReport& report;
+  std::filesystem::path config_dir;  // relative paths in options resolve against this
+};
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  // Changes `job` in place. After an error the runner throws the job away; nothing
+  // half-processed is ever written.
+  virtual Status run(Job& job, RunContext& ctx) const = 0;
+};
+
+struct StageInfo {
+  std::string_view name;     // YAML key, snake_case: "resample"
+  std::string_view summary;  // one line, shown by `skelpipe stages`
+  std::function<Result<std::unique_ptr<Stage>>(OptionReader&)> make;
+};
+
+// The stages a pipeline can name. Registration is one explicit list (builtin.cc), not static
+// self-registration: linkers drop unreferenced objects from static libraries without a word.
+class StageRegistry {
+ public:
+  void add(StageInfo info);
+  const StageInfo* find(std::string_view name) const;
+  const std::vector<StageInfo>& all() const { return stages_; }
+  std::vector<std::string> names() const;
+
+ private:
+  std::vector<StageInfo> stages_;
+};
+
+void register_builtin_stages(StageRegistry& registry);
+
+// The built-in stages (one file each in src/stages/).
+StageInfo load_stage_info();
+StageInfo write_stage_info();
+StageInfo passthrough_stage_info();
+
+}  // namespace skelpipe

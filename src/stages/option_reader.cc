@@ -1,0 +1,279 @@
+#include "skelpipe/stages/option_reader.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <sstream>
+
+namespace skelpipe {
+
+std::string_view to_string(OptionType type) {
+  switch (type) {
+    case OptionType::boolean: return "bool";
+    case OptionType::integer: return "integer";
+    case OptionType::number: return "number";
+    case OptionType::string: return "string";
+    case OptionType::numbers: return "list of numbers";
+    case OptionType::strings: return "list of strings";
+  }
+  return "?";
+}
+
+MapOptionSource::MapOptionSource(std::vector<std::pair<std::string, std::string>> values,
+                                 std::string where)
+    : values_(std::move(values)), where_(std::move(where)) {}
+
+std::vector<std::string> MapOptionSource::names() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : values_) out.push_back(k);
+  return out;
+}
+
+std::optional<OptionSource::Value> MapOptionSource::get(std::string_view name) const {
+  for (const auto& [k, v] : values_) {
+    if (k != name) continue;
+    Value value;
+    value.where = where_ + " " + k;
+    std::string_view text = v;
+    if (!text.empty() && text.front() == '[' && text.back() == ']') text = text.substr(1, text.size() - 2);
+    if (text.find(',') != std::string_view::npos || (!v.empty() && v.front() == '[')) {
+      value.kind = Value::Kind::list;
+      std::stringstream ss{std::string(text)};
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        item.erase(0, item.find_first_not_of(' '));
+        item.erase(item.find_last_not_of(' ') + 1);
+        if (!item.empty()) value.items.push_back(item);
+      }
+    } else {
+      value.text = v;
+    }
+    return value;
+  }
+  return std::nullopt;
+}
+
+OptionReader::OptionReader(const OptionSource* source, std::string stage)
+    : source_(source), stage_(std::move(stage)) {}
+
+namespace {
+
+std::string format_number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+std::string range_text(const OptionSpec& spec) {
+  std::string r;
+  if (spec.min) r += (spec.min_exclusive ? "> " : ">= ") + format_number(*spec.min);
+  if (spec.max) r += (r.empty() ? "<= " : ", <= ") + format_number(*spec.max);
+  if (!spec.choices.empty()) {
+    for (std::string_view c : spec.choices) r += (r.empty() ? "" : " | ") + std::string(c);
+  }
+  return r;
+}
+
+std::string default_text(bool v) { return v ? "true" : "false"; }
+std::string default_text(int v) { return std::to_string(v); }
+std::string default_text(double v) { return format_number(v); }
+std::string default_text(const std::string& v) { return v.empty() ? "" : "\"" + v + "\""; }
+std::string default_text(const std::vector<double>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v[i]);
+  return s + "]";
+}
+std::string default_text(const std::vector<std::string>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+  return s + "]";
+}
+
+std::optional<double> parse_number(const std::string& text) {
+  double v = 0;
+  auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+// Scalar conversions; nullopt when the text is not of the type.
+std::optional<bool> convert(const std::string& t, bool*) {
+  if (t == "true" || t == "yes" || t == "on") return true;
+  if (t == "false" || t == "no" || t == "off") return false;
+  return std::nullopt;
+}
+std::optional<int> convert(const std::string& t, int*) {
+  int v = 0;
+  auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (r.ec != std::errc() || r.ptr != t.data() + t.size()) return std::nullopt;
+  return v;
+}
+std::optional<double> convert(const std::string& t, double*) { return parse_number(t); }
+std::optional<std::string> convert(const std::string& t, std::string*) { return t; }
+
+std::string_view type_phrase(OptionType type) {
+  switch (type) {
+    case OptionType::boolean: return "true or false";
+    case OptionType::integer: return "an integer";
+    case OptionType::number: return "a number";
+    case OptionType::string: return "a string";
+    case OptionType::numbers: return "a list of numbers";
+    case OptionType::strings: return "a list of strings";
+  }
+  return "?";
+}
+
+}  // namespace
+
+template <typename T>
+void OptionReader::read_value(std::string_view name, T& value, OptionType type, const OptionSpec& spec) {
+  OptionDescription d;
+  d.name = std::string(name);
+  d.type = type;
+  d.default_value = default_text(value);
+  d.doc = std::string(spec.doc);
+  d.unit = std::string(spec.unit);
+  d.range = range_text(spec);
+  declared_.push_back(d);
+  if (!source_ || first_error_) return;
+  auto given = source_->get(name);
+  if (!given) {
+    if (spec.required) first_error_ = error(name, "is required");
+    return;
+  }
+  auto bad_type = [&] {
+    first_error_ = fail(given->where, ": stage '", stage_, "': option '", name, "': expected ",
+                        type_phrase(type), given->kind == OptionSource::Value::Kind::scalar
+                                               ? ", got \"" + given->text + "\"" : std::string());
+  };
+  auto check_range = [&](double v) {
+    if ((spec.min && (spec.min_exclusive ? !(v > *spec.min) : !(v >= *spec.min))) ||
+        (spec.max && !(v <= *spec.max))) {
+      first_error_ = fail(given->where, ": stage '", stage_, "': option '", name, "': must be ",
+                          range_text(spec), ", got ", format_number(v));
+      return false;
+    }
+    return true;
+  };
+  if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
+    if (given->kind != OptionSource::Value::Kind::list) {
+      // A single scalar is a one-element list.
+      if (given->kind != OptionSource::Value::Kind::scalar || given->null) return bad_type();
+      given->items = {given->text};
+    }
+    T parsed;
+    for (const std::string& item : given->items) {
+      if constexpr (std::is_same_v<T, std::vector<double>>) {
+        auto v = parse_number(item);
+        if (!v) {
+          first_error_ = fail(given->where, ": stage '", stage_, "': option '", name,
+                              "': \"", item, "\" is not a number");
+          return;
+        }
+        if (!check_range(*v)) return;
+        parsed.push_back(*v);
+      } else {
+        parsed.push_back(item);
+      }
+    }
+    value = std::move(parsed);
+  } else {
+    if (given->kind != OptionSource::Value::Kind::scalar || given->null) return bad_type();
+    auto v = convert(given->text, static_cast<T*>(nullptr));
+    if (!v) return bad_type();
+    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
+      if (!check_range(static_cast<double>(*v))) return;
+    }
+    if constexpr (std::is_same_v<T, std::string>) {
+      if (!spec.choices.empty() &&
+          std::find(spec.choices.begin(), spec.choices.end(), *v) == spec.choices.end()) {
+        std::vector<std::string> choices(spec.choices.begin(), spec.choices.end());
+        std::string hint = did_you_mean(*v, choices);
+        first_error_ = fail(given->where, ": stage '", stage_, "': option '", name, "': \"", *v,
+                            "\" is not one of ", range_text(spec),
+                            hint.empty() ? "" : " (did you mean \"" + hint + "\"?)");
+        return;
+      }
+    }
+    value = *v;
+  }
+}
+
+void OptionReader::read(std::string_view n, bool& v, const OptionSpec& s) { read_value(n, v, OptionType::boolean, s); }
+void OptionReader::read(std::string_view n, int& v, const OptionSpec& s) { read_value(n, v, OptionType::integer, s); }
+void OptionReader::read(std::string_view n, double& v, const OptionSpec& s) { read_value(n, v, OptionType::number, s); }
+void OptionReader::read(std::string_view n, std::string& v, const OptionSpec& s) { read_value(n, v, OptionType::string, s); }
+void OptionReader::read(std::string_view n, std::vector<double>& v, const OptionSpec& s) { read_value(n, v, OptionType::numbers, s); }
+void OptionReader::read(std::string_view n, std::vector<std::string>& v, const OptionSpec& s) { read_value(n, v, OptionType::strings, s); }
+
+bool OptionReader::given(std::string_view name) const {
+  return source_ && source_->get(name).has_value();
+}
+
+Status OptionReader::finish() {
+  if (first_error_) return *first_error_;
+  if (!source_) return Status::ok();
+  std::vector<std::string> known;
+  for (const OptionDescription& d : declared_) known.push_back(d.name);
+  for (const std::string& name : source_->names()) {
+    if (std::find(known.begin(), known.end(), name) != known.end()) continue;
+    std::string hint = did_you_mean(name, known);
+    auto where = source_->get(name);
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    const std::string at = !where ? source_->where() : !where->key_where.empty() ? where->key_where : where->where;
+    return fail(at, ": stage '", stage_, "': unknown option '",
+                name, "'", hint.empty() ? "" : " (did you mean '" + hint + "'?)",
+                known.empty() ? std::string("; it takes no options") : "; options: " + list);
+  }
+  return Status::ok();
+}
+
+Error OptionReader::error(std::string_view name, std::string_view message) const {
+  std::optional<OptionSource::Value> given = source_ ? source_->get(name) : std::nullopt;
+  return fail(given ? given->where : (source_ ? source_->where() : std::string("<defaults>")),
+              ": stage '", stage_, "': option '", name, "': ", message);
+}
+
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {
+  // Edit distance counting a swap of neighbouring letters as one edit (optimal string alignment),
+  // so "wirte" -> "write" and "fsp" -> "fps"; a suggestion when at most a third of the word is
+  // wrong. A truncated name ("resamp", "passthru": the start of a longer one) is suggested too.
+  auto distance = [](std::string_view a, std::string_view b) {
+    std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+    for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+    for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i)
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                            d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+        if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+          d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    return d[a.size()][b.size()];
+  };
+  std::string best;
+  std::size_t best_d = word.size() / 3 + 1;
+  for (const std::string& c : candidates) {
+    std::size_t dist = distance(word, c);
+    if (dist < best_d) {
+      best_d = dist;
+      best = c;
+    }
+  }
+  if (best.empty() && word.size() >= 3) {
+    // The longest common prefix, when it covers most of the word: "passthru" -> "passthrough".
+    std::size_t best_prefix = 0;
+    for (const std::string& c : candidates) {
+      std::size_t k = 0;
+      while (k < word.size() && k < c.size() && word[k] == c[k]) ++k;
+      if (k > best_prefix && 3 * k >= 2 * word.size() && c.size() > word.size()) {
+        best_prefix = k;
+        best = c;
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace skelpipe

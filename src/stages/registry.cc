@@ -1,0 +1,24 @@
+#include "skelpipe/stages/stage.h"
+
+namespace skelpipe {
+
+void StageRegistry::add(StageInfo info) { stages_.push_back(std::move(info)); }
+
+const StageInfo* StageRegistry::find(std::string_view name) const {
+  for (const StageInfo& s : stages_)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+std::vector<std::string> StageRegistry::names() const {
+  std::vector<std::string> out;
+  for (const StageInfo& s : stages_) out.emplace_back(s.name);
+  return out;
+}
+
+void register_builtin_stages(StageRegistry& registry) {
+  for (StageInfo info : {load_stage_info(), passthrough_stage_info(), write_stage_info()})
+    registry.add(std::move(info));
+}
+
+}  // namespace skelpipe

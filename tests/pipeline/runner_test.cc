@@ -1,0 +1,354 @@
+// Planning and running a pipeline over a temporary tree of fixture copies
+// (include/skelpipe/pipeline/runner.h): outputs, clashes, skipping, failures, interruption, report.
+#include "skelpipe/pipeline/runner.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "skelpipe/io/gltf_reader.h"
+
+namespace skelpipe {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kFixtures = SKELPIPE_FIXTURES_DIR;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = fs::temp_directory_path() / ("skelpipe-runner-test-" + std::to_string(rd()) + std::to_string(rd()));
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+#define EXPECT_CONTAINS(text, part) \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) << "expected to contain " << (part) << ":\n  " << (text)
+
+// Every file below `dir`, recursively (for "no temporary file left" checks).
+std::vector<fs::path> all_files(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec))
+    if (it->is_regular_file()) out.push_back(it->path());
+  return out;
+}
+
+bool any_temporary(const fs::path& dir) {
+  for (const fs::path& f : all_files(dir))
+    if (f.filename().string().find(".skelpipe-tmp") != std::string::npos) return true;
+  return false;
+}
+
+// clips/c0.gltf .. clips/c{n-1}.gltf: copies of the arm fixture; pipeline in the tree's root.
+class Batch : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    registry_ = StageRegistry();
+    register_builtin_stages(registry_);
+    fs::create_directories(dir.path() / "clips");
+    for (int i = 0; i < 4; ++i) {
+      fs::copy_file(kFixtures / "two_bone_arm.gltf", clip(i));
+      backdate(clip(i));
+    }
+  }
+  // File times have the granularity of the kernel's clock tick: an input written in the same tick
+  // as its output would look as new as it. The test's own files are made ten seconds old.
+  static void backdate(const fs::path& file) {
+    fs::last_write_time(file, fs::file_time_type::clock::now() - std::chrono::seconds(10));
+  }
+  fs::path clip(int i) const { return dir.path() / "clips" / ("c" + std::to_string(i) + ".gltf"); }
+  fs::path out(int i) const { return dir.path() / "out" / ("c" + std::to_string(i) + ".glb"); }
+
+  Pipeline pipeline(const std::string& extra = "", const std::string& output = "out/{stem}.glb") {
+    const fs::path file = dir.path() / "p.yaml";
+    std::ofstream(file) << "version: 1\ninputs: [\"clips\"]\noutput: \"" << output << "\"\n" << extra
+                        << "stages:\n  - load: {}\n  - passthrough: {}\n  - write: {}\n";
+    backdate(file);
+    auto p = load_pipeline(file, registry_);
+    if (!p) {
+      ADD_FAILURE() << p.error().message();
+      return Pipeline{};
+    }
+    return std::move(*p);
+  }
+  std::vector<PlannedFile> plan(const Pipeline& p, const RunOptions& o = {}) {
+    auto r = plan_run(p, o);
+    if (!r) {
+      ADD_FAILURE() << r.error().message();
+      return {};
+    }
+    return *r;
+  }
+  void corrupt(int i) const {
+    std::ofstream(clip(i), std::ios::trunc) << "{ \"asset\": ";
+    backdate(clip(i));
+  }
+
+  TempDir dir;
+  StageRegistry registry_;
+};
+
+TEST_F(Batch, PlansEveryInputSortedWithOutputsBesideThePipeline) {
+  Pipeline p = pipeline();
+  auto files = plan(p);
+  ASSERT_EQ(files.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(files[static_cast<std::size_t>(i)].input, clip(i).lexically_normal());
+    EXPECT_EQ(files[static_cast<std::size_t>(i)].output, out(i).lexically_normal());
+  }
+}
+
+TEST_F(Batch, PlansOnlyTheShard) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.shard = {1, 3};
+  auto files = plan(p, o);
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].input, clip(1).lexically_normal());
+}
+
+TEST_F(Batch, PlansTheInputsOfTheOptionsInsteadOfTheFile) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.inputs = {clip(2).string()};
+  auto files = plan(p, o);
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].input, clip(2).lexically_normal());
+}
+
+TEST_F(Batch, PlansTheOutputTemplateOfTheOptions) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.output = (dir.path() / "elsewhere" / "{stem}.gltf").string();
+  auto files = plan(p, o);
+  ASSERT_EQ(files.size(), 4u);
+  EXPECT_EQ(files[0].output, (dir.path() / "elsewhere" / "c0.gltf").lexically_normal());
+}
+
+TEST_F(Batch, RejectsTwoInputsMappingToOneOutputAtTheOutput) {
+  Pipeline p = pipeline("", "out/all.glb");
+  auto r = plan_run(p, {});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message().rfind(p.output_where + ": ", 0), 0u) << r.error().message();
+  EXPECT_CONTAINS(r.error().message(), "both map to");
+  EXPECT_CONTAINS(r.error().message(), "c0.gltf");
+  EXPECT_CONTAINS(r.error().message(), "c1.gltf");
+}
+
+TEST_F(Batch, RejectsAnOutputThatIsItsOwnInput) {
+  Pipeline p = pipeline("", "clips/{stem}.gltf");
+  auto r = plan_run(p, {});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message().rfind(p.output_where + ": ", 0), 0u) << r.error().message();
+  EXPECT_CONTAINS(r.error().message(), "overwrite: true");
+}
+
+TEST_F(Batch, AllowsAnOutputThatIsItsOwnInputWithOverwrite) {
+  Pipeline p = pipeline("overwrite: true\n", "clips/{stem}.gltf");
+  auto r = plan_run(p, {});
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->size(), 4u);
+}
+
+TEST_F(Batch, RejectsAnUnknownPlaceholderAtTheOutput) {
+  Pipeline p = pipeline("", "out/{base}.glb");
+  auto r = plan_run(p, {});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message().rfind(p.output_where + ": ", 0), 0u) << r.error().message();
+  EXPECT_CONTAINS(r.error().message(), "{base}");
+}
+
+TEST_F(Batch, RejectsInputsMatchingNothingAtTheInputs) {
+  fs::remove_all(dir.path() / "clips");
+  fs::create_directories(dir.path() / "clips");
+  Pipeline p = pipeline();
+  auto r = plan_run(p, {});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message().rfind(p.inputs_where + ": ", 0), 0u) << r.error().message();
+  EXPECT_CONTAINS(r.error().message(), "\"clips\"");
+}
+
+TEST_F(Batch, RunsEveryFileAndWritesCompleteOutputs) {
+  Pipeline p = pipeline("on_error: continue\n");
+  RunOptions o;
+  o.jobs = 2;
+  auto files = plan(p, o);
+  RunSummary s = run_pipeline(p, files, o);
+  EXPECT_EQ(s.ok, 4);
+  EXPECT_EQ(s.failed, 0);
+  EXPECT_EQ(s.jobs, 2);
+  ASSERT_EQ(s.files.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    const FileResult& r = s.files[static_cast<std::size_t>(i)];
+    EXPECT_EQ(r.status, FileStatus::ok) << r.error;
+    EXPECT_EQ(r.input, clip(i).lexically_normal());
+    ASSERT_EQ(r.stages.size(), 3u);
+    EXPECT_EQ(r.stages[0].stage, "load");
+    EXPECT_EQ(r.stages[1].stage, "passthrough");
+    EXPECT_EQ(r.stages[2].stage, "write");
+    for (const StageTiming& t : r.stages) EXPECT_GE(t.seconds, 0) << t.stage;
+    ASSERT_FALSE(r.keys.empty());
+    for (const AnimationKeys& k : r.keys) {
+      EXPECT_GT(k.before, 0u) << k.name;
+      EXPECT_EQ(k.before, k.after) << k.name;  // passthrough changes nothing
+    }
+    auto back = io::read_gltf(out(i));
+    EXPECT_TRUE(back) << (back ? "" : back.error().message());
+  }
+  EXPECT_FALSE(any_temporary(dir.path()));
+}
+
+TEST_F(Batch, UsesNoMoreWorkersThanFiles) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.jobs = 16;
+  RunSummary s = run_pipeline(p, plan(p, o), o);
+  EXPECT_EQ(s.jobs, 4);
+}
+
+TEST_F(Batch, CallsProgressOncePerFile) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.jobs = 2;
+  std::vector<std::size_t> done;
+  RunSummary s = run_pipeline(p, plan(p, o), o, [&](const FileResult&, std::size_t d, std::size_t total) {
+    EXPECT_EQ(total, 4u);
+    done.push_back(d);
+  });
+  EXPECT_EQ(done, (std::vector<std::size_t>{1, 2, 3, 4}));
+}
+
+TEST_F(Batch, ContinuesAfterAFailedFileUnderContinue) {
+  corrupt(1);
+  Pipeline p = pipeline("on_error: continue\n");
+  RunOptions o;
+  o.jobs = 1;
+  RunSummary s = run_pipeline(p, plan(p, o), o);
+  EXPECT_EQ(s.ok, 3);
+  EXPECT_EQ(s.failed, 1);
+  const FileResult& bad = s.files[1];
+  EXPECT_EQ(bad.status, FileStatus::failed);
+  EXPECT_CONTAINS(bad.error, "c1.gltf");
+  EXPECT_CONTAINS(bad.error, "stage 'load'");
+  EXPECT_FALSE(fs::exists(out(1)));
+  for (int i : {0, 2, 3}) EXPECT_TRUE(fs::exists(out(i))) << i;
+  EXPECT_FALSE(any_temporary(dir.path()));
+}
+
+TEST_F(Batch, StopsAfterAFailedFileUnderStop) {
+  corrupt(1);
+  Pipeline p = pipeline("on_error: stop\n");
+  RunOptions o;
+  o.jobs = 1;
+  RunSummary s = run_pipeline(p, plan(p, o), o);
+  EXPECT_EQ(s.ok, 1);
+  EXPECT_EQ(s.failed, 1);
+  EXPECT_EQ(s.interrupted, 2);
+  EXPECT_EQ(s.files[2].status, FileStatus::interrupted);
+  EXPECT_EQ(s.files[3].status, FileStatus::interrupted);
+  EXPECT_TRUE(fs::exists(out(0)));
+  for (int i : {1, 2, 3}) EXPECT_FALSE(fs::exists(out(i))) << i;
+}
+
+TEST_F(Batch, SkipsUpToDateOutputsAndRerunsWithForce) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.jobs = 1;
+  auto files = plan(p, o);
+  ASSERT_EQ(run_pipeline(p, files, o).ok, 4);
+  const auto written = fs::last_write_time(out(0));
+  RunSummary again = run_pipeline(p, files, o);
+  EXPECT_EQ(again.skipped, 4);
+  EXPECT_EQ(again.ok, 0);
+  EXPECT_EQ(fs::last_write_time(out(0)), written);
+  o.force = true;
+  RunSummary forced = run_pipeline(p, files, o);
+  EXPECT_EQ(forced.ok, 4);
+  EXPECT_EQ(forced.skipped, 0);
+}
+
+TEST_F(Batch, RerunsAnOutputOlderThanItsInputOrThePipeline) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.jobs = 1;
+  auto files = plan(p, o);
+  ASSERT_EQ(run_pipeline(p, files, o).ok, 4);
+  const auto later = fs::last_write_time(out(0)) + std::chrono::seconds(5);
+  fs::last_write_time(clip(2), later);
+  RunSummary s = run_pipeline(p, files, o);
+  EXPECT_EQ(s.files[2].status, FileStatus::ok);
+  EXPECT_EQ(s.skipped, 3);
+  fs::last_write_time(p.file, later + std::chrono::seconds(5));
+  RunSummary after_edit = run_pipeline(p, files, o);
+  EXPECT_EQ(after_edit.ok, 4);
+}
+
+TEST_F(Batch, WritesNothingInADryRun) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.dry_run = true;
+  RunSummary s = run_pipeline(p, plan(p, o), o);
+  ASSERT_EQ(s.files.size(), 4u);
+  for (const FileResult& r : s.files) EXPECT_EQ(r.status, FileStatus::planned);
+  EXPECT_EQ(s.ok, 0);
+  EXPECT_FALSE(fs::exists(dir.path() / "out"));
+}
+
+TEST_F(Batch, RunsNothingOnceInterrupted) {
+  Pipeline p = pipeline();
+  std::atomic<bool> interrupted{true};
+  RunOptions o;
+  o.interrupted = &interrupted;
+  RunSummary s = run_pipeline(p, plan(p, o), o);
+  EXPECT_EQ(s.interrupted, 4);
+  EXPECT_EQ(s.ok, 0);
+  EXPECT_FALSE(fs::exists(dir.path() / "out"));
+}
+
+TEST_F(Batch, ReportsStatusErrorTimingsAndKeysAsJson) {
+  corrupt(3);
+  Pipeline p = pipeline("on_error: continue\n");
+  RunOptions o;
+  o.jobs = 1;
+  RunSummary s = run_pipeline(p, plan(p, o), o);
+  const std::string json = report_json(p, s);
+  EXPECT_CONTAINS(json, "\"format\": \"skelpipe-run-report/1\"");
+  EXPECT_CONTAINS(json, "\"status\": \"ok\"");
+  EXPECT_CONTAINS(json, "\"status\": \"failed\"");
+  EXPECT_CONTAINS(json, "\"error\": ");
+  EXPECT_CONTAINS(json, "\"stage\": \"passthrough\"");
+  EXPECT_CONTAINS(json, "\"keys_before\": ");
+  EXPECT_CONTAINS(json, "\"keys_after\": ");
+  EXPECT_CONTAINS(json, "\"bytes_written\": ");
+  EXPECT_CONTAINS(json, "\"failed\": 1");
+  EXPECT_CONTAINS(json, "\"total\": 4");
+}
+
+TEST(FileStatusNames, AreReadable) {
+  EXPECT_EQ(to_string(FileStatus::ok), "ok");
+  EXPECT_EQ(to_string(FileStatus::failed), "failed");
+  EXPECT_EQ(to_string(FileStatus::skipped), "skipped");
+  EXPECT_EQ(to_string(FileStatus::planned), "planned");
+  EXPECT_EQ(to_string(FileStatus::interrupted), "interrupted");
+}
+
+}  // namespace
+}  // namespace skelpipe

@@ -1,0 +1,398 @@
+// OptionReader over a MapOptionSource: one declaration parses, defaults, validates and documents an
+// option. Each test breaks exactly one rule (STYLE.md, section 7).
+#include "skelpipe/stages/option_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace skelpipe {
+namespace {
+
+using Pairs = std::vector<std::pair<std::string, std::string>>;
+
+// The options of an imaginary stage, read the way a real stage reads them.
+struct Options {
+  bool loop = false;
+  int passes = 2;
+  double fps = 30;
+  double tolerance = 0.001;
+  std::string mode = "linear";
+  std::string label;
+  std::vector<double> weights = {1, 2};
+  std::vector<std::string> joints;
+};
+
+void declare(OptionReader& in, Options& o) {
+  in.read("loop", o.loop, {.doc = "treat the clip as a loop"});
+  in.read("passes", o.passes, {.doc = "smoothing passes", .min = 0, .max = 10});
+  in.read("fps", o.fps, {.doc = "output rate", .unit = "Hz", .min = 0, .min_exclusive = true});
+  in.read("tolerance", o.tolerance, {.doc = "allowed error", .unit = "m", .min = 0});
+  in.read("mode", o.mode, {.doc = "interpolation", .choices = {"linear", "step", "cubic"}});
+  in.read("label", o.label, {.doc = "a free text"});
+  in.read("weights", o.weights, {.doc = "per-axis weights", .min = 0});
+  in.read("joints", o.joints, {.doc = "joints to keep"});
+}
+
+struct Outcome {
+  Options options;
+  Status status;
+};
+
+Outcome read_all(Pairs values) {
+  MapOptionSource source(std::move(values), "test.yaml:3:5");
+  OptionReader in(&source, "imaginary");
+  Outcome out;
+  declare(in, out.options);
+  out.status = in.finish();
+  return out;
+}
+
+std::string message(const Status& s) { return s ? std::string("<ok>") : s.error().message(); }
+
+TEST(OptionReader, KeepsEveryDefaultWhenNothingIsGiven) {
+  Outcome r = read_all({});
+  ASSERT_TRUE(r.status) << message(r.status);
+  const Options d;
+  EXPECT_EQ(r.options.loop, d.loop);
+  EXPECT_EQ(r.options.passes, d.passes);
+  EXPECT_EQ(r.options.fps, d.fps);
+  EXPECT_EQ(r.options.tolerance, d.tolerance);
+  EXPECT_EQ(r.options.mode, d.mode);
+  EXPECT_EQ(r.options.label, d.label);
+  EXPECT_EQ(r.options.weights, d.weights);
+  EXPECT_EQ(r.options.joints, d.joints);
+}
+
+TEST(OptionReader, ReadsEveryType) {
+  Outcome r = read_all({{"loop", "true"},
+                        {"passes", "7"},
+                        {"fps", "24.5"},
+                        {"tolerance", "1e-4"},
+                        {"mode", "step"},
+                        {"label", "hello world"},
+                        {"weights", "[0.5, 3]"},
+                        {"joints", "hips,spine"}});
+  ASSERT_TRUE(r.status) << message(r.status);
+  EXPECT_TRUE(r.options.loop);
+  EXPECT_EQ(r.options.passes, 7);
+  EXPECT_DOUBLE_EQ(r.options.fps, 24.5);
+  EXPECT_DOUBLE_EQ(r.options.tolerance, 1e-4);
+  EXPECT_EQ(r.options.mode, "step");
+  EXPECT_EQ(r.options.label, "hello world");
+  EXPECT_EQ(r.options.weights, (std::vector<double>{0.5, 3}));
+  EXPECT_EQ(r.options.joints, (std::vector<std::string>{"hips", "spine"}));
+}
+
+TEST(OptionReader, ReadsTheYamlSpellingsOfBooleans) {
+  for (const char* yes : {"true", "yes", "on"}) {
+    Outcome r = read_all({{"loop", yes}});
+    ASSERT_TRUE(r.status) << yes << ": " << message(r.status);
+    EXPECT_TRUE(r.options.loop) << yes;
+  }
+  for (const char* no : {"false", "no", "off"}) {
+    Options o;
+    o.loop = true;
+    MapOptionSource source({{"loop", no}}, "here");
+    OptionReader in(&source, "imaginary");
+    in.read("loop", o.loop, {.doc = "d"});
+    ASSERT_TRUE(in.finish()) << no;
+    EXPECT_FALSE(o.loop) << no;
+  }
+}
+
+TEST(OptionReader, ReadsASingleScalarAsAOneElementList) {
+  Outcome r = read_all({{"weights", "4"}, {"joints", "hips"}});
+  ASSERT_TRUE(r.status) << message(r.status);
+  EXPECT_EQ(r.options.weights, (std::vector<double>{4}));
+  EXPECT_EQ(r.options.joints, (std::vector<std::string>{"hips"}));
+}
+
+TEST(OptionReader, ReadsAnEmptyList) {
+  Outcome r = read_all({{"weights", "[]"}});
+  ASSERT_TRUE(r.status) << message(r.status);
+  EXPECT_TRUE(r.options.weights.empty());
+}
+
+TEST(OptionReader, RejectsAStringWhereANumberIsExpected) {
+  Outcome r = read_all({{"fps", "thirty"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("option 'fps'"), std::string::npos) << message(r.status);
+  EXPECT_NE(message(r.status).find("expected a number"), std::string::npos) << message(r.status);
+  EXPECT_NE(message(r.status).find("\"thirty\""), std::string::npos) << message(r.status);
+  EXPECT_NE(message(r.status).find("stage 'imaginary'"), std::string::npos) << message(r.status);
+  EXPECT_EQ(message(r.status).rfind("test.yaml:3:5", 0), 0u) << message(r.status);
+}
+
+TEST(OptionReader, RejectsAFractionWhereAnIntegerIsExpected) {
+  Outcome r = read_all({{"passes", "2.5"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("expected an integer"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, RejectsAWordWhereABooleanIsExpected) {
+  Outcome r = read_all({{"loop", "maybe"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("expected true or false"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, RejectsNonFiniteNumbers) {
+  for (const char* text : {"inf", "nan", "1e999"}) {
+    Outcome r = read_all({{"fps", text}});
+    EXPECT_FALSE(r.status) << text;
+  }
+}
+
+TEST(OptionReader, RejectsAListWhereAScalarIsExpected) {
+  Outcome r = read_all({{"fps", "[1, 2]"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("expected a number"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, RejectsANonNumberInsideAListOfNumbers) {
+  Outcome r = read_all({{"weights", "[1, x]"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("\"x\" is not a number"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, RejectsTheExclusiveMinimumItself) {
+  Outcome r = read_all({{"fps", "0"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("must be > 0, got 0"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, AcceptsJustAboveTheExclusiveMinimum) {
+  Outcome r = read_all({{"fps", "1e-9"}});
+  ASSERT_TRUE(r.status) << message(r.status);
+  EXPECT_DOUBLE_EQ(r.options.fps, 1e-9);
+}
+
+TEST(OptionReader, AcceptsTheInclusiveMinimumItself) {
+  Outcome r = read_all({{"tolerance", "0"}});
+  ASSERT_TRUE(r.status) << message(r.status);
+  EXPECT_EQ(r.options.tolerance, 0);
+}
+
+TEST(OptionReader, RejectsBelowTheInclusiveMinimum) {
+  Outcome r = read_all({{"tolerance", "-0.5"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("must be >= 0, got -0.5"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, AcceptsBothEndsOfAClosedRange) {
+  for (const char* text : {"0", "10"}) {
+    Outcome r = read_all({{"passes", text}});
+    EXPECT_TRUE(r.status) << text << ": " << message(r.status);
+  }
+}
+
+TEST(OptionReader, RejectsAboveTheMaximum) {
+  Outcome r = read_all({{"passes", "11"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("must be >= 0, <= 10, got 11"), std::string::npos)
+      << message(r.status);
+}
+
+TEST(OptionReader, ChecksTheRangeOfEveryListItem) {
+  Outcome r = read_all({{"weights", "[1, -2]"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("got -2"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, RejectsAValueOutsideTheChoicesWithASuggestion) {
+  Outcome r = read_all({{"mode", "lineer"}});
+  ASSERT_FALSE(r.status);
+  const std::string m = message(r.status);
+  EXPECT_NE(m.find("\"lineer\" is not one of linear | step | cubic"), std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean \"linear\""), std::string::npos) << m;
+}
+
+TEST(OptionReader, RejectsAFarValueOutsideTheChoicesWithoutASuggestion) {
+  Outcome r = read_all({{"mode", "bezier"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_EQ(message(r.status).find("did you mean"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, RejectsAnUnknownOptionWithASuggestion) {
+  Outcome r = read_all({{"fpss", "30"}});
+  ASSERT_FALSE(r.status);
+  const std::string m = message(r.status);
+  EXPECT_NE(m.find("unknown option 'fpss'"), std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean 'fps'"), std::string::npos) << m;
+  EXPECT_NE(m.find("options: loop, passes, fps"), std::string::npos) << m;
+}
+
+TEST(OptionReader, RejectsAnUnknownOptionOfAStageWithoutOptions) {
+  MapOptionSource source({{"level", "3"}}, "here");
+  OptionReader in(&source, "load");
+  Status s = in.finish();
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message().find("unknown option 'level'"), std::string::npos) << s.error().message();
+  EXPECT_NE(s.error().message().find("takes no options"), std::string::npos) << s.error().message();
+}
+
+TEST(OptionReader, ReportsTheFirstErrorOnly) {
+  Outcome r = read_all({{"fps", "-1"}, {"mode", "nope"}, {"unknown", "1"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_NE(message(r.status).find("option 'fps'"), std::string::npos) << message(r.status);
+}
+
+TEST(OptionReader, RejectsAMissingRequiredOption) {
+  MapOptionSource source({}, "test.yaml:9:3");
+  OptionReader in(&source, "imaginary");
+  std::string target;
+  in.read("target", target, {.doc = "where to", .required = true});
+  Status s = in.finish();
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message().find("option 'target': is required"), std::string::npos)
+      << s.error().message();
+  EXPECT_EQ(s.error().message().rfind("test.yaml:9:3", 0), 0u) << s.error().message();
+}
+
+TEST(OptionReader, AcceptsAGivenRequiredOption) {
+  MapOptionSource source({{"target", "hips"}}, "here");
+  OptionReader in(&source, "imaginary");
+  std::string target;
+  in.read("target", target, {.doc = "where to", .required = true});
+  ASSERT_TRUE(in.finish());
+  EXPECT_EQ(target, "hips");
+}
+
+TEST(OptionReader, LeavesTheValueUntouchedOnError) {
+  Outcome r = read_all({{"fps", "-3"}});
+  ASSERT_FALSE(r.status);
+  EXPECT_EQ(r.options.fps, Options{}.fps);
+}
+
+TEST(OptionReader, ReportsWhetherAnOptionWasGiven) {
+  MapOptionSource source({{"fps", "24"}}, "here");
+  OptionReader in(&source, "imaginary");
+  EXPECT_TRUE(in.given("fps"));
+  EXPECT_FALSE(in.given("mode"));
+}
+
+TEST(OptionReader, PositionsAStageErrorAtTheOption) {
+  MapOptionSource source({{"fps", "24"}}, "test.yaml:4:7");
+  OptionReader in(&source, "imaginary");
+  Error e = in.error("fps", "does not divide the source rate");
+  EXPECT_EQ(e.message().rfind("test.yaml:4:7", 0), 0u) << e.message();
+  EXPECT_NE(e.message().find("option 'fps': does not divide the source rate"), std::string::npos)
+      << e.message();
+}
+
+TEST(OptionReader, DescribingOnlyRecordsEveryDeclarationWithItsDefault) {
+  OptionReader in(nullptr, "imaginary");
+  EXPECT_TRUE(in.describing_only());
+  Options o;
+  declare(in, o);
+  EXPECT_TRUE(in.finish());
+  const auto& d = in.declared();
+  ASSERT_EQ(d.size(), 8u);
+  EXPECT_EQ(d[0].name, "loop");
+  EXPECT_EQ(d[0].type, OptionType::boolean);
+  EXPECT_EQ(d[0].default_value, "false");
+  EXPECT_EQ(d[1].name, "passes");
+  EXPECT_EQ(d[1].type, OptionType::integer);
+  EXPECT_EQ(d[1].default_value, "2");
+  EXPECT_EQ(d[1].range, ">= 0, <= 10");
+  EXPECT_EQ(d[2].name, "fps");
+  EXPECT_EQ(d[2].type, OptionType::number);
+  EXPECT_EQ(d[2].default_value, "30");
+  EXPECT_EQ(d[2].unit, "Hz");
+  EXPECT_EQ(d[2].doc, "output rate");
+  EXPECT_EQ(d[2].range, "> 0");
+  EXPECT_EQ(d[3].default_value, "0.001");
+  EXPECT_EQ(d[4].name, "mode");
+  EXPECT_EQ(d[4].type, OptionType::string);
+  EXPECT_EQ(d[4].default_value, "\"linear\"");
+  EXPECT_EQ(d[4].range, "linear | step | cubic");
+  EXPECT_EQ(d[5].default_value, "");  // an empty string has no default to show
+  EXPECT_EQ(d[6].type, OptionType::numbers);
+  EXPECT_EQ(d[6].default_value, "[1, 2]");
+  EXPECT_EQ(d[7].type, OptionType::strings);
+  EXPECT_EQ(d[7].default_value, "[]");
+  // Nothing was read: the values are still the defaults.
+  EXPECT_EQ(o.fps, 30);
+  EXPECT_FALSE(in.given("fps"));
+}
+
+TEST(OptionReader, DescribingOnlyDoesNotRequireRequiredOptions) {
+  OptionReader in(nullptr, "imaginary");
+  std::string target;
+  in.read("target", target, {.doc = "where to", .required = true});
+  EXPECT_TRUE(in.finish());
+}
+
+TEST(OptionReader, RecordsDeclarationsAfterAnError) {
+  MapOptionSource source({{"loop", "maybe"}}, "here");
+  OptionReader in(&source, "imaginary");
+  Options o;
+  declare(in, o);
+  EXPECT_FALSE(in.finish());
+  EXPECT_EQ(in.declared().size(), 8u);
+}
+
+TEST(OptionTypeNames, AreReadable) {
+  EXPECT_EQ(to_string(OptionType::boolean), "bool");
+  EXPECT_EQ(to_string(OptionType::integer), "integer");
+  EXPECT_EQ(to_string(OptionType::number), "number");
+  EXPECT_EQ(to_string(OptionType::string), "string");
+  EXPECT_EQ(to_string(OptionType::numbers), "list of numbers");
+  EXPECT_EQ(to_string(OptionType::strings), "list of strings");
+}
+
+TEST(MapOptionSource, ListsTheGivenNamesInOrder) {
+  MapOptionSource source({{"b", "1"}, {"a", "2"}}, "here");
+  EXPECT_EQ(source.names(), (std::vector<std::string>{"b", "a"}));
+  EXPECT_EQ(source.where(), "here");
+  EXPECT_FALSE(source.get("c").has_value());
+}
+
+TEST(MapOptionSource, SplitsBracketedAndCommaListsAndTrimsItems) {
+  MapOptionSource source({{"a", "[x,  y ,z]"}, {"b", "p, q"}, {"c", "plain"}}, "here");
+  auto a = source.get("a"), b = source.get("b"), c = source.get("c");
+  ASSERT_TRUE(a && b && c);
+  EXPECT_EQ(a->kind, OptionSource::Value::Kind::list);
+  EXPECT_EQ(a->items, (std::vector<std::string>{"x", "y", "z"}));
+  EXPECT_EQ(b->kind, OptionSource::Value::Kind::list);
+  EXPECT_EQ(b->items, (std::vector<std::string>{"p", "q"}));
+  EXPECT_EQ(c->kind, OptionSource::Value::Kind::scalar);
+  EXPECT_EQ(c->text, "plain");
+}
+
+TEST(DidYouMean, SuggestsTheClosestCandidate) {
+  const std::vector<std::string> stages = {"load", "passthrough", "write", "resample", "validate"};
+  EXPECT_EQ(did_you_mean("lod", stages), "load");
+  EXPECT_EQ(did_you_mean("writ", stages), "write");
+  EXPECT_EQ(did_you_mean("resampel", stages), "resample");
+  EXPECT_EQ(did_you_mean("valdate", stages), "validate");
+}
+
+TEST(DidYouMean, SuggestsForASwapOfTwoNeighbouringLetters) {
+  // The commonest typo: two letters swapped. Plain Levenshtein counts it as two edits, which the
+  // threshold (a third of the word) rejects for short names.
+  EXPECT_EQ(did_you_mean("wirte", {"load", "passthrough", "write"}), "write");
+  EXPECT_EQ(did_you_mean("fsp", {"fps", "times", "start"}), "fps");
+  EXPECT_EQ(did_you_mean("laod", {"load", "passthrough", "write"}), "load");
+}
+
+TEST(DidYouMean, SuggestsTheFullNameForATruncatedOne) {
+  // A user who types a short form of a long stage name (the brief's own example) should be told
+  // the full name: "passthru" is three insertions away from "passthrough".
+  EXPECT_EQ(did_you_mean("passthru", {"load", "passthrough", "write"}), "passthrough");
+  EXPECT_EQ(did_you_mean("resamp", {"load", "resample", "write"}), "resample");
+}
+
+TEST(DidYouMean, SuggestsNothingForAnUnrelatedWord) {
+  EXPECT_EQ(did_you_mean("banana", {"load", "passthrough", "write"}), "");
+  EXPECT_EQ(did_you_mean("x", {"fps", "mode"}), "");
+}
+
+TEST(DidYouMean, SuggestsNothingFromNoCandidates) { EXPECT_EQ(did_you_mean("fps", {}), ""); }
+
+TEST(DidYouMean, ReturnsAnExactMatch) { EXPECT_EQ(did_you_mean("fps", {"mode", "fps"}), "fps"); }
+
+}  // namespace
+}  // namespace skelpipe

@@ -402,7 +402,14 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
     if (!a.name.empty()) anim["name"] = a.name;
     json samplers = json::array(), channels = json::array();
     std::vector<std::optional<Path>> sampler_path(a.samplers.size());
-    for (const Channel& c : a.channels) sampler_path[static_cast<std::size_t>(c.sampler)] = c.path;
+    for (std::size_t ci = 0; ci < a.channels.size(); ++ci) {
+      const Channel& c = a.channels[ci];
+      if (c.sampler < 0 || static_cast<std::size_t>(c.sampler) >= a.samplers.size() || !c.node.valid() ||
+          static_cast<std::size_t>(c.node.value) >= scene.nodes.size())
+        return fail(out_name, ": animation \"", a.name, "\" channel ", ci, " refers to sampler ", c.sampler,
+                    " of ", a.samplers.size(), " / node ", c.node.value, " of ", scene.nodes.size());
+      sampler_path[static_cast<std::size_t>(c.sampler)] = c.path;
+    }
     for (std::size_t k = 0; k < a.samplers.size(); ++k) {
       const Sampler& s = a.samplers[k];
       if (s.times.empty()) return fail(out_name, ": animation \"", a.name, "\" sampler ", k, " has no keys");

@@ -94,9 +94,7 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
   } else {
     if (pipeline.inputs.empty())
       return fail(pipeline.file.string(), ": no `inputs` in the file and none given with --input");
-    // Against the absolute folder, so that {dir} in the output names the input's real folder
-    // whatever the working directory and however the pipeline file was named.
-    auto expanded = expand_inputs(pipeline.inputs, std::filesystem::absolute(pipeline.folder()));
+    auto expanded = expand_inputs(pipeline.inputs, pipeline.folder());
     if (!expanded) return expanded.error().at(pipeline.inputs_where + ": inputs");
     inputs = std::move(*expanded);
   }
@@ -109,16 +107,20 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
     if (ext != ".glb" && ext != ".gltf")
       return fail("--output: must end in .glb or .gltf, got \"", tpl, "\"");
   }
-  const std::filesystem::path out_base =
-      options.output ? std::filesystem::current_path() : std::filesystem::absolute(pipeline.folder());
+  const std::filesystem::path out_base = options.output ? std::filesystem::current_path() : pipeline.folder();
   std::vector<PlannedFile> plan;
   std::map<std::filesystem::path, std::filesystem::path> claimed;  // output -> input
   for (const std::filesystem::path& input : inputs) {
     PlannedFile f{input, {}};
     if (writes) {
-      auto out = output_path(tpl, input);
+      // Built absolute, so that {dir} is the input's real folder whatever the working directory
+      // and however the pipeline file was named; then written relative to the working directory
+      // when the pipeline was named relative to it, as its inputs are.
+      auto out = output_path(tpl, std::filesystem::absolute(input));
       if (!out) return out.error().at(options.output ? "--output" : pipeline.output_where);
-      f.output = (out->is_relative() ? out_base / *out : *out).lexically_normal();
+      f.output = (out->is_relative() ? std::filesystem::absolute(out_base) / *out : *out).lexically_normal();
+      if (!options.output && pipeline.folder().is_relative())
+        f.output = f.output.lexically_proximate(std::filesystem::current_path());
       auto [it, inserted] = claimed.emplace(f.output, input);
       if (!inserted)
         return fail(options.output ? "--output" : pipeline.output_where, ": inputs ", it->second.string(),

@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
 
   std::map<const CLI::App*, VerbRun> verbs;
   for (auto add : {add_run_verb, add_check_verb, add_stages_verb, add_inspect_verb, add_sample_verb,
-                   add_copy_verb, add_rotation_verb}) {
+                   add_copy_verb, add_rotation_verb, add_resample_verb, add_reduce_verb}) {
     VerbRun run = add(app);
     verbs.emplace(app.get_subcommands({}).back(), std::move(run));
   }

@@ -24,5 +24,7 @@ VerbRun add_rotation_verb(CLI::App& app);
 VerbRun add_run_verb(CLI::App& app);
 VerbRun add_check_verb(CLI::App& app);
 VerbRun add_stages_verb(CLI::App& app);
+VerbRun add_resample_verb(CLI::App& app);  // resample_verb.cc
+VerbRun add_reduce_verb(CLI::App& app);    // reduce_verb.cc
 
 }  // namespace skelpipe::cli

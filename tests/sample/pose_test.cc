@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "skelpipe/math/transform.h"
+#include "skelpipe/sample/error_metric.h"
 #include "support/scene_builder.h"
 
 // Counts heap allocations made while `g_counting` is set, to check that sampling in a loop
@@ -278,6 +279,23 @@ TEST(PoseSampler, RepeatedSamplingMakesNoHeapAllocation) {
   EXPECT_EQ(capacity(), before);
   EXPECT_EQ(pose.translation.data(), translation_data);
   EXPECT_EQ(world.data(), world_data);
+}
+
+// Here rather than in error_metric_test.cc because the allocation counter lives in this file.
+TEST(WorldErrorMeter, AtMakesNoHeapAllocationAfterTheFirstCall) {
+  ThreeJoints t = three_joints();
+  const Animation& ref = t.scene.animations[0];
+  Animation cand = ref;
+  cand.samplers[0].values[0] += 0.5;
+  WorldErrorMeter meter(t.scene, ref, cand, moved_nodes(t.scene, ref), 0.03);
+  meter.at(0.0);
+  g_allocations = 0;
+  g_counting = true;
+  double total = 0;
+  for (int i = 0; i < 200; ++i) total += meter.at(0.01 * i).max_m;
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0) << "heap allocations during 200 at() calls";
+  EXPECT_GT(total, 0.0);
 }
 
 // Guards the tests above against a counter that counts nothing.

@@ -73,5 +73,7 @@ void register_builtin_stages(StageRegistry& registry);
 StageInfo load_stage_info();
 StageInfo write_stage_info();
 StageInfo passthrough_stage_info();
+StageInfo resample_stage_info();  // stages/resample.h
+StageInfo reduce_stage_info();    // stages/reduce.h
 
 }  // namespace skelpipe

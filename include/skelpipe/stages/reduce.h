@@ -1,0 +1,66 @@
+// Stage `reduce`: drops keyframes while the clip stays within a world-space tolerance.
+//
+// The error is what a viewer sees (sample/error_metric.h): for every node the animation moves,
+// the distance between the original and the reduced world position of the node and of three
+// virtual points `shell_m` from it along its local axes, through the whole hierarchy (a parent's
+// error moves its children), at every original key time and every midpoint between two.
+//
+// How: (1) each track is decimated on its own against a local tolerance derived from the
+// hierarchy (rotation: the tolerance over the distance to the farthest point it moves;
+// translation: over the parent's scale), splitting the tolerance along the longest chain of
+// animated nodes below and above it (after ozz-animation's hierarchical tolerances);
+// (2) the real error of the whole clip is measured at every evaluation time, and wherever it
+// exceeds tolerance_m the key that best repairs it (the worst-approximated key of the segment of
+// the track that contributes most) is put back, until the measured maximum is <= tolerance_m.
+// The bound is a guarantee at the evaluation times: reduce_clip() returns the measured figures.
+//
+// Keys kept are original keys (no value is invented), so a LINEAR or STEP track's kept keys are
+// bit-identical to the input's. CUBICSPLINE tracks are flattened to LINEAR keys chosen among the
+// curve's values at the evaluation times. Morph weights are reduced against
+// `weights_tolerance` (absolute; weights have no position). Conventions: math/conventions.h.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "skelpipe/error.h"
+#include "skelpipe/model/scene.h"
+#include "skelpipe/stages/resample.h"
+#include "skelpipe/stages/stage.h"
+
+namespace skelpipe {
+
+struct ReduceOptions {
+  double tolerance_m = 1e-4;        // max world-space error (m), > 0
+  double shell_m = 0.03;            // distance of the virtual points from each node (m), >= 0
+  double max_gap_s = 0;             // longest time between two kept keys of a track (s); 0: no cap
+  double weights_tolerance = 1e-4;  // max morph weight error (absolute), > 0
+  bool drop_rest = false;           // remove tracks that are constant and equal to the rest pose
+};
+
+struct ReduceResult {
+  Animation animation;                   // the reduced clip
+  PathKeyCounts keys_before, keys_after;
+  double max_error_m = 0;                // measured, over every evaluation time and moved node
+  double mean_error_m = 0;
+  NodeId worst_node;                     // where max_error_m is (invalid if nothing moves)
+  double worst_time_s = 0;
+  double max_weight_error = 0;           // largest morph weight error
+  std::size_t evaluation_times = 0;
+  std::size_t constant_tracks = 0;       // tracks left with one key
+  std::size_t rest_tracks_dropped = 0;   // with drop_rest: channels removed
+  std::size_t keys_restored = 0;         // keys put back by the measurement (step 2)
+  std::size_t passes = 0;                // measurement passes
+  // False only when the error cannot get below tolerance_m even with every key kept (a
+  // tolerance below float32 precision, or the flattening of a CUBICSPLINE track).
+  bool within_tolerance = true;
+};
+
+// Reduces `clip`, an animation of `scene`. Every channel is reduced (a shared sampler once, for
+// the strictest of its channels). Errors: none for valid scenes (an animation without keys comes
+// back unchanged).
+Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
+                                 const ReduceOptions& options);
+
+}  // namespace skelpipe

@@ -1,0 +1,31 @@
+// skelpipe resample IN OUT --fps 30: the `resample` stage on one file.
+#include <ostream>
+
+#include "cli/stage_verb.h"
+#include "skelpipe/stages/resample.h"
+
+namespace skelpipe::cli {
+
+VerbRun add_resample_verb(CLI::App& app) {
+  return add_stage_verb(
+      app, resample_stage_info(),
+      "Resample animations onto a uniform time grid (same options as the `resample` stage)",
+      "Values at the new times are the input's exact samples (STEP, LINEAR with slerp, CUBICSPLINE); "
+      "the output is LINEAR, rotations share a hemisphere key to key, and the clip's last key time "
+      "is always kept. Everything that is not animation is written as it was read.\n\n"
+      "Examples:\n  skelpipe resample walk.glb walk_30fps.glb --fps 30\n"
+      "  skelpipe resample walk.glb walk_keys.glb --times 0,0.5,1 --animations walk --interpolation keep",
+      [](const Scene& scene, const StageReport& report, std::ostream& out) {
+        for (std::size_t i = 0; i < scene.animations.size(); ++i) {
+          const std::string at = "animations[" + std::to_string(i) + "].";
+          auto before = find_figure(report, at + "keys_before");
+          auto after = find_figure(report, at + "keys_after");
+          auto times = find_figure(report, at + "times");
+          if (!before || !after) continue;
+          out << "animations[" << i << "] \"" << scene.animations[i].name << "\": " << *before
+              << " -> " << *after << " keys (" << (times ? *times : 0) << " times)\n";
+        }
+      });
+}
+
+}  // namespace skelpipe::cli

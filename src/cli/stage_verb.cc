@@ -1,0 +1,118 @@
+#include "cli/stage_verb.h"
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include "cli/common.h"
+#include "skelpipe/io/gltf_writer.h"
+
+namespace skelpipe::cli {
+
+std::optional<double> find_figure(const StageReport& report, std::string_view name) {
+  for (const Figure& f : report.figures)
+    if (f.name == name) return f.value;
+  return std::nullopt;
+}
+
+namespace {
+
+std::string type_name(OptionType type) {
+  switch (type) {
+    case OptionType::boolean: return "";
+    case OptionType::integer: return "INT";
+    case OptionType::number: return "NUM";
+    case OptionType::string: return "TEXT";
+    case OptionType::numbers: return "N1,N2,...";
+    case OptionType::strings: return "A,B,...";
+  }
+  return "TEXT";
+}
+
+}  // namespace
+
+VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string description,
+                       std::string footer, StageSummary summary) {
+  struct Flag {
+    std::string option;  // the stage's option name
+    bool boolean = false;
+    std::string text;
+    bool set = false;
+    CLI::Option* cli = nullptr;
+  };
+  struct Args {
+    std::string in, out;
+    std::vector<Flag> flags;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(std::string(info.name), std::move(description));
+  cmd->add_option("IN", args->in, "input .gltf or .glb")->required();
+  cmd->add_option("OUT", args->out, "output .gltf (+ .bin beside it) or .glb")->required();
+
+  // The stage's declarations, read without a source: names, types, defaults, documentation.
+  OptionReader describe(nullptr, std::string(info.name));
+  (void)info.make(describe);
+  args->flags.resize(describe.declared().size());  // no reallocation: CLI11 keeps pointers
+  for (std::size_t i = 0; i < describe.declared().size(); ++i) {
+    const OptionDescription& d = describe.declared()[i];
+    Flag& f = args->flags[i];
+    f.option = d.name;
+    f.boolean = d.type == OptionType::boolean;
+    std::string flag = "--" + d.name;
+    for (char& c : flag)
+      if (c == '_') c = '-';
+    std::string help = d.doc;
+    if (!d.unit.empty()) help += " (" + d.unit + ")";
+    if (!d.range.empty()) help += " [" + d.range + "]";
+    if (f.boolean) {
+      f.cli = cmd->add_flag(flag, f.set, help);
+    } else {
+      if (!d.default_value.empty() && d.default_value != "[]") help += "; default " + d.default_value;
+      f.cli = cmd->add_option(flag, f.text, help)->type_name(type_name(d.type));
+    }
+  }
+  cmd->footer(std::move(footer));
+
+  const StageInfo stage_info = info;
+  return [args, stage_info, summary] {
+    std::vector<std::pair<std::string, std::string>> given;
+    for (const Flag& f : args->flags)
+      if (f.cli->count() > 0) given.emplace_back(f.option, f.boolean ? std::string("true") : f.text);
+    const std::string verb = "skelpipe " + std::string(stage_info.name);
+    MapOptionSource source(std::move(given), verb);
+    OptionReader reader(&source, std::string(stage_info.name));
+    auto stage = stage_info.make(reader);
+    if (!stage) {
+      print_error(stage.error());
+      return kExitUsageError;
+    }
+    std::error_code ec;
+    if (std::filesystem::equivalent(args->in, args->out, ec)) {
+      print_error(fail(args->out, ": is the input file; skelpipe never overwrites its input"));
+      return kExitUsageError;
+    }
+    auto asset = load(args->in);
+    if (!asset) return kExitDataError;
+    print_warnings(*asset);
+    Job job{args->in, args->out, std::move(*asset)};
+    StageReport report;
+    RunContext ctx{report, std::filesystem::current_path(ec)};
+    if (Status s = (*stage)->run(job, ctx); !s) {
+      print_error(s.error());
+      return kExitDataError;
+    }
+    for (const std::string& w : report.warnings) std::cerr << "warning: " << w << "\n";
+    auto written = io::write_gltf(*job.asset, args->out);
+    if (!written) {
+      print_error(written.error());
+      return kExitDataError;
+    }
+    for (const std::string& w : written->warnings) std::cerr << "warning: " << args->out << ": " << w << "\n";
+    if (summary) summary(job.asset->scene, report, std::cout);
+    std::cout << "wrote " << args->out << " (" << written->bytes << " bytes)\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace skelpipe::cli

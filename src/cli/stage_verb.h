@@ -1,0 +1,30 @@
+// One-shot verbs that run a single stage on one file: `skelpipe resample IN OUT --fps 30`.
+// The verb's flags are the stage's options, taken from the stage's one declaration (its
+// StageInfo): option `tolerance_m` is the flag `--tolerance-m`, a boolean option is a flag that
+// sets it to true, a list is comma-separated (`--animations walk,run`). The flags go through a
+// MapOptionSource into StageInfo::make, so the verb checks exactly what a pipeline file would.
+#pragma once
+
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "cli/verbs.h"
+#include "skelpipe/stages/stage.h"
+
+namespace skelpipe::cli {
+
+// Prints what the stage did (from its report) on `out`; `scene` is the scene after the stage.
+using StageSummary = std::function<void(const Scene& scene, const StageReport& report, std::ostream& out)>;
+
+// Adds subcommand `info.name`: load IN, run the stage, write OUT (.gltf or .glb). Exit codes:
+// 0 done; 1 IN cannot be read, the stage fails or OUT cannot be written; 2 bad flags or options.
+VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string description,
+                       std::string footer, StageSummary summary);
+
+// The value of figure `name` in `report`, if the stage reported it.
+std::optional<double> find_figure(const StageReport& report, std::string_view name);
+
+}  // namespace skelpipe::cli

@@ -16,7 +16,7 @@ packages=(
 # node and npm (e.g. from another repository) keeps them: Debian's npm conflicts with those builds.
 command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(gltfpack time)
+  packages+=(gltfpack time bc)
 fi
 
 missing=()

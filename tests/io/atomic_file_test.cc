@@ -11,34 +11,12 @@
 
 #include <stdlib.h>
 
+#include "support/temp_dir.h"
+
 namespace skelpipe::io {
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "skelpipe_io_XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) ADD_FAILURE() << "mkdtemp failed";
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> out;
-    for (const auto& e : std::filesystem::directory_iterator(path_))
-      out.push_back(e.path().filename().string());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using skelpipe::testing::TempDir;
 
 std::string file_bytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -61,7 +39,7 @@ TEST(WriteFileAtomic, WritesTheBytesAndNothingElse) {
   const std::string bytes("binary\0data\n", 12);
   ASSERT_TRUE(write_file_atomic(dir / "a.bin", span_of(bytes)));
   EXPECT_EQ(file_bytes(dir / "a.bin"), bytes);
-  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.bin"}));
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"a.bin"}));
 }
 
 TEST(WriteFileAtomic, ReplacesAnExistingFile) {
@@ -69,7 +47,7 @@ TEST(WriteFileAtomic, ReplacesAnExistingFile) {
   ASSERT_TRUE(write_file_atomic(dir / "a.txt", span_of(std::string(1000, 'x'))));
   ASSERT_TRUE(write_file_atomic(dir / "a.txt", span_of("short")));
   EXPECT_EQ(file_bytes(dir / "a.txt"), "short");
-  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.txt"}));
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"a.txt"}));
 }
 
 TEST(WriteFileAtomic, FailsInAMissingFolderAndLeavesNothing) {
@@ -77,7 +55,7 @@ TEST(WriteFileAtomic, FailsInAMissingFolderAndLeavesNothing) {
   Status s = write_file_atomic(dir / "missing" / "a.txt", span_of("x"));
   ASSERT_FALSE(s);
   EXPECT_NE(s.error().message().find("a.txt"), std::string::npos) << s.error().message();
-  EXPECT_TRUE(dir.entries().empty());
+  EXPECT_TRUE(dir.names().empty());
 }
 
 TEST(WriteFileAtomic, KeepsTheOldFileWhenTheNewOneCannotBeWritten) {
@@ -88,7 +66,7 @@ TEST(WriteFileAtomic, KeepsTheOldFileWhenTheNewOneCannotBeWritten) {
   Status s = write_file_atomic(dir / "b.txt", span_of("new"));
   EXPECT_FALSE(s);
   EXPECT_EQ(file_bytes(dir / "a.txt"), "old");
-  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.txt", "b.txt"}));
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"a.txt", "b.txt"}));
 }
 
 TEST(WriteFilesAtomic, WritesEveryFile) {
@@ -99,7 +77,7 @@ TEST(WriteFilesAtomic, WritesEveryFile) {
   ASSERT_TRUE(write_files_atomic(files));
   EXPECT_EQ(file_bytes(dir / "x.bin"), "BIN");
   EXPECT_EQ(file_bytes(dir / "x.gltf"), "{}");
-  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"x.bin", "x.gltf"}));
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"x.bin", "x.gltf"}));
 }
 
 TEST(WriteFilesAtomic, LeavesNoFileWhenALaterOneFails) {
@@ -109,7 +87,7 @@ TEST(WriteFilesAtomic, LeavesNoFileWhenALaterOneFails) {
   const std::vector<PendingFile> files = {{dir / "x.bin", span_of(bin)},
                                           {dir / "missing" / "x.gltf", span_of(gltf)}};
   EXPECT_FALSE(write_files_atomic(files));
-  EXPECT_TRUE(dir.entries().empty());
+  EXPECT_TRUE(dir.names().empty());
 }
 
 TEST(WriteFilesAtomic, LeavesNoFileWhenTheLastRenameFails) {
@@ -121,7 +99,7 @@ TEST(WriteFilesAtomic, LeavesNoFileWhenTheLastRenameFails) {
   EXPECT_FALSE(write_files_atomic(files));
   // "On error the temporaries are removed": and the .bin renamed before the failure must not
   // stay behind as a file without its .gltf.
-  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"x.gltf"}));
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"x.gltf"}));
 }
 
 }  // namespace

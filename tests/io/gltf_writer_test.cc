@@ -27,6 +27,8 @@
 #include "skelpipe/math/transform.h"
 #include "support/scene_builder.h"
 
+#include "support/temp_dir.h"
+
 namespace skelpipe::io {
 namespace {
 
@@ -38,34 +40,7 @@ const std::vector<std::string> kFixtureNames = {
     "two_bone_arm.gltf", "strided.gltf",     "sparse.gltf", "normalized_rotation.gltf",
     "cubic_spline.gltf", "no_skeleton.gltf", "step.gltf"};
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "skelpipe_io_XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) ADD_FAILURE() << "mkdtemp failed";
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
-  // Names of everything in the folder (recursively), sorted.
-  std::vector<std::string> entries() const {
-    std::vector<std::string> out;
-    for (const auto& e : std::filesystem::recursive_directory_iterator(path_))
-      out.push_back(std::filesystem::relative(e.path(), path_).string());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using skelpipe::testing::TempDir;
 
 std::string file_bytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

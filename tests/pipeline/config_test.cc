@@ -11,27 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "support/temp_dir.h"
+
 namespace skelpipe {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("skelpipe-config-test-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using skelpipe::testing::TempDir;
 
 // A stage with one option of each kind, so that YAML values reach a real OptionReader.
 struct ScaleOptions {

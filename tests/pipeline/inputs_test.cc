@@ -11,34 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "support/temp_dir.h"
+
 namespace skelpipe {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("skelpipe-inputs-test-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  // Creates an (empty) file at `relative`, with its folders.
-  fs::path touch(const std::string& relative) const {
-    fs::path p = path_ / relative;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p) << "x";
-    return p;
-  }
-
- private:
-  fs::path path_;
-};
+using skelpipe::testing::TempDir;
 
 // clips/a.glb clips/b.gltf clips/notes.txt clips/walk/c.glb clips/walk/deep/d.GLB
 // clips/walk/deep/e.glb other/f.glb top.glb

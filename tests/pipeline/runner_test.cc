@@ -14,6 +14,8 @@
 
 #include "skelpipe/io/gltf_reader.h"
 
+#include "support/temp_dir.h"
+
 namespace skelpipe {
 namespace {
 
@@ -21,22 +23,7 @@ namespace fs = std::filesystem;
 
 const fs::path kFixtures = SKELPIPE_FIXTURES_DIR;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("skelpipe-runner-test-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using skelpipe::testing::TempDir;
 
 #define EXPECT_CONTAINS(text, part) \
   EXPECT_NE(std::string(text).find(part), std::string::npos) << "expected to contain " << (part) << ":\n  " << (text)

@@ -11,29 +11,15 @@
 #include "skelpipe/io/gltf_reader.h"
 #include "skelpipe/stages/stage.h"
 
+#include "support/temp_dir.h"
+
 namespace skelpipe {
 namespace {
 
 const std::filesystem::path kFixtures = SKELPIPE_FIXTURES_DIR;
 
 // A fresh folder under the system's temporary directory, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("skelpipe-stages-test-" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+using skelpipe::testing::TempDir;
 
 StageRegistry builtin() {
   StageRegistry r;

@@ -14,17 +14,29 @@ namespace skelpipe {
 
 // One error: a message that reads from the outside in ("FILE: animations[0]: sampler 3: ...").
 // Each layer prepends its context with at() as the error passes up.
+// An error may carry the code of the check it amounts to (model/finding.h), so that `validate`
+// can report a file the reader refuses under a stable code; most errors have none.
 class Error {
  public:
   explicit Error(std::string message) : message_(std::move(message)) {}
   const std::string& message() const { return message_; }
+  const std::string& code() const { return code_; }
   // Returns a copy with `context` in front: `context: message`.
   Error at(std::string_view context) const {
-    return Error(std::string(context) + ": " + message_);
+    Error e(std::string(context) + ": " + message_);
+    e.code_ = code_;
+    return e;
+  }
+  // Returns a copy that carries `code`.
+  Error with_code(std::string_view code) const {
+    Error e(*this);
+    e.code_ = code;
+    return e;
   }
 
  private:
   std::string message_;
+  std::string code_;
 };
 
 // Builds an Error from streamable parts: fail("key ", k, " time ", t, " <= ", prev).

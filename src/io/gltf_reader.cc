@@ -596,41 +596,56 @@ std::uint64_t fingerprint(const Animation& animation) {
   return h;
 }
 
-Result<Asset> read_gltf(const std::filesystem::path& path) {
-  const std::string file = path.string();
+Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
+                                                      std::vector<std::string>& warnings) {
   auto bytes = read_file_bytes(path);
-  if (!bytes) return bytes.error().at(file);
+  if (!bytes) return bytes.error().with_code("FILE_UNREADABLE");
   auto container = parse_container(*bytes);
-  if (!container) return container.error().at(file);
+  if (!container) return container.error().with_code("GLB_INVALID");
   auto doc = parse_json(container->json_text);
-  if (!doc) return doc.error().at(file);
+  if (!doc) return doc.error().with_code("JSON_INVALID");
   const std::filesystem::path base_dir = path.parent_path();
-  if (Status s = check_buffers(*doc, *container, base_dir); !s) return s.error().at(file);
-  if (Status s = check_accessor_fields(*doc); !s) return s.error().at(file);
+  if (Status s = check_buffers(*doc, *container, base_dir); !s)
+    return s.error().with_code("GLTF_INVALID");
+  if (Status s = check_accessor_fields(*doc); !s) return s.error().with_code("GLTF_INVALID");
 
-  Asset asset;
-  asset.path = path;
   auto source = std::make_shared<SourceDocument>();
   source->path = path;
   source->binary = container->binary;
-  auto model = load_model(*bytes, *container, base_dir, asset.warnings);
-  if (!model) return model.error().at(file);
+  auto model = load_model(*bytes, *container, base_dir, warnings);
+  if (!model) return model.error().with_code("GLTF_INVALID");
   source->model = std::move(*model);
   bytes->clear();
   bytes->shrink_to_fit();
   source->json = std::move(*doc);
-
   for (std::size_t i = 0; i < source->model.accessors.size(); ++i)
     if (Status s = check_accessor_bounds(source->model, static_cast<int>(i)); !s)
-      return s.error().at(file);
-  if (Status s = read_nodes(source->model, asset.scene, asset.warnings); !s) return s.error().at(file);
-  if (Status s = read_skins(source->model, asset.scene); !s) return s.error().at(file);
+      return s.error().with_code("GLTF_INVALID");
+  return source;
+}
+
+Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<std::string> warnings) {
+  Asset asset;
+  asset.path = source->path;
+  asset.warnings = std::move(warnings);
+  if (Status s = read_nodes(source->model, asset.scene, asset.warnings); !s) return s.error();
+  if (Status s = read_skins(source->model, asset.scene); !s) return s.error();
   if (Status s = read_animations(source->json, source->model, asset.scene, source->animations,
                                  asset.warnings); !s)
-    return s.error().at(file);
+    return s.error();
   source->nodes = asset.scene.nodes;
   source->skins = asset.scene.skins;
   asset.source = std::move(source);
+  return asset;
+}
+
+Result<Asset> read_gltf(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::vector<std::string> warnings;
+  auto source = open_document(path, warnings);
+  if (!source) return source.error().at(file);
+  auto asset = build_asset(std::move(*source), std::move(warnings));
+  if (!asset) return asset.error().at(file);
   return asset;
 }
 

@@ -5,11 +5,15 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include "skelpipe/error.h"
+#include "skelpipe/io/gltf_reader.h"
 #include "skelpipe/model/scene.h"
 
 namespace skelpipe::io {
@@ -32,6 +36,16 @@ class SourceDocument {
   std::vector<Node> nodes;                  // the nodes as read: a scene node that differs is patched
   std::vector<Skin> skins;                  // the skins as read, likewise
 };
+
+// Reading happens in two phases, so that `validate` can check a document the Scene cannot be
+// built from. Phase 1: the file's bytes, GLB container, JSON, buffers, bufferViews and accessors
+// (every byte range bounds-checked), parsed by tinygltf. Errors carry a file-level code
+// (FILE_UNREADABLE, GLB_INVALID, JSON_INVALID, GLTF_INVALID) and no file name.
+Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
+                                                      std::vector<std::string>& warnings);
+// Phase 2: the Scene (nodes, skins, animations), strict: the first problem is an error (no file
+// name). read_gltf() is both phases.
+Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<std::string> warnings);
 
 // A 64-bit fingerprint of everything the writer would put in the file for `animation`.
 std::uint64_t fingerprint(const Animation& animation);

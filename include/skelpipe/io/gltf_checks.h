@@ -1,0 +1,35 @@
+// The structural checks of `validate`: what the glTF document says about the skins and
+// animations and the nodes and meshes they use, checked on the file's own data (the Khronos
+// glTF-Validator's checks of the same meaning share its codes; model/finding.h has the list).
+// Animation quality is checked on the Scene instead (stages/validate.h).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+
+#include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/model/finding.h"
+
+namespace skelpipe::io {
+
+struct StructureCheckOptions {
+  // |sum of a vertex's weights - 1| allowed (the Khronos validator's tolerance for floats).
+  double weights_sum_tolerance = 2e-7 * 4;
+  // | |q| - 1 | allowed for a float rotation key (the Khronos validator's unit-length tolerance).
+  double unit_length_tolerance = 0.00005;
+};
+
+// Reads `path` and reports every structural problem it finds; a file that cannot be read at all
+// gives one FILE_UNREADABLE, GLB_INVALID, JSON_INVALID or GLTF_INVALID finding. Returns the
+// Asset when the Scene could be built (no structural error, and the reader accepted the file;
+// when the reader refuses a file no check named, that is one LOAD_FAILED finding), else nullopt.
+// Never throws, never allocates beyond the file's real size.
+std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings& findings,
+                                    const StructureCheckOptions& options = {});
+
+// The same structural checks on an asset read by read_gltf() (the validate stage). An asset
+// without a source document (built in code) has nothing to check here.
+void check_structure(const Asset& asset, Findings& findings,
+                     const StructureCheckOptions& options = {});
+
+}  // namespace skelpipe::io

@@ -1,0 +1,107 @@
+// Stage and verb `validate`: a CI gate for skinned and animated assets.
+//
+// Three layers of checks, one catalogue of codes (model/finding.h):
+//  - structure (io/gltf_checks.h): references, node hierarchy, skins, JOINTS_n/WEIGHTS_n,
+//    samplers, as the Khronos glTF-Validator checks them, under its codes;
+//  - animation quality (check_quality below), on the Scene: hemisphere flips, large steps,
+//    redundant keys, keys off the expected rate, animated joint scale and bone length, inverse bind
+//    matrices against the rest pose, channels on non-joint nodes inside a skinned hierarchy;
+//  - project policy from the rules: clip durations, required animations, joint count, names.
+// Rules (thresholds, severity overrides, ignores) come from a YAML rules file or the stage's own
+// options; each rule is declared once (read_rule_options) for both.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "skelpipe/error.h"
+#include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/model/finding.h"
+#include "skelpipe/model/scene.h"
+#include "skelpipe/stages/option_reader.h"
+#include "skelpipe/stages/stage.h"
+
+namespace skelpipe {
+
+struct ValidateRules {
+  // Quality thresholds.
+  double max_step_deg = 60;             // ROTATION_STEP_TOO_LARGE above this between two keys
+  int redundant_run = 3;                // REDUNDANT_KEYS for runs of at least this many equal keys
+  double expect_fps = 0;                // KEYS_OFF_RATE when > 0
+  double bone_length_tolerance_m = 1e-3;  // BONE_LENGTH_ANIMATED above this change (m)
+  double ibm_tolerance_m = 1e-3;        // SKIN_IBM_REST_MISMATCH above this offset (m)...
+  double ibm_tolerance_deg = 0.5;       // ...or this rotation (deg)
+  // Policy; 0 / empty: not checked.
+  double min_duration_s = 0;
+  double max_duration_s = 0;
+  int max_joints = 0;
+  std::vector<std::string> required_animations;
+  std::string joint_name_pattern;       // ECMAScript regex the whole name must match
+  std::string animation_name_pattern;
+
+  // What to do with findings: severity overrides (nullopt: the check is off) and ignores.
+  struct Override {
+    std::string code;
+    std::optional<Severity> severity;
+  };
+  struct Ignore {
+    std::string code;  // empty: any code
+    std::string path;  // glob on the finding's glTF path ("nodes[1*]"); empty: any
+    std::string file;  // glob on the file path ("**/props/*.glb"); empty: any
+  };
+  std::vector<Override> severity;
+  std::vector<Ignore> ignore;
+};
+
+// Declares and reads every threshold and policy option of ValidateRules (not severity/ignore).
+// One declaration serves the rules file, the stage options and `skelpipe stages validate`.
+void read_rule_options(OptionReader& in, ValidateRules& rules);
+
+// Loads a rules file (YAML):
+//   version: 1
+//   max_step_deg: 45
+//   expect_fps: 30
+//   required_animations: [idle, walk]
+//   severity: { REDUNDANT_KEYS: off, KEYS_OFF_RATE: error }
+//   ignore:
+//     - { code: JOINT_SCALE_ANIMATED, file: "props/**" }
+// Errors (config errors, exit 2) name the file, line and column.
+Result<ValidateRules> load_rules(const std::filesystem::path& file);
+
+// The quality and policy checks on a Scene. Paths name glTF indices ("animations[0].channels[3]",
+// "nodes[5]", "skins[0]"); messages name nodes and animations by name, keys by index and time.
+// Channel paths use the channel's index in the source file when the scene was read from one
+// (Animation::source_index is the animation's; io keeps channel order for modeled channels).
+void check_quality(const Scene& scene, const ValidateRules& rules, Findings& findings);
+
+// The findings of one file after the rules: severities overridden, ignored ones removed.
+struct FileValidation {
+  std::filesystem::path file;
+  std::vector<Finding> findings;
+  std::size_t suppressed = 0;  // findings over the per-code cap (Findings), counted not kept
+  double seconds = 0;          // wall time of the checks
+  std::size_t count(Severity severity) const;
+  bool passed(Severity fail_on) const;  // no finding at or above fail_on
+};
+
+FileValidation apply_rules(const std::filesystem::path& file, const Findings& findings,
+                           const ValidateRules& rules);
+
+// Reads and checks one file (structure, then quality when the Scene could be built).
+FileValidation validate_file(const std::filesystem::path& file, const ValidateRules& rules);
+// Checks an asset already read (the stage).
+FileValidation validate_asset(const io::Asset& asset, const ValidateRules& rules);
+
+// Reports over many files, in file order. Text is for people (one line per finding, a summary);
+// JSON for programs; JUnit XML for CI servers (a testcase per file, a failure per finding at or
+// above `fail_on`, the others in system-out).
+std::string format_text(std::span<const FileValidation> files);
+std::string format_json(std::span<const FileValidation> files, Severity fail_on);
+std::string format_junit(std::span<const FileValidation> files, Severity fail_on);
+
+StageInfo validate_stage_info();
+
+}  // namespace skelpipe

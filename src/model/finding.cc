@@ -1,0 +1,158 @@
+#include "skelpipe/model/finding.h"
+
+#include <algorithm>
+#include <cassert>
+
+namespace skelpipe {
+namespace {
+
+using enum Severity;
+using enum CheckGroup;
+
+// The catalogue. Codes shared with the Khronos glTF-Validator keep its meaning and its severity.
+constexpr CheckInfo kChecks[] = {
+    // The file cannot be read at all; nothing else is checked.
+    {"FILE_UNREADABLE", error, file, "the file is missing, a folder, unreadable or too large"},
+    {"GLB_INVALID", error, file, "the GLB container is malformed or truncated"},
+    {"JSON_INVALID", error, file, "the glTF JSON does not parse, or its top level is not an object"},
+    {"GLTF_INVALID", error, file,
+     "buffers, bufferViews or accessors break the glTF schema so the data cannot be read"},
+    {"LOAD_FAILED", error, file, "the file breaks a rule no other check names; the message says which"},
+
+    // Structure of the nodes, meshes and skins that skins and animations use.
+    {"UNRESOLVED_REFERENCE", error, structure, "an index refers to an object that does not exist"},
+    {"NODE_LOOP", error, structure, "nodes form a cycle through `children`"},
+    {"NODE_PARENT_OVERRIDE", error, structure, "a node is the child of two nodes"},
+    {"MESH_PRIMITIVE_JOINTS_WEIGHTS_MISMATCH", error, structure,
+     "a primitive has a different number of JOINTS_n and WEIGHTS_n attributes"},
+    {"ACCESSOR_JOINTS_INDEX_OOB", error, structure,
+     "a JOINTS_n value is not a joint index of the node's skin"},
+    {"ACCESSOR_WEIGHTS_NEGATIVE", error, structure, "a WEIGHTS_n value is negative"},
+    {"ACCESSOR_WEIGHTS_NON_NORMALIZED", error, structure,
+     "a vertex's WEIGHTS_n do not sum to 1"},
+
+    // Skins.
+    {"SKIN_NO_COMMON_ROOT", error, skin, "a skin's joints do not have a common root"},
+    {"SKIN_SKELETON_INVALID", error, skin, "a skin's `skeleton` is not a common root of its joints"},
+    {"SKIN_IBM_INVALID_FORMAT", error, skin, "inverseBindMatrices is not a MAT4 FLOAT accessor"},
+    {"INVALID_IBM_ACCESSOR_COUNT", error, skin,
+     "inverseBindMatrices has fewer matrices than the skin has joints"},
+    {"ACCESSOR_INVALID_IBM", error, skin,
+     "an inverse bind matrix is not affine (last row not 0 0 0 1) or not finite"},
+
+    // Animation data, as the Khronos validator checks it.
+    {"ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT", error, animation,
+     "a sampler's input is not a SCALAR FLOAT accessor"},
+    {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT", error, animation,
+     "a sampler's output type or component type does not fit the channel's path"},
+    {"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", error, animation,
+     "a sampler's accessor lies in a bufferView that defines byteStride"},
+    {"ACCESSOR_ANIMATION_INPUT_NEGATIVE", error, animation, "a key time is negative"},
+    {"ACCESSOR_ANIMATION_INPUT_NON_INCREASING", error, animation,
+     "key times do not strictly increase"},
+    {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT", error, animation,
+     "a sampler's output count does not match its keys (x3 for CUBICSPLINE)"},
+    {"ANIMATION_SAMPLER_INPUT_ACCESSOR_TOO_FEW_ELEMENTS", error, animation,
+     "a CUBICSPLINE sampler has fewer than 2 keys"},
+    {"ACCESSOR_INVALID_FLOAT", error, animation, "a key time or value is NaN or infinite"},
+    {"ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION", error, animation,
+     "a rotation key is not a unit quaternion"},
+    {"ANIMATION_CHANNEL_TARGET_NODE_MATRIX", error, animation,
+     "a channel animates translation, rotation or scale of a node given by `matrix`"},
+    {"ANIMATION_DUPLICATE_TARGETS", error, animation,
+     "two channels of one animation target the same node and path"},
+    {"ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS", error, animation,
+     "a weights channel targets a node whose mesh has no morph targets"},
+
+    // Animation quality: what the format allows but a rig should not have.
+    {"QUATERNION_HEMISPHERE_FLIP", warning, quality,
+     "neighbouring rotation keys lie in opposite hemispheres (dot < 0): engines that interpolate "
+     "components take the long way round"},
+    {"ROTATION_STEP_TOO_LARGE", warning, quality,
+     "a rotation turns more than max_step_deg between two neighbouring keys"},
+    {"REDUNDANT_KEYS", info, quality,
+     "a run of at least redundant_run identical keys: the keys inside it change nothing"},
+    {"KEYS_OFF_RATE", warning, quality, "key times are not on the expect_fps grid"},
+    {"JOINT_SCALE_ANIMATED", warning, quality, "a skin joint's scale is animated"},
+    {"BONE_LENGTH_ANIMATED", warning, quality,
+     "a non-root joint's translation is animated away from its rest length (bone stretch)"},
+    {"SKIN_IBM_REST_MISMATCH", warning, quality,
+     "inverse bind matrices do not match the joints' rest pose"},
+    {"ANIMATION_TARGET_NOT_JOINT", warning, quality,
+     "a channel moves a node inside a skinned hierarchy that is not a joint of any skin"},
+
+    // Project policy, from the rules file.
+    {"ANIMATION_TOO_SHORT", error, policy, "a clip is shorter than min_duration_s"},
+    {"ANIMATION_TOO_LONG", error, policy, "a clip is longer than max_duration_s"},
+    {"ANIMATION_MISSING", error, policy, "an animation named in required_animations is missing"},
+    {"SKIN_TOO_MANY_JOINTS", error, policy, "a skin has more joints than max_joints"},
+    {"JOINT_NAME_MISMATCH", warning, policy, "a joint's name does not match joint_name_pattern"},
+    {"ANIMATION_NAME_MISMATCH", warning, policy,
+     "an animation's name does not match animation_name_pattern"},
+};
+
+}  // namespace
+
+std::string_view to_string(Severity severity) {
+  switch (severity) {
+    case info: return "info";
+    case warning: return "warning";
+    case error: return "error";
+  }
+  return "?";
+}
+
+std::string_view to_string(CheckGroup group) {
+  switch (group) {
+    case file: return "file";
+    case structure: return "structure";
+    case skin: return "skin";
+    case animation: return "animation";
+    case quality: return "quality";
+    case policy: return "policy";
+  }
+  return "?";
+}
+
+std::span<const CheckInfo> checks() { return kChecks; }
+
+const CheckInfo* find_check(std::string_view code) {
+  for (const CheckInfo& c : kChecks)
+    if (c.code == code) return &c;
+  return nullptr;
+}
+
+void Findings::add(std::string_view code, std::string path, std::string message) {
+  const CheckInfo* info = find_check(code);
+  assert(info && "Findings::add: code not in the catalogue");
+  auto tally = std::find_if(tallies_.begin(), tallies_.end(),
+                            [&](const Tally& t) { return t.code == code; });
+  if (tally == tallies_.end()) tally = tallies_.insert(tallies_.end(), Tally{std::string(code), 0});
+  if (++tally->total > limit_per_code_) return;
+  findings_.push_back(Finding{std::string(code), info ? info->severity : error, std::move(path),
+                              std::move(message)});
+}
+
+std::size_t Findings::count(std::string_view code) const {
+  for (const Tally& t : tallies_)
+    if (t.code == code) return t.total;
+  return 0;
+}
+
+std::size_t Findings::suppressed(std::string_view code) const {
+  const std::size_t total = count(code);
+  return total > limit_per_code_ ? total - limit_per_code_ : 0;
+}
+
+std::size_t Findings::suppressed_total() const {
+  std::size_t n = 0;
+  for (const Tally& t : tallies_) n += t.total > limit_per_code_ ? t.total - limit_per_code_ : 0;
+  return n;
+}
+
+bool Findings::has_errors() const {
+  return std::any_of(findings_.begin(), findings_.end(),
+                     [](const Finding& f) { return f.severity == error; });
+}
+
+}  // namespace skelpipe

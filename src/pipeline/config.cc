@@ -6,76 +6,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "stages/yaml_options.h"
+
 namespace skelpipe {
 namespace {
 
 std::string position(const std::filesystem::path& file, const YAML::Mark& mark) {
-  if (mark.is_null()) return file.string();
-  return file.string() + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+  return yaml_position(file, mark);
 }
-
-// Options of one stage, read from its YAML map, with --set overrides on top.
-class YamlOptionSource final : public OptionSource {
- public:
-  YamlOptionSource(const std::filesystem::path& file, YAML::Node map, std::string where,
-                   std::string stage, std::span<const OptionOverride> overrides)
-      : file_(file), map_(std::move(map)), where_(std::move(where)) {
-    for (const OptionOverride& o : overrides)
-      if (o.stage == stage) overrides_.push_back(o);
-  }
-
-  std::vector<std::string> names() const override {
-    std::vector<std::string> out;
-    if (map_.IsMap())
-      for (const auto& kv : map_) out.push_back(kv.first.as<std::string>());
-    for (const OptionOverride& o : overrides_)
-      if (std::find(out.begin(), out.end(), o.option) == out.end()) out.push_back(o.option);
-    return out;
-  }
-
-  std::optional<Value> get(std::string_view name) const override {
-    for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it)
-      if (it->option == name) {
-        auto v = MapOptionSource({{it->option, it->value}}, "").get(name);
-        if (v) v->where = "--set " + it->stage + "." + it->option;
-        return v;
-      }
-    if (!map_.IsMap()) return std::nullopt;
-    for (const auto& kv : map_) {
-      if (kv.first.as<std::string>() != name) continue;
-      const YAML::Node& node = kv.second;
-      Value v;
-      v.where = position(file_, node.Mark());
-      v.key_where = position(file_, kv.first.Mark());
-      if (node.IsNull()) {
-        v.null = true;
-      } else if (node.IsScalar()) {
-        v.text = node.Scalar();
-      } else if (node.IsSequence()) {
-        v.kind = Value::Kind::list;
-        for (const YAML::Node& item : node) {
-          if (!item.IsScalar()) {
-            v.kind = Value::Kind::other;
-            break;
-          }
-          v.items.push_back(item.Scalar());
-        }
-      } else {
-        v.kind = Value::Kind::other;
-      }
-      return v;
-    }
-    return std::nullopt;
-  }
-
-  std::string where() const override { return where_; }
-
- private:
-  std::filesystem::path file_;
-  YAML::Node map_;
-  std::string where_;
-  std::vector<OptionOverride> overrides_;
-};
 
 const std::set<std::string>& top_level_keys() {
   static const std::set<std::string> keys = {"version", "inputs", "output", "on_error", "overwrite",
@@ -95,19 +33,6 @@ Result<std::vector<std::string>> string_list(const std::filesystem::path& file, 
     out.push_back(item.Scalar());
   }
   return out;
-}
-
-// yaml-cpp keeps the last of two equal keys without a word; a pipeline file with both is a
-// mistake worth naming at the second one.
-Status check_unique_keys(const std::filesystem::path& file, const YAML::Node& map) {
-  if (!map.IsMap()) return Status::ok();
-  std::set<std::string> seen;
-  for (const auto& kv : map) {
-    std::string key = kv.first.as<std::string>();
-    if (!seen.insert(key).second)
-      return fail(position(file, kv.first.Mark()), ": `", key, "` is given twice");
-  }
-  return Status::ok();
 }
 
 }  // namespace
@@ -211,7 +136,11 @@ Result<Pipeline> load_pipeline(const std::filesystem::path& file, const StageReg
                     hint.empty() ? "" : " (did you mean '" + hint + "'?)", "; stages: ", list);
       }
       used.insert(stage_name);
-      YamlOptionSource source(file, options, where, stage_name, overrides);
+      std::vector<OptionValueOverride> stage_overrides;
+      for (const OptionOverride& o : overrides)
+        if (o.stage == stage_name)
+          stage_overrides.push_back({o.option, o.value, "--set " + o.stage + "." + o.option});
+      YamlOptionSource source(file, options, where, std::move(stage_overrides));
       OptionReader reader(&source, stage_name);
       auto stage = info->make(reader);
       if (!stage) return stage.error();

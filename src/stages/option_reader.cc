@@ -229,6 +229,11 @@ Status OptionReader::finish() {
   return Status::ok();
 }
 
+std::filesystem::path OptionReader::resolve(const std::filesystem::path& path) const {
+  if (path.is_absolute() || !source_ || source_->base_dir().empty()) return path;
+  return source_->base_dir() / path;
+}
+
 Error OptionReader::error(std::string_view name, std::string_view message) const {
   std::optional<OptionSource::Value> given = source_ ? source_->get(name) : std::nullopt;
   return fail(given ? given->where : (source_ ? source_->where() : std::string("<defaults>")),

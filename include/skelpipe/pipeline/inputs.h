@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "skelpipe/error.h"
+#include "skelpipe/util/glob.h"  // glob_match, the patterns of expand_inputs
 
 namespace skelpipe {
 
@@ -17,9 +18,6 @@ namespace skelpipe {
 // an error naming it.
 Result<std::vector<std::filesystem::path>> expand_inputs(std::span<const std::string> entries,
                                                          const std::filesystem::path& base);
-
-// Whether `path` (generic form, '/' separators) matches a glob `pattern` as above.
-bool glob_match(std::string_view pattern, std::string_view path);
 
 // Fills an output template: {stem} (file name without extension), {name} (file name), {ext}
 // (extension without the dot), {dir} (the input's folder). Unknown placeholders are an error.

@@ -9,6 +9,7 @@
 // or the flags of a one-shot verb. Stages never see yaml-cpp.
 #pragma once
 
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -54,6 +55,9 @@ class OptionSource {
   virtual std::vector<std::string> names() const = 0;  // every option given
   virtual std::optional<Value> get(std::string_view name) const = 0;
   virtual std::string where() const = 0;  // the stage's own position, for errors without an option
+  // The folder relative paths in option values resolve against (a pipeline file's folder);
+  // empty: the current directory.
+  virtual std::filesystem::path base_dir() const { return {}; }
 };
 
 // An OptionSource over (name, value) pairs: tests and one-shot verbs. Lists are "[a, b]" or "a,b".
@@ -82,6 +86,8 @@ class OptionReader {
   void read(std::string_view name, std::vector<std::string>& value, const OptionSpec& spec);
 
   bool given(std::string_view name) const;
+  // `path` as given in an option, resolved against the source's base_dir().
+  std::filesystem::path resolve(const std::filesystem::path& path) const;
   // The first error met while reading, else unknown options (with a "did you mean").
   Status finish();
   // An error about one option, positioned where it was given (or at the stage).

@@ -1,0 +1,82 @@
+#include "stages/yaml_options.h"
+
+#include <algorithm>
+#include <set>
+
+namespace skelpipe {
+
+std::string yaml_position(const std::filesystem::path& file, const YAML::Mark& mark) {
+  if (mark.is_null()) return file.string();
+  return file.string() + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+Status check_unique_keys(const std::filesystem::path& file, const YAML::Node& map) {
+  if (!map.IsMap()) return Status::ok();
+  std::set<std::string> seen;
+  for (const auto& kv : map) {
+    std::string key = kv.first.as<std::string>();
+    if (!seen.insert(key).second)
+      return fail(yaml_position(file, kv.first.Mark()), ": `", key, "` is given twice");
+  }
+  return Status::ok();
+}
+
+YamlOptionSource::YamlOptionSource(std::filesystem::path file, YAML::Node map, std::string where,
+                                   std::vector<OptionValueOverride> overrides,
+                                   std::vector<std::string> skip)
+    : file_(std::move(file)),
+      map_(std::move(map)),
+      where_(std::move(where)),
+      overrides_(std::move(overrides)),
+      skip_(std::move(skip)) {}
+
+bool YamlOptionSource::skipped(const std::string& key) const {
+  return std::find(skip_.begin(), skip_.end(), key) != skip_.end();
+}
+
+std::vector<std::string> YamlOptionSource::names() const {
+  std::vector<std::string> out;
+  if (map_.IsMap())
+    for (const auto& kv : map_)
+      if (std::string key = kv.first.as<std::string>(); !skipped(key)) out.push_back(key);
+  for (const OptionValueOverride& o : overrides_)
+    if (std::find(out.begin(), out.end(), o.option) == out.end()) out.push_back(o.option);
+  return out;
+}
+
+std::optional<OptionSource::Value> YamlOptionSource::get(std::string_view name) const {
+  for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it)
+    if (it->option == name) {
+      auto v = MapOptionSource({{it->option, it->value}}, "").get(name);
+      if (v) v->where = v->key_where = it->where;
+      return v;
+    }
+  if (!map_.IsMap()) return std::nullopt;
+  for (const auto& kv : map_) {
+    if (kv.first.as<std::string>() != name || skipped(kv.first.as<std::string>())) continue;
+    const YAML::Node& node = kv.second;
+    Value v;
+    v.where = yaml_position(file_, node.Mark());
+    v.key_where = yaml_position(file_, kv.first.Mark());
+    if (node.IsNull()) {
+      v.null = true;
+    } else if (node.IsScalar()) {
+      v.text = node.Scalar();
+    } else if (node.IsSequence()) {
+      v.kind = Value::Kind::list;
+      for (const YAML::Node& item : node) {
+        if (!item.IsScalar()) {
+          v.kind = Value::Kind::other;
+          break;
+        }
+        v.items.push_back(item.Scalar());
+      }
+    } else {
+      v.kind = Value::Kind::other;
+    }
+    return v;
+  }
+  return std::nullopt;
+}
+
+}  // namespace skelpipe

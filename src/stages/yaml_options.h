@@ -1,0 +1,50 @@
+// Options read from a YAML map (a pipeline stage's options, a validate rules file), with
+// positions file:line:col for every error. Private to skelpipe_core: the only yaml-cpp users are
+// this and src/pipeline/config.cc.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "skelpipe/error.h"
+#include "skelpipe/stages/option_reader.h"
+
+namespace skelpipe {
+
+// "file:line:col" for a node of `file` (just the file when yaml-cpp has no mark).
+std::string yaml_position(const std::filesystem::path& file, const YAML::Mark& mark);
+
+// yaml-cpp keeps the last of two equal keys without a word; a file with both is a mistake worth
+// naming at the second one.
+Status check_unique_keys(const std::filesystem::path& file, const YAML::Node& map);
+
+// An option given outside the file (--set STAGE.OPTION=VALUE), which wins over the file's.
+struct OptionValueOverride {
+  std::string option, value, where;
+};
+
+class YamlOptionSource final : public OptionSource {
+ public:
+  // `skip`: keys of `map` that are not options (read by the caller).
+  YamlOptionSource(std::filesystem::path file, YAML::Node map, std::string where,
+                   std::vector<OptionValueOverride> overrides = {},
+                   std::vector<std::string> skip = {});
+  std::vector<std::string> names() const override;
+  std::optional<Value> get(std::string_view name) const override;
+  std::string where() const override { return where_; }
+  std::filesystem::path base_dir() const override { return file_.parent_path(); }
+
+ private:
+  bool skipped(const std::string& key) const;
+  std::filesystem::path file_;
+  YAML::Node map_;
+  std::string where_;
+  std::vector<OptionValueOverride> overrides_;
+  std::vector<std::string> skip_;
+};
+
+}  // namespace skelpipe

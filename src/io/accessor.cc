@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <compare>
+#include <cstddef>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <optional>
+#include <type_traits>
 
 namespace skelpipe::io {
 
@@ -47,36 +51,20 @@ const char* component_type_name(int component_type) {
 
 namespace {
 
-// Reads one component at `p` (possibly unaligned) as a double.
-double read_component(const unsigned char* p, int component_type, bool normalized) {
-  switch (component_type) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-      float f;
-      std::memcpy(&f, p, 4);
-      return f;
-    }
-    case TINYGLTF_COMPONENT_TYPE_BYTE: {
-      auto c = static_cast<std::int8_t>(*p);
-      return normalized ? std::max(c / 127.0, -1.0) : c;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-      return normalized ? *p / 255.0 : *p;
-    case TINYGLTF_COMPONENT_TYPE_SHORT: {
-      std::int16_t c;
-      std::memcpy(&c, p, 2);
-      return normalized ? std::max(c / 32767.0, -1.0) : c;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-      std::uint16_t c;
-      std::memcpy(&c, p, 2);
-      return normalized ? c / 65535.0 : c;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-      std::uint32_t c;
-      std::memcpy(&c, p, 4);
-      return normalized ? c / 4294967295.0 : c;
-    }
-    default: return 0.0;
+// One component of type T at `p` (possibly unaligned; memcpy keeps that defined) as a double,
+// normalized integers mapped as glTF 2.0 section 3.11 says.
+template <typename T>
+double component_value(const unsigned char* p, bool normalized) {
+  T c;
+  std::memcpy(&c, p, sizeof(T));
+  if constexpr (std::is_same_v<T, float>) {
+    return c;
+  } else if constexpr (std::is_signed_v<T>) {
+    constexpr double kMax = static_cast<double>(std::numeric_limits<T>::max());
+    return normalized ? std::max(c / kMax, -1.0) : c;
+  } else {
+    constexpr double kMax = static_cast<double>(std::numeric_limits<T>::max());
+    return normalized ? c / kMax : c;
   }
 }
 
@@ -144,17 +132,90 @@ Result<ElementLayout> check_layout(const tinygltf::Model& model, int view_index,
   return layout;
 }
 
-// Decodes `count` elements laid out as `layout` into `out` (count * components doubles).
-void decode_elements(const ElementLayout& layout, std::uint64_t count, int component_type,
-                     bool normalized, double* out) {
-  const auto csize = static_cast<std::uint64_t>(component_size(component_type));
+// Tightly packed components of type T read as doubles, as a random-access iterator: handed to
+// vector::insert(), the output is sized once and each double constructed in place, one pass over
+// memory (a zero-filled vector overwritten afterwards costs two).
+template <typename T>
+class PackedComponents {
+ public:
+  using iterator_category = std::random_access_iterator_tag;
+  using value_type = double;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const double*;
+  using reference = double;
+
+  PackedComponents() = default;
+  PackedComponents(const unsigned char* p, bool normalized) : p_(p), normalized_(normalized) {}
+  double operator*() const { return component_value<T>(p_, normalized_); }
+  double operator[](difference_type n) const { return *(*this + n); }
+  PackedComponents& operator++() { return *this += 1; }
+  PackedComponents operator++(int) { PackedComponents old = *this; *this += 1; return old; }
+  PackedComponents& operator--() { return *this -= 1; }
+  PackedComponents operator--(int) { PackedComponents old = *this; *this -= 1; return old; }
+  PackedComponents& operator+=(difference_type n) {
+    p_ += n * static_cast<difference_type>(sizeof(T));
+    return *this;
+  }
+  PackedComponents& operator-=(difference_type n) { return *this += -n; }
+  friend PackedComponents operator+(PackedComponents a, difference_type n) { return a += n; }
+  friend PackedComponents operator+(difference_type n, PackedComponents a) { return a += n; }
+  friend PackedComponents operator-(PackedComponents a, difference_type n) { return a -= n; }
+  friend difference_type operator-(const PackedComponents& a, const PackedComponents& b) {
+    return (a.p_ - b.p_) / static_cast<difference_type>(sizeof(T));
+  }
+  friend bool operator==(const PackedComponents& a, const PackedComponents& b) { return a.p_ == b.p_; }
+  friend auto operator<=>(const PackedComponents& a, const PackedComponents& b) { return a.p_ <=> b.p_; }
+
+ private:
+  const unsigned char* p_ = nullptr;
+  bool normalized_ = false;
+};
+
+// Strided and matrix layouts go through a chunk on the stack, appended to the reserved output.
+constexpr std::size_t kChunk = 1024;
+
+template <typename T>
+void append_elements(const ElementLayout& layout, std::uint64_t count, bool normalized,
+                     std::vector<double>& out) {
+  const auto per_element = static_cast<std::size_t>(layout.rows * layout.columns);
+  if (layout.columns == 1 && layout.stride == sizeof(T) * per_element) {
+    // Tightly packed (the common case): one run of components.
+    const PackedComponents<T> first(layout.base, normalized);
+    out.insert(out.end(), first, first + static_cast<std::ptrdiff_t>(count * per_element));
+    return;
+  }
+  double chunk[kChunk];
+  std::size_t filled = 0;
   for (std::uint64_t e = 0; e < count; ++e) {
+    if (filled + per_element > kChunk) {
+      out.insert(out.end(), chunk, chunk + filled);
+      filled = 0;
+    }
     const unsigned char* element = layout.base + e * layout.stride;
     for (int col = 0; col < layout.columns; ++col)
       for (int row = 0; row < layout.rows; ++row)
-        *out++ = read_component(element + static_cast<std::uint64_t>(col) * layout.column_stride +
-                                    static_cast<std::uint64_t>(row) * csize,
-                                component_type, normalized);
+        chunk[filled++] = component_value<T>(element + static_cast<std::uint64_t>(col) * layout.column_stride +
+                                                 static_cast<std::uint64_t>(row) * sizeof(T),
+                                             normalized);
+  }
+  out.insert(out.end(), chunk, chunk + filled);
+}
+
+// Appends `count` elements laid out as `layout` to `out` (count * components doubles), dispatching
+// on the component type once rather than per component.
+void append_elements(const ElementLayout& layout, std::uint64_t count, int component_type,
+                     bool normalized, std::vector<double>& out) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return append_elements<float>(layout, count, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return append_elements<std::int8_t>(layout, count, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return append_elements<std::uint8_t>(layout, count, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return append_elements<std::int16_t>(layout, count, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return append_elements<std::uint16_t>(layout, count, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+      return append_elements<std::uint32_t>(layout, count, normalized, out);
+    default: out.insert(out.end(), count * static_cast<std::uint64_t>(layout.rows * layout.columns), 0.0);
   }
 }
 
@@ -190,14 +251,14 @@ Status check_accessor_bounds(const tinygltf::Model& model, int index) {
   return Status::ok();
 }
 
-Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
-                                      const std::string& where) {
-  const std::string what = where + " (accessors[" + std::to_string(index) + "])";
+Status read_accessor(const tinygltf::Model& model, int index, const std::string& where,
+                     DecodedAccessor& out) {
+  out.values.clear();
   if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size())
     return fail(where, ": accessor ", index, " does not exist (", model.accessors.size(),
                 " accessors)");
+  const std::string what = where + " (accessors[" + std::to_string(index) + "])";
   const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
-  DecodedAccessor out;
   out.components = components_of_type(a.type);
   out.component_type = a.componentType;
   out.normalized = a.normalized;
@@ -229,8 +290,12 @@ Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
     if (elements > std::max<std::uint64_t>(total_bytes, 1u << 16))
       return fail(what, ": count ", a.count, " is larger than the file's data can describe");
   }
-  out.values.assign(elements * ncomp, 0.0);
-  if (dense) decode_elements(*dense, elements, a.componentType, a.normalized, out.values.data());
+  if (dense) {
+    out.values.reserve(elements * ncomp);
+    append_elements(*dense, elements, a.componentType, a.normalized, out.values);
+  } else {
+    out.values.assign(elements * ncomp, 0.0);
+  }
 
   if (a.sparse.isSparse) {
     const std::string sp = what + ".sparse";
@@ -250,10 +315,12 @@ Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
                                      static_cast<std::uint64_t>(a.sparse.values.byteOffset), n,
                                      out.components, columns, a.componentType, sp + ".values");
     if (!value_layout) return value_layout.error();
-    std::vector<double> indices(n);
-    decode_elements(*index_layout, n, itype, false, indices.data());
-    std::vector<double> values(n * ncomp);
-    decode_elements(*value_layout, n, a.componentType, a.normalized, values.data());
+    std::vector<double> indices;
+    indices.reserve(n);
+    append_elements(*index_layout, n, itype, false, indices);
+    std::vector<double> values;
+    values.reserve(n * ncomp);
+    append_elements(*value_layout, n, a.componentType, a.normalized, values);
     for (std::uint64_t i = 0; i < n; ++i) {
       const auto idx = static_cast<std::uint64_t>(indices[i]);
       if (idx >= elements)
@@ -264,6 +331,13 @@ Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
       std::copy_n(values.data() + i * ncomp, ncomp, out.values.data() + idx * ncomp);
     }
   }
+  return Status::ok();
+}
+
+Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
+                                      const std::string& where) {
+  DecodedAccessor out;
+  if (Status s = read_accessor(model, index, where, out); !s) return s.error();
   return out;
 }
 

@@ -28,6 +28,10 @@ struct DecodedAccessor {
 // ("animations[0].samplers[3].output").
 Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
                                       const std::string& where);
+// The same into `out`, whose `values` keep their capacity: a caller decoding many accessors in
+// turn allocates (and first-touches) its buffer once. On error `out` holds nothing useful.
+Status read_accessor(const tinygltf::Model& model, int index, const std::string& where,
+                     DecodedAccessor& out);
 
 // Checks that every byte accessors[index] refers to (dense and sparse parts) lies inside its
 // bufferViews and buffers, without decoding anything.

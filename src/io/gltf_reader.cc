@@ -2,11 +2,19 @@
 
 #include <algorithm>
 #include <bit>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <set>
+#include <span>
+#include <utility>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include "io/accessor.h"
 #include "io/source_document.h"
@@ -16,6 +24,85 @@
 #include "skelpipe/model/hierarchy.h"
 
 namespace skelpipe::io {
+
+std::uint64_t hash_doubles(std::span<const double> values) {
+  // XXH64 (Yann Collet's xxHash, 64-bit variant) over the values' bytes: four independent lanes of
+  // multiply-rotate rounds, ~10 GB/s here. The per-word splitmix chain it replaced was a quarter of
+  // a `resample` run on the stress clip; weaker fast mixes are not an option, since a plain
+  // xor-multiply lane cannot see two sign flips cancel (a stage negating quaternion keys).
+  constexpr std::uint64_t kP1 = 0x9E3779B185EBCA87ull, kP2 = 0xC2B2AE3D27D4EB4Full,
+                          kP3 = 0x165667B19E3779F9ull, kP4 = 0x85EBCA77C2B2AE63ull,
+                          kP5 = 0x27D4EB2F165667C5ull;
+  auto round = [](std::uint64_t acc, std::uint64_t word) {
+    return std::rotl(acc + word * kP2, 31) * kP1;
+  };
+  auto merge = [&round](std::uint64_t acc, std::uint64_t lane) { return (acc ^ round(0, lane)) * kP1 + kP4; };
+  const double* p = values.data();
+  const std::size_t n = values.size();
+  std::size_t i = 0;
+  std::uint64_t h;
+  if (n >= 4) {
+    std::uint64_t v1 = kP1 + kP2, v2 = kP2, v3 = 0, v4 = 0 - kP1;
+    for (; i + 4 <= n; i += 4) {
+      v1 = round(v1, std::bit_cast<std::uint64_t>(p[i]));
+      v2 = round(v2, std::bit_cast<std::uint64_t>(p[i + 1]));
+      v3 = round(v3, std::bit_cast<std::uint64_t>(p[i + 2]));
+      v4 = round(v4, std::bit_cast<std::uint64_t>(p[i + 3]));
+    }
+    h = std::rotl(v1, 1) + std::rotl(v2, 7) + std::rotl(v3, 12) + std::rotl(v4, 18);
+    h = merge(merge(merge(merge(h, v1), v2), v3), v4);
+  } else {
+    h = kP5;
+  }
+  h += n * sizeof(double);
+  for (; i < n; ++i) h = std::rotl(h ^ round(0, std::bit_cast<std::uint64_t>(p[i])), 27) * kP1 + kP4;
+  h ^= h >> 33;
+  h *= kP2;
+  h ^= h >> 29;
+  h *= kP3;
+  h ^= h >> 32;
+  return h;
+}
+
+namespace {
+
+// The fingerprint of `animation` given the hashes of its samplers' times and values (so that the
+// reader can hash each array while it is still in cache, and times shared by many samplers once);
+// with no hashes (empty spans: no samplers, or only the shape wanted), its shape_fingerprint().
+std::uint64_t fingerprint_of(const Animation& animation, std::span<const std::uint64_t> times_hash,
+                             std::span<const std::uint64_t> values_hash) {
+  const bool contents = !times_hash.empty();
+  // splitmix64-style mixing over every word the writer would emit, the arrays by their hashes;
+  // 2^-64 collision odds.
+  std::uint64_t h = 0x9E3779B97F4A7C15ull;
+  auto mix = [&h](std::uint64_t v) {
+    h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+    h ^= h >> 31;
+  };
+  for (char c : animation.name) mix(static_cast<unsigned char>(c));
+  mix(animation.samplers.size());
+  for (std::size_t k = 0; k < animation.samplers.size(); ++k) {
+    const Sampler& s = animation.samplers[k];
+    mix(static_cast<std::uint64_t>(s.interpolation));
+    mix(static_cast<std::uint64_t>(s.components));
+    mix(s.times.size());
+    if (contents) mix(times_hash[k]);
+    mix(s.values.size());
+    if (contents) mix(values_hash[k]);
+  }
+  mix(animation.channels.size());
+  for (const Channel& c : animation.channels) {
+    mix(static_cast<std::uint64_t>(c.node.value));
+    mix(static_cast<std::uint64_t>(c.path));
+    mix(static_cast<std::uint64_t>(c.sampler));
+  }
+  return h;
+}
+
+}  // namespace
+
 namespace {
 
 using nlohmann::json;
@@ -27,13 +114,63 @@ constexpr std::uint32_t kChunkJson = 0x4E4F534A;     // "JSON"
 constexpr std::uint32_t kChunkBin = 0x004E4942;      // "BIN\0"
 constexpr double kMinQuatNorm = 1e-9;                 // below this a quaternion has no direction
 
-std::uint32_t read_u32(const std::vector<unsigned char>& bytes, std::size_t at) {
+// The input file's bytes, read into uninitialised memory (a zero-filled vector would cost one
+// more pass) that is advised for transparent huge pages. On this project's VMs a 4 KiB page fault
+// costs ~12 us, so reading the 20 MB stress clip into fresh 4 KiB pages took 95 ms; a mapping of
+// the file is no better, since copying out of it (tinygltf copies the BIN chunk) runs at 1.5 GB/s
+// there, against 2 ms for read() into huge pages. The buffer lives only until tinygltf has copied
+// the buffers out of it (open_document); the memory goes back to the allocator for the decoder.
+class FileBytes {
+ public:
+  static Result<FileBytes> open(const std::filesystem::path& path, std::uint64_t size) {
+    FileBytes bytes;
+    if (size == 0) return bytes;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return fail("cannot open for reading");
+    bytes.data_.reset(new unsigned char[size]);  // default-initialised: not zeroed
+    bytes.size_ = size;
+    advise_huge_pages(bytes.data_.get(), size);
+    std::size_t done = 0;
+    while (done < size) {
+      const ssize_t n = ::pread(fd, bytes.data_.get() + done, size - done, static_cast<off_t>(done));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    ::close(fd);
+    if (done != size) return fail("read error");
+    return bytes;
+  }
+
+  const unsigned char* data() const { return data_.get(); }
+  std::size_t size() const { return size_; }
+  void release() {
+    data_.reset();
+    size_ = 0;
+  }
+
+ private:
+  // Asks for huge pages on the 2 MiB-aligned part of [p, p + size) before anything touches it.
+  // Harmless where the kernel has no transparent huge pages, or the allocator's heap is advised
+  // already (the CLI's is: cli/main.cc).
+  static void advise_huge_pages(unsigned char* p, std::size_t size) {
+    constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+    const auto at = reinterpret_cast<std::uintptr_t>(p);
+    const std::uintptr_t begin = (at + kHuge - 1) & ~(kHuge - 1), end = (at + size) & ~(kHuge - 1);
+    if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  }
+
+  std::unique_ptr<unsigned char[]> data_;
+  std::size_t size_ = 0;
+};
+
+std::uint32_t read_u32(const FileBytes& bytes, std::size_t at) {
   std::uint32_t v;
   std::memcpy(&v, bytes.data() + at, 4);
   return v;  // glTF is little-endian, as is every machine skelpipe targets
 }
 
-Result<std::vector<unsigned char>> read_file_bytes(const std::filesystem::path& path) {
+Result<FileBytes> read_file_bytes(const std::filesystem::path& path) {
   std::error_code ec;
   auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) return fail("no such file");
@@ -41,12 +178,7 @@ Result<std::vector<unsigned char>> read_file_bytes(const std::filesystem::path& 
   std::uint64_t size = std::filesystem::file_size(path, ec);
   if (ec) return fail("cannot read: ", ec.message());
   if (size > kMaxFileBytes) return fail("file is ", size, " bytes; the limit is ", kMaxFileBytes);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("cannot open for reading");
-  std::vector<unsigned char> bytes(size);
-  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
-    return fail("read error");
-  return bytes;
+  return FileBytes::open(path, size);
 }
 
 struct Container {
@@ -57,7 +189,7 @@ struct Container {
 };
 
 // GLB 2.0 container (glTF 2.0 section 4.4): 12-byte header, JSON chunk, optional BIN chunk.
-Result<Container> parse_container(const std::vector<unsigned char>& bytes) {
+Result<Container> parse_container(const FileBytes& bytes) {
   Container c;
   if (bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic) {
     c.binary = true;
@@ -99,6 +231,40 @@ Result<json> parse_json(std::string_view text) {
   } catch (const json::exception& e) {
     return fail("invalid JSON: ", e.what());
   }
+}
+
+// The top level as the glTF 2.0 schema has it, checked before anything reads it: tinygltf
+// silently skips a property of the wrong type ("nodes": 5 would read as a file without nodes).
+Status check_document_shape(const json& doc) {
+  auto asset = doc.find("asset");
+  if (asset == doc.end() || !asset->is_object()) return fail("asset: missing (every glTF has one)");
+  auto version = asset->find("version");
+  if (version == asset->end() || !version->is_string())
+    return fail("asset.version: missing or not a string");
+  const std::string& v = version->get_ref<const std::string&>();
+  if (v.rfind("2.", 0) != 0)
+    return fail("asset.version: \"", v, "\" is not glTF 2.x");
+  for (const char* key : {"accessors", "animations", "buffers", "bufferViews", "cameras", "images",
+                          "materials", "meshes", "nodes", "samplers", "scenes", "skins",
+                          "textures"}) {
+    auto it = doc.find(key);
+    if (it == doc.end()) continue;
+    if (!it->is_array()) return fail(key, ": ", it->type_name(), ", expected an array");
+    for (std::size_t i = 0; i < it->size(); ++i)
+      if (!(*it)[i].is_object())
+        return fail(key, "[", i, "]: ", (*it)[i].type_name(), ", expected an object");
+  }
+  if (auto it = doc.find("animations"); it != doc.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i)
+      for (const char* part : {"channels", "samplers"}) {
+        auto p = (*it)[i].find(part);
+        if (p == (*it)[i].end() || !p->is_array())
+          return fail("animations[", i, "].", part, ": ",
+                      p == (*it)[i].end() ? std::string("missing") : std::string(p->type_name()),
+                      ", expected an array");
+      }
+  }
+  return Status::ok();
 }
 
 // Buffers are checked here, before tinygltf reads them, so each error names the buffer and no
@@ -248,7 +414,7 @@ std::string trim(std::string s) {
   return s;
 }
 
-Result<tinygltf::Model> load_model(const std::vector<unsigned char>& bytes, const Container& c,
+Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c,
                                    const std::filesystem::path& base_dir,
                                    std::vector<std::string>& warnings) {
   tinygltf::TinyGLTF loader;
@@ -428,9 +594,67 @@ Result<int> index_field(const json& obj, const char* key, const std::string& at)
   return static_cast<int>(it->get<std::int64_t>());
 }
 
-// Reads samplers[index] as the sampler of a `path` channel on `target`.
+// Key times decoded and checked once per input accessor: samplers commonly share one (all 200 of
+// the stress clip's do), and decoding it again for each was most of their reading. Each sampler
+// still gets its own copy, as the model wants, except the last one to use it, which takes the
+// decoded vector itself (so an input used once is never copied). The hash is the fingerprint's.
+struct DecodedTimes {
+  std::vector<double> times;
+  std::uint64_t hash = 0;
+  bool decoded = false;
+  std::size_t uses_left = 0;  // samplers in the JSON that name this input and are not read yet
+};
+using TimesCache = std::vector<DecodedTimes>;  // by accessor index
+
+// A cache for the samplers of `animations`, with every input's number of users counted (samplers
+// that are never read, say those of pass-through channels only, keep their input's last copy in
+// the cache until the end, which is all an overcount costs).
+TimesCache times_cache_for(const json& animations, std::size_t accessor_count) {
+  TimesCache cache(accessor_count);
+  for (const json& anim : animations) {
+    if (!anim.is_object()) continue;
+    auto samplers = anim.find("samplers");
+    if (samplers == anim.end() || !samplers->is_array()) continue;
+    for (const json& sampler : *samplers) {
+      if (!sampler.is_object()) continue;
+      auto input = sampler.find("input");
+      if (input != sampler.end() && is_index(*input) && input->get<std::uint64_t>() < accessor_count)
+        ++cache[input->get<std::size_t>()].uses_left;
+    }
+  }
+  return cache;
+}
+
+// The index of the first value that is not finite, or values.size(). The scan is integer
+// arithmetic on the exponent bits, which SSE2 has (a double or 64-bit compare would need later
+// instruction sets): (bits & exponent) + 1 ulp of exponent carries into the sign bit exactly when
+// the exponent is all ones (inf, NaN). No branch, four independent lanes: the common case finds
+// nothing and this runs at load speed; the exact index is looked for only when there is one.
+std::size_t first_non_finite(std::span<const double> values) {
+  constexpr std::uint64_t kExponent = 0x7FF0000000000000ull, kExponentUlp = 0x0010000000000000ull;
+  auto lane = [&](std::size_t i) {
+    return (std::bit_cast<std::uint64_t>(values[i]) & kExponent) + kExponentUlp;
+  };
+  std::uint64_t a = 0, b = 0, c = 0, d = 0;
+  std::size_t i = 0;
+  for (; i + 4 <= values.size(); i += 4) {
+    a |= lane(i);
+    b |= lane(i + 1);
+    c |= lane(i + 2);
+    d |= lane(i + 3);
+  }
+  for (; i < values.size(); ++i) a |= lane(i);
+  if (((a | b | c | d) >> 63) == 0) return values.size();
+  for (std::size_t k = 0; k < values.size(); ++k)
+    if (!std::isfinite(values[k])) return k;
+  return values.size();
+}
+
+// Reads samplers[index] as the sampler of a `path` channel on `target`; `values_hash` receives
+// the hash of its values (for the fingerprint) and `times_hash` that of its key times.
 Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, Path path,
-                             const Node& target, const std::string& at,
+                             const Node& target, const std::string& at, TimesCache& times_cache,
+                             std::uint64_t& times_hash, std::uint64_t& values_hash,
                              std::vector<std::string>& warnings) {
   Sampler s;
   auto interpolation = interpolation_of(sampler, at);
@@ -444,20 +668,35 @@ Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, 
   auto output_index = index_field(sampler, "output", at);
   if (!output_index) return output_index.error();
 
-  auto input = read_accessor(model, *input_index, at + ".input");
-  if (!input) return input.error();
-  if (input->components != 1 || input->component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
-    return fail(at, ".input (accessors[", *input_index, "]): key times must be SCALAR FLOAT");
-  if (input->count == 0) return fail(at, ".input (accessors[", *input_index, "]): no keys");
-  s.times = std::move(input->values);
-  for (std::size_t k = 0; k < s.times.size(); ++k) {
-    if (!std::isfinite(s.times[k]))
+  const auto input_slot = static_cast<std::size_t>(*input_index);
+  if (input_slot >= times_cache.size() || !times_cache[input_slot].decoded) {
+    auto input = read_accessor(model, *input_index, at + ".input");
+    if (!input) return input.error();
+    if (input->components != 1 || input->component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
+      return fail(at, ".input (accessors[", *input_index, "]): key times must be SCALAR FLOAT");
+    if (input->count == 0) return fail(at, ".input (accessors[", *input_index, "]): no keys");
+    const std::vector<double>& times = input->values;
+    if (std::size_t k = first_non_finite(times); k < times.size())
       return fail(at, ".input (accessors[", *input_index, "]): key ", k, " time is not finite");
-    if (k > 0 && !(s.times[k] > s.times[k - 1]))
-      return fail(at, ".input (accessors[", *input_index, "]): key ", k, " (t=", s.times[k],
-                  ") is not after key ", k - 1, " (t=", s.times[k - 1],
-                  "); key times must strictly increase");
+    for (std::size_t k = 1; k < times.size(); ++k)
+      if (!(times[k] > times[k - 1]))
+        return fail(at, ".input (accessors[", *input_index, "]): key ", k, " (t=", times[k],
+                    ") is not after key ", k - 1, " (t=", times[k - 1],
+                    "); key times must strictly increase");
+    DecodedTimes& decoded = times_cache[input_slot];  // read_accessor checked input_slot
+    decoded.hash = hash_doubles(times);
+    decoded.times = std::move(input->values);
+    decoded.decoded = true;
   }
+  DecodedTimes& cached = times_cache[input_slot];
+  if (cached.uses_left > 0) --cached.uses_left;
+  if (cached.uses_left == 0) {  // the last user takes the vector (another would decode it again)
+    s.times = std::move(cached.times);
+    cached.decoded = false;
+  } else {
+    s.times = cached.times;
+  }
+  times_hash = cached.hash;
 
   const std::string out_at = at + ".output (accessors[" + std::to_string(*output_index) + "])";
   auto output = read_accessor(model, *output_index, at + ".output");
@@ -477,9 +716,8 @@ Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, 
                 " values for ", s.times.size(), " keys, expected ",
                 expected / static_cast<std::size_t>(s.components),
                 s.interpolation == Interpolation::cubic_spline ? " (3 per key for CUBICSPLINE)" : "");
-  for (std::size_t v = 0; v < output->values.size(); ++v)
-    if (!std::isfinite(output->values[v]))
-      return fail(out_at, ": key ", v / s.stride(), " has a non-finite value");
+  if (std::size_t v = first_non_finite(output->values); v < output->values.size())
+    return fail(out_at, ": key ", v / s.stride(), " has a non-finite value");
   s.values = std::move(output->values);
   if (path == Path::rotation && s.interpolation != Interpolation::cubic_spline) {
     // Keys are rotations: make them unit once here so that sampling never has to. Quantised
@@ -493,9 +731,13 @@ Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, 
       if (!output->normalized && std::abs(norm - 1.0) > kUnitNormTolerance)
         warnings.push_back(out_at + ": key " + std::to_string(k) + " quaternion norm " +
                            std::to_string(norm) + ", normalised");
-      for (int c = 0; c < 4; ++c) q[c] /= norm;
+      // One division and four products instead of four divisions (within an ulp of them): the
+      // divisions were half the reading of a 720k-rotation-key clip.
+      const double inv = 1.0 / norm;
+      for (int c = 0; c < 4; ++c) q[c] *= inv;
     }
   }
+  values_hash = hash_doubles(s.values);  // while the values are still in cache
   return s;
 }
 
@@ -504,6 +746,7 @@ Status read_animations(const json& doc, const tinygltf::Model& model, Scene& sce
   auto it = doc.find("animations");
   if (it == doc.end()) return Status::ok();
   if (!it->is_array()) return fail("animations: not an array");
+  TimesCache times_cache = times_cache_for(*it, model.accessors.size());  // across animations too
   for (std::size_t ai = 0; ai < it->size(); ++ai) {
     const json& src = (*it)[ai];
     const std::string at = index_path("animations", ai);
@@ -519,6 +762,7 @@ Status read_animations(const json& doc, const tinygltf::Model& model, Scene& sce
     const json& samplers = samplers_it != src.end() && samplers_it->is_array() ? *samplers_it : empty;
     const json& channels = channels_it != src.end() && channels_it->is_array() ? *channels_it : empty;
     std::vector<int> model_sampler(samplers.size(), -1);  // source sampler -> model sampler
+    std::vector<std::uint64_t> sampler_times_hash, sampler_values_hash;  // per model sampler
     for (std::size_t ci = 0; ci < channels.size(); ++ci) {
       const json& ch = channels[ci];
       const std::string cat = at + ".channels[" + std::to_string(ci) + "]";
@@ -546,11 +790,14 @@ Status read_animations(const json& doc, const tinygltf::Model& model, Scene& sce
       const Node& target_node = scene.nodes[static_cast<std::size_t>(*node)];
       const std::string sat = at + ".samplers[" + std::to_string(*sampler) + "]";
       if (ms < 0) {
+        std::uint64_t times_hash = 0, values_hash = 0;
         auto s = read_sampler(model, samplers[static_cast<std::size_t>(*sampler)], *path,
-                              target_node, sat, warnings);
+                              target_node, sat, times_cache, times_hash, values_hash, warnings);
         if (!s) return s.error();
         ms = static_cast<int>(anim.samplers.size());
         anim.samplers.push_back(std::move(*s));
+        sampler_times_hash.push_back(times_hash);
+        sampler_values_hash.push_back(values_hash);
         origin.sampler_source.push_back(*sampler);
       } else if (anim.samplers[static_cast<std::size_t>(ms)].components !=
                  components_of(*path, target_node)) {
@@ -559,7 +806,9 @@ Status read_animations(const json& doc, const tinygltf::Model& model, Scene& sce
       anim.channels.push_back(Channel{NodeId(*node), *path, ms});
       origin.channel_source.push_back(static_cast<int>(ci));
     }
-    origin.fingerprint = fingerprint(anim);
+    origin.fingerprint = fingerprint_of(anim, sampler_times_hash, sampler_values_hash);
+    origin.shape = shape_fingerprint(anim);
+    SKELPIPE_ASSERT(origin.fingerprint == fingerprint(anim), "the reader's fingerprint is fingerprint()'s");
     scene.animations.push_back(std::move(anim));
     origins.push_back(std::move(origin));
   }
@@ -568,32 +817,17 @@ Status read_animations(const json& doc, const tinygltf::Model& model, Scene& sce
 
 }  // namespace
 
+std::uint64_t shape_fingerprint(const Animation& animation) { return fingerprint_of(animation, {}, {}); }
+
 std::uint64_t fingerprint(const Animation& animation) {
-  // splitmix64-style mixing over every word the writer would emit; 2^-64 collision odds.
-  std::uint64_t h = 0x9E3779B97F4A7C15ull;
-  auto mix = [&h](std::uint64_t v) {
-    h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
-    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
-    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
-    h ^= h >> 31;
-  };
-  for (char c : animation.name) mix(static_cast<unsigned char>(c));
-  mix(animation.samplers.size());
+  std::vector<std::uint64_t> times_hash, values_hash;
+  times_hash.reserve(animation.samplers.size());
+  values_hash.reserve(animation.samplers.size());
   for (const Sampler& s : animation.samplers) {
-    mix(static_cast<std::uint64_t>(s.interpolation));
-    mix(static_cast<std::uint64_t>(s.components));
-    mix(s.times.size());
-    for (double t : s.times) mix(std::bit_cast<std::uint64_t>(t));
-    mix(s.values.size());
-    for (double v : s.values) mix(std::bit_cast<std::uint64_t>(v));
+    times_hash.push_back(hash_doubles(s.times));
+    values_hash.push_back(hash_doubles(s.values));
   }
-  mix(animation.channels.size());
-  for (const Channel& c : animation.channels) {
-    mix(static_cast<std::uint64_t>(c.node.value));
-    mix(static_cast<std::uint64_t>(c.path));
-    mix(static_cast<std::uint64_t>(c.sampler));
-  }
-  return h;
+  return fingerprint_of(animation, times_hash, values_hash);
 }
 
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
@@ -605,6 +839,7 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   auto doc = parse_json(container->json_text);
   if (!doc) return doc.error().with_code("JSON_INVALID");
   const std::filesystem::path base_dir = path.parent_path();
+  if (Status s = check_document_shape(*doc); !s) return s.error().with_code("GLTF_INVALID");
   if (Status s = check_buffers(*doc, *container, base_dir); !s)
     return s.error().with_code("GLTF_INVALID");
   if (Status s = check_accessor_fields(*doc); !s) return s.error().with_code("GLTF_INVALID");
@@ -615,8 +850,7 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   auto model = load_model(*bytes, *container, base_dir, warnings);
   if (!model) return model.error().with_code("GLTF_INVALID");
   source->model = std::move(*model);
-  bytes->clear();
-  bytes->shrink_to_fit();
+  bytes->release();
   source->json = std::move(*doc);
   for (std::size_t i = 0; i < source->model.accessors.size(); ++i)
     if (Status s = check_accessor_bounds(source->model, static_cast<int>(i)); !s)
@@ -681,6 +915,17 @@ int passthrough_channel_count(const Asset& asset, int source_index) {
       static_cast<std::size_t>(source_index) >= asset.source->animations.size())
     return 0;
   return static_cast<int>(asset.source->animations[static_cast<std::size_t>(source_index)].passthrough.size());
+}
+
+int source_channel_index(const Asset& asset, int animation, int channel) {
+  if (!asset.source || animation < 0 ||
+      static_cast<std::size_t>(animation) >= asset.scene.animations.size())
+    return channel;
+  const int source = asset.scene.animations[static_cast<std::size_t>(animation)].source_index;
+  if (source < 0 || static_cast<std::size_t>(source) >= asset.source->animations.size()) return channel;
+  const auto& map = asset.source->animations[static_cast<std::size_t>(source)].channel_source;
+  if (channel < 0 || static_cast<std::size_t>(channel) >= map.size()) return channel;
+  return map[static_cast<std::size_t>(channel)];
 }
 
 }  // namespace skelpipe::io

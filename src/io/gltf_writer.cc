@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cstring>
+#include <deque>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <unordered_map>
 
@@ -20,9 +23,54 @@ constexpr int kFloat = 5126;
 constexpr std::int64_t kPendingView = -2;  // marks new accessors until their bufferView exists
 constexpr std::uint32_t kGlbMagic = 0x46546C67, kChunkJson = 0x4E4F534A, kChunkBin = 0x004E4942;
 
-void align4(std::vector<char>& bytes, char fill = 0) {
-  while (bytes.size() % 4 != 0) bytes.push_back(fill);
-}
+std::size_t align4(std::size_t n) { return (n + 3) & ~std::size_t{3}; }
+
+// The BIN chunk (or .bin file) as a list of byte ranges, laid out first and written once, straight
+// into the output file's image (write()): building it in a vector that was then copied into the GLB
+// moved every byte of a 5 MB output three times (the new animation data, grown by doubling, then
+// the BIN, then the GLB) and faulted in as much fresh memory. Pieces start on 4-byte boundaries;
+// the gaps are zeros.
+class BinLayout {
+ public:
+  // Places `length` bytes that `write` will put at the returned offset.
+  std::size_t add(std::size_t length, std::function<void(char*)> write) {
+    const std::size_t at = align4(size_);
+    pieces_.push_back({at, length, std::move(write)});
+    size_ = at + length;
+    return at;
+  }
+  // Places a copy of [data, data + length), which must outlive write().
+  std::size_t add_copy(const void* data, std::size_t length) {
+    return add(length, [data, length](char* out) { std::memcpy(out, data, length); });
+  }
+  // Places bytes the layout keeps (an image read from its file).
+  std::size_t add_owned(std::vector<unsigned char> bytes) {
+    owned_.push_back(std::move(bytes));
+    const std::vector<unsigned char>& kept = owned_.back();
+    return add_copy(kept.data(), kept.size());
+  }
+  std::size_t size() const { return align4(size_); }  // padded, as the buffer's byteLength
+  bool empty() const { return size_ == 0; }
+  // Writes all size() bytes to `out`.
+  void write(char* out) const {
+    std::size_t end = 0;
+    for (const Piece& p : pieces_) {
+      std::memset(out + end, 0, p.offset - end);
+      p.write(out + p.offset);
+      end = p.offset + p.length;
+    }
+    std::memset(out + end, 0, size() - end);
+  }
+
+ private:
+  struct Piece {
+    std::size_t offset = 0, length = 0;
+    std::function<void(char*)> write;
+  };
+  std::vector<Piece> pieces_;
+  std::deque<std::vector<unsigned char>> owned_;  // deque: the pieces point into it
+  std::size_t size_ = 0;
+};
 
 // Every place the core spec (and the extensions skelpipe knows) refers to an accessor.
 template <typename F>
@@ -125,13 +173,15 @@ int drop_unreferenced(json& doc, const char* array, const std::vector<bool>& bef
 }
 
 // New data (animations, and inverse bind matrices of a scene built in code): float accessors
-// packed into one bufferView, key times shared between samplers that have the same ones.
+// packed into one bufferView, key times shared between samplers that have the same ones. Only the
+// layout is decided here; the floats are written once, into the output file's image (write()),
+// from the doubles they come from.
 class NewData {
  public:
   explicit NewData(json& accessors) : accessors_(accessors) {}
 
   int add_matrices(const std::vector<Mat4>& matrices) {
-    std::vector<double> values;
+    std::vector<double>& values = owned_.emplace_back();
     values.reserve(matrices.size() * 16);
     for (const Mat4& m : matrices)
       for (int c = 0; c < 4; ++c)
@@ -140,7 +190,7 @@ class NewData {
   }
 
   int add_times(const std::vector<double>& times) {
-    std::uint64_t h = hash(times);
+    std::uint64_t h = hash_doubles(times);
     auto [lo, hi] = shared_times_.equal_range(h);
     for (auto it = lo; it != hi; ++it)
       if (*it->second.first == times) return it->second.second;
@@ -165,34 +215,29 @@ class NewData {
     for (json& a : accessors)
       if (a.value("bufferView", std::int64_t{0}) == kPendingView) a["bufferView"] = view_index;
   }
-  const std::vector<char>& bytes() const { return bytes_; }
+  std::size_t size() const { return size_; }
   bool empty() const { return created_.empty(); }
-
- private:
-  static std::uint64_t hash(const std::vector<double>& v) {
-    std::uint64_t h = 1469598103934665603ull;
-    for (double d : v) {
-      std::uint64_t bits;
-      std::memcpy(&bits, &d, 8);
-      h = (h ^ bits) * 1099511628211ull;
+  // Writes the size() bytes of the bufferView to `out`: every value as a float32.
+  void write(char* out) const {
+    for (const Piece& p : pieces_) {
+      char* at = out + p.offset;
+      for (double v : *p.values) {
+        const auto f = static_cast<float>(v);
+        std::memcpy(at, &f, 4);
+        at += 4;
+      }
     }
-    return h;
   }
 
+ private:
   json add(const std::vector<double>& values, int components, const char* type) {
     json a = {{"bufferView", kPendingView},
-              {"byteOffset", bytes_.size()},
+              {"byteOffset", size_},
               {"componentType", kFloat},
               {"count", values.size() / static_cast<std::size_t>(components)},
               {"type", type}};
-    std::size_t at = bytes_.size();
-    bytes_.resize(at + values.size() * 4);
-    char* out = bytes_.data() + at;
-    for (double v : values) {
-      auto f = static_cast<float>(v);
-      std::memcpy(out, &f, 4);
-      out += 4;
-    }
+    pieces_.push_back({size_, &values});
+    size_ += values.size() * 4;
     return a;
   }
 
@@ -203,8 +248,14 @@ class NewData {
     return index;
   }
 
+  struct Piece {
+    std::size_t offset = 0;              // in the bufferView
+    const std::vector<double>* values;   // the scene's, or owned_
+  };
   json& accessors_;
-  std::vector<char> bytes_;
+  std::vector<Piece> pieces_;
+  std::deque<std::vector<double>> owned_;  // values built here (matrices); deque: pieces point in
+  std::size_t size_ = 0;
   std::vector<int> created_;
   std::unordered_multimap<std::uint64_t, std::pair<const std::vector<double>*, int>> shared_times_;
 };
@@ -391,7 +442,9 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
                 static_cast<std::size_t>(a.source_index) < source->animations.size()
             ? &source->animations[static_cast<std::size_t>(a.source_index)]
             : nullptr;
-    if (origin && fingerprint(a) == origin->fingerprint) {
+    // The structure first: an animation a stage rebuilt (resampled, reduced) rarely has the
+    // shape it was read with, and then its keys need not be hashed.
+    if (origin && shape_fingerprint(a) == origin->shape && fingerprint(a) == origin->fingerprint) {
       anims.push_back(original_anims[static_cast<std::size_t>(a.source_index)]);
       continue;
     }
@@ -448,7 +501,7 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
                     [](json& d, auto&& f) { for_each_view_ref(d, f); });
 
   // One buffer: every kept bufferView's bytes, then the new animation data, then (GLB) images.
-  std::vector<char> bin;
+  BinLayout bin;
   json views = doc.contains("bufferViews") ? doc["bufferViews"] : json::array();
   for (json& v : views) {
     auto b = v.value("buffer", std::int64_t{-1});
@@ -458,16 +511,12 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
         offset + length > source->model.buffers[static_cast<std::size_t>(b)].data.size())
       return fail(out_name, ": a bufferView refers to data that was not read");
     const auto& data_bytes = source->model.buffers[static_cast<std::size_t>(b)].data;
-    align4(bin);
     v["buffer"] = 0;
-    v["byteOffset"] = bin.size();
-    bin.insert(bin.end(), data_bytes.begin() + static_cast<std::ptrdiff_t>(offset),
-               data_bytes.begin() + static_cast<std::ptrdiff_t>(offset + length));
+    v["byteOffset"] = bin.add_copy(data_bytes.data() + offset, length);
   }
   if (!data.empty()) {
-    align4(bin);
-    json view = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.bytes().size()}};
-    bin.insert(bin.end(), data.bytes().begin(), data.bytes().end());
+    const std::size_t at = bin.add(data.size(), [&data](char* dst) { data.write(dst); });
+    json view = {{"buffer", 0}, {"byteOffset", at}, {"byteLength", data.size()}};
     NewData::place(doc["accessors"], static_cast<int>(views.size()));
     views.push_back(std::move(view));
   }
@@ -506,9 +555,8 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
           continue;
         }
       }
-      align4(bin);
-      json view = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes->size()}};
-      bin.insert(bin.end(), bytes->begin(), bytes->end());
+      const std::size_t length = bytes->size();
+      json view = {{"buffer", 0}, {"byteOffset", bin.add_owned(std::move(*bytes))}, {"byteLength", length}};
       views.push_back(std::move(view));
       image.erase("uri");
       image["bufferView"] = views.size() - 1;
@@ -528,7 +576,6 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
       for (const char* key : {"name", "extras", "extensions"})
         if (first.contains(key)) buffer[key] = first[key];
     }
-    align4(bin);
     buffer["byteLength"] = bin.size();
     if (!binary) buffer["uri"] = path_to_uri(bin_path.filename());
     doc["buffers"] = json::array({std::move(buffer)});
@@ -537,31 +584,35 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
   std::string text = doc.dump(binary ? -1 : 2, ' ', false, json::error_handler_t::replace);
   if (binary) {
     while (text.size() % 4 != 0) text.push_back(' ');
-    std::vector<char> glb;
-    auto put = [&glb](std::uint32_t v) {
-      char b[4];
-      std::memcpy(b, &v, 4);
-      glb.insert(glb.end(), b, b + 4);
-    };
-    std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+    const std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
     if (total > 0xFFFFFFFFull) return fail(out_name, ": a .glb cannot exceed 4 GiB");
+    // The file's image, filled once: header, JSON chunk, BIN chunk.
+    std::unique_ptr<char[]> glb(new char[total]);  // default-initialised: every byte is written
+    char* at = glb.get();
+    auto put = [&at](std::uint32_t v) {
+      std::memcpy(at, &v, 4);
+      at += 4;
+    };
     put(kGlbMagic);
     put(2);
     put(static_cast<std::uint32_t>(total));
     put(static_cast<std::uint32_t>(text.size()));
     put(kChunkJson);
-    glb.insert(glb.end(), text.begin(), text.end());
+    std::memcpy(at, text.data(), text.size());
+    at += text.size();
     if (!bin.empty()) {
       put(static_cast<std::uint32_t>(bin.size()));
       put(kChunkBin);
-      glb.insert(glb.end(), bin.begin(), bin.end());
+      bin.write(at);
     }
-    report.bytes = glb.size();
-    if (Status s = write_file_atomic(out, glb); !s) return s.error();
+    report.bytes = total;
+    if (Status s = write_file_atomic(out, std::span<const char>(glb.get(), total)); !s) return s.error();
   } else {
     text.push_back('\n');
+    std::unique_ptr<char[]> bin_bytes(new char[bin.size()]);
+    bin.write(bin_bytes.get());
     std::vector<PendingFile> files;
-    if (!bin.empty()) files.push_back({bin_path, bin});
+    if (!bin.empty()) files.push_back({bin_path, std::span<const char>(bin_bytes.get(), bin.size())});
     files.push_back({out, std::span<const char>(text.data(), text.size())});
     report.bytes = text.size() + bin.size();
     if (Status s = write_files_atomic(files); !s) return s.error();

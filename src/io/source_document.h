@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@ namespace skelpipe::io {
 // How one source animation maps onto its modeled Animation.
 struct AnimationOrigin {
   std::uint64_t fingerprint = 0;      // of the Animation as read; unchanged => write the original
+  std::uint64_t shape = 0;            // shape_fingerprint() of the Animation as read
   std::vector<int> sampler_source;    // model sampler k came from samplers[sampler_source[k]]
   std::vector<int> channel_source;    // model channel k came from channels[channel_source[k]]
   std::vector<int> passthrough;       // channels[] indices skelpipe does not model
@@ -49,5 +51,13 @@ Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<st
 
 // A 64-bit fingerprint of everything the writer would put in the file for `animation`.
 std::uint64_t fingerprint(const Animation& animation);
+
+// A 64-bit fingerprint of the structure of `animation` only: name, samplers' interpolation,
+// components and sizes, channels; no times or values. Cheap: the writer compares it first, and
+// hashes the contents only of an animation whose structure is as read.
+std::uint64_t shape_fingerprint(const Animation& animation);
+
+// A 64-bit hash of the bytes of `values` (XXH64), fast enough for million-key arrays.
+std::uint64_t hash_doubles(std::span<const double> values);
 
 }  // namespace skelpipe::io

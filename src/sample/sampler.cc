@@ -46,11 +46,22 @@ void evaluate(const Sampler& s, bool rotation, double t, std::span<double> out, 
   const std::size_t k = find_key(s.times, t, hint ? *hint : 0);
   if (hint) *hint = k;
   const bool cubic = s.interpolation == Interpolation::cubic_spline;
-  // Clamped ends, and STEP: the key's own value.
-  if (n == 1 || t <= s.times[0] || t >= s.times[n - 1] || s.interpolation == Interpolation::step) {
-    std::span<const double> v = s.value(k);
-    std::copy(v.begin(), v.end(), out.begin());
-    if (rotation) normalize(out);
+  // Clamped ends, STEP, and t exactly on a key: the key's own value (what every interpolation
+  // gives at u = 0, without the slerp: resampling 120 Hz keys to 30 fps lands on a key every time).
+  if (n == 1 || t <= s.times[0] || t >= s.times[n - 1] || s.interpolation == Interpolation::step ||
+      t == s.times[k]) {
+    // Copied element by element (std::copy becomes a libc memmove call per sample for three or
+    // four doubles), and a rotation normalised on the way, in registers: storing it first and
+    // reading the stores back stalls on store forwarding. Either was a fifth of `resample` on the
+    // stress clip.
+    const double* v = s.value(k).data();
+    if (rotation) {
+      double q[4] = {v[0], v[1], v[2], v[3]};
+      normalize(q);
+      out[0] = q[0], out[1] = q[1], out[2] = q[2], out[3] = q[3];
+    } else {
+      for (std::size_t i = 0; i < c; ++i) out[i] = v[i];
+    }
     return;
   }
   const double t0 = s.times[k], t1 = s.times[k + 1];

@@ -514,5 +514,80 @@ TEST(GltfReader, ReadsStepChannelsWithTheirOwnTimes) {
   EXPECT_EQ(a.key_times().size(), 9u);
 }
 
+// --- every fixture: the decoder's buffer-reusing form, and the fingerprints
+
+constexpr const char* kEveryFixture[] = {"two_bone_arm.gltf", "strided.gltf",  "sparse.gltf",
+                                         "normalized_rotation.gltf", "cubic_spline.gltf",
+                                         "no_skeleton.gltf", "step.gltf"};
+
+TEST(ReadAccessor, IntoAReusedBufferDecodesWhatAFreshDecodeDoes) {
+  for (const char* name : kEveryFixture) {
+    SCOPED_TRACE(name);
+    Asset asset = load(name);
+    ASSERT_NE(asset.source, nullptr);
+    const tinygltf::Model& model = asset.source->model;
+    DecodedAccessor reused;
+    // Largest first, so that later accessors are decoded into a buffer with room to spare.
+    for (int i = static_cast<int>(model.accessors.size()) - 1; i >= 0; --i) {
+      SCOPED_TRACE("accessors[" + std::to_string(i) + "]");
+      DecodedAccessor fresh = accessor(asset, i);
+      ASSERT_TRUE(read_accessor(model, i, "test", reused));
+      EXPECT_EQ(reused.values, fresh.values);
+      EXPECT_EQ(reused.count, fresh.count);
+      EXPECT_EQ(reused.components, fresh.components);
+      EXPECT_EQ(reused.component_type, fresh.component_type);
+      EXPECT_EQ(reused.normalized, fresh.normalized);
+      EXPECT_EQ(reused.sparse, fresh.sparse);
+    }
+    EXPECT_FALSE(read_accessor(model, static_cast<int>(model.accessors.size()), "test", reused));
+  }
+}
+
+// The reader hashes each sampler's arrays as it reads them (shared key times once); the writer
+// compares that with fingerprint() of the animation it is given, so the two must agree.
+TEST(GltfReader, FingerprintsTheAnimationAsFingerprintDoes) {
+  for (const char* name : kEveryFixture) {
+    SCOPED_TRACE(name);
+    Asset asset = load(name);
+    ASSERT_NE(asset.source, nullptr);
+    const Animation& a = asset.scene.animations[0];
+    const AnimationOrigin& origin = asset.source->animations[0];
+    EXPECT_EQ(origin.fingerprint, fingerprint(a));
+    EXPECT_EQ(origin.shape, shape_fingerprint(a));
+  }
+}
+
+TEST(GltfReader, AChangedKeyChangesTheFingerprintButNotTheShape) {
+  Asset asset = load("two_bone_arm.gltf");
+  const Animation& read = asset.scene.animations[0];
+  Animation changed = read;
+  changed.samplers[0].values[1] = std::nextafter(changed.samplers[0].values[1], 2.0);
+  EXPECT_NE(fingerprint(changed), fingerprint(read));
+  EXPECT_EQ(shape_fingerprint(changed), shape_fingerprint(read));
+  changed = read;
+  changed.samplers[0].times.pop_back();
+  changed.samplers[0].values.resize(changed.samplers[0].times.size() * changed.samplers[0].stride());
+  EXPECT_NE(shape_fingerprint(changed), shape_fingerprint(read));
+}
+
+// Negating rotation keys (a stage moving them to one hemisphere) is a change: two sign flips that
+// land in the same hash lane must not cancel, as they would in a plain xor-multiply hash.
+TEST(GltfReader, NegatedRotationKeysChangeTheFingerprint) {
+  std::vector<double> q(64);
+  for (std::size_t i = 0; i < q.size(); ++i) q[i] = 0.01 * static_cast<double>(i + 1);
+  const std::uint64_t h = hash_doubles(q);
+  for (std::size_t gap : {1u, 2u, 4u, 8u, 16u}) {
+    std::vector<double> flipped = q;
+    flipped[3] = -flipped[3];
+    flipped[3 + gap] = -flipped[3 + gap];
+    EXPECT_NE(hash_doubles(flipped), h) << "gap " << gap;
+  }
+  std::vector<double> all = q;
+  for (double& v : all) v = -v;
+  EXPECT_NE(hash_doubles(all), h);
+  EXPECT_NE(hash_doubles(std::vector<double>{0.0}), hash_doubles(std::vector<double>{-0.0}));
+  EXPECT_NE(hash_doubles(std::vector<double>{}), hash_doubles(std::vector<double>{0.0}));
+}
+
 }  // namespace
 }  // namespace skelpipe::io

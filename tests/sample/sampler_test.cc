@@ -351,6 +351,14 @@ TEST(Evaluate, HitsKeyValuesExactlyAtKeyTimes) {
   EXPECT_EQ(eval(s, 0.7)[0], 0.4);
   Sampler c = cubic_keys_of_known_polynomial({0.0, 0.5, 2.0, 3.0});
   expect_values(eval(c, 0.5), {0.125, 0.0, 4.875}, 1e-15);
+  // A rotation at a key time is that key, bit for bit when it is unit (no slerp in between) ...
+  const Quat k1 = quat_about_z(0.4), k2 = quat_about_z(1.1);
+  Sampler r = linear({0.0, 0.3, 0.7}, {0, 0, 0, 1, k1.x, k1.y, k1.z, k1.w, k2.x, k2.y, k2.z, k2.w}, 4);
+  EXPECT_EQ(eval(r, 0.3, true), q4(k1));
+  EXPECT_EQ(eval(r, 0.7, true), q4(k2));
+  // ... and normalised when it is not (quantised keys, callers' own samplers).
+  Sampler long_keys = linear({0.0, 0.5, 1.0}, {0, 0, 0, 2, 0, 0, 3, 0, 0, 0, 0, 1}, 4);
+  expect_values(eval(long_keys, 0.5, true), {0, 0, 1, 0}, kTight);
 }
 
 TEST(Evaluate, WithAHintGivesTheSameValuesAsWithout) {

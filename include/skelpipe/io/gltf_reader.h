@@ -43,4 +43,9 @@ std::vector<AccessorInfo> describe_accessors(const Asset& asset);
 // unchanged (KHR_animation_pointer and other extension targets).
 int passthrough_channel_count(const Asset& asset, int source_index);
 
+// The index in the source file of channel `channel` of scene animation `animation` (they differ
+// when the file has channels skelpipe does not model); `channel` itself for an asset built in code
+// or an animation added since reading.
+int source_channel_index(const Asset& asset, int animation, int channel);
+
 }  // namespace skelpipe::io

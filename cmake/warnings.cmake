@@ -10,4 +10,8 @@ if(SKELPIPE_SANITIZE)
   # Applied globally so that tests, the CLI and the library agree on the runtime.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 with the sanitizers at -O1 reports -Wmaybe-uninitialized inside libstdc++'s <regex>
+  # (std::function members of its NFA states), a known false positive; the optimised build
+  # keeps the warning.
+  target_compile_options(skelpipe_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()

@@ -17,6 +17,7 @@
 
 #include "skelpipe/io/gltf_reader.h"
 
+#include "support/gltf_builder.h"
 #include "support/temp_dir.h"
 
 namespace skelpipe::io {
@@ -26,31 +27,10 @@ using nlohmann::json;
 
 // A fresh folder under the system temp dir, removed with everything in it at the end.
 using skelpipe::testing::TempDir;
-
-void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
-
-std::string base64(const std::vector<unsigned char>& bytes) {
-  static constexpr char kAlphabet[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const unsigned v = (bytes[i] << 16) | (bytes[i + 1] << 8) | bytes[i + 2];
-    out += {kAlphabet[(v >> 18) & 63], kAlphabet[(v >> 12) & 63], kAlphabet[(v >> 6) & 63],
-            kAlphabet[v & 63]};
-  }
-  if (i + 1 == bytes.size()) {
-    const unsigned v = bytes[i] << 16;
-    out += {kAlphabet[(v >> 18) & 63], kAlphabet[(v >> 12) & 63], '=', '='};
-  } else if (i + 2 == bytes.size()) {
-    const unsigned v = (bytes[i] << 16) | (bytes[i + 1] << 8);
-    out += {kAlphabet[(v >> 18) & 63], kAlphabet[(v >> 12) & 63], kAlphabet[(v >> 6) & 63], '='};
-  }
-  return out;
-}
+// Writing documents as .gltf with a data: URI or as .glb (shared with gltf_checks_test.cc).
+using skelpipe::testing::glb_bytes;
+using skelpipe::testing::with_data_uri;
+using skelpipe::testing::write_bytes;
 
 // The minimal valid document: nodes 0 "root" -> 1 "child", one scene, one animation with one
 // LINEAR translation channel on the child, keys at t = 0 and 1. The one buffer (a data: URI):
@@ -101,12 +81,7 @@ class MinimalGltf {
   const std::vector<unsigned char>& bin() const { return bin_; }
 
   // `doc` with buffers[0].uri set to the data: URI of the bytes (unless the test gave a uri).
-  json finished() const {
-    json d = doc;
-    if (!d["buffers"][0].contains("uri"))
-      d["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(bin_);
-    return d;
-  }
+  json finished() const { return with_data_uri(doc, bin_); }
 
   Result<Asset> read(const TempDir& dir, const std::string& name = "broken.gltf") const {
     write_bytes(dir / name, finished().dump());
@@ -114,24 +89,7 @@ class MinimalGltf {
   }
 
   // The same document as a .glb: JSON chunk (no buffer uri) and a BIN chunk with the bytes.
-  std::string glb() const {
-    json d = doc;
-    d["buffers"][0].erase("uri");
-    std::string text = d.dump();
-    while (text.size() % 4) text.push_back(' ');
-    std::string out;
-    auto put = [&out](std::uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
-    put(0x46546C67);
-    put(2);
-    put(static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + bin_.size()));
-    put(static_cast<std::uint32_t>(text.size()));
-    put(0x4E4F534A);
-    out += text;
-    put(static_cast<std::uint32_t>(bin_.size()));
-    put(0x004E4942);
-    out.append(reinterpret_cast<const char*>(bin_.data()), bin_.size());
-    return out;
-  }
+  std::string glb() const { return glb_bytes(doc, bin_); }
 
  private:
   std::vector<unsigned char> bin_ = std::vector<unsigned char>(60, 0);

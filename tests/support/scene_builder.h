@@ -13,11 +13,14 @@
 
 #include <cmath>
 #include <cstddef>
+#include <initializer_list>
 #include <numbers>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <glm/matrix.hpp>
 
 #include "skelpipe/math/quat.h"
 #include "skelpipe/math/transform.h"
@@ -31,6 +34,28 @@ inline Quat quat_about_z(double angle_rad) {
 }
 inline Quat quat_about_x(double angle_rad) {
   return Quat::xyzw(std::sin(angle_rad / 2), 0, 0, std::cos(angle_rad / 2));
+}
+inline Quat quat_about_z_deg(double angle_deg) {
+  return quat_about_z(angle_deg * std::numbers::pi / 180);
+}
+
+// Sampler values from keys, in glTF order: rotations (x, y, z, w), vectors (x, y, z).
+inline std::vector<double> quat_values(std::initializer_list<Quat> keys) {
+  std::vector<double> v;
+  for (const Quat& q : keys) v.insert(v.end(), {q.x, q.y, q.z, q.w});
+  return v;
+}
+inline std::vector<double> vec3_values(std::initializer_list<Vec3> keys) {
+  std::vector<double> v;
+  for (const Vec3& p : keys) v.insert(v.end(), {p.x, p.y, p.z});
+  return v;
+}
+
+// `count` key times on a grid: t0, t0 + 1/fps, t0 + 2/fps, ...
+inline std::vector<double> frame_times(std::size_t count, double fps, double t0 = 0) {
+  std::vector<double> t(count);
+  for (std::size_t k = 0; k < count; ++k) t[k] = t0 + static_cast<double>(k) / fps;
+  return t;
 }
 
 // A local transform; `trs(Vec3(0, 1, 0))` is a pure translation.
@@ -92,6 +117,24 @@ class SceneBuilder {
   void attach(NodeId child, NodeId parent) {
     scene_.node(child).parent = parent;
     scene_.node(parent).children.push_back(child);
+  }
+
+  // The rest-pose model_T_node of `id` (the nodes' TRS or matrix, up to its root).
+  Mat4 rest_world(NodeId id) const {
+    Mat4 m(1.0);
+    for (; id.valid(); id = scene_.node(id).parent) {
+      const Node& n = scene_.node(id);
+      m = (n.matrix ? *n.matrix : compose_trs(n.translation, n.rotation, n.scale)) * m;
+    }
+    return m;
+  }
+
+  // A skin bound in the current rest pose: inverse bind matrices inverse(model_T_joint). Add the
+  // nodes (and set their rest transforms) first.
+  int skin_at_rest(std::string name, std::vector<NodeId> joints) {
+    std::vector<Mat4> inverse_bind;
+    for (NodeId j : joints) inverse_bind.push_back(glm::inverse(rest_world(j)));
+    return skin(std::move(name), std::move(joints), std::move(inverse_bind));
   }
 
   // A skin over `joints` with identity inverse bind matrices unless given.

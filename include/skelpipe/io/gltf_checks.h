@@ -13,10 +13,12 @@
 namespace skelpipe::io {
 
 struct StructureCheckOptions {
-  // |sum of a vertex's weights - 1| allowed (the Khronos validator's tolerance for floats).
-  double weights_sum_tolerance = 2e-7 * 4;
-  // | |q| - 1 | allowed for a float rotation key (the Khronos validator's unit-length tolerance).
-  double unit_length_tolerance = 0.00005;
+  // |sum of a vertex's weights - 1| allowed, per non-zero weight in the sum: the Khronos validator
+  // sums in float32 and allows 2e-7 for each weight it adds (8e-7 for a vertex with four).
+  double weights_sum_tolerance = 2e-7;
+  // | |q| - 1 | allowed for a rotation key, float or normalized integer (the Khronos validator's
+  // unit-length tolerance, also used for node.rotation).
+  double unit_length_tolerance = 0.00769;
 };
 
 // Reads `path` and reports every structural problem it finds; a file that cannot be read at all

@@ -75,5 +75,6 @@ StageInfo write_stage_info();
 StageInfo passthrough_stage_info();
 StageInfo resample_stage_info();  // stages/resample.h
 StageInfo reduce_stage_info();    // stages/reduce.h
+StageInfo validate_stage_info();  // stages/validate.h
 
 }  // namespace skelpipe

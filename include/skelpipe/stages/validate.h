@@ -71,19 +71,23 @@ void read_rule_options(OptionReader& in, ValidateRules& rules);
 // Errors (config errors, exit 2) name the file, line and column.
 Result<ValidateRules> load_rules(const std::filesystem::path& file);
 
-// The quality and policy checks on a Scene. Paths name glTF indices ("animations[0].channels[3]",
-// "nodes[5]", "skins[0]"); messages name nodes and animations by name, keys by index and time.
-// Channel paths use the channel's index in the source file when the scene was read from one
-// (Animation::source_index is the animation's; io keeps channel order for modeled channels).
-void check_quality(const Scene& scene, const ValidateRules& rules, Findings& findings);
+// The quality and policy checks on the asset's Scene. Paths name glTF indices
+// ("animations[0].channels[3]", "nodes[5]", "skins[0]") as in the source file (an animation's
+// Animation::source_index, a channel's io::source_channel_index); messages name nodes and
+// animations by name, keys by index and time. An asset built in code (no source) works too.
+void check_quality(const io::Asset& asset, const ValidateRules& rules, Findings& findings);
 
 // The findings of one file after the rules: severities overridden, ignored ones removed.
 struct FileValidation {
   std::filesystem::path file;
   std::vector<Finding> findings;
-  std::size_t suppressed = 0;  // findings over the per-code cap (Findings), counted not kept
-  double seconds = 0;          // wall time of the checks
+  // Findings over the per-code cap (Findings): counted, not kept, by severity (info, warning,
+  // error) after the rules; an ignore with a `path` cannot apply to them.
+  std::size_t suppressed[3] = {0, 0, 0};
+  double seconds = 0;  // wall time of the checks
+  // Findings of `severity`, kept and suppressed.
   std::size_t count(Severity severity) const;
+  std::size_t suppressed_total() const { return suppressed[0] + suppressed[1] + suppressed[2]; }
   bool passed(Severity fail_on) const;  // no finding at or above fail_on
 };
 
@@ -95,13 +99,15 @@ FileValidation validate_file(const std::filesystem::path& file, const ValidateRu
 // Checks an asset already read (the stage).
 FileValidation validate_asset(const io::Asset& asset, const ValidateRules& rules);
 
-// Reports over many files, in file order. Text is for people (one line per finding, a summary);
-// JSON for programs; JUnit XML for CI servers (a testcase per file, a failure per finding at or
-// above `fail_on`, the others in system-out).
-std::string format_text(std::span<const FileValidation> files);
+// Reports over many files, in file order; a file fails with a finding at or above `fail_on`.
+// Text is for people (one compiler-style line per finding, a verdict per file, a summary); JSON
+// for programs; JUnit XML for CI servers (a testcase per file, its failing findings in one
+// <failure>, the others in <system-out>).
+// Text lists infos only with `list_infos` (they are counted either way).
+std::string format_text(std::span<const FileValidation> files, Severity fail_on,
+                        bool list_infos = true);
 std::string format_json(std::span<const FileValidation> files, Severity fail_on);
 std::string format_junit(std::span<const FileValidation> files, Severity fail_on);
 
-StageInfo validate_stage_info();
 
 }  // namespace skelpipe

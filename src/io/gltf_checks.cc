@@ -1,0 +1,1011 @@
+#include "skelpipe/io/gltf_checks.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cctype>
+#include <cstdio>
+#include <cstring>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "io/accessor.h"
+#include "io/source_document.h"
+
+// The checks follow the Khronos glTF-Validator (2.0.0-dev.3.10, tests/tools/node_modules/
+// gltf-validator) wherever a code is shared, so that a file gets the same codes from both tools:
+// the same references, the same formats, the same tolerances, the same order of tests inside a
+// vertex. Where skelpipe reports differently (one finding per vertex or matrix, where the validator
+// reports one per component), the comment says so.
+
+namespace skelpipe::io {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kNoIndex = -1;  // tinygltf's value for an absent index
+
+// ---------------------------------------------------------------------------------------------
+// Message text
+
+// Key times and most values are float32 in the file: the shortest text that reads back as the
+// same float shows exactly what the file holds ("0.2083333", not "0.208333328"). Values that are
+// not floats (decoded normalized integers, sums) get 7 significant digits.
+std::string num(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[48];
+  const auto f = static_cast<float>(v);
+  if (static_cast<double>(f) == v) {
+    auto r = std::to_chars(buf, buf + sizeof buf, f);
+    return std::string(buf, r.ptr);
+  }
+  const int n = std::snprintf(buf, sizeof buf, "%.7g", v);
+  return std::string(buf, static_cast<std::size_t>(std::max(n, 0)));
+}
+
+// "nodes[4]"; brackets(1) is "[1]".
+std::string indexed(std::string_view array, std::size_t i) {
+  std::string s(array);
+  s += '[';
+  s += std::to_string(i);
+  s += ']';
+  return s;
+}
+std::string brackets(std::size_t i) { return indexed("", i); }
+
+const char* type_name(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
+    case TINYGLTF_TYPE_VEC2: return "VEC2";
+    case TINYGLTF_TYPE_VEC3: return "VEC3";
+    case TINYGLTF_TYPE_VEC4: return "VEC4";
+    case TINYGLTF_TYPE_MAT2: return "MAT2";
+    case TINYGLTF_TYPE_MAT3: return "MAT3";
+    case TINYGLTF_TYPE_MAT4: return "MAT4";
+    default: return "unknown type";
+  }
+}
+
+// "accessors[5] (VEC4 SHORT normalized)".
+std::string describe(const tinygltf::Model& model, int index) {
+  const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
+  std::string s = indexed("accessors", static_cast<std::size_t>(index)) + " (" + type_name(a.type) +
+                  " " + component_type_name(a.componentType);
+  if (a.normalized) s += " normalized";
+  return s + ")";
+}
+
+const char* path_name(int path) {
+  static constexpr const char* kNames[] = {"translation", "rotation", "scale", "weights"};
+  return kNames[path];
+}
+
+// translation, rotation, scale, weights: the order of the bits in SamplerUse::paths.
+int path_index(const std::string& s) {
+  if (s == "translation") return 0;
+  if (s == "rotation") return 1;
+  if (s == "scale") return 2;
+  if (s == "weights") return 3;
+  return -1;  // "pointer" (KHR_animation_pointer) or another extension's path
+}
+constexpr int kRotation = 1;
+constexpr int kWeights = 3;
+
+bool is_index(const json& v) { return v.is_number_integer() && v.get<std::int64_t>() >= 0; }
+
+// A glTF path at the start of a reader message ("accessors[3]: ...", "buffers[0].byteLength: ...",
+// "animations[0].samplers[1].input (accessors[2]): ..."), or empty when the message does not
+// start with one ("GLB header: ...", "invalid JSON: ...").
+std::string leading_gltf_path(const std::string& message) {
+  static constexpr std::string_view kTopLevel[] = {
+      "accessors", "animations", "asset",  "buffers", "bufferViews", "cameras", "extensions",
+      "images",    "materials",  "meshes", "nodes",   "samplers",    "scene",   "scenes",
+      "skins",     "textures"};
+  const std::size_t end = message.find_first_of(": ");
+  const std::string_view head = std::string_view(message).substr(0, end);
+  std::size_t name_end = 0;
+  while (name_end < head.size() && std::isalpha(static_cast<unsigned char>(head[name_end])))
+    ++name_end;
+  if (std::find(std::begin(kTopLevel), std::end(kTopLevel), head.substr(0, name_end)) ==
+      std::end(kTopLevel))
+    return {};
+  for (char c : head.substr(name_end))
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '.' && c != '[' && c != ']')
+      return {};
+  return std::string(head);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The check pass
+
+// What the channels of one animation ask of one of its samplers.
+struct SamplerUse {
+  unsigned paths = 0;                                // bit per path index
+  std::array<int, 4> channel{{-1, -1, -1, -1}};      // first channel per path
+  std::array<int, 4> node{{-1, -1, -1, -1}};         // its target node
+  int morph_targets = 0;                             // of the first weights channel's node
+};
+
+// The data checks one accessor gets, gathered from every sampler that refers to it, so that it is
+// decoded once however many samplers share it (exporters often give every sampler of a clip the
+// same key times). Paths are those of the first sampler that asks for the check.
+struct AccessorJob {
+  int accessor = -1;
+  // As key times: finite, not negative, strictly increasing. Kept once checked, for the messages
+  // of the later jobs whose keys they time.
+  bool times = false;
+  std::string times_at;
+  std::vector<double> kept_times;
+  // As output values: finite (FLOAT only).
+  bool values = false;
+  std::string values_at;
+  int values_input = -1;       // the key times of that sampler, for messages
+  int values_per_key = 0;      // elements per key (x3 CUBICSPLINE, x morph targets), 0: unknown
+  // As rotation keys: unit length. [0] STEP/LINEAR keys, [1] CUBICSPLINE values (not tangents).
+  std::array<bool, 2> rotations{};
+  std::array<std::string, 2> rotations_at;
+  std::array<int, 2> rotations_input{{-1, -1}};
+};
+
+class CheckPass {
+ public:
+  CheckPass(const SourceDocument& doc, Findings& findings, const StructureCheckOptions& options)
+      : doc_(doc), model_(doc.model), findings_(findings), options_(options) {}
+
+  // Runs every check; true when one of them found an error.
+  bool run() {
+    check_scenes();
+    check_nodes();
+    check_skins();
+    check_meshes();
+    check_animations();
+    return errors_;
+  }
+
+ private:
+  void report(std::string_view code, std::string path, std::string message) {
+    const CheckInfo* info = find_check(code);
+    if (info == nullptr || info->severity == Severity::error) errors_ = true;
+    findings_.add(code, std::move(path), std::move(message));
+  }
+  // For checks that run per key or per vertex: `text()` gives the path and message, and is not
+  // called once Findings drops this code for the cap (it is still counted). A mesh whose 300,000
+  // vertices all fail then costs a count each, not a message each.
+  template <typename Text>
+  void report_each(std::string_view code, Text&& text) {
+    if (findings_.suppressed(code) > 0) return report(code, {}, {});
+    auto [path, message] = text();
+    report(code, std::move(path), std::move(message));
+  }
+
+  template <typename T>
+  static bool in_range(int index, const std::vector<T>& array) {
+    return index >= 0 && static_cast<std::size_t>(index) < array.size();
+  }
+
+  // "node 4 "hip"", or "node 4" for a node without a name.
+  std::string node_label(int index) const {
+    std::string s = "node " + std::to_string(index);
+    if (in_range(index, model_.nodes) && !model_.nodes[static_cast<std::size_t>(index)].name.empty())
+      s += " \"" + model_.nodes[static_cast<std::size_t>(index)].name + "\"";
+    return s;
+  }
+  std::string skin_label(int index) const {
+    std::string s = "skin " + std::to_string(index);
+    if (!model_.skins[static_cast<std::size_t>(index)].name.empty())
+      s += " \"" + model_.skins[static_cast<std::size_t>(index)].name + "\"";
+    return s;
+  }
+
+  void unresolved(std::string at, const char* what, std::int64_t index, std::size_t count,
+                  const char* where = "the file") {
+    report("UNRESOLVED_REFERENCE", std::move(at),
+           std::string(what) + " " + std::to_string(index) + " does not exist (" +
+               std::to_string(count) + " in " + where + ")");
+  }
+  // An optional index (-1: absent, as tinygltf stores it): UNRESOLVED_REFERENCE unless it is absent
+  // or an element of `array`.
+  template <typename T>
+  bool resolve(int index, const std::vector<T>& array, const char* what, std::string at) {
+    if (index == kNoIndex || in_range(index, array)) return true;
+    unresolved(std::move(at), what, index, array.size());
+    return false;
+  }
+
+  // The one decoder, into `out`, whose buffer is reused from one accessor to the next: decoding a
+  // 20 MB clip then allocates (and first-touches) its memory once, not once per accessor. A failure
+  // is an accessor the schema checks let through (a normalized FLOAT, say), reported as such
+  // rather than left for the reader.
+  bool decode(int index, const std::string& where, DecodedAccessor& out) {
+    if (Status s = read_accessor(model_, index, where, out); !s) {
+      report("GLTF_INVALID", where, s.error().message());
+      return false;
+    }
+    return true;
+  }
+
+  int morph_targets(int node) const {
+    const int mesh = model_.nodes[static_cast<std::size_t>(node)].mesh;
+    if (!in_range(mesh, model_.meshes)) return 0;
+    const auto& primitives = model_.meshes[static_cast<std::size_t>(mesh)].primitives;
+    // glTF 2.0 3.7.2.2: all primitives of a mesh have the same number of morph targets.
+    return primitives.empty() ? 0 : static_cast<int>(primitives[0].targets.size());
+  }
+
+  void check_scenes();
+  void check_nodes();
+  void check_skins();
+  void check_skin_roots(std::size_t s);
+  void check_inverse_bind_matrices(std::size_t s);
+  void check_meshes();
+  void check_vertex_weights(std::size_t m, std::size_t p, int sets, int max_joint, int skin);
+  void check_animations();
+  void check_channels(std::size_t a, const json& channels, std::size_t sampler_count,
+                      std::vector<SamplerUse>& uses);
+  void check_sampler(std::size_t a, std::size_t s, const json& sampler, const SamplerUse& use);
+  AccessorJob& job(int accessor);
+  void run_job(AccessorJob& job);
+  std::string key_time(int input, std::size_t key) const;
+
+  const SourceDocument& doc_;
+  const tinygltf::Model& model_;
+  Findings& findings_;
+  const StructureCheckOptions& options_;
+  bool errors_ = false;
+
+  // The node forest, as far as it is one: each node's first parent (-1 for a root), and whether
+  // following parents from the node ends at a root (false on and below a loop).
+  std::vector<int> parent_;
+  std::vector<char> reaches_root_;
+  // Scratch marks for check_skin_roots, stamped with the skin index + 1 so they never need clearing.
+  std::vector<std::size_t> on_chain_, visited_;
+  std::vector<int> chain_depth_;
+
+  DecodedAccessor scratch_;
+  std::vector<DecodedAccessor> joints_scratch_, weights_scratch_;
+  std::vector<char> ibm_checked_;
+  // ANIMATION_DUPLICATE_TARGETS: per (node, path), the animation index + 1 and the channel that
+  // first targeted it there.
+  std::vector<std::pair<std::size_t, int>> first_target_;
+  std::vector<int> job_of_accessor_;  // index into jobs_, -1 for none
+  std::vector<AccessorJob> jobs_;     // in the order of the first sampler asking for each
+};
+
+void CheckPass::check_scenes() {
+  resolve(model_.defaultScene, model_.scenes, "scene", "scene");
+  for (std::size_t s = 0; s < model_.scenes.size(); ++s) {
+    const auto& roots = model_.scenes[s].nodes;
+    for (std::size_t k = 0; k < roots.size(); ++k)
+      if (!in_range(roots[k], model_.nodes))
+        unresolved(indexed("scenes", s) + ".nodes" + brackets(k), "node", roots[k],
+                   model_.nodes.size());
+  }
+}
+
+void CheckPass::check_nodes() {
+  const std::size_t n = model_.nodes.size();
+  parent_.assign(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const tinygltf::Node& node = model_.nodes[i];
+    const std::string at = indexed("nodes", i);
+    resolve(node.mesh, model_.meshes, "mesh", at + ".mesh");
+    resolve(node.skin, model_.skins, "skin", at + ".skin");
+    for (std::size_t k = 0; k < node.children.size(); ++k) {
+      const int child = node.children[k];
+      const std::string ck = at + ".children" + brackets(k);
+      if (!in_range(child, model_.nodes)) {
+        unresolved(ck, "node", child, n);
+        continue;
+      }
+      int& parent = parent_[static_cast<std::size_t>(child)];
+      if (parent >= 0) {
+        report("NODE_PARENT_OVERRIDE", ck,
+               node_label(child) + " is already a child of " + node_label(parent) +
+                   "; a node has at most one parent");
+        // A node listed as its own child is a loop whoever else lists it: keep the
+        // self-reference so the walk below finds it (as the Khronos validator does).
+        if (static_cast<std::size_t>(child) == i) parent = child;
+        continue;
+      }
+      parent = static_cast<int>(i);
+    }
+  }
+
+  // With at most one parent per node, following parents from any node either ends at a root or
+  // enters a loop. One walk per node, each node walked once: a node already known ends the walk.
+  enum : char { kUnknown, kOnWalk, kRoot, kLoop };
+  std::vector<char> state(n, kUnknown);
+  std::vector<int> walk;
+  std::vector<std::pair<int, std::string>> loops;  // reported in node order
+  for (std::size_t start = 0; start < n; ++start) {
+    if (state[start] != kUnknown) continue;
+    walk.clear();
+    int u = static_cast<int>(start);
+    while (u >= 0 && state[static_cast<std::size_t>(u)] == kUnknown) {
+      state[static_cast<std::size_t>(u)] = kOnWalk;
+      walk.push_back(u);
+      u = parent_[static_cast<std::size_t>(u)];
+    }
+    const bool ends_at_root = u < 0 || state[static_cast<std::size_t>(u)] == kRoot;
+    if (!ends_at_root && state[static_cast<std::size_t>(u)] == kOnWalk) {
+      // u is on this walk: the walk from u on is the loop (child -> parent order).
+      const auto first = std::find(walk.begin(), walk.end(), u);
+      std::string cycle;
+      const auto length = walk.end() - first;
+      for (auto it = first; it != walk.end() && it - first < 8; ++it)
+        cycle += std::to_string(*it) + " -> ";
+      cycle += length > 8 ? "..." : std::to_string(u);
+      for (auto it = first; it != walk.end(); ++it)
+        loops.emplace_back(*it, node_label(*it) + " is its own ancestor (parents: " + cycle + ")");
+    }
+    for (int w : walk) state[static_cast<std::size_t>(w)] = ends_at_root ? kRoot : kLoop;
+  }
+  std::sort(loops.begin(), loops.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [node, message] : loops)
+    report("NODE_LOOP", indexed("nodes", static_cast<std::size_t>(node)), std::move(message));
+  reaches_root_.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) reaches_root_[i] = state[i] == kRoot;
+}
+
+void CheckPass::check_skins() {
+  on_chain_.assign(model_.nodes.size(), 0);
+  visited_.assign(model_.nodes.size(), 0);
+  chain_depth_.assign(model_.nodes.size(), 0);
+  for (std::size_t s = 0; s < model_.skins.size(); ++s) {
+    check_skin_roots(s);
+    check_inverse_bind_matrices(s);
+  }
+}
+
+// glTF 2.0 3.7.3: a skin's joints have a common root, and `skeleton`, when given, is one.
+// The common roots of a set of nodes of one tree are the ancestors-or-self of their lowest common
+// ancestor. Found with one chain (joint 0 up to its root) and one walk up from every other joint
+// that stops at the first node already seen, so each node is visited once per skin.
+void CheckPass::check_skin_roots(std::size_t s) {
+  const tinygltf::Skin& skin = model_.skins[s];
+  const std::string at = indexed("skins", s);
+  bool usable = true;
+  for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+    const int joint = skin.joints[j];
+    if (!in_range(joint, model_.nodes)) {
+      unresolved(at + ".joints" + brackets(j), "node", joint, model_.nodes.size());
+      usable = false;
+    } else if (!reaches_root_[static_cast<std::size_t>(joint)]) {
+      usable = false;  // inside or below a node loop, reported as NODE_LOOP
+    }
+  }
+  const bool skeleton_resolves = resolve(skin.skeleton, model_.nodes, "node", at + ".skeleton");
+  if (!usable) return;
+  const bool has_skeleton = skin.skeleton != kNoIndex && skeleton_resolves;
+  if (skin.joints.empty()) {
+    // The validator's reading too: no joints, no common root (the schema asks for one at least).
+    report("SKIN_NO_COMMON_ROOT", at + ".joints", skin_label(static_cast<int>(s)) + " has no joints");
+    if (has_skeleton)
+      report("SKIN_SKELETON_INVALID", at + ".skeleton",
+             node_label(skin.skeleton) + " is not a common root: the skin has no joints");
+    return;
+  }
+
+  const std::size_t stamp = s + 1;
+  std::vector<int> chain;  // joint 0 up to its root
+  for (int u = skin.joints[0]; u >= 0; u = parent_[static_cast<std::size_t>(u)]) chain.push_back(u);
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    const auto u = static_cast<std::size_t>(chain[k]);
+    on_chain_[u] = visited_[u] = stamp;
+    chain_depth_[u] = static_cast<int>(chain.size() - 1 - k);  // 0 at the root
+  }
+  int lca_depth = chain_depth_[static_cast<std::size_t>(skin.joints[0])];
+  std::size_t lca_joint = 0;  // a joint whose chain meets joint 0's at lca_depth
+  for (std::size_t j = 1; j < skin.joints.size(); ++j) {
+    int u = skin.joints[j];
+    while (u >= 0 && visited_[static_cast<std::size_t>(u)] != stamp) {
+      visited_[static_cast<std::size_t>(u)] = stamp;
+      u = parent_[static_cast<std::size_t>(u)];
+    }
+    if (u < 0) {
+      // A root other than joint 0's: a node seen before lies below joint 0's chain, by induction.
+      int root = skin.joints[j];
+      while (parent_[static_cast<std::size_t>(root)] >= 0) root = parent_[static_cast<std::size_t>(root)];
+      report("SKIN_NO_COMMON_ROOT", at + ".joints",
+             "joints[0] (" + node_label(skin.joints[0]) + ") is under root " +
+                 node_label(chain.back()) + ", joints[" + std::to_string(j) + "] (" +
+                 node_label(skin.joints[j]) + ") under root " + node_label(root));
+      if (has_skeleton)
+        report("SKIN_SKELETON_INVALID", at + ".skeleton",
+               node_label(skin.skeleton) + " is not a common root: the joints have none");
+      return;
+    }
+    if (on_chain_[static_cast<std::size_t>(u)] == stamp &&
+        chain_depth_[static_cast<std::size_t>(u)] < lca_depth) {
+      lca_depth = chain_depth_[static_cast<std::size_t>(u)];
+      lca_joint = j;
+    }
+  }
+  if (!has_skeleton) return;
+  const auto skeleton = static_cast<std::size_t>(skin.skeleton);
+  if (on_chain_[skeleton] == stamp && chain_depth_[skeleton] <= lca_depth) return;
+  const std::size_t witness = on_chain_[skeleton] == stamp ? lca_joint : 0;
+  report("SKIN_SKELETON_INVALID", at + ".skeleton",
+         node_label(skin.skeleton) + " is not an ancestor of joints[" + std::to_string(witness) +
+             "] (" + node_label(skin.joints[witness]) + ")");
+}
+
+void CheckPass::check_inverse_bind_matrices(std::size_t s) {
+  const tinygltf::Skin& skin = model_.skins[s];
+  const std::string at = indexed("skins", s) + ".inverseBindMatrices";
+  const int index = skin.inverseBindMatrices;
+  if (index == kNoIndex || !resolve(index, model_.accessors, "accessor", at)) return;
+  const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
+  if (a.type != TINYGLTF_TYPE_MAT4 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
+      a.normalized) {
+    report("SKIN_IBM_INVALID_FORMAT", at,
+           describe(model_, index) + ": inverse bind matrices must be MAT4 FLOAT");
+    return;
+  }
+  if (a.count < skin.joints.size())
+    report("INVALID_IBM_ACCESSOR_COUNT", at,
+           describe(model_, index) + " has " + std::to_string(a.count) +
+               (a.count == 1 ? " matrix" : " matrices") + " for " +
+               std::to_string(skin.joints.size()) + " joints");
+  // Skins that share the accessor share its findings: check its data once.
+  if (ibm_checked_.empty()) ibm_checked_.assign(model_.accessors.size(), 0);
+  if (std::exchange(ibm_checked_[static_cast<std::size_t>(index)], 1)) return;
+  if (!decode(index, at, scratch_)) return;
+  const DecodedAccessor& ibm = scratch_;
+  // Column-major: the last row is elements 3, 7, 11, 15, and must be exactly (0, 0, 0, 1) for an
+  // affine matrix (the validator compares exactly, too). One finding per matrix; the validator
+  // gives one per component.
+  auto matrix_label = [&](std::size_t m) {
+    return "matrix " + std::to_string(m) +
+           (m < skin.joints.size()
+                ? " (joints[" + std::to_string(m) + "], " + node_label(skin.joints[m]) + ")"
+                : std::string(" (no joint uses it)"));
+  };
+  for (std::size_t m = 0; m < ibm.count; ++m) {
+    const double* e = ibm.values.data() + 16 * m;
+    const double* bad = std::find_if(e, e + 16, [](double v) { return !std::isfinite(v); });
+    if (bad != e + 16) {
+      report_each("ACCESSOR_INVALID_IBM", [&] {
+        return std::pair(at, matrix_label(m) + ": element " + std::to_string(bad - e) + " is " +
+                                 num(*bad));
+      });
+    } else if (e[3] != 0 || e[7] != 0 || e[11] != 0 || e[15] != 1) {
+      report_each("ACCESSOR_INVALID_IBM", [&] {
+        return std::pair(at, matrix_label(m) + ": last row is (" + num(e[3]) + ", " + num(e[7]) +
+                                 ", " + num(e[11]) + ", " + num(e[15]) +
+                                 "), expected (0, 0, 0, 1)");
+      });
+    }
+  }
+}
+
+// The n of an attribute name "JOINTS_n" / "WEIGHTS_n", or -1.
+int set_index(const std::string& name, std::string_view prefix) {
+  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return -1;
+  int n = 0;
+  for (std::size_t i = prefix.size(); i < name.size(); ++i) {
+    if (name[i] < '0' || name[i] > '9' || n > 1000) return -1;
+    n = n * 10 + (name[i] - '0');
+  }
+  return n;
+}
+
+void CheckPass::check_meshes() {
+  // The validator checks a mesh's JOINTS_n against the smallest skin among the nodes that use the
+  // mesh with a skin: an index valid for that skin is valid for all of them. Meshes no skinned
+  // node uses get the attribute checks but no data checks.
+  std::vector<int> min_joints(model_.meshes.size(), -1), min_skin(model_.meshes.size(), -1);
+  for (const tinygltf::Node& node : model_.nodes) {
+    if (!in_range(node.mesh, model_.meshes) || !in_range(node.skin, model_.skins)) continue;
+    const int joints = static_cast<int>(model_.skins[static_cast<std::size_t>(node.skin)].joints.size());
+    int& current = min_joints[static_cast<std::size_t>(node.mesh)];
+    if (current < 0 || joints < current) {
+      current = joints;
+      min_skin[static_cast<std::size_t>(node.mesh)] = node.skin;
+    }
+  }
+  std::set<std::vector<int>> checked;  // accessors and skin size already checked together
+  for (std::size_t m = 0; m < model_.meshes.size(); ++m) {
+    const auto& primitives = model_.meshes[m].primitives;
+    for (std::size_t p = 0; p < primitives.size(); ++p) {
+      const std::string at = indexed("meshes", m) + ".primitives" + brackets(p) + ".attributes";
+      int joint_sets = 0, weight_sets = 0;
+      int max_joint_set = -1, max_weight_set = -1;
+      bool resolved = true;
+      for (const auto& [name, accessor] : primitives[p].attributes) {
+        const int j = set_index(name, "JOINTS_"), w = set_index(name, "WEIGHTS_");
+        if (j < 0 && w < 0) continue;
+        if (j >= 0) ++joint_sets, max_joint_set = std::max(max_joint_set, j);
+        if (w >= 0) ++weight_sets, max_weight_set = std::max(max_weight_set, w);
+        if (!in_range(accessor, model_.accessors)) {
+          unresolved(at + "." + name, "accessor", accessor, model_.accessors.size());
+          resolved = false;
+        }
+      }
+      if (joint_sets != weight_sets) {
+        report("MESH_PRIMITIVE_JOINTS_WEIGHTS_MISMATCH", at,
+               std::to_string(joint_sets) + " JOINTS_n attributes but " +
+                   std::to_string(weight_sets) + " WEIGHTS_n; each JOINTS_n needs its WEIGHTS_n");
+        continue;
+      }
+      // Sets must be JOINTS_0..n-1 (another code's business when not): only those are checked.
+      if (joint_sets == 0 || !resolved || max_joint_set != joint_sets - 1 ||
+          max_weight_set != weight_sets - 1 || min_joints[m] < 1)
+        continue;
+      std::vector<int> key{min_joints[m]};
+      for (int k = 0; k < joint_sets; ++k) {
+        key.push_back(primitives[p].attributes.at("JOINTS_" + std::to_string(k)));
+        key.push_back(primitives[p].attributes.at("WEIGHTS_" + std::to_string(k)));
+      }
+      if (!checked.insert(std::move(key)).second) continue;  // primitives sharing vertex data
+      check_vertex_weights(m, p, joint_sets, min_joints[m] - 1, min_skin[m]);
+    }
+  }
+}
+
+// The validator's per-vertex test, in its order: for each component slot, for each set: a joint
+// index past the skin is reported and its weight ignored; a zero weight is ignored; a joint listed
+// twice counts once; a negative weight is reported and not summed; the rest is summed in float32,
+// and the vertex fails when |sum - 1| exceeds the tolerance times the number of weights summed.
+void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int max_joint,
+                                     int skin) {
+  const auto& primitive = model_.meshes[m].primitives[p];
+  const std::string at = indexed("meshes", m) + ".primitives" + brackets(p) + ".attributes.";
+  std::vector<DecodedAccessor>& joints = joints_scratch_;
+  std::vector<DecodedAccessor>& weights = weights_scratch_;
+  if (joints.size() < static_cast<std::size_t>(sets)) {
+    joints.resize(static_cast<std::size_t>(sets));
+    weights.resize(static_cast<std::size_t>(sets));
+  }
+  for (std::size_t k = 0; k < static_cast<std::size_t>(sets); ++k) {
+    const std::string j_name = "JOINTS_" + std::to_string(k), w_name = "WEIGHTS_" + std::to_string(k);
+    if (!decode(primitive.attributes.at(j_name), at + j_name, joints[k]) ||
+        !decode(primitive.attributes.at(w_name), at + w_name, weights[k]))
+      return;
+    // Another code's business (vertex counts, VEC4 formats): without them, vertices do not pair.
+    if (joints[k].components != 4 || weights[k].components != 4 ||
+        joints[k].count != weights[k].count || joints[k].count != joints[0].count)
+      return;
+  }
+  const std::string skin_name = skin_label(skin);
+  const std::string sets_name =
+      sets == 1 ? "weights" : "weights (WEIGHTS_0..WEIGHTS_" + std::to_string(sets - 1) + ")";
+  const std::size_t vertices = joints[0].count;
+  std::vector<double> used;  // joints of the vertex with a weight, reused: no allocation per vertex
+  used.reserve(4 * static_cast<std::size_t>(sets));
+  for (std::size_t v = 0; v < vertices; ++v) {
+    float sum = 0.0f;
+    double tolerance = 0.0;
+    bool finite = true;
+    double duplicate = -1;
+    used.clear();
+    for (std::size_t c = 0; c < 4; ++c) {
+      for (std::size_t k = 0; k < static_cast<std::size_t>(sets); ++k) {
+        const double joint = joints[k].values[4 * v + c];
+        const double weight = weights[k].values[4 * v + c];
+        if (joint > max_joint) {
+          report_each("ACCESSOR_JOINTS_INDEX_OOB", [&] {
+            return std::pair(at + "JOINTS_" + std::to_string(k),
+                             "vertex " + std::to_string(v) + ": component " + std::to_string(c) +
+                                 " is joint " + num(joint) + ", but " + skin_name + " has " +
+                                 std::to_string(max_joint + 1) +
+                                 (max_joint == 0 ? " joint" : " joints"));
+          });
+          continue;
+        }
+        if (!std::isfinite(weight)) {
+          report_each("ACCESSOR_INVALID_FLOAT", [&] {
+            return std::pair(at + "WEIGHTS_" + std::to_string(k), "vertex " + std::to_string(v) +
+                                                                     ": component " +
+                                                                     std::to_string(c) + " is " +
+                                                                     num(weight));
+          });
+          finite = false;
+          continue;
+        }
+        if (weight == 0) continue;
+        if (std::find(used.begin(), used.end(), joint) != used.end()) {
+          duplicate = joint;
+          continue;
+        }
+        used.push_back(joint);
+        if (weight < 0) {
+          report_each("ACCESSOR_WEIGHTS_NEGATIVE", [&] {
+            return std::pair(at + "WEIGHTS_" + std::to_string(k), "vertex " + std::to_string(v) +
+                                                                     ": component " +
+                                                                     std::to_string(c) + " is " +
+                                                                     num(weight));
+          });
+          continue;
+        }
+        sum = static_cast<float>(static_cast<double>(sum) + weight);
+        tolerance += options_.weights_sum_tolerance;
+      }
+    }
+    if (finite && std::abs(static_cast<double>(sum) - 1.0) > tolerance) {
+      report_each("ACCESSOR_WEIGHTS_NON_NORMALIZED", [&] {
+        std::string message = "vertex " + std::to_string(v) + ": " + sets_name + " sum to " +
+                              num(sum) + " (expected 1)";
+        if (duplicate >= 0)
+          message += "; joint " + num(duplicate) + " is listed twice and its second weight not counted";
+        return std::pair(at + "WEIGHTS_0", std::move(message));
+      });
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Animations. Read from the JSON, as the reader does: tinygltf drops channels without target.node.
+
+void CheckPass::check_animations() {
+  auto it = doc_.json.find("animations");
+  if (it == doc_.json.end() || !it->is_array()) return;
+  job_of_accessor_.assign(model_.accessors.size(), -1);
+  first_target_.assign(model_.nodes.size() * 4, {0, -1});
+  const json empty = json::array();
+  for (std::size_t a = 0; a < it->size(); ++a) {
+    const json& animation = (*it)[a];
+    if (!animation.is_object()) continue;  // the reader refuses it (LOAD_FAILED)
+    auto samplers_it = animation.find("samplers");
+    auto channels_it = animation.find("channels");
+    const json& samplers =
+        samplers_it != animation.end() && samplers_it->is_array() ? *samplers_it : empty;
+    const json& channels =
+        channels_it != animation.end() && channels_it->is_array() ? *channels_it : empty;
+    std::vector<SamplerUse> uses(samplers.size());
+    check_channels(a, channels, samplers.size(), uses);
+    for (std::size_t s = 0; s < samplers.size(); ++s)
+      if (samplers[s].is_object()) check_sampler(a, s, samplers[s], uses[s]);
+  }
+  for (AccessorJob& j : jobs_) run_job(j);
+}
+
+void CheckPass::check_channels(std::size_t a, const json& channels, std::size_t sampler_count,
+                               std::vector<SamplerUse>& uses) {
+  for (std::size_t c = 0; c < channels.size(); ++c) {
+    const json& channel = channels[c];
+    const std::string at = indexed("animations", a) + ".channels" + brackets(c);
+    if (!channel.is_object()) continue;
+    auto target = channel.find("target");
+    if (target == channel.end() || !target->is_object()) continue;
+    auto path_it = target->find("path");
+    auto node_it = target->find("node");
+    // No node, or an extension's path (KHR_animation_pointer): not a node channel.
+    if (path_it == target->end() || !path_it->is_string() || node_it == target->end()) continue;
+    const int path = path_index(path_it->get_ref<const std::string&>());
+    if (path < 0 || !is_index(*node_it)) continue;  // not an index: the reader refuses it
+    const auto node64 = node_it->get<std::uint64_t>();
+    const int node = node64 < model_.nodes.size() ? static_cast<int>(node64) : -1;
+    if (node < 0)
+      unresolved(at + ".target.node", "node", static_cast<std::int64_t>(node64), model_.nodes.size());
+    int sampler = -1;
+    if (auto s = channel.find("sampler"); s != channel.end() && is_index(*s)) {
+      const auto s64 = s->get<std::uint64_t>();
+      if (s64 < sampler_count)
+        sampler = static_cast<int>(s64);
+      else
+        unresolved(at + ".sampler", "sampler", static_cast<std::int64_t>(s64), sampler_count,
+                   "the animation");
+    }
+    if (node >= 0) {
+      const tinygltf::Node& target_node = model_.nodes[static_cast<std::size_t>(node)];
+      // glTF 2.0 3.11.1: TRS channels need TRS nodes; weights channels need morph targets.
+      if (path != kWeights && !target_node.matrix.empty())
+        report("ANIMATION_CHANNEL_TARGET_NODE_MATRIX", at,
+               std::string("animates ") + path_name(path) + " of " + node_label(node) +
+                   ", which is given by `matrix`");
+      if (path == kWeights && morph_targets(node) == 0)
+        report("ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS", at,
+               "animates the weights of " + node_label(node) +
+                   (in_range(target_node.mesh, model_.meshes) ? ", whose mesh has no morph targets"
+                                                              : ", which has no mesh"));
+      // Stamped with the animation, so the table is allocated once for all of them.
+      auto& [stamp, earlier] =
+          first_target_[static_cast<std::size_t>(node) * 4 + static_cast<std::size_t>(path)];
+      if (stamp == a + 1)
+        report("ANIMATION_DUPLICATE_TARGETS", at,
+               std::string("animates ") + path_name(path) + " of " + node_label(node) +
+                   ", as channels[" + std::to_string(earlier) + "] does");
+      else
+        stamp = a + 1, earlier = static_cast<int>(c);
+    }
+    if (sampler >= 0) {
+      SamplerUse& use = uses[static_cast<std::size_t>(sampler)];
+      if (use.channel[static_cast<std::size_t>(path)] < 0) {
+        use.paths |= 1u << path;
+        use.channel[static_cast<std::size_t>(path)] = static_cast<int>(c);
+        use.node[static_cast<std::size_t>(path)] = node;
+        if (path == kWeights && node >= 0) use.morph_targets = morph_targets(node);
+      }
+    }
+  }
+}
+
+// Output formats by path (glTF 2.0 3.11.2, table "Animation sampler output"): translation and
+// scale VEC3 FLOAT; rotation VEC4 FLOAT or normalized (UNSIGNED_)BYTE/SHORT; weights SCALAR, same
+// component types.
+bool output_format_fits(const tinygltf::Accessor& a, int path) {
+  const int want = path == kRotation ? TINYGLTF_TYPE_VEC4
+                   : path == kWeights ? TINYGLTF_TYPE_SCALAR : TINYGLTF_TYPE_VEC3;
+  if (a.type != want) return false;
+  if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) return !a.normalized;
+  if (path != kRotation && path != kWeights) return false;
+  return a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                          a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                          a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT ||
+                          a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+}
+
+const char* output_formats(int path) {
+  switch (path) {
+    case kRotation:
+      return "VEC4 FLOAT, or VEC4 BYTE, UNSIGNED_BYTE, SHORT or UNSIGNED_SHORT normalized";
+    case kWeights:
+      return "SCALAR FLOAT, or SCALAR BYTE, UNSIGNED_BYTE, SHORT or UNSIGNED_SHORT normalized";
+    default: return "VEC3 FLOAT";
+  }
+}
+
+AccessorJob& CheckPass::job(int accessor) {
+  int& j = job_of_accessor_[static_cast<std::size_t>(accessor)];
+  if (j < 0) {
+    j = static_cast<int>(jobs_.size());
+    jobs_.emplace_back().accessor = accessor;
+  }
+  return jobs_[static_cast<std::size_t>(j)];
+}
+
+void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
+                              const SamplerUse& use) {
+  const std::string at = indexed("animations", a) + ".samplers" + brackets(s);
+  bool cubic = false;
+  if (auto i = sampler.find("interpolation"); i != sampler.end() && i->is_string())
+    cubic = i->get_ref<const std::string&>() == "CUBICSPLINE";
+  auto index_of = [&](const char* key) -> int {
+    auto v = sampler.find(key);
+    if (v == sampler.end() || !is_index(*v)) return -1;  // tinygltf or the reader refuses it
+    const auto i64 = v->get<std::uint64_t>();
+    if (i64 < model_.accessors.size()) return static_cast<int>(i64);
+    unresolved(at + "." + key, "accessor", static_cast<std::int64_t>(i64), model_.accessors.size());
+    return -1;
+  };
+  const int input = index_of("input");
+  const int output = index_of("output");
+  // glTF 2.0 3.11.2: sampler data is tightly packed; a bufferView with byteStride is not allowed.
+  auto check_stride = [&](int accessor, const std::string& where) {
+    const int view = model_.accessors[static_cast<std::size_t>(accessor)].bufferView;
+    if (in_range(view, model_.bufferViews) &&
+        model_.bufferViews[static_cast<std::size_t>(view)].byteStride != 0)
+      report("ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", where,
+             indexed("accessors", static_cast<std::size_t>(accessor)) + " lies in " +
+                 indexed("bufferViews", static_cast<std::size_t>(view)) + ", which has byteStride " +
+                 std::to_string(model_.bufferViews[static_cast<std::size_t>(view)].byteStride));
+  };
+
+  bool times_usable = false;
+  if (input >= 0) {
+    const std::string in_at = at + ".input";
+    const tinygltf::Accessor& in = model_.accessors[static_cast<std::size_t>(input)];
+    check_stride(input, in_at);
+    if (in.type != TINYGLTF_TYPE_SCALAR || in.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
+        in.normalized) {
+      report("ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT", in_at,
+             describe(model_, input) + ": key times must be SCALAR FLOAT");
+    } else {
+      times_usable = true;
+      AccessorJob& j = job(input);
+      if (!j.times) {
+        j.times = true;
+        j.times_at = in_at;
+      }
+    }
+    if (cubic && in.count < 2)
+      report("ANIMATION_SAMPLER_INPUT_ACCESSOR_TOO_FEW_ELEMENTS", in_at,
+             describe(model_, input) + " has " + std::to_string(in.count) +
+                 " key; CUBICSPLINE needs at least 2");
+  }
+  if (output < 0) return;
+  const std::string out_at = at + ".output";
+  const tinygltf::Accessor& out = model_.accessors[static_cast<std::size_t>(output)];
+  check_stride(output, out_at);
+  // Elements per key, for messages: x3 for CUBICSPLINE, x morph targets for weights.
+  const int values_per_key =
+      (cubic ? 3 : 1) * (use.paths & (1u << kWeights) ? use.morph_targets : 1);
+  bool rotation_keys = false;
+  for (int path = 0; path < 4; ++path) {
+    if (!(use.paths & (1u << path))) continue;
+    const int channel = use.channel[static_cast<std::size_t>(path)];
+    const int node = use.node[static_cast<std::size_t>(path)];
+    const std::string who = "channels[" + std::to_string(channel) + "] animates " +
+                            path_name(path) + " of " +
+                            (node >= 0 ? node_label(node) : std::string("a missing node"));
+    if (!output_format_fits(out, path)) {
+      report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT", out_at,
+             who + ": the output must be " + output_formats(path) + ", " +
+                 describe(model_, output) + " is not");
+    } else if (path == kRotation) {
+      rotation_keys = true;
+    }
+    if (input < 0) continue;
+    // The validator skips the count when it cannot know it (weights without morph targets).
+    const std::size_t keys = model_.accessors[static_cast<std::size_t>(input)].count;
+    const std::size_t per_key = (cubic ? 3u : 1u) *
+        (path == kWeights ? static_cast<std::size_t>(use.morph_targets) : 1u);
+    if (per_key != 0 && out.count != keys * per_key) {
+      std::string why = std::to_string(keys) + " keys";
+      if (path == kWeights) why += " x " + std::to_string(use.morph_targets) + " morph targets";
+      if (cubic) why += " x 3 for CUBICSPLINE: in-tangent, value, out-tangent";
+      report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT", out_at,
+             who + ": " + describe(model_, output) + " has " + std::to_string(out.count) +
+                 " elements, expected " + std::to_string(keys * per_key) + " (" + why + ")");
+    }
+  }
+  AccessorJob& j = job(output);
+  if (!j.values) {
+    j.values = true;
+    j.values_at = out_at;
+    j.values_input = times_usable ? input : -1;
+    j.values_per_key = values_per_key;
+  }
+  const std::size_t mode = cubic ? 1 : 0;
+  if (rotation_keys && !j.rotations[mode]) {
+    j.rotations[mode] = true;
+    j.rotations_at[mode] = out_at;
+    j.rotations_input[mode] = times_usable ? input : -1;
+  }
+}
+
+// Whether no value is NaN or infinite, in one branch-free pass: the common case costs a fraction
+// of the per-value test that then finds and names the first bad one. Adding 1 to the exponent
+// field carries into the sign bit exactly when the exponent is all ones (inf or NaN).
+bool all_finite(const std::vector<double>& values) {
+  constexpr std::uint64_t kExponent = 0x7FF0000000000000ull, kExponentOne = 1ull << 52;
+  auto flag = [&values](std::size_t i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &values[i], sizeof bits);
+    return (bits & kExponent) + kExponentOne;
+  };
+  // Four independent chains: the loop runs at the speed of the loads, not of one OR chain.
+  std::uint64_t b0 = 0, b1 = 0, b2 = 0, b3 = 0;
+  std::size_t i = 0;
+  for (; i + 4 <= values.size(); i += 4) {
+    b0 |= flag(i);
+    b1 |= flag(i + 1);
+    b2 |= flag(i + 2);
+    b3 |= flag(i + 3);
+  }
+  for (; i < values.size(); ++i) b0 |= flag(i);
+  return ((b0 | b1 | b2 | b3) >> 63) == 0;
+}
+
+// "key 5 (t=0.2083333)", or "key 5" when the key times are not known.
+std::string CheckPass::key_time(int input, std::size_t key) const {
+  std::string s = "key " + std::to_string(key);
+  if (input < 0 || job_of_accessor_[static_cast<std::size_t>(input)] < 0) return s;
+  // A sampler's input job comes before its output job, so its times are kept by now.
+  const std::vector<double>& times =
+      jobs_[static_cast<std::size_t>(job_of_accessor_[static_cast<std::size_t>(input)])].kept_times;
+  return key < times.size() ? s + " (t=" + num(times[key]) + ")" : s;
+}
+
+void CheckPass::run_job(AccessorJob& j) {
+  // Key times are kept for the messages of later jobs; everything else is decoded into scratch.
+  DecodedAccessor times;
+  DecodedAccessor* decoded = j.times ? &times : &scratch_;
+  if (!decode(j.accessor, j.times ? j.times_at : j.values_at, *decoded)) return;
+  const std::vector<double>& v = decoded->values;
+  if (j.times) {
+    // The validator's order: a non-finite time is ACCESSOR_INVALID_FLOAT, a negative one is
+    // reported and not compared, and every other key must come after the last one compared.
+    double previous = 0;
+    std::size_t previous_key = 0;
+    bool have_previous = false;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const double t = v[k];
+      if (!std::isfinite(t)) {
+        report_each("ACCESSOR_INVALID_FLOAT", [&] {
+          return std::pair(j.times_at, "key " + std::to_string(k) + ": time is " + num(t));
+        });
+      } else if (t < 0) {
+        report_each("ACCESSOR_ANIMATION_INPUT_NEGATIVE", [&] {
+          return std::pair(j.times_at, "key " + std::to_string(k) + " (t=" + num(t) + ") is negative");
+        });
+      } else {
+        if (have_previous && !(t > previous))
+          report_each("ACCESSOR_ANIMATION_INPUT_NON_INCREASING", [&] {
+            return std::pair(j.times_at, "key " + std::to_string(k) + " (t=" + num(t) +
+                                             ") is not after key " + std::to_string(previous_key) +
+                                             " (t=" + num(previous) + ")");
+          });
+        previous = t;
+        previous_key = k;
+        have_previous = true;
+      }
+    }
+  }
+  if (j.values && !j.times && decoded->component_type == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+    const auto components = static_cast<std::size_t>(decoded->components);
+    const auto per_key = static_cast<std::size_t>(j.values_per_key);
+    for (std::size_t i = all_finite(v) ? v.size() : 0; i < v.size(); ++i) {
+      if (std::isfinite(v[i])) continue;
+      const std::size_t element = i / components;
+      report_each("ACCESSOR_INVALID_FLOAT", [&] {
+        // "key 2 (t=1)", "key 2 (t=1), element 7" (tangents, morph targets), or "element 7".
+        std::string where = per_key == 0 ? "element " + std::to_string(element)
+                                         : key_time(j.values_input, element / per_key);
+        if (per_key > 1) where += ", element " + std::to_string(element);
+        return std::pair(j.values_at, where + ": component " + std::to_string(i % components) +
+                                          " is " + num(v[i]));
+      });
+      i = (element + 1) * components - 1;  // one finding per element
+    }
+  }
+  for (std::size_t mode = 0; mode < 2; ++mode) {
+    if (!j.rotations[mode] || decoded->components != 4) continue;
+    // CUBICSPLINE keys are (in-tangent, value, out-tangent): only values are rotations.
+    const std::size_t stride = mode == 1 ? 3 : 1, offset = mode == 1 ? 1 : 0;
+    // | |q| - 1 | <= tolerance as bounds on |q|^2: no square root per key.
+    const double tolerance = options_.unit_length_tolerance;
+    const double low = tolerance < 1 ? (1 - tolerance) * (1 - tolerance) : 0;
+    const double high = (1 + tolerance) * (1 + tolerance);
+    for (std::size_t k = 0; (k * stride + offset) < decoded->count; ++k) {
+      const double* q = v.data() + 4 * (k * stride + offset);
+      const double norm2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+      if (norm2 >= low && norm2 <= high) continue;
+      const double norm = std::sqrt(norm2);
+      if (!std::isfinite(norm)) continue;  // reported as ACCESSOR_INVALID_FLOAT
+      if (std::abs(norm - 1.0) > tolerance)  // the exact test, for keys near the bounds
+        report_each("ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION", [&] {
+          return std::pair(j.rotations_at[mode],
+                           key_time(j.rotations_input[mode], k) + ": quaternion (" + num(q[0]) +
+                               ", " + num(q[1]) + ", " + num(q[2]) + ", " + num(q[3]) +
+                               ") has norm " + num(norm) + ", expected 1 +/- " + num(tolerance));
+        });
+    }
+  }
+  if (j.times) j.kept_times = std::move(decoded->values);
+}
+
+// The shared pass of read_and_check() and check_structure().
+bool check_document(const SourceDocument& doc, Findings& findings,
+                    const StructureCheckOptions& options) {
+  return CheckPass(doc, findings, options).run();
+}
+
+}  // namespace
+
+std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings& findings,
+                                    const StructureCheckOptions& options) {
+  std::vector<std::string> warnings;
+  auto doc = open_document(path, warnings);
+  if (!doc) {
+    const Error& e = doc.error();
+    findings.add(e.code().empty() ? "LOAD_FAILED" : e.code(), leading_gltf_path(e.message()),
+                 e.message());
+    return std::nullopt;
+  }
+  if (check_document(**doc, findings, options)) return std::nullopt;
+  // The checks found nothing the reader refuses, as far as they go; the Scene build has rules of
+  // its own (a zero node rotation, an unknown interpolation...), reported as they come.
+  auto asset = build_asset(std::move(*doc), std::move(warnings));
+  if (!asset) {
+    findings.add("LOAD_FAILED", leading_gltf_path(asset.error().message()),
+                 asset.error().message());
+    return std::nullopt;
+  }
+  return std::move(*asset);
+}
+
+void check_structure(const Asset& asset, Findings& findings, const StructureCheckOptions& options) {
+  if (asset.source) check_document(*asset.source, findings, options);
+}
+
+}  // namespace skelpipe::io

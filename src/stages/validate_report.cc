@@ -1,0 +1,199 @@
+// The reports of `validate`: text for people, JSON for programs, JUnit XML for CI servers.
+// Names inside a bad file may be anything: every report stays valid UTF-8 (invalid bytes become
+// U+FFFD) and control characters never reach a terminal or an XML parser.
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "skelpipe/stages/validate.h"
+
+namespace skelpipe {
+namespace {
+
+// Valid UTF-8 with control characters (but tab) replaced: invalid sequences become U+FFFD,
+// C0 controls and DEL become '?'.
+std::string clean_text(std::string_view in) {
+  std::string out;
+  out.reserve(in.size());
+  const auto* s = reinterpret_cast<const unsigned char*>(in.data());
+  const std::size_t n = in.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = s[i];
+    if (c < 0x80) {
+      out += (c < 0x20 && c != '\t') || c == 0x7F ? '?' : static_cast<char>(c);
+      ++i;
+      continue;
+    }
+    std::size_t len = c >= 0xF0 && c <= 0xF4 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 && c < 0xE0 ? 2 : 0;
+    bool ok = len > 0 && i + len <= n;
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (s[i + k] & 0xC0) == 0x80;
+    if (ok && len == 3) {
+      const unsigned cp = ((c & 0x0Fu) << 12) | ((s[i + 1] & 0x3Fu) << 6) | (s[i + 2] & 0x3Fu);
+      ok = cp >= 0x800 && (cp < 0xD800 || cp > 0xDFFF);  // no overlongs, no surrogates
+    }
+    if (ok && len == 4) {
+      const unsigned cp = ((c & 0x07u) << 18) | ((s[i + 1] & 0x3Fu) << 12);
+      ok = cp >= 0x10000 && cp <= 0x10FFFF;
+    }
+    if (ok) {
+      out.append(in.substr(i, len));
+      i += len;
+    } else {
+      out += "\xEF\xBF\xBD";
+      ++i;
+    }
+  }
+  return out;
+}
+
+std::string xml_escape(std::string_view in) {
+  std::string out;
+  for (char c : clean_text(in)) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", s);
+  return buf;
+}
+
+// One line per finding, as compilers print diagnostics, so editors and CI log parsers link them:
+//   walk.glb: error: animations[0].samplers[3].input: key 5 ... [ACCESSOR_ANIMATION_INPUT_NON_INCREASING]
+std::string finding_line(const std::filesystem::path& file, const Finding& f) {
+  return clean_text(file.string()) + ": " + std::string(to_string(f.severity)) + ": " +
+         (f.path.empty() ? "" : clean_text(f.path) + ": ") + clean_text(f.message) + " [" + f.code +
+         "]";
+}
+
+struct Totals {
+  std::size_t errors = 0, warnings = 0, infos = 0, failed = 0;
+  double seconds = 0;
+};
+
+Totals totals(std::span<const FileValidation> files, Severity fail_on) {
+  Totals t;
+  for (const FileValidation& f : files) {
+    t.errors += f.count(Severity::error);
+    t.warnings += f.count(Severity::warning);
+    t.infos += f.count(Severity::info);
+    t.failed += f.passed(fail_on) ? 0 : 1;
+    t.seconds += f.seconds;
+  }
+  return t;
+}
+
+std::string counts_text(std::size_t errors, std::size_t warnings, std::size_t infos) {
+  auto plural = [](std::size_t n, const char* word) {
+    return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+  };
+  return plural(errors, "error") + ", " + plural(warnings, "warning") + ", " + plural(infos, "info");
+}
+
+}  // namespace
+
+std::string format_text(std::span<const FileValidation> files, Severity fail_on, bool list_infos) {
+  std::string out;
+  for (const FileValidation& f : files) {
+    for (const Finding& finding : f.findings)
+      if (list_infos || finding.severity != Severity::info) out += finding_line(f.file, finding) + "\n";
+    if (f.suppressed_total())
+      out += clean_text(f.file.string()) + ": note: " + std::to_string(f.suppressed_total()) +
+             " more findings of the same codes not shown\n";
+    out += clean_text(f.file.string()) + ": " + (f.passed(fail_on) ? "passed" : "FAILED") + " (" +
+           counts_text(f.count(Severity::error), f.count(Severity::warning),
+                       f.count(Severity::info)) + ")\n";
+  }
+  const Totals t = totals(files, fail_on);
+  out += std::to_string(files.size()) + (files.size() == 1 ? " file" : " files") + ", " +
+         std::to_string(t.failed) + " failed: " + counts_text(t.errors, t.warnings, t.infos) +
+         (!list_infos && t.infos ? " (infos not listed)" : "") + "\n";
+  return out;
+}
+
+std::string format_json(std::span<const FileValidation> files, Severity fail_on) {
+  using nlohmann::json;
+  const Totals t = totals(files, fail_on);
+  json report = {{"tool", "skelpipe validate"},
+                 {"fail_on", std::string(to_string(fail_on))},
+                 {"summary",
+                  {{"files", files.size()},
+                   {"failed", t.failed},
+                   {"errors", t.errors},
+                   {"warnings", t.warnings},
+                   {"infos", t.infos}}},
+                 {"files", json::array()}};
+  for (const FileValidation& f : files) {
+    json findings = json::array();
+    for (const Finding& finding : f.findings)
+      findings.push_back({{"code", finding.code},
+                          {"severity", std::string(to_string(finding.severity))},
+                          {"path", finding.path},
+                          {"message", finding.message}});
+    report["files"].push_back({{"file", f.file.string()},
+                               {"status", f.passed(fail_on) ? "passed" : "failed"},
+                               {"seconds", f.seconds},
+                               {"errors", f.count(Severity::error)},
+                               {"warnings", f.count(Severity::warning)},
+                               {"infos", f.count(Severity::info)},
+                               {"suppressed", f.suppressed_total()},
+                               {"findings", std::move(findings)}});
+  }
+  return report.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+// JUnit XML as Jenkins, GitLab, GitHub Actions reporters and Azure read it: one testcase per file;
+// a file that fails has one <failure> (message: the counts and the first finding; body: every
+// finding at or above fail_on, one per line); findings below fail_on go to <system-out>.
+std::string format_junit(std::span<const FileValidation> files, Severity fail_on) {
+  const Totals t = totals(files, fail_on);
+  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  const std::string counts = "tests=\"" + std::to_string(files.size()) + "\" failures=\"" +
+                             std::to_string(t.failed) + "\" errors=\"0\" skipped=\"0\" time=\"" +
+                             seconds_text(t.seconds) + "\"";
+  out += "<testsuites name=\"skelpipe validate\" " + counts + ">\n";
+  out += "  <testsuite name=\"skelpipe validate\" " + counts + ">\n";
+  for (const FileValidation& f : files) {
+    out += "    <testcase classname=\"skelpipe.validate\" name=\"" + xml_escape(f.file.string()) +
+           "\" file=\"" + xml_escape(f.file.string()) + "\" time=\"" + seconds_text(f.seconds) + "\"";
+    std::string failing, other;
+    const Finding* first = nullptr;
+    for (const Finding& finding : f.findings) {
+      const std::string line = xml_escape(finding_line(f.file, finding)) + "\n";
+      if (finding.severity >= fail_on) {
+        failing += line;
+        if (!first) first = &finding;
+      } else {
+        other += line;
+      }
+    }
+    if (!first && other.empty()) {
+      out += "/>\n";
+      continue;
+    }
+    out += ">\n";
+    if (first)
+      out += "      <failure type=\"" + first->code + "\" message=\"" +
+             xml_escape(counts_text(f.count(Severity::error), f.count(Severity::warning),
+                                    f.count(Severity::info)) +
+                        "; first: " + first->code + (first->path.empty() ? "" : " at " + first->path) +
+                        ": " + first->message) +
+             "\">" + failing + "</failure>\n";
+    if (!other.empty()) out += "      <system-out>" + other + "</system-out>\n";
+    out += "    </testcase>\n";
+  }
+  out += "  </testsuite>\n</testsuites>\n";
+  return out;
+}
+
+}  // namespace skelpipe

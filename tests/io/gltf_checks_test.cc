@@ -1,0 +1,813 @@
+// The structural checks of `validate` (io/gltf_checks.h). A valid skinned, animated document is
+// built in the test and broken one rule at a time: each break gives exactly its code, with the
+// catalogue's severity, at the glTF path at fault, and a message that names the key, vertex or
+// node. The corpus tests hold the checks to the Khronos glTF-Validator's verdicts, which
+// ../shared/corpus/manifest.json records for every asset.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "skelpipe/io/gltf_checks.h"
+#include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/model/finding.h"
+
+#include "support/gltf_builder.h"
+#include "support/temp_dir.h"
+
+namespace skelpipe::io {
+namespace {
+
+using nlohmann::json;
+using skelpipe::testing::GltfBuilder;
+using skelpipe::testing::TempDir;
+using skelpipe::testing::write_bytes;
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// The valid rig. Every accessor has a bufferView of its own in the one buffer.
+//   nodes: 0 "armature" -> 1 "hip" -> 2 "knee", and 0 -> 4 "face" (mesh 1, one morph target);
+//          3 "body" (mesh 0, skin 0) is the scene's other root
+//   skin 0 "rig": joints [hip, knee], skeleton hip, inverse bind matrices `ibm`
+//   mesh 0: 3 vertices, JOINTS_0 UNSIGNED_BYTE and WEIGHTS_0 FLOAT:
+//           v0 joint 0 (1); v1 joints 0, 1 (0.5, 0.5); v2 joints 1, 0 (0.25, 0.75)
+//   animation 0 "walk", keys at t = 0, 0.5, 1 (`times`, shared by all samplers):
+//     channel 0: sampler 0 -> hip translation      channel 1: sampler 1 -> hip rotation
+//     channel 2: sampler 2 -> knee scale (STEP)    channel 3: sampler 3 -> face weights
+// A test changes `g.doc` or the data (g.set), then calls check().
+struct Rig {
+  GltfBuilder g;
+  int times, translations, rotations, scales, morph_weights, ibm, positions, joints, weights;
+
+  Rig() {
+    times = g.add_floats({0, 0.5f, 1}, "SCALAR");
+    accessor(times)["min"] = {0.0};
+    accessor(times)["max"] = {1.0};
+    translations = g.add_floats({0, 1, 0, 0, 1.1f, 0, 0, 1, 0}, "VEC3");
+    rotations = g.add_floats({0, 0, 0, 1, 0, 0, 0.38268343f, 0.9238795f, 0, 0, 0, 1}, "VEC4");
+    scales = g.add_floats({1, 1, 1, 1, 1, 1, 1, 1, 1}, "VEC3");
+    morph_weights = g.add_floats({0, 0.5f, 1}, "SCALAR");
+    // joint_T_model at bind: the inverse of the joints' model transforms (hip at y = 1, knee 0.5).
+    ibm = g.add_floats({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 1,
+                        1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -0.5f, 0, 1},
+                       "MAT4");
+    positions = g.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3");
+    accessor(positions)["min"] = {0, 0, 0};
+    accessor(positions)["max"] = {1, 1, 0};
+    joints = g.add_integers({0, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0}, 5121, "VEC4");
+    weights = g.add_floats({1, 0, 0, 0, 0.5f, 0.5f, 0, 0, 0.25f, 0.75f, 0, 0}, "VEC4");
+    const int offsets = g.add_floats({0, 0, 0.1f, 0, 0, 0.1f, 0, 0, 0.1f}, "VEC3");
+    accessor(offsets)["min"] = {0, 0, 0.1};
+    accessor(offsets)["max"] = {0, 0, 0.1};
+
+    json& d = g.doc;
+    d["scene"] = 0;
+    d["scenes"] = {{{"nodes", {0, 3}}}};
+    d["nodes"] = {
+        {{"name", "armature"}, {"children", {1, 4}}},
+        {{"name", "hip"}, {"children", {2}}, {"translation", {0, 1, 0}}},
+        {{"name", "knee"}, {"translation", {0, -0.5, 0}}},
+        {{"name", "body"}, {"mesh", 0}, {"skin", 0}},
+        {{"name", "face"}, {"mesh", 1}},
+    };
+    d["skins"] = {{{"name", "rig"}, {"joints", {1, 2}}, {"skeleton", 1}, {"inverseBindMatrices", ibm}}};
+    d["meshes"] = {
+        {{"name", "body"},
+         {"primitives",
+          {{{"attributes", {{"POSITION", positions}, {"JOINTS_0", joints}, {"WEIGHTS_0", weights}}}}}}},
+        {{"name", "face"},
+         {"weights", {0}},
+         {"primitives",
+          {{{"attributes", {{"POSITION", positions}}}, {"targets", {{{"POSITION", offsets}}}}}}}}};
+    d["animations"] = {
+        {{"name", "walk"},
+         {"samplers",
+          {{{"input", times}, {"output", translations}, {"interpolation", "LINEAR"}},
+           {{"input", times}, {"output", rotations}, {"interpolation", "LINEAR"}},
+           {{"input", times}, {"output", scales}, {"interpolation", "STEP"}},
+           {{"input", times}, {"output", morph_weights}, {"interpolation", "LINEAR"}}}},
+         {"channels",
+          {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
+           {{"sampler", 1}, {"target", {{"node", 1}, {"path", "rotation"}}}},
+           {{"sampler", 2}, {"target", {{"node", 2}, {"path", "scale"}}}},
+           {{"sampler", 3}, {"target", {{"node", 4}, {"path", "weights"}}}}}}}};
+  }
+
+  json& accessor(int i) { return g.doc["accessors"][static_cast<std::size_t>(i)]; }
+  json& node(int i) { return g.doc["nodes"][static_cast<std::size_t>(i)]; }
+  json& skin() { return g.doc["skins"][0]; }
+  json& attributes() { return g.doc["meshes"][0]["primitives"][0]["attributes"]; }
+  json& sampler(int i) { return g.doc["animations"][0]["samplers"][static_cast<std::size_t>(i)]; }
+  json& channel(int i) { return g.doc["animations"][0]["channels"][static_cast<std::size_t>(i)]; }
+  json& channels() { return g.doc["animations"][0]["channels"]; }
+  // Sets the weights of vertex `v` (all four components).
+  void set_weights(std::size_t v, std::vector<double> w) {
+    for (std::size_t c = 0; c < 4; ++c) g.set(weights, 4 * v + c, w[c]);
+  }
+};
+
+std::string dump(const Findings& findings) {
+  std::string s;
+  for (const Finding& f : findings.all())
+    s += "\n  " + f.code + " [" + std::string(to_string(f.severity)) + "] " + f.path + ": " + f.message;
+  return s.empty() ? " (no findings)" : s;
+}
+
+struct Checked {
+  Findings findings;
+  std::optional<Asset> asset;
+};
+
+Checked check(const GltfBuilder& g, const std::string& name = "rig.gltf") {
+  TempDir dir;
+  Checked out;
+  out.asset = read_and_check(g.write(dir / name), out.findings);
+  return out;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// Exactly one finding, an error of `code` at `path` whose message holds every one of `parts`;
+// and no Asset, since a structural error stops the read.
+void expect_only(const Checked& c, std::string_view code, const std::string& path,
+                 const std::vector<std::string>& parts) {
+  ASSERT_EQ(c.findings.all().size(), 1u) << "expected one " << code << " at " << path << ", got"
+                                         << dump(c.findings);
+  const Finding& f = c.findings.all()[0];
+  EXPECT_EQ(f.code, code);
+  EXPECT_EQ(f.severity, Severity::error);
+  ASSERT_NE(find_check(code), nullptr);
+  EXPECT_EQ(find_check(code)->severity, Severity::error);
+  EXPECT_EQ(f.path, path);
+  for (const std::string& part : parts)
+    EXPECT_TRUE(contains(f.message, part)) << "\"" << part << "\" not in: " << f.message;
+  EXPECT_FALSE(c.asset.has_value()) << "a structural error must stop the read";
+}
+
+void expect_valid(const Checked& c) {
+  EXPECT_TRUE(c.findings.empty()) << dump(c.findings);
+  EXPECT_TRUE(c.asset.has_value());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The baseline, and what happens when the file cannot be read or checked at all
+
+TEST(GltfChecks, TheRigIsValid) {
+  Rig rig;
+  Checked c = check(rig.g);
+  expect_valid(c);
+  ASSERT_TRUE(c.asset.has_value());
+  ASSERT_EQ(c.asset->scene.animations.size(), 1u);
+  EXPECT_EQ(c.asset->scene.animations[0].channels.size(), 4u);
+  ASSERT_EQ(c.asset->scene.skins.size(), 1u);
+  EXPECT_NE(c.asset->source, nullptr);
+
+  Checked glb = check(rig.g, "rig.glb");
+  expect_valid(glb);
+}
+
+TEST(GltfChecks, ReportsAFileThatCannotBeReadWithoutAPath) {
+  TempDir dir;
+  Findings missing;
+  EXPECT_FALSE(read_and_check(dir / "nothing_here.glb", missing).has_value());
+  ASSERT_EQ(missing.all().size(), 1u) << dump(missing);
+  EXPECT_EQ(missing.all()[0].code, "FILE_UNREADABLE");
+  EXPECT_EQ(missing.all()[0].severity, Severity::error);
+  EXPECT_EQ(missing.all()[0].path, "");
+  EXPECT_TRUE(contains(missing.all()[0].message, "no such file")) << missing.all()[0].message;
+
+  write_bytes(dir / "broken.gltf", "{ \"asset\": { \"version\": \"2.0\" ");
+  Findings json_error;
+  EXPECT_FALSE(read_and_check(dir / "broken.gltf", json_error).has_value());
+  ASSERT_EQ(json_error.all().size(), 1u) << dump(json_error);
+  EXPECT_EQ(json_error.all()[0].code, "JSON_INVALID");
+  EXPECT_EQ(json_error.all()[0].path, "");
+
+  Rig rig;
+  const std::string glb = skelpipe::testing::glb_bytes(rig.g.doc, rig.g.bin());
+  write_bytes(dir / "truncated.glb", glb.substr(0, glb.size() - 10));
+  Findings truncated;
+  EXPECT_FALSE(read_and_check(dir / "truncated.glb", truncated).has_value());
+  ASSERT_EQ(truncated.all().size(), 1u) << dump(truncated);
+  EXPECT_EQ(truncated.all()[0].code, "GLB_INVALID");
+}
+
+TEST(GltfChecks, ReportsUnreadableAccessorsAsGltfInvalidAtTheirPath) {
+  Rig rig;
+  rig.accessor(rig.translations)["count"] = 4;  // 48 bytes in a 36-byte bufferView
+  Checked c = check(rig.g);
+  ASSERT_EQ(c.findings.all().size(), 1u) << dump(c.findings);
+  const Finding& f = c.findings.all()[0];
+  EXPECT_EQ(f.code, "GLTF_INVALID");
+  EXPECT_EQ(f.severity, Severity::error);
+  EXPECT_EQ(f.path, "accessors[" + std::to_string(rig.translations) + "]");
+  EXPECT_TRUE(contains(f.message, "bufferViews[")) << f.message;
+  EXPECT_FALSE(c.asset.has_value());
+}
+
+TEST(GltfChecks, ReportsWhatOnlyTheReaderRefusesAsLoadFailed) {
+  Rig rig;
+  rig.node(1)["rotation"] = {0, 0, 0, 0};  // no check of these groups; the Scene build refuses it
+  expect_only(check(rig.g), "LOAD_FAILED", "nodes[1].rotation", {"quaternion"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// References
+
+TEST(GltfChecks, FindsEveryKindOfUnresolvedReference) {
+  struct Case {
+    std::function<void(Rig&)> brk;
+    std::string path;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {[](Rig& r) { r.node(0)["children"] = {1, 4, 9}; }, "nodes[0].children[2]", "node 9"},
+      {[](Rig& r) { r.g.doc["scenes"][0]["nodes"] = {0, 3, 7}; }, "scenes[0].nodes[2]", "node 7"},
+      {[](Rig& r) { r.g.doc["scene"] = 2; }, "scene", "scene 2"},
+      {[](Rig& r) { r.node(3)["mesh"] = 5; }, "nodes[3].mesh", "mesh 5"},
+      {[](Rig& r) { r.node(3)["skin"] = 1; }, "nodes[3].skin", "skin 1"},
+      {[](Rig& r) { r.skin()["joints"] = {1, 12}; }, "skins[0].joints[1]", "node 12"},
+      {[](Rig& r) { r.skin()["skeleton"] = 8; }, "skins[0].skeleton", "node 8"},
+      {[](Rig& r) { r.skin()["inverseBindMatrices"] = 99; }, "skins[0].inverseBindMatrices",
+       "accessor 99"},
+      {[](Rig& r) { r.channel(2)["target"]["node"] = 6; }, "animations[0].channels[2].target.node",
+       "node 6"},
+      {[](Rig& r) { r.channel(1)["sampler"] = 4; }, "animations[0].channels[1].sampler",
+       "sampler 4"},
+      {[](Rig& r) { r.sampler(2)["input"] = 40; }, "animations[0].samplers[2].input", "accessor 40"},
+      {[](Rig& r) { r.sampler(0)["output"] = 41; }, "animations[0].samplers[0].output",
+       "accessor 41"},
+      {[](Rig& r) { r.attributes()["JOINTS_0"] = 42; },
+       "meshes[0].primitives[0].attributes.JOINTS_0", "accessor 42"},
+      {[](Rig& r) { r.attributes()["WEIGHTS_0"] = 43; },
+       "meshes[0].primitives[0].attributes.WEIGHTS_0", "accessor 43"},
+  };
+  for (const Case& k : cases) {
+    SCOPED_TRACE(k.path);
+    Rig rig;
+    k.brk(rig);
+    expect_only(check(rig.g), "UNRESOLVED_REFERENCE", k.path, {k.message});
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Node hierarchy
+
+TEST(GltfChecks, FindsANodeThatIsItsOwnChild) {
+  Rig rig;
+  rig.g.doc["nodes"].push_back({{"name", "ouroboros"}, {"children", {5}}});
+  expect_only(check(rig.g), "NODE_LOOP", "nodes[5]", {"node 5 \"ouroboros\""});
+}
+
+TEST(GltfChecks, FindsEveryNodeOfALoop) {
+  Rig rig;
+  rig.g.doc["nodes"].push_back({{"name", "a"}, {"children", {6}}});
+  rig.g.doc["nodes"].push_back({{"name", "b"}, {"children", {7}}});
+  rig.g.doc["nodes"].push_back({{"name", "c"}, {"children", {5}}});
+  rig.g.doc["nodes"].push_back({{"name", "below"}});  // under the loop, not on it
+  rig.g.doc["nodes"][7]["children"] = {5, 8};
+  rig.skin()["joints"] = {1, 6};  // a joint in the loop: no root to look for, and no endless walk
+  Checked c = check(rig.g);
+  ASSERT_EQ(c.findings.all().size(), 3u) << dump(c.findings);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(c.findings.all()[i].code, "NODE_LOOP");
+    EXPECT_EQ(c.findings.all()[i].path, "nodes[" + std::to_string(5 + i) + "]");
+  }
+  EXPECT_TRUE(contains(c.findings.all()[0].message, "\"a\"")) << c.findings.all()[0].message;
+  EXPECT_FALSE(c.asset.has_value());
+}
+
+TEST(GltfChecks, FindsANodeWithTwoParents) {
+  Rig rig;
+  rig.g.doc["nodes"].push_back({{"name", "second_parent"}, {"children", {2}}});
+  expect_only(check(rig.g), "NODE_PARENT_OVERRIDE", "nodes[5].children[0]",
+              {"node 2 \"knee\"", "node 1 \"hip\""});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Skinned mesh data
+
+TEST(GltfChecks, FindsJointsWithoutWeights) {
+  Rig rig;
+  rig.attributes()["JOINTS_1"] = rig.g.add_integers(std::vector<std::int64_t>(12, 0), 5121, "VEC4");
+  expect_only(check(rig.g), "MESH_PRIMITIVE_JOINTS_WEIGHTS_MISMATCH",
+              "meshes[0].primitives[0].attributes", {"2 JOINTS_n", "1 WEIGHTS_n"});
+}
+
+TEST(GltfChecks, FindsAJointIndexPastTheSkin) {
+  Rig rig;
+  rig.g.set(rig.joints, 4 * 0 + 2, 2);  // vertex 0, component 2 (weight 0): the skin has 2 joints
+  expect_only(check(rig.g), "ACCESSOR_JOINTS_INDEX_OOB",
+              "meshes[0].primitives[0].attributes.JOINTS_0",
+              {"vertex 0", "component 2", "joint 2", "skin 0 \"rig\"", "2 joints"});
+}
+
+TEST(GltfChecks, ChecksJointIndicesAgainstTheSmallestSkinUsingTheMesh) {
+  Rig rig;
+  rig.g.doc["skins"].push_back({{"name", "small"}, {"joints", {1}}});
+  rig.g.doc["nodes"].push_back({{"name", "body_too"}, {"mesh", 0}, {"skin", 1}});
+  rig.g.doc["scenes"][0]["nodes"].push_back(5);
+  rig.set_weights(1, {1, 0, 0, 0});  // vertex 1 keeps joint 1 with weight 0
+  Checked c = check(rig.g);
+  // Vertex 2 gives joint 1 weight 0.25: outside "small" (1 joint), so it is not summed either.
+  ASSERT_EQ(c.findings.count("ACCESSOR_JOINTS_INDEX_OOB"), 2u) << dump(c.findings);
+  EXPECT_TRUE(contains(c.findings.all()[0].message, "skin 1 \"small\"")) << dump(c.findings);
+  EXPECT_TRUE(contains(c.findings.all()[0].message, "vertex 1")) << dump(c.findings);
+  EXPECT_EQ(c.findings.count("ACCESSOR_WEIGHTS_NON_NORMALIZED"), 1u) << dump(c.findings);
+}
+
+TEST(GltfChecks, FindsANegativeWeight) {
+  Rig rig;
+  rig.g.set(rig.joints, 4 * 0 + 1, 1);
+  rig.set_weights(0, {1, -0.25, 0, 0});  // not summed, as the validator does: the sum stays 1
+  expect_only(check(rig.g), "ACCESSOR_WEIGHTS_NEGATIVE",
+              "meshes[0].primitives[0].attributes.WEIGHTS_0",
+              {"vertex 0", "component 1", "-0.25"});
+}
+
+TEST(GltfChecks, FindsWeightsThatDoNotSumToOne) {
+  Rig rig;
+  rig.set_weights(1, {0.5, 0.48, 0, 0});
+  expect_only(check(rig.g), "ACCESSOR_WEIGHTS_NON_NORMALIZED",
+              "meshes[0].primitives[0].attributes.WEIGHTS_0", {"vertex 1", "sum to 0.98"});
+}
+
+TEST(GltfChecks, AllowsTheValidatorsFloatTolerancePerWeight) {
+  // The validator sums in float32 and allows 2e-7 per non-zero weight: vertex 1 has two.
+  Rig rig;
+  rig.set_weights(1, {0.5, 0.4999997, 0, 0});  // float sum 0.9999997: off by 3e-7 < 4e-7
+  expect_valid(check(rig.g));
+  rig.set_weights(1, {0.5, 0.4999995, 0, 0});  // off by 5e-7 > 4e-7
+  expect_only(check(rig.g), "ACCESSOR_WEIGHTS_NON_NORMALIZED",
+              "meshes[0].primitives[0].attributes.WEIGHTS_0", {"vertex 1", "0.9999995"});
+  rig.set_weights(0, {0.9999997, 0, 0, 0});    // one weight: off by 3e-7 > 2e-7
+  rig.set_weights(1, {0.5, 0.5, 0, 0});
+  expect_only(check(rig.g), "ACCESSOR_WEIGHTS_NON_NORMALIZED",
+              "meshes[0].primitives[0].attributes.WEIGHTS_0", {"vertex 0"});
+}
+
+TEST(GltfChecks, DecodesNormalizedIntegerWeights) {
+  Rig rig;
+  // UNSIGNED_BYTE normalized: 255 is 1.0, so 128 + 127 sums to exactly one.
+  rig.attributes()["WEIGHTS_0"] = rig.g.add_integers(
+      {255, 0, 0, 0, 128, 127, 0, 0, 64, 191, 0, 0}, 5121, "VEC4", /*normalized=*/true);
+  expect_valid(check(rig.g));
+  rig.attributes()["WEIGHTS_0"] = rig.g.add_integers(
+      {255, 0, 0, 0, 128, 127, 0, 0, 64, 190, 0, 0}, 5121, "VEC4", /*normalized=*/true);
+  expect_only(check(rig.g), "ACCESSOR_WEIGHTS_NON_NORMALIZED",
+              "meshes[0].primitives[0].attributes.WEIGHTS_0", {"vertex 2", "0.996"});
+}
+
+TEST(GltfChecks, SumsTheWeightsOfEverySet) {
+  Rig rig;
+  // Vertex 1 splits its two weights over two sets: 0.5 on joint 0 in set 0, 0.5 on joint 1 in 1.
+  rig.set_weights(1, {0.5, 0, 0, 0});
+  rig.attributes()["JOINTS_1"] =
+      rig.g.add_integers({0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0}, 5121, "VEC4");
+  const int second = rig.g.add_floats({0, 0, 0, 0, 0.5f, 0, 0, 0, 0, 0, 0, 0}, "VEC4");
+  rig.attributes()["WEIGHTS_1"] = second;
+  expect_valid(check(rig.g));
+  rig.g.set(second, 4, 0.25);
+  expect_only(check(rig.g), "ACCESSOR_WEIGHTS_NON_NORMALIZED",
+              "meshes[0].primitives[0].attributes.WEIGHTS_0",
+              {"vertex 1", "WEIGHTS_0..WEIGHTS_1", "0.75"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Skins
+
+TEST(GltfChecks, FindsJointsWithoutACommonRoot) {
+  Rig rig;
+  rig.g.doc["nodes"].push_back({{"name", "prop"}});
+  rig.g.doc["scenes"][0]["nodes"].push_back(5);
+  rig.skin()["joints"] = {1, 5};
+  rig.skin().erase("skeleton");
+  expect_only(check(rig.g), "SKIN_NO_COMMON_ROOT", "skins[0].joints",
+              {"joints[1] (node 5 \"prop\")", "node 0 \"armature\""});
+}
+
+TEST(GltfChecks, FindsASkeletonThatIsNotACommonRoot) {
+  Rig rig;
+  rig.skin()["skeleton"] = 0;  // the armature, above the hip: a common root too
+  expect_valid(check(rig.g));
+  rig.skin()["skeleton"] = 2;  // the knee is below the hip
+  expect_only(check(rig.g), "SKIN_SKELETON_INVALID", "skins[0].skeleton",
+              {"node 2 \"knee\"", "joints[0] (node 1 \"hip\")"});
+  rig.skin()["skeleton"] = 3;  // another tree
+  expect_only(check(rig.g), "SKIN_SKELETON_INVALID", "skins[0].skeleton", {"node 3 \"body\""});
+}
+
+TEST(GltfChecks, FindsInverseBindMatricesOfTheWrongFormat) {
+  Rig rig;
+  rig.accessor(rig.ibm)["type"] = "VEC4";  // the same bytes as 8 VEC4
+  rig.accessor(rig.ibm)["count"] = 8;
+  expect_only(check(rig.g), "SKIN_IBM_INVALID_FORMAT", "skins[0].inverseBindMatrices",
+              {"VEC4 FLOAT", "MAT4 FLOAT"});
+}
+
+TEST(GltfChecks, FindsTooFewInverseBindMatrices) {
+  Rig rig;
+  rig.accessor(rig.ibm)["count"] = 1;
+  expect_only(check(rig.g), "INVALID_IBM_ACCESSOR_COUNT", "skins[0].inverseBindMatrices",
+              {"1 matrix for 2 joints"});
+}
+
+TEST(GltfChecks, FindsAnInverseBindMatrixThatIsNotAffine) {
+  Rig rig;
+  rig.g.set(rig.ibm, 16 + 11, 0.5);  // matrix 1, column 2, row 3
+  expect_only(check(rig.g), "ACCESSOR_INVALID_IBM", "skins[0].inverseBindMatrices",
+              {"matrix 1", "node 2 \"knee\"", "(0, 0, 0.5, 1)"});
+  Rig nan;
+  nan.g.set(nan.ibm, 13, kNaN);  // matrix 0, the translation's y
+  expect_only(check(nan.g), "ACCESSOR_INVALID_IBM", "skins[0].inverseBindMatrices",
+              {"matrix 0", "node 1 \"hip\"", "element 13", "NaN"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Samplers
+
+TEST(GltfChecks, FindsKeyTimesThatAreNotScalarFloat) {
+  Rig rig;
+  rig.sampler(2)["input"] = rig.g.add_integers({0, 1, 2}, 5123, "SCALAR");
+  expect_only(check(rig.g), "ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT",
+              "animations[0].samplers[2].input", {"SCALAR UNSIGNED_SHORT", "SCALAR FLOAT"});
+}
+
+TEST(GltfChecks, FindsOutputsOfTheWrongFormatForThePath) {
+  struct Case {
+    int sampler;
+    std::function<int(Rig&)> output;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {0, [](Rig& r) { return r.g.add_integers({0, 1, 0, 0, 1, 0, 0, 1, 0}, 5122, "VEC3", true); },
+       "channels[0] animates translation of node 1 \"hip\""},
+      {1, [](Rig& r) { return r.g.add_floats({0, 0, 0, 0, 0, 0, 0, 0, 0}, "VEC3"); },
+       "VEC4 FLOAT, or VEC4 BYTE"},
+      {1, [](Rig& r) { return r.g.add_integers(std::vector<std::int64_t>(12, 0), 5123, "VEC4"); },
+       "VEC4 UNSIGNED_SHORT)"},  // not normalized
+      {2, [](Rig& r) { return r.g.add_floats({1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}, "VEC4"); },
+       "scale"},
+      {3, [](Rig& r) { return r.g.add_floats({0, 0, 0, 0, 0, 0}, "VEC2"); }, "SCALAR FLOAT"},
+  };
+  for (const Case& k : cases) {
+    SCOPED_TRACE(k.message);
+    Rig rig;
+    rig.sampler(k.sampler)["output"] = k.output(rig);
+    expect_only(check(rig.g), "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT",
+                "animations[0].samplers[" + std::to_string(k.sampler) + "].output", {k.message});
+  }
+}
+
+TEST(GltfChecks, AcceptsNormalizedIntegerRotationsAndWeights) {
+  Rig rig;
+  rig.sampler(1)["output"] =
+      rig.g.add_integers({0, 0, 0, 32767, 0, 0, 12540, 30273, 0, 0, 0, 32767}, 5122, "VEC4", true);
+  rig.sampler(3)["output"] = rig.g.add_integers({0, 128, 255}, 5121, "SCALAR", true);
+  expect_valid(check(rig.g));
+}
+
+TEST(GltfChecks, FindsSamplerDataWithAByteStride) {
+  Rig rig;
+  rig.g.doc["bufferViews"][rig.accessor(rig.scales)["bufferView"].get<std::size_t>()]["byteStride"] = 12;
+  expect_only(check(rig.g), "ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE",
+              "animations[0].samplers[2].output",
+              {"accessors[" + std::to_string(rig.scales) + "]", "byteStride 12"});
+}
+
+TEST(GltfChecks, FindsANegativeKeyTime) {
+  Rig rig;
+  rig.g.set(rig.times, 0, -0.25);
+  rig.accessor(rig.times)["min"] = {-0.25};
+  expect_only(check(rig.g), "ACCESSOR_ANIMATION_INPUT_NEGATIVE", "animations[0].samplers[0].input",
+              {"key 0 (t=-0.25)"});
+}
+
+TEST(GltfChecks, FindsKeyTimesThatDoNotIncreaseOnceForAllSamplersSharingThem) {
+  Rig rig;
+  rig.g.set(rig.times, 2, 0.5);  // keys 0, 0.5, 0.5; four samplers share the accessor
+  rig.accessor(rig.times)["max"] = {0.5};
+  expect_only(check(rig.g), "ACCESSOR_ANIMATION_INPUT_NON_INCREASING",
+              "animations[0].samplers[0].input", {"key 2 (t=0.5) is not after key 1 (t=0.5)"});
+}
+
+TEST(GltfChecks, FindsAnOutputCountThatDoesNotMatchTheKeys) {
+  {
+    Rig rig;
+    rig.sampler(0)["output"] = rig.g.add_floats({0, 1, 0, 0, 1, 0}, "VEC3");
+    expect_only(check(rig.g), "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT",
+                "animations[0].samplers[0].output", {"2 elements, expected 3"});
+  }
+  {
+    Rig rig;
+    rig.sampler(0)["interpolation"] = "CUBICSPLINE";  // needs 9: in-tangent, value, out-tangent
+    expect_only(check(rig.g), "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT",
+                "animations[0].samplers[0].output", {"3 elements, expected 9", "CUBICSPLINE"});
+  }
+  {
+    Rig rig;  // a second morph target doubles the weights per key
+    const json target = rig.g.doc["meshes"][1]["primitives"][0]["targets"][0];
+    rig.g.doc["meshes"][1]["primitives"][0]["targets"].push_back(target);
+    rig.g.doc["meshes"][1]["weights"] = {0, 0};
+    expect_only(check(rig.g), "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT",
+                "animations[0].samplers[3].output", {"3 elements, expected 6", "2 morph targets"});
+  }
+}
+
+TEST(GltfChecks, FindsACubicSplineSamplerWithOneKey) {
+  Rig rig;
+  rig.sampler(0)["interpolation"] = "CUBICSPLINE";
+  const int one_key = rig.g.add_floats({0.5f}, "SCALAR");
+  rig.accessor(one_key)["min"] = {0.5};
+  rig.accessor(one_key)["max"] = {0.5};
+  rig.sampler(0)["input"] = one_key;  // 1 key x 3 = the 3 translations: the count fits
+  expect_only(check(rig.g), "ANIMATION_SAMPLER_INPUT_ACCESSOR_TOO_FEW_ELEMENTS",
+              "animations[0].samplers[0].input", {"1 key", "at least 2"});
+}
+
+TEST(GltfChecks, FindsNonFiniteKeyTimesAndValues) {
+  {
+    Rig rig;
+    rig.g.set(rig.times, 1, kNaN);
+    expect_only(check(rig.g), "ACCESSOR_INVALID_FLOAT", "animations[0].samplers[0].input",
+                {"key 1", "NaN"});
+  }
+  {
+    Rig rig;
+    rig.g.set(rig.translations, 3 * 2 + 1, kInf);
+    expect_only(check(rig.g), "ACCESSOR_INVALID_FLOAT", "animations[0].samplers[0].output",
+                {"key 2 (t=1)", "component 1", "inf"});
+  }
+  {
+    Rig rig;  // a NaN weight: reported as such, and the vertex's sum is not judged
+    rig.set_weights(1, {0.5, kNaN, 0, 0});
+    expect_only(check(rig.g), "ACCESSOR_INVALID_FLOAT",
+                "meshes[0].primitives[0].attributes.WEIGHTS_0", {"vertex 1", "component 1", "NaN"});
+  }
+}
+
+TEST(GltfChecks, FindsARotationKeyThatIsNotUnitLength) {
+  Rig rig;
+  rig.g.set(rig.rotations, 4 * 1 + 3, 0.9);  // key 1: (0, 0, 0.383, 0.9), norm 0.978
+  expect_only(check(rig.g), "ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION",
+              "animations[0].samplers[1].output", {"key 1 (t=0.5)", "norm 0.97"});
+
+  Rig close;  // norm 1.005 is inside the validator's 0.00769
+  close.g.set(close.rotations, 4 * 2 + 3, 1.005);
+  expect_valid(check(close.g));
+
+  Rig quantized;  // normalized SHORT keys are decoded and held to the same tolerance
+  quantized.sampler(1)["output"] =
+      quantized.g.add_integers({0, 0, 0, 32767, 0, 0, 0, 30000, 0, 0, 0, 32767}, 5122, "VEC4", true);
+  expect_only(check(quantized.g), "ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION",
+              "animations[0].samplers[1].output", {"key 1 (t=0.5)", "norm 0.91"});
+}
+
+TEST(GltfChecks, ChecksCubicSplineRotationValuesButNotTangents) {
+  Rig rig;
+  rig.sampler(1)["interpolation"] = "CUBICSPLINE";
+  // Per key: in-tangent, value, out-tangent. Tangents are not rotations: (0, 0, 0, 0) is fine.
+  std::vector<float> keys;
+  for (int k = 0; k < 3; ++k)
+    for (float v : {0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 3.f}) keys.push_back(v);
+  const int output = rig.g.add_floats(keys, "VEC4");
+  rig.sampler(1)["output"] = output;
+  expect_valid(check(rig.g));
+  rig.g.set(output, 12 * 2 + 4 + 3, 2);  // key 2's value
+  expect_only(check(rig.g), "ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION",
+              "animations[0].samplers[1].output", {"key 2 (t=1)", "norm 2"});
+}
+
+TEST(GltfChecks, ChecksASamplerSharedByChannelsOnce) {
+  Rig rig;
+  rig.channels().push_back({{"sampler", 1}, {"target", {{"node", 2}, {"path", "rotation"}}}});
+  rig.channels().push_back({{"sampler", 1}, {"target", {{"node", 0}, {"path", "rotation"}}}});
+  expect_valid(check(rig.g));
+  rig.g.set(rig.rotations, 4 * 1 + 3, 0.9);
+  expect_only(check(rig.g), "ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION",
+              "animations[0].samplers[1].output", {"key 1"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Channels
+
+TEST(GltfChecks, FindsAChannelOnANodeGivenByMatrix) {
+  Rig rig;
+  rig.node(2).erase("translation");
+  rig.node(2)["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -0.5, 0, 1};
+  expect_only(check(rig.g), "ANIMATION_CHANNEL_TARGET_NODE_MATRIX", "animations[0].channels[2]",
+              {"scale", "node 2 \"knee\"", "matrix"});
+}
+
+TEST(GltfChecks, FindsTwoChannelsWithTheSameTarget) {
+  Rig rig;
+  rig.channels().push_back({{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}});
+  expect_only(check(rig.g), "ANIMATION_DUPLICATE_TARGETS", "animations[0].channels[4]",
+              {"translation", "node 1 \"hip\"", "channels[0]"});
+}
+
+TEST(GltfChecks, FindsAWeightsChannelWithoutMorphTargets) {
+  Rig rig;
+  rig.channel(3)["target"]["node"] = 2;
+  expect_only(check(rig.g), "ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS",
+              "animations[0].channels[3]", {"node 2 \"knee\"", "no mesh"});
+  rig.channel(3)["target"]["node"] = 3;
+  expect_only(check(rig.g), "ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS",
+              "animations[0].channels[3]", {"node 3 \"body\"", "no morph targets"});
+}
+
+TEST(GltfChecks, SkipsChannelsThatTargetNoNode) {
+  Rig rig;
+  rig.g.doc["extensionsUsed"] = {"KHR_animation_pointer"};
+  // A pointer channel with a sampler of the wrong format for any node path: not checked as one.
+  rig.channels().push_back(
+      {{"sampler", 3},
+       {"target",
+        {{"path", "pointer"},
+         {"extensions", {{"KHR_animation_pointer", {{"pointer", "/materials/0/alphaCutoff"}}}}}}}});
+  Checked c = check(rig.g);
+  expect_valid(c);
+  ASSERT_TRUE(c.asset.has_value());
+  EXPECT_EQ(c.asset->scene.animations[0].channels.size(), 4u);
+  EXPECT_EQ(passthrough_channel_count(*c.asset, 0), 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The pass as a whole
+
+TEST(GltfChecks, ReportsEveryProblemNotOnlyTheFirst) {
+  Rig rig;
+  rig.g.doc["nodes"].push_back({{"name", "second_parent"}, {"children", {2}}});
+  rig.skin()["skeleton"] = 2;
+  rig.set_weights(1, {0.5, 0.25, 0, 0});
+  rig.g.set(rig.times, 2, 0.25);
+  rig.g.set(rig.rotations, 3, 0.5);
+  rig.channels().push_back({{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}});
+  rig.channel(3)["target"]["node"] = 9;
+  Checked c = check(rig.g);
+  for (const char* code :
+       {"NODE_PARENT_OVERRIDE", "SKIN_SKELETON_INVALID", "ACCESSOR_WEIGHTS_NON_NORMALIZED",
+        "ACCESSOR_ANIMATION_INPUT_NON_INCREASING",
+        "ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION", "ANIMATION_DUPLICATE_TARGETS",
+        "UNRESOLVED_REFERENCE"})
+    EXPECT_EQ(c.findings.count(code), 1u) << code << dump(c.findings);
+  EXPECT_EQ(c.findings.all().size(), 7u) << dump(c.findings);
+  EXPECT_EQ(c.findings.count("LOAD_FAILED"), 0u);
+  EXPECT_FALSE(c.asset.has_value());
+}
+
+TEST(GltfChecks, ChecksTheSourceOfAnAssetReadEarlier) {
+  // The reader accepts weights that do not sum to 1; check_structure() still finds them.
+  Rig rig;
+  rig.set_weights(2, {0.25, 0.5, 0, 0});
+  TempDir dir;
+  auto asset = read_gltf(rig.g.write(dir / "rig.gltf"));
+  ASSERT_TRUE(asset.has_value()) << asset.error().message();
+  Findings findings;
+  check_structure(*asset, findings);
+  ASSERT_EQ(findings.all().size(), 1u) << dump(findings);
+  EXPECT_EQ(findings.all()[0].code, "ACCESSOR_WEIGHTS_NON_NORMALIZED");
+  EXPECT_TRUE(contains(findings.all()[0].message, "vertex 2")) << findings.all()[0].message;
+
+  Findings none;
+  check_structure(Asset{}, none);  // built in code: no document to check
+  EXPECT_TRUE(none.empty());
+}
+
+TEST(GltfChecks, ChecksADeepHierarchyAndALargeSkinInLinearTime) {
+  // 100,000 nodes in one chain, every one a joint of one skin. Walking up from every joint would
+  // be 5e9 steps; the root test visits each node once.
+  Rig rig;
+  constexpr int kDepth = 100000;
+  json nodes = json::array();
+  for (int i = 0; i < kDepth; ++i) {
+    json n = {{"translation", {0, 0.01, 0}}};
+    if (i + 1 < kDepth) n["children"] = {i + 1};
+    nodes.push_back(std::move(n));
+  }
+  json joints = json::array();
+  for (int i = kDepth - 1; i >= 0; --i) joints.push_back(i);
+  rig.g.doc = {{"asset", {{"version", "2.0"}}},
+               {"scenes", {{{"nodes", {0}}}}},
+               {"nodes", std::move(nodes)},
+               {"skins", {{{"joints", joints}, {"skeleton", 0}}}}};
+  expect_valid(check(rig.g));
+
+  rig.g.doc["skins"][0]["skeleton"] = 1;  // one below the root joint; the reader does not mind
+  TempDir dir;
+  auto asset = read_gltf(rig.g.write(dir / "deep.gltf"));
+  ASSERT_TRUE(asset.has_value()) << asset.error().message();
+  Findings findings;
+  const auto start = std::chrono::steady_clock::now();
+  check_structure(*asset, findings);
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  ASSERT_EQ(findings.all().size(), 1u) << dump(findings);
+  EXPECT_EQ(findings.all()[0].code, "SKIN_SKELETON_INVALID");
+  EXPECT_EQ(findings.all()[0].path, "skins[0].skeleton");
+  EXPECT_TRUE(contains(findings.all()[0].message,
+                       "node 1 is not an ancestor of joints[" + std::to_string(kDepth - 1) +
+                           "] (node 0)"))
+      << findings.all()[0].message;
+  EXPECT_LT(elapsed, std::chrono::seconds(2));  // milliseconds when linear, even under ASan
+}
+
+// ---------------------------------------------------------------------------------------------
+// The corpus, against the Khronos glTF-Validator's verdicts recorded in manifest.json
+
+const std::filesystem::path kCorpus = SKELPIPE_CORPUS_DIR;
+
+const json& manifest() {
+  static const json m = [] {
+    std::ifstream in(kCorpus / "manifest.json");
+    if (!in) {
+      ADD_FAILURE() << "cannot open " << (kCorpus / "manifest.json");
+      return json::object();
+    }
+    return json::parse(in);
+  }();
+  return m;
+}
+
+std::filesystem::path main_file(const std::string& asset) {
+  for (const json& a : manifest()["assets"])
+    if (a["name"] == asset) return kCorpus / asset / a["main_file"].get<std::string>();
+  ADD_FAILURE() << "asset " << asset << " is not in manifest.json";
+  return {};
+}
+
+// Errors found, including those past the per-code cap.
+std::size_t error_count(const Findings& findings) {
+  std::size_t n = 0;
+  for (const CheckInfo& info : checks())
+    if (info.severity == Severity::error) n += findings.count(info.code);
+  return n;
+}
+
+TEST(GltfChecksCorpus, FindsErrorsExactlyWhereTheKhronosValidatorDoes) {
+  ASSERT_GT(manifest()["assets"].size(), 0u);
+  for (const json& entry : manifest()["assets"]) {
+    const std::string name = entry["name"];
+    SCOPED_TRACE(name);
+    Findings findings;
+    const auto asset = read_and_check(main_file(name), findings);
+    const int validator_errors = entry["validator"]["numErrors"];
+    EXPECT_EQ(error_count(findings) == 0, validator_errors == 0)
+        << "skelpipe " << error_count(findings) << " errors, Khronos " << validator_errors
+        << dump(findings);
+    EXPECT_EQ(asset.has_value(), validator_errors == 0);
+    EXPECT_EQ(findings.count("LOAD_FAILED"), 0u) << dump(findings);
+  }
+}
+
+TEST(GltfChecksCorpus, CesiumManHasTheValidatorsNonNormalizedWeights) {
+  Findings findings;
+  EXPECT_FALSE(read_and_check(main_file("CesiumMan"), findings).has_value());
+  EXPECT_EQ(findings.count("ACCESSOR_WEIGHTS_NON_NORMALIZED"), 210u);
+  EXPECT_EQ(error_count(findings), 210u) << dump(findings);
+  EXPECT_EQ(findings.suppressed("ACCESSOR_WEIGHTS_NON_NORMALIZED"), 190u);
+  ASSERT_FALSE(findings.all().empty());
+  EXPECT_EQ(findings.all()[0].path, "meshes[0].primitives[0].attributes.WEIGHTS_0");
+}
+
+TEST(GltfChecksCorpus, UnassignedSkeletonHasBadMatricesAndStridedSamplerData) {
+  Findings findings;
+  EXPECT_FALSE(read_and_check(main_file("UnassignedSkeleton"), findings).has_value());
+  // Matrix 0's last row is garbage (the validator: one error per component, 4).
+  EXPECT_EQ(findings.count("ACCESSOR_INVALID_IBM"), 1u) << dump(findings);
+  // Both samplers' input and output lie in a strided bufferView, as the validator says (4).
+  EXPECT_EQ(findings.count("ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE"), 4u) << dump(findings);
+  // Joints 3 and 1 are roots of two trees. The validator misses it: its running intersection of
+  // the joints' ancestors starts again from the next joint once it is empty.
+  EXPECT_EQ(findings.count("SKIN_NO_COMMON_ROOT"), 1u) << dump(findings);
+  EXPECT_EQ(error_count(findings), 6u) << dump(findings);
+}
+
+TEST(GltfChecksCorpus, ChecksAReadAssetLikeAReadAndCheck) {
+  for (const char* name : {"CesiumMan", "Fox", "UnassignedSkeleton"}) {
+    SCOPED_TRACE(name);
+    Findings direct;
+    (void)read_and_check(main_file(name), direct);
+    auto asset = read_gltf(main_file(name));
+    ASSERT_TRUE(asset.has_value()) << asset.error().message();
+    Findings later;
+    check_structure(*asset, later);
+    EXPECT_EQ(later.all(), direct.all());
+    EXPECT_EQ(error_count(later), error_count(direct));
+  }
+}
+
+}  // namespace
+}  // namespace skelpipe::io

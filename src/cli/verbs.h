@@ -26,5 +26,6 @@ VerbRun add_check_verb(CLI::App& app);
 VerbRun add_stages_verb(CLI::App& app);
 VerbRun add_resample_verb(CLI::App& app);  // resample_verb.cc
 VerbRun add_reduce_verb(CLI::App& app);    // reduce_verb.cc
+VerbRun add_validate_verb(CLI::App& app);  // validate_verb.cc
 
 }  // namespace skelpipe::cli

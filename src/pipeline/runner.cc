@@ -68,7 +68,10 @@ void run_one(const Pipeline& pipeline, FileResult& result, const std::atomic<boo
     result.stages.push_back(std::move(timing));
     if (!s) {
       result.status = FileStatus::failed;
-      result.error = s.error().message() + " (in stage '" + stage.name + "' at " + stage.where + ")";
+      // Every error names the file: the reader's already do, a stage's own are about the job.
+      std::string message = s.error().message();
+      if (message.rfind(job.input.string(), 0) != 0) message = job.input.string() + ": " + message;
+      result.error = message + " (in stage '" + stage.name + "' at " + stage.where + ")";
       break;
     }
   }

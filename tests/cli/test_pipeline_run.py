@@ -250,8 +250,6 @@ class BadCommandLine(unittest.TestCase):
                                 ["--set passthrough.verbose", "unknown option 'verbose'"])
 
     def test_set_of_a_value_out_of_range_is_refused_at_the_flag(self):
-        if "resample" not in STAGES:
-            self.skipTest("no resample stage")
         p = write_pipeline(self.dir, inputs='["arm.gltf"]', name="r.yaml",
                            extra_stages="  - resample: { fps: 30 }\n")
         r = run(["check", p, "--set", "resample.fps=0"], cwd=self.dir)
@@ -614,6 +612,44 @@ class RepositoryPipelines(unittest.TestCase):
                 self.assertIn(": ok", r.stdout)
 
 
+    def test_cleanup_pipeline_runs_as_written_and_writes_a_valid_clip(self):
+        out = fresh_dir("cleanup")
+        report = Path(TMP) / "cleanup-report.json"
+        r = run(["run", "pipeline/cleanup.yaml", "--output", f"{out}/{{stem}}.glb", "--report", report],
+                cwd=SOURCE_DIR)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(outputs(out), ["two_bone_arm.glb"])
+        ok, err = inspect_ok(out / "two_bone_arm.glb")
+        self.assertTrue(ok, err)
+        stages = [s["stage"] for s in json.loads(report.read_text())["files"][0]["stages"]]
+        self.assertEqual(stages, ["load", "validate", "resample", "reduce", "write"])
+
+    def test_ci_validate_pipeline_passes_the_fixtures_and_writes_nothing(self):
+        report = Path(TMP) / "ci-validate-report.json"
+        before = sorted(p.name for p in (SOURCE_DIR / "fixtures").iterdir())
+        r = run(["run", "pipeline/ci-validate.yaml", "--report", report, "--force"], cwd=SOURCE_DIR)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        files = json.loads(report.read_text())["files"]
+        fixtures = sorted(p.name for p in (SOURCE_DIR / "fixtures").glob("*.gltf"))
+        self.assertEqual(sorted(Path(f["input"]).name for f in files), fixtures)
+        for f in files:
+            with self.subTest(file=f["input"]):
+                self.assertEqual(f["status"], "ok")
+                figures = next(s["figures"] for s in f["stages"] if s["stage"] == "validate")
+                self.assertEqual(figures["errors"], 0, f)
+        self.assertEqual(sorted(p.name for p in (SOURCE_DIR / "fixtures").iterdir()), before)
+
+    def test_ci_validate_pipeline_fails_an_asset_the_khronos_validator_rejects(self):
+        bad = CORPUS_DIR / "CesiumMan" / "cesium_man.gltf"
+        good = SOURCE_DIR / "fixtures" / "two_bone_arm.gltf"
+        r = run(["run", "pipeline/ci-validate.yaml", "--input", bad, "--input", good], cwd=SOURCE_DIR)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        errors = error_lines(r.stderr)
+        self.assertTrue(any("cesium_man.gltf" in e and "ACCESSOR_WEIGHTS_NON_NORMALIZED" in e
+                            for e in errors), r.stderr)
+        self.assertFalse(any("two_bone_arm" in e for e in errors), r.stderr)
+
+
 class StagesVerb(unittest.TestCase):
     def test_stages_lists_every_stage_with_a_summary(self):
         r = run(["stages"])
@@ -634,8 +670,6 @@ class StagesVerb(unittest.TestCase):
                         r.stdout)
 
     def test_stages_resample_shows_each_option_with_its_default(self):
-        if "resample" not in STAGES:
-            self.skipTest("no resample stage")
         r = run(["stages", "resample"])
         self.assertEqual(r.returncode, 0, r.stderr)
         rows = {line.split()[0]: line for line in r.stdout.splitlines()[3:] if line.strip()}

@@ -41,7 +41,10 @@ struct Pipeline {
   bool overwrite = false;           // allow an output to replace its own input
   std::vector<StageInstance> stages;
 
-  std::filesystem::path folder() const { return file.parent_path(); }
+  // The pipeline file's folder ("." for a file named without one).
+  std::filesystem::path folder() const {
+    return file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  }
 };
 
 // --set STAGE.OPTION=VALUE: replaces the option of every stage of that name.

@@ -13,38 +13,23 @@
 
 #include "skelpipe/io/gltf_reader.h"
 
+#include "support/corpus.h"
+
 namespace skelpipe::io {
 namespace {
 
 using nlohmann::json;
 
-const std::filesystem::path kCorpus = SKELPIPE_CORPUS_DIR;
-
-const json& manifest() {
-  static const json m = [] {
-    std::ifstream in(kCorpus / "manifest.json");
-    if (!in) {
-      ADD_FAILURE() << "cannot open " << (kCorpus / "manifest.json");
-      return json::object();
-    }
-    return json::parse(in);
-  }();
-  return m;
-}
-
-std::filesystem::path main_file(const std::string& asset) {
-  for (const json& a : manifest()["assets"])
-    if (a["name"] == asset) return kCorpus / asset / a["main_file"].get<std::string>();
-  ADD_FAILURE() << "asset " << asset << " is not in manifest.json";
-  return {};
-}
+const std::filesystem::path& kCorpus = skelpipe::testing::corpus_dir();
+using skelpipe::testing::corpus_main_file;
+using skelpipe::testing::corpus_manifest;
 
 // Each asset is read once per test binary run.
 const Asset& corpus_asset(const std::string& name) {
   static std::map<std::string, Asset> cache;
   auto it = cache.find(name);
   if (it == cache.end()) {
-    auto read = read_gltf(main_file(name));
+    auto read = read_gltf(corpus_main_file(name));
     if (!read) ADD_FAILURE() << name << ": " << read.error().message();
     it = cache.emplace(name, read ? std::move(*read) : Asset{}).first;
   }
@@ -52,12 +37,12 @@ const Asset& corpus_asset(const std::string& name) {
 }
 
 TEST(Corpus, ListsTheAssetsOnDisk) {
-  ASSERT_TRUE(manifest().contains("assets"));
+  ASSERT_TRUE(corpus_manifest().contains("assets"));
   // Every glTF/GLB file in the corpus is some asset's main file: none is left out of the tests.
   std::set<std::filesystem::path> listed;
-  for (const json& a : manifest()["assets"]) {
-    listed.insert(main_file(a["name"].get<std::string>()));
-    EXPECT_TRUE(std::filesystem::is_regular_file(main_file(a["name"].get<std::string>())))
+  for (const json& a : corpus_manifest()["assets"]) {
+    listed.insert(corpus_main_file(a["name"].get<std::string>()));
+    EXPECT_TRUE(std::filesystem::is_regular_file(corpus_main_file(a["name"].get<std::string>())))
         << a["name"];
   }
   for (const auto& dir : std::filesystem::directory_iterator(kCorpus)) {
@@ -70,8 +55,8 @@ TEST(Corpus, ListsTheAssetsOnDisk) {
 }
 
 TEST(Corpus, EveryAssetLoadsWithTheManifestsCounts) {
-  ASSERT_GT(manifest()["assets"].size(), 0u);
-  for (const json& entry : manifest()["assets"]) {
+  ASSERT_GT(corpus_manifest()["assets"].size(), 0u);
+  for (const json& entry : corpus_manifest()["assets"]) {
     const std::string name = entry["name"];
     SCOPED_TRACE(name);
     const Asset& asset = corpus_asset(name);

@@ -20,6 +20,8 @@
 
 #include "skelpipe/io/gltf_checks.h"
 #include "skelpipe/io/gltf_reader.h"
+
+#include "support/corpus.h"
 #include "skelpipe/model/finding.h"
 
 #include "support/gltf_builder.h"
@@ -727,26 +729,8 @@ TEST(GltfChecks, ChecksADeepHierarchyAndALargeSkinInLinearTime) {
 // ---------------------------------------------------------------------------------------------
 // The corpus, against the Khronos glTF-Validator's verdicts recorded in manifest.json
 
-const std::filesystem::path kCorpus = SKELPIPE_CORPUS_DIR;
-
-const json& manifest() {
-  static const json m = [] {
-    std::ifstream in(kCorpus / "manifest.json");
-    if (!in) {
-      ADD_FAILURE() << "cannot open " << (kCorpus / "manifest.json");
-      return json::object();
-    }
-    return json::parse(in);
-  }();
-  return m;
-}
-
-std::filesystem::path main_file(const std::string& asset) {
-  for (const json& a : manifest()["assets"])
-    if (a["name"] == asset) return kCorpus / asset / a["main_file"].get<std::string>();
-  ADD_FAILURE() << "asset " << asset << " is not in manifest.json";
-  return {};
-}
+using skelpipe::testing::corpus_main_file;
+using skelpipe::testing::corpus_manifest;
 
 // Errors found, including those past the per-code cap.
 std::size_t error_count(const Findings& findings) {
@@ -757,12 +741,12 @@ std::size_t error_count(const Findings& findings) {
 }
 
 TEST(GltfChecksCorpus, FindsErrorsExactlyWhereTheKhronosValidatorDoes) {
-  ASSERT_GT(manifest()["assets"].size(), 0u);
-  for (const json& entry : manifest()["assets"]) {
+  ASSERT_GT(corpus_manifest()["assets"].size(), 0u);
+  for (const json& entry : corpus_manifest()["assets"]) {
     const std::string name = entry["name"];
     SCOPED_TRACE(name);
     Findings findings;
-    const auto asset = read_and_check(main_file(name), findings);
+    const auto asset = read_and_check(corpus_main_file(name), findings);
     const int validator_errors = entry["validator"]["numErrors"];
     EXPECT_EQ(error_count(findings) == 0, validator_errors == 0)
         << "skelpipe " << error_count(findings) << " errors, Khronos " << validator_errors
@@ -774,7 +758,7 @@ TEST(GltfChecksCorpus, FindsErrorsExactlyWhereTheKhronosValidatorDoes) {
 
 TEST(GltfChecksCorpus, CesiumManHasTheValidatorsNonNormalizedWeights) {
   Findings findings;
-  EXPECT_FALSE(read_and_check(main_file("CesiumMan"), findings).has_value());
+  EXPECT_FALSE(read_and_check(corpus_main_file("CesiumMan"), findings).has_value());
   EXPECT_EQ(findings.count("ACCESSOR_WEIGHTS_NON_NORMALIZED"), 210u);
   EXPECT_EQ(error_count(findings), 210u) << dump(findings);
   EXPECT_EQ(findings.suppressed("ACCESSOR_WEIGHTS_NON_NORMALIZED"), 190u);
@@ -784,7 +768,7 @@ TEST(GltfChecksCorpus, CesiumManHasTheValidatorsNonNormalizedWeights) {
 
 TEST(GltfChecksCorpus, UnassignedSkeletonHasBadMatricesAndStridedSamplerData) {
   Findings findings;
-  EXPECT_FALSE(read_and_check(main_file("UnassignedSkeleton"), findings).has_value());
+  EXPECT_FALSE(read_and_check(corpus_main_file("UnassignedSkeleton"), findings).has_value());
   // Matrix 0's last row is garbage (the validator: one error per component, 4).
   EXPECT_EQ(findings.count("ACCESSOR_INVALID_IBM"), 1u) << dump(findings);
   // Both samplers' input and output lie in a strided bufferView, as the validator says (4).
@@ -799,8 +783,8 @@ TEST(GltfChecksCorpus, ChecksAReadAssetLikeAReadAndCheck) {
   for (const char* name : {"CesiumMan", "Fox", "UnassignedSkeleton"}) {
     SCOPED_TRACE(name);
     Findings direct;
-    (void)read_and_check(main_file(name), direct);
-    auto asset = read_gltf(main_file(name));
+    (void)read_and_check(corpus_main_file(name), direct);
+    auto asset = read_gltf(corpus_main_file(name));
     ASSERT_TRUE(asset.has_value()) << asset.error().message();
     Findings later;
     check_structure(*asset, later);

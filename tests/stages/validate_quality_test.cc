@@ -11,6 +11,7 @@
 
 #include "skelpipe/io/gltf_reader.h"
 #include "skelpipe/stages/validate.h"
+#include "support/corpus.h"
 #include "support/scene_builder.h"
 
 namespace skelpipe {
@@ -671,21 +672,10 @@ TEST(ValidateQualityPolicy, AnInvalidPatternSkipsItsCheck) {
 
 // --- the corpus --------------------------------------------------------------------------------
 
-const std::filesystem::path kCorpus = SKELPIPE_CORPUS_DIR;
+const std::filesystem::path& kCorpus = skelpipe::testing::corpus_dir();
 
-// Every glTF/GLB of the corpus (tests/io/corpus_test.cc checks they are the manifest's files).
-std::vector<std::filesystem::path> corpus_files() {
-  std::vector<std::filesystem::path> files;
-  std::error_code ec;
-  for (const auto& dir : std::filesystem::directory_iterator(kCorpus, ec)) {
-    if (!dir.is_directory() || dir.path().filename().string().starts_with("_")) continue;
-    for (const auto& f : std::filesystem::directory_iterator(dir.path()))
-      if (f.path().extension() == ".gltf" || f.path().extension() == ".glb")
-        files.push_back(f.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
+// Every asset's main file (tests/io/corpus_test.cc checks they are the corpus's files).
+std::vector<std::filesystem::path> corpus_files() { return skelpipe::testing::corpus_main_files(); }
 
 TEST(ValidateQualityCorpus, NoErrorsUnderTheDefaultRules) {
   const std::vector<std::filesystem::path> files = corpus_files();

@@ -624,6 +624,19 @@ class RepositoryPipelines(unittest.TestCase):
         stages = [s["stage"] for s in json.loads(report.read_text())["files"][0]["stages"]]
         self.assertEqual(stages, ["load", "validate", "resample", "reduce", "write"])
 
+    def test_batch_resample_pipeline_runs_as_written_over_the_fixtures(self):
+        out = fresh_dir("batch_resample")
+        r = run(["run", "pipeline/batch-resample.yaml", "--output", f"{out}/{{stem}}.glb", "-j", "2"],
+                cwd=SOURCE_DIR)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        fixtures = sorted(p.stem + ".glb" for p in (SOURCE_DIR / "fixtures").glob("*.gltf"))
+        self.assertEqual(outputs(out), fixtures)
+        for name in fixtures:
+            with self.subTest(output=name):
+                ok, err = inspect_ok(out / name)
+                self.assertTrue(ok, err)
+        self.assertEqual(temporaries(out), [])
+
     def test_ci_validate_pipeline_passes_the_fixtures_and_writes_nothing(self):
         report = Path(TMP) / "ci-validate-report.json"
         before = sorted(p.name for p in (SOURCE_DIR / "fixtures").iterdir())

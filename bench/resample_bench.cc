@@ -18,13 +18,11 @@
 #include <string>
 #include <vector>
 
-#include <malloc.h>
-#include <sys/mman.h>
-
 #include "skelpipe/io/gltf_reader.h"
 #include "skelpipe/io/gltf_writer.h"
 #include "skelpipe/stages/reduce.h"
 #include "skelpipe/stages/resample.h"
+#include "skelpipe/util/process_memory.h"
 
 namespace {
 
@@ -43,21 +41,6 @@ double minimum(const std::vector<double>& v) {
   return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
 }
 
-// The CLI's allocator tuning (tune_memory() in cli/main.cc, which says why).
-void tune_memory_as_cli() {
-  constexpr std::size_t kHugePage = std::size_t{2} << 20;
-  constexpr std::size_t kReserve = std::size_t{256} << 20;
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, static_cast<int>(kReserve * 4));
-  mallopt(M_TOP_PAD, 32 << 20);
-  if (void* block = std::malloc(kReserve)) {
-    const auto at = reinterpret_cast<std::uintptr_t>(block);
-    const std::uintptr_t begin = (at + kHugePage - 1) & ~(kHugePage - 1);
-    const std::uintptr_t end = (at + kReserve) & ~(kHugePage - 1);
-    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-    std::free(block);
-  }
-}
 
 }  // namespace
 
@@ -85,7 +68,7 @@ int main(int argc, char** argv) {
     else if (flag == "--rounds") rounds = std::atoi(value);
     else if (flag == "--out") out_dir = value;
   }
-  if (!plain_malloc) tune_memory_as_cli();
+  if (!plain_malloc) tune_memory_for_short_runs();
   std::vector<double> t_read, t_resample, t_write_resampled, t_reduce, t_write_reduced;
   std::size_t keys_in = 0, keys_resampled = 0, keys_reduced = 0;
   for (int r = 0; r < rounds; ++r) {

@@ -7,7 +7,7 @@ here, with the independent glTF sampler of tests/acceptance/gltf_reference.py, a
 original file at each of the original's key times and the midpoints between them; joints are
 matched by name (gltfpack may renumber nodes).
 
-    /usr/bin/python3 bench/resample_peers.py speed [--runs 5] [--stress DIR] [--thp]
+    /usr/bin/python3 bench/resample_peers.py speed [--runs 5] [--stress DIR] [--thp] [--grouped]
         whole-process wall time (median), peak RSS and error of
           skelpipe resample --fps 30 | gltfpack -af 30 -noq -kn -km -ke | gltf-transform resample
         on CMU_01_01 and the stress clip (100 joints, 60 s at 120 Hz, made by
@@ -154,7 +154,8 @@ def speed(args, tmp):
         subprocess.run(["/usr/bin/python3", GEN_STRESS, "--out", stress_dir, "--only", "stress"],
                        check=True, stdout=subprocess.DEVNULL)
     clips = [("CMU_01_01", os.path.join(CORPUS, "CMU_01_01", "CMU_01_01.glb")), ("stress", stress)]
-    print(f"## Speed: resample to 30 fps (whole process, median of {args.runs} runs, interleaved)")
+    print(f"## Speed: resample to 30 fps (whole process, median of {args.runs} runs, "
+          f"{'each tool back to back' if args.grouped else 'interleaved'})")
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores\n")
     print("Errors: world-space, every joint, against the original at the original's keys and "
           "midpoints (`between frames`) and at the 30 fps frames i/30 plus the clip's end "
@@ -165,17 +166,24 @@ def speed(args, tmp):
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     # "+THP": the same binary with glibc's malloc asked to use transparent huge pages
     # (GLIBC_TUNABLES=glibc.malloc.hugetlb=1): on VMs where a 4 KiB page fault is expensive, this
-    # shows how much of a run is spent faulting in fresh memory.
+    # shows how much of a run is spent faulting in fresh memory. skelpipe's CLI sets up its heap on
+    # huge pages itself (tune_memory_for_short_runs(), src/util/process_memory.cc), so for it the rows should match.
     tools = ["skelpipe", "gltfpack", "gltf-transform"] + (["skelpipe +THP", "gltfpack +THP"] if args.thp else [])
     for name, src in clips:
         outs = {t: os.path.join(tmp, f"{name}_{t.replace(' +', '_')}.glb") for t in tools}
         walls = {t: [] for t in tools}
         rss = {t: 0.0 for t in tools}
-        for _ in range(args.runs):  # interleaved, so that load changes hit every tool alike
-            for t in tools:
-                w, m, _ = timed(tool_commands(t, src, outs[t]), THP_ENV if t.endswith("+THP") else None)
-                walls[t].append(w)
-                rss[t] = max(rss[t], m)
+        # Interleaved, so that load changes hit every tool alike; with --grouped, each tool's runs
+        # back to back instead. The difference matters on VMs that hand free memory back to the
+        # host (virtio-balloon free page reporting, ~2 s after it is freed): memory a process
+        # touches first is then faulted in by the host too (~2 ms/MB here), and interleaved, each
+        # run of a fast tool starts after the slow ones have let that happen.
+        order = ([(t, r) for t in tools for r in range(args.runs)] if args.grouped
+                 else [(t, r) for r in range(args.runs) for t in tools])
+        for t, _ in order:
+            w, m, _ = timed(tool_commands(t, src, outs[t]), THP_ENV if t.endswith("+THP") else None)
+            walls[t].append(w)
+            rss[t] = max(rss[t], m)
         errors = {}
         for t in tools:
             key = t.replace(" +THP", "")
@@ -241,6 +249,8 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--thp", action="store_true",
                     help="also time skelpipe and gltfpack with malloc on transparent huge pages")
+    ap.add_argument("--grouped", action="store_true",
+                    help="run each tool's runs back to back instead of interleaving the tools")
     ap.add_argument("--stress", default=os.path.join(tempfile.gettempdir(), "bench-data"))
     args = ap.parse_args()
     for tool in (BIN, GLTFPACK, GLTF_TRANSFORM):

@@ -8,6 +8,7 @@
 #include <iterator>
 #include <limits>
 #include <optional>
+#include <span>
 #include <type_traits>
 
 namespace skelpipe::io {
@@ -75,19 +76,20 @@ struct ByteRange {
   std::uint64_t length = 0;
 };
 
-Result<ByteRange> view_range(const tinygltf::Model& model, int view_index, const std::string& what) {
+Result<ByteRange> view_range(const SourceDocument& doc, int view_index, const std::string& what) {
+  const tinygltf::Model& model = doc.model;
   if (view_index < 0 || static_cast<std::size_t>(view_index) >= model.bufferViews.size())
     return fail(what, ": bufferView ", view_index, " does not exist (", model.bufferViews.size(),
                 " bufferViews)");
   const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(view_index)];
-  if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size())
+  if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= doc.buffers.size())
     return fail("bufferViews[", view_index, "].buffer: buffer ", view.buffer, " does not exist");
-  const tinygltf::Buffer& buffer = model.buffers[static_cast<std::size_t>(view.buffer)];
+  const std::span<const unsigned char> buffer = doc.buffers[static_cast<std::size_t>(view.buffer)];
   std::uint64_t end = std::uint64_t{view.byteOffset} + view.byteLength;
-  if (view.byteOffset > buffer.data.size() || end > buffer.data.size())
+  if (view.byteOffset > buffer.size() || end > buffer.size())
     return fail("bufferViews[", view_index, "]: bytes [", view.byteOffset, ", ", end,
-                ") run past buffers[", view.buffer, "] (", buffer.data.size(), " bytes)");
-  return ByteRange{buffer.data.data() + view.byteOffset, view.byteLength};
+                ") run past buffers[", view.buffer, "] (", buffer.size(), " bytes)");
+  return ByteRange{buffer.data() + view.byteOffset, view.byteLength};
 }
 
 // Where `count` elements of an accessor (or of its sparse part) lie, after checking that every byte
@@ -100,12 +102,12 @@ struct ElementLayout {
   int columns = 1;
 };
 
-Result<ElementLayout> check_layout(const tinygltf::Model& model, int view_index,
+Result<ElementLayout> check_layout(const SourceDocument& doc, int view_index,
                                    std::uint64_t byte_offset, std::uint64_t count, int components,
                                    int columns, int component_type, const std::string& what) {
-  auto range = view_range(model, view_index, what);
+  auto range = view_range(doc, view_index, what);
   if (!range) return range.error();
-  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(view_index)];
+  const tinygltf::BufferView& view = doc.model.bufferViews[static_cast<std::size_t>(view_index)];
   const auto csize = static_cast<std::uint64_t>(component_size(component_type));
   ElementLayout layout;
   layout.columns = columns;
@@ -221,7 +223,8 @@ void append_elements(const ElementLayout& layout, std::uint64_t count, int compo
 
 }  // namespace
 
-Status check_accessor_bounds(const tinygltf::Model& model, int index) {
+Status check_accessor_bounds(const SourceDocument& doc, int index) {
+  const tinygltf::Model& model = doc.model;
   const std::string what = "accessors[" + std::to_string(index) + "]";
   const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
   const int components = components_of_type(a.type);
@@ -231,7 +234,7 @@ Status check_accessor_bounds(const tinygltf::Model& model, int index) {
   const int columns = a.type == TINYGLTF_TYPE_MAT2 ? 2 : a.type == TINYGLTF_TYPE_MAT3 ? 3
                       : a.type == TINYGLTF_TYPE_MAT4 ? 4 : 1;
   if (a.bufferView >= 0) {
-    auto layout = check_layout(model, a.bufferView, a.byteOffset, a.count, components, columns,
+    auto layout = check_layout(doc, a.bufferView, a.byteOffset, a.count, components, columns,
                                a.componentType, what);
     if (!layout) return layout.error();
   }
@@ -239,11 +242,11 @@ Status check_accessor_bounds(const tinygltf::Model& model, int index) {
     const auto n = static_cast<std::uint64_t>(a.sparse.count);
     if (component_size(a.sparse.indices.componentType) == 0)
       return fail(what, ".sparse.indices.componentType: unknown component type");
-    auto indices = check_layout(model, a.sparse.indices.bufferView,
+    auto indices = check_layout(doc, a.sparse.indices.bufferView,
                                 static_cast<std::uint64_t>(a.sparse.indices.byteOffset), n, 1, 1,
                                 a.sparse.indices.componentType, what + ".sparse.indices");
     if (!indices) return indices.error();
-    auto values = check_layout(model, a.sparse.values.bufferView,
+    auto values = check_layout(doc, a.sparse.values.bufferView,
                                static_cast<std::uint64_t>(a.sparse.values.byteOffset), n, components,
                                columns, a.componentType, what + ".sparse.values");
     if (!values) return values.error();
@@ -251,8 +254,9 @@ Status check_accessor_bounds(const tinygltf::Model& model, int index) {
   return Status::ok();
 }
 
-Status read_accessor(const tinygltf::Model& model, int index, const std::string& where,
+Status read_accessor(const SourceDocument& doc, int index, const std::string& where,
                      DecodedAccessor& out) {
+  const tinygltf::Model& model = doc.model;
   out.values.clear();
   if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size())
     return fail(where, ": accessor ", index, " does not exist (", model.accessors.size(),
@@ -280,13 +284,13 @@ Status read_accessor(const tinygltf::Model& model, int index, const std::string&
   const auto ncomp = static_cast<std::uint64_t>(out.components);
   std::optional<ElementLayout> dense;
   if (a.bufferView >= 0) {
-    auto layout = check_layout(model, a.bufferView, a.byteOffset, elements, out.components, columns,
+    auto layout = check_layout(doc, a.bufferView, a.byteOffset, elements, out.components, columns,
                                a.componentType, what);
     if (!layout) return layout.error();
     dense = *layout;
   } else {
     std::uint64_t total_bytes = 0;
-    for (const tinygltf::Buffer& b : model.buffers) total_bytes += b.data.size();
+    for (std::span<const unsigned char> b : doc.buffers) total_bytes += b.size();
     if (elements > std::max<std::uint64_t>(total_bytes, 1u << 16))
       return fail(what, ": count ", a.count, " is larger than the file's data can describe");
   }
@@ -307,11 +311,11 @@ Status read_accessor(const tinygltf::Model& model, int index, const std::string&
         itype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
         itype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
       return fail(sp, ".indices.componentType: ", itype, " is not an unsigned integer type");
-    auto index_layout = check_layout(model, a.sparse.indices.bufferView,
+    auto index_layout = check_layout(doc, a.sparse.indices.bufferView,
                                      static_cast<std::uint64_t>(a.sparse.indices.byteOffset), n, 1,
                                      1, itype, sp + ".indices");
     if (!index_layout) return index_layout.error();
-    auto value_layout = check_layout(model, a.sparse.values.bufferView,
+    auto value_layout = check_layout(doc, a.sparse.values.bufferView,
                                      static_cast<std::uint64_t>(a.sparse.values.byteOffset), n,
                                      out.components, columns, a.componentType, sp + ".values");
     if (!value_layout) return value_layout.error();
@@ -334,10 +338,10 @@ Status read_accessor(const tinygltf::Model& model, int index, const std::string&
   return Status::ok();
 }
 
-Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
+Result<DecodedAccessor> read_accessor(const SourceDocument& doc, int index,
                                       const std::string& where) {
   DecodedAccessor out;
-  if (Status s = read_accessor(model, index, where, out); !s) return s.error();
+  if (Status s = read_accessor(doc, index, where, out); !s) return s.error();
   return out;
 }
 

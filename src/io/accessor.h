@@ -7,6 +7,7 @@
 
 #include <tiny_gltf.h>
 
+#include "io/source_document.h"
 #include "skelpipe/error.h"
 
 namespace skelpipe::io {
@@ -26,16 +27,16 @@ struct DecodedAccessor {
 // byte range against its bufferView and buffer before touching it, so a lying file costs no more
 // memory than its real size. `where` names the referring property for messages
 // ("animations[0].samplers[3].output").
-Result<DecodedAccessor> read_accessor(const tinygltf::Model& model, int index,
+Result<DecodedAccessor> read_accessor(const SourceDocument& doc, int index,
                                       const std::string& where);
 // The same into `out`, whose `values` keep their capacity: a caller decoding many accessors in
 // turn allocates (and first-touches) its buffer once. On error `out` holds nothing useful.
-Status read_accessor(const tinygltf::Model& model, int index, const std::string& where,
+Status read_accessor(const SourceDocument& doc, int index, const std::string& where,
                      DecodedAccessor& out);
 
 // Checks that every byte accessors[index] refers to (dense and sparse parts) lies inside its
 // bufferViews and buffers, without decoding anything.
-Status check_accessor_bounds(const tinygltf::Model& model, int index);
+Status check_accessor_bounds(const SourceDocument& doc, int index);
 
 // Element counts for a TINYGLTF_TYPE_*; 0 for an unknown type.
 int components_of_type(int type);

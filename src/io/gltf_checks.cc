@@ -224,7 +224,7 @@ class CheckPass {
   // is an accessor the schema checks let through (a normalized FLOAT, say), reported as such
   // rather than left for the reader.
   bool decode(int index, const std::string& where, DecodedAccessor& out) {
-    if (Status s = read_accessor(model_, index, where, out); !s) {
+    if (Status s = read_accessor(doc_, index, where, out); !s) {
       report("GLTF_INVALID", where, s.error().message());
       return false;
     }

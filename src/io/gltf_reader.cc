@@ -114,54 +114,61 @@ constexpr std::uint32_t kChunkJson = 0x4E4F534A;     // "JSON"
 constexpr std::uint32_t kChunkBin = 0x004E4942;      // "BIN\0"
 constexpr double kMinQuatNorm = 1e-9;                 // below this a quaternion has no direction
 
-// The input file's bytes, read into uninitialised memory (a zero-filled vector would cost one
-// more pass) that is advised for transparent huge pages. On this project's VMs a 4 KiB page fault
-// costs ~12 us, so reading the 20 MB stress clip into fresh 4 KiB pages took 95 ms; a mapping of
-// the file is no better, since copying out of it (tinygltf copies the BIN chunk) runs at 1.5 GB/s
-// there, against 2 ms for read() into huge pages. The buffer lives only until tinygltf has copied
-// the buffers out of it (open_document); the memory goes back to the allocator for the decoder.
+// The input file's bytes, mapped read-only and populated up front (MAP_POPULATE: one call maps
+// every page, none faults in later). The mapping shares the page cache, so reading touches no
+// fresh memory: on this project's VMs fresh memory is the cost of a run (a 4 KiB page fault costs
+// ~12 us, and memory the host has reclaimed costs ~1.5 ms/MB even on huge pages), and the 20 MB
+// stress clip used to be read into 20 MB of new memory, then copied by tinygltf into 20 MB more.
+// Now the GLB BIN chunk is decoded straight from the mapping (SourceDocument::buffers), which
+// lives as long as the document. Where a file cannot be mapped (a pipe, a special file system),
+// its bytes are read into memory instead. As with any mapped input (compilers map their sources),
+// a file truncated by another process while skelpipe reads it would end the run with SIGBUS.
 class FileBytes {
  public:
-  static Result<FileBytes> open(const std::filesystem::path& path, std::uint64_t size) {
-    FileBytes bytes;
+  static Result<std::shared_ptr<FileBytes>> open(const std::filesystem::path& path,
+                                                 std::uint64_t size) {
+    auto bytes = std::shared_ptr<FileBytes>(new FileBytes);
     if (size == 0) return bytes;
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) return fail("cannot open for reading");
-    bytes.data_.reset(new unsigned char[size]);  // default-initialised: not zeroed
-    bytes.size_ = size;
-    advise_huge_pages(bytes.data_.get(), size);
+    void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (map != MAP_FAILED) {
+      ::close(fd);
+      bytes->mapped_ = true;
+      bytes->data_ = static_cast<const unsigned char*>(map);
+      bytes->size_ = size;
+      return bytes;
+    }
+    bytes->heap_.reset(new unsigned char[size]);  // default-initialised: not zeroed
     std::size_t done = 0;
     while (done < size) {
-      const ssize_t n = ::pread(fd, bytes.data_.get() + done, size - done, static_cast<off_t>(done));
+      const ssize_t n =
+          ::pread(fd, bytes->heap_.get() + done, size - done, static_cast<off_t>(done));
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) break;
       done += static_cast<std::size_t>(n);
     }
     ::close(fd);
     if (done != size) return fail("read error");
+    bytes->data_ = bytes->heap_.get();
+    bytes->size_ = size;
     return bytes;
   }
-
-  const unsigned char* data() const { return data_.get(); }
-  std::size_t size() const { return size_; }
-  void release() {
-    data_.reset();
-    size_ = 0;
+  ~FileBytes() {
+    if (mapped_) ::munmap(const_cast<unsigned char*>(data_), size_);
   }
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+
+  const unsigned char* data() const { return data_; }
+  std::size_t size() const { return size_; }
 
  private:
-  // Asks for huge pages on the 2 MiB-aligned part of [p, p + size) before anything touches it.
-  // Harmless where the kernel has no transparent huge pages, or the allocator's heap is advised
-  // already (the CLI's is: cli/main.cc).
-  static void advise_huge_pages(unsigned char* p, std::size_t size) {
-    constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-    const auto at = reinterpret_cast<std::uintptr_t>(p);
-    const std::uintptr_t begin = (at + kHuge - 1) & ~(kHuge - 1), end = (at + size) & ~(kHuge - 1);
-    if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-  }
-
-  std::unique_ptr<unsigned char[]> data_;
+  FileBytes() = default;
+  const unsigned char* data_ = nullptr;
   std::size_t size_ = 0;
+  bool mapped_ = false;
+  std::unique_ptr<unsigned char[]> heap_;  // when the file could not be mapped
 };
 
 std::uint32_t read_u32(const FileBytes& bytes, std::size_t at) {
@@ -170,7 +177,7 @@ std::uint32_t read_u32(const FileBytes& bytes, std::size_t at) {
   return v;  // glTF is little-endian, as is every machine skelpipe targets
 }
 
-Result<FileBytes> read_file_bytes(const std::filesystem::path& path) {
+Result<std::shared_ptr<FileBytes>> read_file_bytes(const std::filesystem::path& path) {
   std::error_code ec;
   auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) return fail("no such file");
@@ -185,6 +192,7 @@ struct Container {
   bool binary = false;
   std::string_view json_text;
   std::uint64_t bin_size = 0;  // GLB BIN chunk length, 0 when there is none
+  const unsigned char* bin = nullptr;  // the BIN chunk's first byte, in the file's bytes
   bool has_bin = false;
 };
 
@@ -214,6 +222,7 @@ Result<Container> parse_container(const FileBytes& bytes) {
                       length, " bytes, truncated)");
         c.has_bin = true;
         c.bin_size = bin_length;
+        c.bin = bytes.data() + next + 8;
       }
     }
     return c;
@@ -414,19 +423,66 @@ std::string trim(std::string s) {
   return s;
 }
 
-Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c,
-                                   const std::filesystem::path& base_dir,
+// True when buffers[0] is the GLB-stored buffer (no uri), which is then read in place.
+bool bin_chunk_is_buffer0(const json& doc, const Container& c) {
+  if (!c.binary || !c.has_bin) return false;
+  auto buffers = doc.find("buffers");
+  return buffers != doc.end() && buffers->is_array() && !buffers->empty() &&
+         (*buffers)[0].is_object() && !(*buffers)[0].contains("uri");
+}
+
+void append_u32(std::string& out, std::uint32_t v) {
+  char b[4];
+  std::memcpy(b, &v, 4);  // little-endian, as GLB
+  out.append(b, 4);
+}
+
+// tinygltf copies a GLB's BIN chunk into its own buffer (a zero-fill, then a memcpy: two passes
+// over as much fresh memory as the file). It is handed a stand-in instead: the same JSON with
+// buffers[0] 4 bytes long, and a 4-byte BIN chunk; the reader decodes the real chunk in place.
+// `doc` is the parsed JSON (checked: buffers[0] fits in the chunk); it is changed only for the
+// moment of writing the stand-in's JSON.
+std::string stand_in_glb(json& doc) {
+  json& length = doc["buffers"][0]["byteLength"];
+  json declared = std::exchange(length, 4);
+  // The parser accepted only valid UTF-8, so `replace` never replaces anything here.
+  std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
+  length = std::move(declared);
+  text.append((4 - text.size() % 4) % 4, ' ');
+  std::string glb;
+  glb.reserve(12 + 8 + text.size() + 8 + 4);
+  append_u32(glb, kGlbMagic);
+  append_u32(glb, 2);
+  append_u32(glb, static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + 4));
+  append_u32(glb, static_cast<std::uint32_t>(text.size()));
+  append_u32(glb, kChunkJson);
+  glb += text;
+  append_u32(glb, 4);
+  append_u32(glb, kChunkBin);
+  append_u32(glb, 0);
+  return glb;
+}
+
+Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c, json& doc,
+                                   bool bin_in_place, const std::filesystem::path& base_dir,
                                    std::vector<std::string>& warnings) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_undecoded, nullptr);
   tinygltf::Model model;
   std::string err, warn;
-  bool ok = c.binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
-                                                    static_cast<unsigned>(bytes.size()),
-                                                    base_dir.string())
-                     : loader.LoadASCIIFromString(&model, &err, &warn, c.json_text.data(),
-                                                  static_cast<unsigned>(c.json_text.size()),
-                                                  base_dir.string());
+  bool ok = false;
+  if (bin_in_place) {
+    const std::string glb = stand_in_glb(doc);
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
+                                     reinterpret_cast<const unsigned char*>(glb.data()),
+                                     static_cast<unsigned>(glb.size()), base_dir.string());
+  } else if (c.binary) {
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
+                                     static_cast<unsigned>(bytes.size()), base_dir.string());
+  } else {
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, c.json_text.data(),
+                                    static_cast<unsigned>(c.json_text.size()), base_dir.string());
+  }
   if (!warn.empty()) warnings.push_back("tinygltf: " + trim(warn));
   if (!ok) return fail(trim(err.empty() ? std::string("could not be parsed as glTF") : err));
   return model;
@@ -526,7 +582,8 @@ Status read_nodes(const tinygltf::Model& model, Scene& scene, std::vector<std::s
   return Status::ok();
 }
 
-Status read_skins(const tinygltf::Model& model, Scene& scene) {
+Status read_skins(const SourceDocument& source, Scene& scene) {
+  const tinygltf::Model& model = source.model;
   for (std::size_t i = 0; i < model.skins.size(); ++i) {
     const tinygltf::Skin& src = model.skins[i];
     const std::string at = index_path("skins", i);
@@ -545,7 +602,7 @@ Status read_skins(const tinygltf::Model& model, Scene& scene) {
     }
     skin.inverse_bind_matrices.assign(skin.joints.size(), Mat4(1.0));
     if (src.inverseBindMatrices >= 0) {
-      auto ibm = read_accessor(model, src.inverseBindMatrices, at + ".inverseBindMatrices");
+      auto ibm = read_accessor(source, src.inverseBindMatrices, at + ".inverseBindMatrices");
       if (!ibm) return ibm.error();
       if (ibm->components != 16 || ibm->component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
         return fail(at, ".inverseBindMatrices: expected MAT4 FLOAT");
@@ -595,11 +652,11 @@ Result<int> index_field(const json& obj, const char* key, const std::string& at)
 }
 
 // Key times decoded and checked once per input accessor: samplers commonly share one (all 200 of
-// the stress clip's do), and decoding it again for each was most of their reading. Each sampler
-// still gets its own copy, as the model wants, except the last one to use it, which takes the
-// decoded vector itself (so an input used once is never copied). The hash is the fingerprint's.
+// the stress clip's do), and decoding it again for each was most of their reading. The samplers
+// that name one input share its KeyTimes; the cache lets go of them when the last of those
+// samplers is read. The hash is the fingerprint's.
 struct DecodedTimes {
-  std::vector<double> times;
+  KeyTimes times;
   std::uint64_t hash = 0;
   bool decoded = false;
   std::size_t uses_left = 0;  // samplers in the JSON that name this input and are not read yet
@@ -652,7 +709,7 @@ std::size_t first_non_finite(std::span<const double> values) {
 
 // Reads samplers[index] as the sampler of a `path` channel on `target`; `values_hash` receives
 // the hash of its values (for the fingerprint) and `times_hash` that of its key times.
-Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, Path path,
+Result<Sampler> read_sampler(const SourceDocument& source, const json& sampler, Path path,
                              const Node& target, const std::string& at, TimesCache& times_cache,
                              std::uint64_t& times_hash, std::uint64_t& values_hash,
                              std::vector<std::string>& warnings) {
@@ -670,7 +727,7 @@ Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, 
 
   const auto input_slot = static_cast<std::size_t>(*input_index);
   if (input_slot >= times_cache.size() || !times_cache[input_slot].decoded) {
-    auto input = read_accessor(model, *input_index, at + ".input");
+    auto input = read_accessor(source, *input_index, at + ".input");
     if (!input) return input.error();
     if (input->components != 1 || input->component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
       return fail(at, ".input (accessors[", *input_index, "]): key times must be SCALAR FLOAT");
@@ -689,17 +746,16 @@ Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, 
     decoded.decoded = true;
   }
   DecodedTimes& cached = times_cache[input_slot];
+  s.times = cached.times;
   if (cached.uses_left > 0) --cached.uses_left;
-  if (cached.uses_left == 0) {  // the last user takes the vector (another would decode it again)
-    s.times = std::move(cached.times);
+  if (cached.uses_left == 0) {  // a later user (an overcount) decodes the times again
+    cached.times = KeyTimes();
     cached.decoded = false;
-  } else {
-    s.times = cached.times;
   }
   times_hash = cached.hash;
 
   const std::string out_at = at + ".output (accessors[" + std::to_string(*output_index) + "])";
-  auto output = read_accessor(model, *output_index, at + ".output");
+  auto output = read_accessor(source, *output_index, at + ".output");
   if (!output) return output.error();
   const int expected_type_components = path == Path::weights ? 1 : s.components;
   if (output->components != expected_type_components)
@@ -741,12 +797,12 @@ Result<Sampler> read_sampler(const tinygltf::Model& model, const json& sampler, 
   return s;
 }
 
-Status read_animations(const json& doc, const tinygltf::Model& model, Scene& scene,
+Status read_animations(const json& doc, const SourceDocument& source, Scene& scene,
                        std::vector<AnimationOrigin>& origins, std::vector<std::string>& warnings) {
   auto it = doc.find("animations");
   if (it == doc.end()) return Status::ok();
   if (!it->is_array()) return fail("animations: not an array");
-  TimesCache times_cache = times_cache_for(*it, model.accessors.size());  // across animations too
+  TimesCache times_cache = times_cache_for(*it, source.model.accessors.size());  // across animations too
   for (std::size_t ai = 0; ai < it->size(); ++ai) {
     const json& src = (*it)[ai];
     const std::string at = index_path("animations", ai);
@@ -791,7 +847,7 @@ Status read_animations(const json& doc, const tinygltf::Model& model, Scene& sce
       const std::string sat = at + ".samplers[" + std::to_string(*sampler) + "]";
       if (ms < 0) {
         std::uint64_t times_hash = 0, values_hash = 0;
-        auto s = read_sampler(model, samplers[static_cast<std::size_t>(*sampler)], *path,
+        auto s = read_sampler(source, samplers[static_cast<std::size_t>(*sampler)], *path,
                               target_node, sat, times_cache, times_hash, values_hash, warnings);
         if (!s) return s.error();
         ms = static_cast<int>(anim.samplers.size());
@@ -834,7 +890,7 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
                                                       std::vector<std::string>& warnings) {
   auto bytes = read_file_bytes(path);
   if (!bytes) return bytes.error().with_code("FILE_UNREADABLE");
-  auto container = parse_container(*bytes);
+  auto container = parse_container(**bytes);
   if (!container) return container.error().with_code("GLB_INVALID");
   auto doc = parse_json(container->json_text);
   if (!doc) return doc.error().with_code("JSON_INVALID");
@@ -847,13 +903,23 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   auto source = std::make_shared<SourceDocument>();
   source->path = path;
   source->binary = container->binary;
-  auto model = load_model(*bytes, *container, base_dir, warnings);
+  const bool bin_in_place = bin_chunk_is_buffer0(*doc, *container);
+  auto model = load_model(**bytes, *container, *doc, bin_in_place, base_dir, warnings);
   if (!model) return model.error().with_code("GLTF_INVALID");
   source->model = std::move(*model);
-  bytes->release();
   source->json = std::move(*doc);
+  source->buffers.reserve(source->model.buffers.size());
+  for (const tinygltf::Buffer& b : source->model.buffers)
+    source->buffers.emplace_back(b.data.data(), b.data.size());
+  if (bin_in_place && !source->buffers.empty()) {
+    // check_buffers() made sure that the declared length fits in the chunk.
+    const auto declared = source->json["buffers"][0]["byteLength"].get<std::uint64_t>();
+    source->buffers[0] = std::span<const unsigned char>(container->bin, declared);
+    source->model.buffers[0].data.clear();  // the stand-in's 4 bytes: nothing to read there
+    source->file = std::move(*bytes);
+  }
   for (std::size_t i = 0; i < source->model.accessors.size(); ++i)
-    if (Status s = check_accessor_bounds(source->model, static_cast<int>(i)); !s)
+    if (Status s = check_accessor_bounds(*source, static_cast<int>(i)); !s)
       return s.error().with_code("GLTF_INVALID");
   return source;
 }
@@ -863,8 +929,8 @@ Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<st
   asset.path = source->path;
   asset.warnings = std::move(warnings);
   if (Status s = read_nodes(source->model, asset.scene, asset.warnings); !s) return s.error();
-  if (Status s = read_skins(source->model, asset.scene); !s) return s.error();
-  if (Status s = read_animations(source->json, source->model, asset.scene, source->animations,
+  if (Status s = read_skins(*source, asset.scene); !s) return s.error();
+  if (Status s = read_animations(source->json, *source, asset.scene, source->animations,
                                  asset.warnings); !s)
     return s.error();
   source->nodes = asset.scene.nodes;

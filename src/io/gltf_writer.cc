@@ -507,10 +507,10 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
     auto b = v.value("buffer", std::int64_t{-1});
     auto offset = v.value("byteOffset", std::uint64_t{0});
     auto length = v.value("byteLength", std::uint64_t{0});
-    if (!source || b < 0 || static_cast<std::size_t>(b) >= source->model.buffers.size() ||
-        offset + length > source->model.buffers[static_cast<std::size_t>(b)].data.size())
+    if (!source || b < 0 || static_cast<std::size_t>(b) >= source->buffers.size() ||
+        offset + length > source->buffers[static_cast<std::size_t>(b)].size())
       return fail(out_name, ": a bufferView refers to data that was not read");
-    const auto& data_bytes = source->model.buffers[static_cast<std::size_t>(b)].data;
+    const std::span<const unsigned char> data_bytes = source->buffers[static_cast<std::size_t>(b)];
     v["buffer"] = 0;
     v["byteOffset"] = bin.add_copy(data_bytes.data() + offset, length);
   }

@@ -33,7 +33,11 @@ class SourceDocument {
   std::filesystem::path path;
   bool binary = false;   // read from .glb
   nlohmann::json json;   // the glTF JSON exactly as in the file
-  tinygltf::Model model; // typed view of the same JSON; owns the resolved buffer bytes
+  tinygltf::Model model; // typed view of the same JSON; owns the bytes of buffers given by a URI
+  // The bytes of buffers[i], wherever they live: a GLB's BIN chunk is read in place from `file`
+  // (tinygltf is not handed it to copy), a data: or external buffer from model.buffers[i].
+  std::vector<std::span<const unsigned char>> buffers;
+  std::shared_ptr<const void> file;  // keeps the file's bytes that `buffers` may point into
   std::vector<AnimationOrigin> animations;  // one per source animation
   std::vector<Node> nodes;                  // the nodes as read: a scene node that differs is patched
   std::vector<Skin> skins;                  // the skins as read, likewise

@@ -28,12 +28,12 @@ std::vector<NodeId> moved_nodes(const Scene& scene, const Animation& animation) 
 std::vector<double> keys_and_midpoints(const Animation& animation) {
   // Samplers of one clip usually share their key times (one input accessor, read once per
   // sampler): merge the distinct lists only, instead of sorting every key of every sampler.
-  std::vector<const std::vector<double>*> distinct;
+  std::vector<const KeyTimes*> distinct;
   std::size_t total = 0;
   for (const Sampler& s : animation.samplers) {
     if (s.times.empty()) continue;
     bool seen = false;
-    for (const std::vector<double>* d : distinct)
+    for (const KeyTimes* d : distinct)
       if (d->size() == s.times.size() && d->front() == s.times.front() &&
           d->back() == s.times.back() && *d == s.times) {
         seen = true;
@@ -46,7 +46,7 @@ std::vector<double> keys_and_midpoints(const Animation& animation) {
   }
   std::vector<double> keys;
   keys.reserve(total);
-  for (const std::vector<double>* d : distinct) keys.insert(keys.end(), d->begin(), d->end());
+  for (const KeyTimes* d : distinct) keys.insert(keys.end(), d->begin(), d->end());
   if (distinct.size() > 1) {
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());

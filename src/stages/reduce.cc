@@ -165,12 +165,13 @@ void decimate(Track& t, double max_gap_s) {
 void write_sampler(const Track& t, Sampler& s) {
   s.interpolation = t.step ? Interpolation::step : Interpolation::linear;
   s.components = static_cast<int>(t.comps);
-  s.times.resize(t.kept.size());
+  std::vector<double> times(t.kept.size());
   s.values.resize(t.kept.size() * t.comps);
   for (std::size_t i = 0; i < t.kept.size(); ++i) {
-    s.times[i] = t.times[t.kept[i]];
+    times[i] = t.times[t.kept[i]];
     std::copy_n(t.value(t.kept[i]), t.comps, s.values.data() + i * t.comps);
   }
+  s.times = std::move(times);
   if (t.dropped) std::copy(t.rest.begin(), t.rest.end(), s.values.begin());
 }
 

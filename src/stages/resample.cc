@@ -115,7 +115,7 @@ namespace {
 // resample_clip(), optionally consuming the clip: with `consume` (the clip itself, which the
 // caller replaces by the result), each input sampler is freed as soon as its output exists, so
 // that the output is built in the memory the input gives back instead of fresh memory. On the
-// 1.4M-key stress clip that is 13 MB less to page-fault in, the input (52 MB) being freed a
+// 1.4M-key stress clip that is 13 MB less to page-fault in, the input (40 MB) being freed a
 // sampler at a time. Nothing is consumed before the last possible error.
 Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
                                 const ResampleOptions& options, Animation* consume) {
@@ -144,6 +144,7 @@ Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
 
   const std::size_t count = times->size();
   const double first = times->front(), last = times->back();
+  const KeyTimes grid(std::move(*times));  // one array for every resampled sampler
   for (std::size_t k = 0; k < clip.samplers.size(); ++k) {
     const Sampler& in = clip.samplers[k];
     if (!wanted[k] || in.key_count() <= 1) {
@@ -151,7 +152,7 @@ Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
       // range leaves its key outside, the key moves inside, so the clip's range is the output's.
       out.samplers[k] = consume ? std::move(consume->samplers[k]) : in;
       if (wanted[k] && out.samplers[k].key_count() == 1)
-        out.samplers[k].times[0] = std::clamp(out.samplers[k].times[0], first, last);
+        out.samplers[k].times.set(0, std::clamp(out.samplers[k].times[0], first, last));
       ++result.samplers_kept;
       continue;
     }
@@ -162,7 +163,7 @@ Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
                               in.interpolation == Interpolation::step
                           ? Interpolation::step
                           : Interpolation::linear;
-    s.times = *times;
+    s.times = grid;
     const auto c = static_cast<std::size_t>(in.components);
     s.values.resize(count * c);
     std::size_t hint = 0;

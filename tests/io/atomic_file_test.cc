@@ -11,17 +11,14 @@
 
 #include <stdlib.h>
 
+#include "support/file_bytes.h"
 #include "support/temp_dir.h"
 
 namespace skelpipe::io {
 namespace {
 
 using skelpipe::testing::TempDir;
-
-std::string file_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using skelpipe::testing::file_bytes;
 
 std::span<const char> span_of(const std::string& s) { return {s.data(), s.size()}; }
 

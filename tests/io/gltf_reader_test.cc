@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -15,11 +16,21 @@
 #include "io/accessor.h"
 #include "io/source_document.h"
 #include "skelpipe/sample/pose.h"
+#include "support/file_bytes.h"
 
 namespace skelpipe::io {
 namespace {
 
 const std::filesystem::path kFixtures = SKELPIPE_FIXTURES_DIR;
+const std::filesystem::path kCorpus = SKELPIPE_CORPUS_DIR;
+
+using skelpipe::testing::file_bytes;
+
+std::uint32_t read_u32(const std::string& bytes, std::size_t at) {
+  std::uint32_t v = 0;
+  std::memcpy(&v, bytes.data() + at, 4);
+  return v;
+}
 
 Asset load(const std::string& name) {
   auto asset = read_gltf(kFixtures / name);
@@ -73,7 +84,7 @@ bool same_up_to_sign(std::span<const double> got, const std::vector<double>& wan
 }
 
 DecodedAccessor accessor(const Asset& asset, int index) {
-  auto decoded = read_accessor(asset.source->model, index, "test");
+  auto decoded = read_accessor(*asset.source, index, "test");
   if (!decoded) {
     ADD_FAILURE() << decoded.error().message();
     return {};
@@ -105,6 +116,34 @@ TEST(GltfReader, ReadsEveryFixtureWithoutPassThroughChannels) {
     EXPECT_EQ(passthrough_channel_count(asset, 0), 0);
     EXPECT_EQ(asset.scene.skins.size(), 1u);
   }
+}
+
+TEST(GltfReader, SamplersOfOneInputAccessorShareTheirKeyTimes) {
+  Asset arm = load("two_bone_arm.gltf");  // four samplers, one input accessor
+  const Animation& a = arm.scene.animations.at(0);
+  ASSERT_EQ(a.samplers.size(), 4u);
+  for (const Sampler& s : a.samplers) EXPECT_TRUE(s.times.shares_with(a.samplers[0].times));
+  Asset step = load("step.gltf");  // channels with their own inputs
+  const Animation& b = step.scene.animations.at(0);
+  ASSERT_GE(b.samplers.size(), 2u);
+  EXPECT_FALSE(b.samplers[0].times.shares_with(b.samplers[1].times));
+}
+
+TEST(GltfReader, ReadsAGlbBinChunkInPlace) {
+  // tinygltf is not given the BIN chunk to copy: the document's buffer 0 lies in the file's bytes,
+  // and decodes to what a copy of the file decodes to.
+  auto asset = read_gltf(kCorpus / "CMU_01_01" / "CMU_01_01.glb");
+  ASSERT_TRUE(asset) << asset.error().message();
+  const SourceDocument& doc = *asset->source;
+  ASSERT_EQ(doc.buffers.size(), 1u);
+  EXPECT_TRUE(doc.model.buffers.at(0).data.empty());
+  ASSERT_NE(doc.file, nullptr);
+  const std::string bytes = file_bytes(kCorpus / "CMU_01_01" / "CMU_01_01.glb");
+  const std::size_t chunk = 20 + ((read_u32(bytes, 12) + 3u) & ~3u) + 8;
+  ASSERT_EQ(doc.json["buffers"][0]["byteLength"].get<std::size_t>(), doc.buffers[0].size());
+  ASSERT_LE(chunk + doc.buffers[0].size(), bytes.size());
+  EXPECT_TRUE(std::equal(doc.buffers[0].begin(), doc.buffers[0].end(),
+                         reinterpret_cast<const unsigned char*>(bytes.data()) + chunk));
 }
 
 TEST(GltfReader, InverseBindMatricesInvertTheRestWorldTransforms) {
@@ -305,7 +344,7 @@ std::vector<Int> raw_components(const Asset& asset, int index) {
   const tinygltf::Accessor& a = m.accessors[static_cast<std::size_t>(index)];
   const tinygltf::BufferView& v = m.bufferViews[static_cast<std::size_t>(a.bufferView)];
   const unsigned char* p =
-      m.buffers[static_cast<std::size_t>(v.buffer)].data.data() + v.byteOffset + a.byteOffset;
+      asset.source->buffers[static_cast<std::size_t>(v.buffer)].data() + v.byteOffset + a.byteOffset;
   std::vector<Int> out(a.count * 4);
   std::memcpy(out.data(), p, out.size() * sizeof(Int));
   return out;
@@ -531,7 +570,7 @@ TEST(ReadAccessor, IntoAReusedBufferDecodesWhatAFreshDecodeDoes) {
     for (int i = static_cast<int>(model.accessors.size()) - 1; i >= 0; --i) {
       SCOPED_TRACE("accessors[" + std::to_string(i) + "]");
       DecodedAccessor fresh = accessor(asset, i);
-      ASSERT_TRUE(read_accessor(model, i, "test", reused));
+      ASSERT_TRUE(read_accessor(*asset.source, i, "test", reused));
       EXPECT_EQ(reused.values, fresh.values);
       EXPECT_EQ(reused.count, fresh.count);
       EXPECT_EQ(reused.components, fresh.components);
@@ -539,7 +578,7 @@ TEST(ReadAccessor, IntoAReusedBufferDecodesWhatAFreshDecodeDoes) {
       EXPECT_EQ(reused.normalized, fresh.normalized);
       EXPECT_EQ(reused.sparse, fresh.sparse);
     }
-    EXPECT_FALSE(read_accessor(model, static_cast<int>(model.accessors.size()), "test", reused));
+    EXPECT_FALSE(read_accessor(*asset.source, static_cast<int>(model.accessors.size()), "test", reused));
   }
 }
 

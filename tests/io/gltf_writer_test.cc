@@ -27,6 +27,7 @@
 #include "skelpipe/math/transform.h"
 #include "support/scene_builder.h"
 
+#include "support/file_bytes.h"
 #include "support/temp_dir.h"
 
 namespace skelpipe::io {
@@ -41,11 +42,7 @@ const std::vector<std::string> kFixtureNames = {
     "cubic_spline.gltf", "no_skeleton.gltf", "step.gltf"};
 
 using skelpipe::testing::TempDir;
-
-std::string file_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using skelpipe::testing::file_bytes;
 
 // The JSON of a written .gltf, or of a .glb's JSON chunk.
 json output_json(const std::filesystem::path& path) {
@@ -211,8 +208,8 @@ TEST(GltfWriter, KeepsMeshDataDecodable) {
     const auto& after = back.source->model.accessors;
     ASSERT_EQ(before.size(), after.size());
     for (std::size_t i = 0; i < before.size(); ++i) {
-      auto a = read_accessor(asset.source->model, static_cast<int>(i), "before");
-      auto b = read_accessor(back.source->model, static_cast<int>(i), "after");
+      auto a = read_accessor(*asset.source, static_cast<int>(i), "before");
+      auto b = read_accessor(*back.source, static_cast<int>(i), "after");
       ASSERT_TRUE(a && b) << "accessor " << i;
       EXPECT_EQ(a->values, b->values) << "accessor " << i << " \"" << before[i].name << "\"";
       EXPECT_EQ(before[i].name, after[i].name);
@@ -366,14 +363,14 @@ TEST(GltfWriter, DropsAccessorsAndViewsNoLongerReferenced) {
     for (const json& p : mesh["primitives"])
       for (const auto& [attribute, index] : p["attributes"].items()) {
         ASSERT_LT(index.get<std::size_t>(), r.doc["accessors"].size()) << attribute;
-        auto after = read_accessor(r.back.source->model, index.get<int>(), attribute);
+        auto after = read_accessor(*r.back.source, index.get<int>(), attribute);
         int before_index = -1;
         for (std::size_t i = 0; i < r.original.source->model.accessors.size(); ++i)
           if (r.original.source->model.accessors[i].name ==
               r.doc["accessors"][index.get<std::size_t>()]["name"])
             before_index = static_cast<int>(i);
         ASSERT_GE(before_index, 0) << attribute;
-        auto before = read_accessor(r.original.source->model, before_index, attribute);
+        auto before = read_accessor(*r.original.source, before_index, attribute);
         ASSERT_TRUE(before && after);
         EXPECT_EQ(before->values, after->values) << attribute;
       }
@@ -517,7 +514,7 @@ TEST(GltfWriter, RewritesOneAnimationAndKeepsTheOthersVerbatim) {
   ASSERT_EQ(doc["images"].size(), 1u);
   const std::size_t view = doc["images"][0]["bufferView"].get<std::size_t>();
   ASSERT_LT(view, doc["bufferViews"].size());
-  const auto& image_bytes = back.source->model.buffers.at(0).data;
+  const std::span<const unsigned char> image_bytes = back.source->buffers.at(0);
   const std::size_t offset = doc["bufferViews"][view].value("byteOffset", std::size_t{0});
   ASSERT_GE(image_bytes.size(), offset + 8);
   EXPECT_EQ(std::string(image_bytes.begin() + static_cast<std::ptrdiff_t>(offset) + 1,
@@ -544,8 +541,8 @@ TEST(GltfWriter, DropsTheSparseViewsOfARewrittenAnimationAndKeepsTheMorphTargets
                           asset.scene.animations[0].samplers[k], "sampler " + std::to_string(k));
   // The morph target "bulge" (sparse, no bufferView) decodes as before.
   const int bulge = doc["meshes"][0]["primitives"][0]["targets"][0]["POSITION"].get<int>();
-  auto before = read_accessor(asset.source->model, 1, "bulge");
-  auto after = read_accessor(back.source->model, bulge, "bulge");
+  auto before = read_accessor(*asset.source, 1, "bulge");
+  auto after = read_accessor(*back.source, bulge, "bulge");
   ASSERT_TRUE(before && after);
   EXPECT_TRUE(after->sparse);
   EXPECT_EQ(before->values, after->values);
@@ -569,7 +566,7 @@ TEST(GltfWriter, EmbedsExternalImagesInAGlb) {
     const json& view = doc["bufferViews"][image["bufferView"].get<std::size_t>()];
     const std::size_t offset = view.value("byteOffset", std::size_t{0});
     const std::size_t length = view["byteLength"];
-    const auto& bin = back.source->model.buffers.at(0).data;
+    const std::span<const unsigned char> bin = back.source->buffers.at(0);
     ASSERT_LE(offset + length, bin.size());
     EXPECT_TRUE(std::string(bin.begin() + static_cast<std::ptrdiff_t>(offset),
                             bin.begin() + static_cast<std::ptrdiff_t>(offset + length)) == original)
@@ -653,8 +650,8 @@ TEST(GltfWriter, KeepsPointerChannelsWhenTheirAnimationGetsAModeledChannel) {
     const json& sa = anim["samplers"][after["sampler"].get<std::size_t>()];
     EXPECT_EQ(sb.value("interpolation", "LINEAR"), sa.value("interpolation", "LINEAR")) << i;
     for (const char* part : {"input", "output"}) {
-      auto x = read_accessor(asset.source->model, sb[part].get<int>(), part);
-      auto y = read_accessor(back.source->model, sa[part].get<int>(), part);
+      auto x = read_accessor(*asset.source, sb[part].get<int>(), part);
+      auto y = read_accessor(*back.source, sa[part].get<int>(), part);
       ASSERT_TRUE(x && y) << i << " " << part;
       EXPECT_EQ(x->values, y->values) << "pointer channel " << i << " " << part;
     }

@@ -149,6 +149,15 @@ TEST(ResampleClip, KeepsTheLastKeyTimeAndTheChannels) {
   for (const Sampler& s : r->animation.samplers) EXPECT_EQ(s.times, r->animation.samplers[0].times);
 }
 
+TEST(ResampleClip, ResampledSamplersShareOneArrayOfTimes) {
+  ThreeJoints t = three_joints();
+  auto r = resample_clip(t.scene, t.scene.animations[0], at_fps(30));
+  ASSERT_TRUE(r);
+  ASSERT_GT(r->animation.samplers.size(), 1u);
+  for (const Sampler& s : r->animation.samplers)
+    EXPECT_TRUE(s.times.shares_with(r->animation.samplers[0].times));
+}
+
 TEST(ResampleClip, OutputIsLinearByDefaultAndKeepLeavesStepChannelsStep) {
   ThreeJoints t = three_joints();  // tip scale is STEP
   auto lin = resample_clip(t.scene, t.scene.animations[0], at_fps(4));

@@ -12,6 +12,7 @@
 #include "skelpipe/math/quat.h"
 #include "skelpipe/math/types.h"
 #include "skelpipe/model/ids.h"
+#include "skelpipe/model/key_times.h"
 
 namespace skelpipe {
 
@@ -43,14 +44,15 @@ struct Skin {
 enum class Path { translation, rotation, scale, weights };
 enum class Interpolation { step, linear, cubic_spline };
 
-// A keyframe track: `times` strictly increasing (seconds); `values` holds `components` doubles per
+// A keyframe track: `times` strictly increasing (seconds), shared with the samplers that have the
+// same ones (KeyTimes: copy on write); `values` holds `components` doubles per
 // key for STEP and LINEAR, and three groups (in-tangent, value, out-tangent) per key for
 // CUBICSPLINE, as glTF stores them. Rotations are (x, y, z, w); io/ stores STEP and LINEAR rotation
 // keys unit length (CUBICSPLINE ones as in the file: Appendix C normalises the curve instead).
 struct Sampler {
   Interpolation interpolation = Interpolation::linear;
   int components = 0;  // 3 (translation, scale), 4 (rotation), morph target count (weights)
-  std::vector<double> times;
+  KeyTimes times;
   std::vector<double> values;
 
   std::size_t key_count() const { return times.size(); }

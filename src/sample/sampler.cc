@@ -77,14 +77,19 @@ void evaluate(const Sampler& s, bool rotation, double t, std::span<double> out, 
     for (std::size_t i = 0; i < c; ++i) out[i] = a[i] + u * (b[i] - a[i]);
     return;
   }
+  const double* key0 = s.values.data() + k * 3 * c;
+  cubic_segment(key0, key0 + 3 * c, c, td, u, rotation, out);
+}
+
+void cubic_segment(const double* key0, const double* key1, std::size_t components, double td,
+                   double u, bool rotation, std::span<double> out) {
   // Appendix C, cubic Hermite spline: p(u) = (2u^3 - 3u^2 + 1) v_k + td (u^3 - 2u^2 + u) b_k
   //                                       + (-2u^3 + 3u^2) v_k+1 + td (u^3 - u^2) a_k+1,
   // keys stored as (in-tangent a, value v, out-tangent b).
+  const std::size_t c = components;
   const double u2 = u * u, u3 = u2 * u;
   const double h00 = 2 * u3 - 3 * u2 + 1, h10 = td * (u3 - 2 * u2 + u);
   const double h01 = -2 * u3 + 3 * u2, h11 = td * (u3 - u2);
-  const double* key0 = s.values.data() + k * 3 * c;
-  const double* key1 = key0 + 3 * c;
   for (std::size_t i = 0; i < c; ++i)
     out[i] = h00 * key0[c + i] + h10 * key0[2 * c + i] + h01 * key1[c + i] + h11 * key1[i];
   if (rotation) normalize(out);

@@ -56,15 +56,49 @@ struct Track {
   std::vector<std::size_t> kept;      // candidate indices, ascending
   bool dropped = false;               // drop_rest: constant and equal to the rest pose
   std::vector<double> rest;           // the node's rest value, written while `dropped`
+  // keep_cubic: the candidates are a CUBICSPLINE sampler's keys, written back with their tangents.
+  // `values` then holds the keys' values (unit for a rotation), `cubic_keys` the keys as stored
+  // (in-tangent, value, out-tangent), `midpoints` the curve halfway between neighbouring keys,
+  // which a piece must fit too (a cubic can bulge between keys that agree).
+  bool cubic = false;
+  std::span<const double> cubic_keys;
+  std::vector<double> midpoints;
+  mutable std::vector<double> scratch;  // comps doubles: a piece's value
 
   std::size_t count() const { return times.size(); }
   const double* value(std::size_t k) const { return values.data() + k * comps; }
+  const double* cubic_key(std::size_t k) const { return cubic_keys.data() + k * 3 * comps; }
+  const double* midpoint(std::size_t k) const { return midpoints.data() + k * comps; }
 };
+
+// The distance between two values of a track, in its unit: the angle between two rotations, the
+// length of a translation or scale difference, the largest morph weight difference.
+double distance(const Track& t, const double* x, const double* y) {
+  if (t.rotation) return 2 * std::acos(std::min(1.0, std::abs(dot(quat_at(x), quat_at(y)))));
+  double e = 0;
+  for (std::size_t c = 0; c < t.comps; ++c) {
+    const double d = x[c] - y[c];
+    e = t.path == Path::weights ? std::max(e, std::abs(d)) : e + d * d;
+  }
+  return t.path == Path::weights ? e : std::sqrt(e);
+}
+
+// A cubic track's piece (a, b) at `time`: the Hermite curve between the kept keys a and b with
+// their own tangents, into t.scratch.
+const double* cubic_piece(const Track& t, std::size_t a, std::size_t b, double time) {
+  const double span = t.times[b] - t.times[a];
+  cubic_segment(t.cubic_key(a), t.cubic_key(b), t.comps, span, (time - t.times[a]) / span,
+                t.rotation, t.scratch);
+  return t.scratch.data();
+}
+
+double midpoint_time(const Track& t, std::size_t k) { return 0.5 * (t.times[k] + t.times[k + 1]); }
 
 // The error, in the track's unit, at candidate k of the piece of curve that keeps candidates a
 // and b (a < k < b) and drops those between: a chord (LINEAR) or, with `hold` or for STEP, the
 // value of a held. The same interpolation the sampler applies (math/slerp.h for rotations).
 double deviation(const Track& t, std::size_t a, std::size_t b, std::size_t k, bool hold) {
+  if (t.cubic && !hold) return distance(t, cubic_piece(t, a, b, t.times[k]), t.value(k));
   const double* va = t.value(a);
   const double* vk = t.value(k);
   hold = hold || t.step;
@@ -90,6 +124,15 @@ double deviation(const Track& t, std::size_t a, std::size_t b, std::size_t k, bo
 // Whether every candidate strictly between a and b is within tolerance of the piece (a, b).
 // Rotations compare |dot| against cos(tol / 2): no acos per key.
 bool piece_fits(const Track& t, std::size_t a, std::size_t b) {
+  if (t.cubic) {
+    if (b == a + 1) return true;  // the curve's own segment
+    for (std::size_t k = a; k < b; ++k) {
+      if (k > a && distance(t, cubic_piece(t, a, b, t.times[k]), t.value(k)) > t.tol) return false;
+      if (distance(t, cubic_piece(t, a, b, midpoint_time(t, k)), t.midpoint(k)) > t.tol)
+        return false;
+    }
+    return true;
+  }
   const double* va = t.value(a);
   const double* vb = t.value(b);
   const double span = t.times[b] - t.times[a];
@@ -123,6 +166,9 @@ bool piece_fits(const Track& t, std::size_t a, std::size_t b) {
 double deviation_from_constant(const Track& t) {
   double e = 0;
   for (std::size_t k = 1; k < t.count(); ++k) e = std::max(e, deviation(t, 0, 0, k, true));
+  if (t.cubic)
+    for (std::size_t k = 0; k + 1 < t.count(); ++k)
+      e = std::max(e, distance(t, t.value(0), t.midpoint(k)));
   return e;
 }
 
@@ -163,6 +209,21 @@ void decimate(Track& t, double max_gap_s) {
 
 // The reduced sampler of a track: its kept candidates (a rest track: the node's rest value).
 void write_sampler(const Track& t, Sampler& s) {
+  if (t.cubic && t.kept.size() > 1) {
+    // The kept keys as stored. (One key left is a constant: written as one LINEAR key below,
+    // since glTF wants two keys or more of a CUBICSPLINE sampler.)
+    s.interpolation = Interpolation::cubic_spline;
+    s.components = static_cast<int>(t.comps);
+    const std::size_t stride = 3 * t.comps;
+    std::vector<double> times(t.kept.size());
+    s.values.resize(t.kept.size() * stride);
+    for (std::size_t i = 0; i < t.kept.size(); ++i) {
+      times[i] = t.times[t.kept[i]];
+      std::copy_n(t.cubic_key(t.kept[i]), stride, s.values.data() + i * stride);
+    }
+    s.times = std::move(times);
+    return;
+  }
   s.interpolation = t.step ? Interpolation::step : Interpolation::linear;
   s.components = static_cast<int>(t.comps);
   std::vector<double> times(t.kept.size());
@@ -336,7 +397,21 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
       t.rotation = c.path == Path::rotation;
       t.comps = static_cast<std::size_t>(s.components);
       t.step = s.interpolation == Interpolation::step;
-      if (s.interpolation == Interpolation::cubic_spline && s.key_count() > 1) {
+      if (s.interpolation == Interpolation::cubic_spline && options.keep_cubic) {
+        // Candidates: the keys themselves, their values made unit for a rotation as the curve
+        // is, and the curve halfway between neighbours.
+        t.cubic = true;
+        t.cubic_keys = s.values;
+        t.scratch.resize(t.comps);
+        t.own_values.resize(s.key_count() * t.comps);
+        for (std::size_t i = 0; i < s.key_count(); ++i)
+          evaluate(s, t.rotation, s.times[i], std::span<double>(t.own_values).subspan(i * t.comps, t.comps));
+        t.midpoints.resize((s.key_count() - 1) * t.comps);
+        std::size_t hint = 0;
+        for (std::size_t i = 0; i + 1 < s.key_count(); ++i)
+          evaluate(s, t.rotation, 0.5 * (s.times[i] + s.times[i + 1]),
+                   std::span<double>(t.midpoints).subspan(i * t.comps, t.comps), &hint);
+      } else if (s.interpolation == Interpolation::cubic_spline && s.key_count() > 1) {
         // Flattened: the curve's values at the evaluation times inside its range. With every
         // candidate kept the result equals the curve wherever the error is measured.
         auto lo = std::lower_bound(eval.begin(), eval.end(), s.times.front());
@@ -721,6 +796,9 @@ StageInfo reduce_stage_info() {
             in.read("weights_tolerance", o.weights_tolerance,
                     {.doc = "largest morph weight error (weights have no position)",
                      .min = 0, .min_exclusive = true});
+            in.read("keep_cubic", o.keep_cubic,
+                    {.doc = "CUBICSPLINE channels stay CUBICSPLINE: keys are dropped and the kept "
+                            "ones keep their tangents (default: flattened to LINEAR keys)"});
             in.read("drop_rest", o.drop_rest,
                     {.doc = "remove channels that are constant and equal to the node's rest "
                             "value"});

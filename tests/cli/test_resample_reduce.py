@@ -124,13 +124,35 @@ class AssetRuns:
             self.resampled[fps] = (run([BIN, "resample", path, out, "--fps", str(fps)]), out)
         out = os.path.join(work, f"{stem}_reduced.glb")
         self.reduced = (run([BIN, "reduce", path, out, "--tolerance-m", repr(TOLERANCE_M)]), out)
+        # With CUBICSPLINE samplers, also reduced with --keep-cubic (they stay CUBICSPLINE).
+        self.reduced_cubic = None
+        if has_cubic_spline(path):
+            out = os.path.join(work, f"{stem}_reduced_cubic.glb")
+            self.reduced_cubic = (run([BIN, "reduce", path, out, "--tolerance-m", repr(TOLERANCE_M),
+                                       "--keep-cubic"]), out)
+
+    def reductions(self):
+        """(run, output, keep_cubic) of each reduce run."""
+        out = [(*self.reduced, False)]
+        if self.reduced_cubic:
+            out.append((*self.reduced_cubic, True))
+        return out
 
     def outputs(self):
         files = [out for r, out in self.resampled.values() if r.rc == 0 and os.path.isfile(out)]
-        r, out = self.reduced
-        if r.rc == 0 and os.path.isfile(out):
-            files.append(out)
+        for r, out, _ in self.reductions():
+            if r.rc == 0 and os.path.isfile(out):
+                files.append(out)
         return files
+
+
+def has_cubic_spline(path):
+    try:
+        g = R.Gltf(path)
+    except Exception:  # an invalid asset: its runs are checked for a clear refusal instead
+        return False
+    return any(s.get("interpolation") == "CUBICSPLINE"
+               for a in g.json.get("animations", []) for s in a.get("samplers", []))
 
 
 _pool = concurrent.futures.ThreadPoolExecutor(max_workers=max(2, min(8, os.cpu_count() or 2)))
@@ -397,10 +419,16 @@ class PerAsset(unittest.TestCase):
             self.fail(f"\n{asset}:\n  " + "\n  ".join(errs[:20]))
 
     def check_reduce(self, asset, path):
-        runs = asset_runs(asset, path)
-        r, out = runs.reduced
-        if not self.runs_or_skip_invalid(asset, path, r):
-            return
+        errs = []
+        for r, out, keep_cubic in asset_runs(asset, path).reductions():
+            if not self.runs_or_skip_invalid(asset, path, r):
+                return
+            flag = " (--keep-cubic)" if keep_cubic else ""
+            errs += [e + flag for e in self.reduce_errors(path, out, keep_cubic)]
+        if errs:
+            self.fail(f"\n{asset}:\n  " + "\n  ".join(errs[:20]))
+
+    def reduce_errors(self, path, out, keep_cubic):
         gin, gout = R.Gltf(path), R.Gltf(out)
         errs = []
         for ai in range(len(gin.animations)):
@@ -428,15 +456,19 @@ class PerAsset(unittest.TestCase):
                 s_in = cin[(n, p)]
                 kin = gin.json["accessors"][s_in["input"]]["count"]
                 kout = gout.json["accessors"][s_out["input"]]["count"]
-                if s_in.get("interpolation", "LINEAR") != "CUBICSPLINE" and kout > kin:
+                cubic_in = s_in.get("interpolation", "LINEAR") == "CUBICSPLINE"
+                if (not cubic_in or keep_cubic) and kout > kin:
                     errs.append(f"animation {ai} node {n} {p}: {kin} keys became {kout}")
+                # One key left (a constant) is LINEAR: glTF wants 2+ keys of a CUBICSPLINE.
+                if (cubic_in and keep_cubic and kout > 1
+                        and s_out.get("interpolation") != "CUBICSPLINE"):
+                    errs.append(f"animation {ai} node {n} {p}: CUBICSPLINE became "
+                                f"{s_out.get('interpolation', 'LINEAR')}")
                 if p == "weights":
                     d = np.abs(sample_weights(gin, s_in, times) - sample_weights(gout, s_out, times))
                     if d.max() > WEIGHTS_TOLERANCE * (1 + BOUND_SLACK):
                         errs.append(f"animation {ai} node {n}: weights off by {d.max():.3g}")
-        errs += compare_data(gin, gout)
-        if errs:
-            self.fail(f"\n{asset}:\n  " + "\n  ".join(errs[:20]))
+        return errs + compare_data(gin, gout)
 
     def check_validator(self, asset, path):
         runs = asset_runs(asset, path)
@@ -580,6 +612,23 @@ class Behaviour(unittest.TestCase):
         keys = R.Gltf(out).key_times(0, "plain")
         expected = np.array([0, end / 3, end / 2, end], dtype=np.float32).astype(np.float64)
         np.testing.assert_array_equal(keys, expected)
+
+    def test_keep_cubic_keeps_fewer_keys_than_flattening(self):
+        src = corpus("PAB_Walk_CubicSpline")
+        keys = {}
+        for flags in ((), ("--keep-cubic",)):
+            out = os.path.join(TMP.name, f"pab_cubic{len(flags)}.glb")
+            r = run([BIN, "reduce", src, out, "--tolerance-m", repr(TOLERANCE_M), *flags])
+            self.assertEqual(r.rc, 0, r.describe())
+            g = R.Gltf(out)
+            keys[flags] = sum(g.json["accessors"][s["input"]]["count"]
+                              for a in g.json["animations"] for s in a["samplers"])
+            kinds = {s.get("interpolation", "LINEAR")
+                     for a in g.json["animations"] for s in a["samplers"]
+                     if g.json["accessors"][s["input"]]["count"] > 1}
+            self.assertEqual(kinds, {"CUBICSPLINE"} if flags else {"LINEAR"}, flags)
+        # The bound of both is check_reduce's; here, what keeping the curve buys.
+        self.assertLess(keys[("--keep-cubic",)], 0.6 * keys[()], keys)
 
     def test_reduce_reports_figures(self):
         out = os.path.join(TMP.name, "arm_reduced.glb")

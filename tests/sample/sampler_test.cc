@@ -301,6 +301,21 @@ TEST(EvaluateCubicSpline, NormalizesRotations) {
   expect_values(eval(s, 0.5, false), {0, 0, h / 2, (1 + h) / 2}, 1e-12);
 }
 
+TEST(CubicSegment, BetweenKeysThatAreNotNeighboursIsTheCubicThroughBoth) {
+  // Keys of one cubic polynomial carry its exact derivatives, so the segment from key 0 straight
+  // to key 3 (keys 1 and 2 left out) is that cubic too: what `reduce --keep-cubic` relies on.
+  const std::vector<double> times = {0.0, 0.5, 2.0, 3.0};
+  const Sampler s = cubic_keys_of_known_polynomial(times);
+  const double* key0 = s.values.data();
+  const double* key3 = s.values.data() + 3 * s.stride();
+  std::vector<double> out(3);
+  for (int i = 0; i <= 30; ++i) {
+    const double u = i / 30.0, t = 3.0 * u;
+    cubic_segment(key0, key3, 3, 3.0, u, false, out);
+    expect_values(out, {t * t * t, 2 * t * t - t, 5 - t * t * t}, 1e-12);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Every mode: ends and single keys
 

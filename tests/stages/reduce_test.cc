@@ -73,9 +73,11 @@ double measured(const Scene& scene, const Animation& ref, const Animation& cand,
   return measure_clip_error(scene, ref, cand, keys_and_midpoints(ref), shell).max_m;
 }
 
-// Whether every key of `reduced` is a key of `original` (bit-identical time and value).
+// Whether every key of `reduced` is a key of `original` (bit-identical time and value, and for
+// CUBICSPLINE tangents: the whole stored key).
 bool keys_are_original(const Sampler& original, const Sampler& reduced) {
-  const auto c = static_cast<std::size_t>(original.components);
+  const std::size_t c = reduced.stride();
+  if (original.stride() != c) return false;  // another layout: not the same keys
   std::size_t j = 0;
   for (std::size_t k = 0; k < reduced.key_count(); ++k) {
     while (j < original.key_count() && original.times[j] != reduced.times[k]) ++j;
@@ -269,6 +271,107 @@ TEST(ReduceClip, FlattensCubicSplineWithinTolerance) {
   EXPECT_TRUE(r->within_tolerance);
 }
 
+// A root whose translation and rotation are CUBICSPLINE curves with their exact derivatives as
+// tangents: x = 0.3 sin t, rotation by sin t about z, keys every 0.05 s for 3 s.
+Scene smooth_cubic_root() {
+  SceneBuilder b;
+  NodeId root = b.node("root");
+  NodeId tip = b.node("tip", root, trs(Vec3(0, 1, 0)));
+  b.skin("s", {root, tip});
+  Animation& a = b.animation("smooth");
+  std::vector<double> times, tv, rv;
+  for (int k = 0; k <= 60; ++k) {
+    const double t = k / 20.0;
+    times.push_back(t);
+    const double dx = f32(0.3 * std::cos(t)), x = f32(0.3 * std::sin(t));
+    tv.insert(tv.end(), {dx, 0, 0, x, 0, 0, dx, 0, 0});
+    const double half = std::sin(t) / 2, dhalf = std::cos(t) / 2;  // half angle and its rate
+    const double dz = f32(std::cos(half) * dhalf), dw = f32(-std::sin(half) * dhalf);
+    rv.insert(rv.end(), {0, 0, dz, dw, 0, 0, f32(std::sin(half)), f32(std::cos(half)), 0, 0, dz, dw});
+  }
+  SceneBuilder::channel(a, root, Path::translation, cubic(times, tv, 3));
+  SceneBuilder::channel(a, root, Path::rotation, cubic(times, rv, 4));
+  return b.build();
+}
+
+ReduceOptions keep_cubic(double m) {
+  ReduceOptions o = tolerance(m);
+  o.keep_cubic = true;
+  return o;
+}
+
+TEST(ReduceClip, KeepCubicKeepsFewerCubicKeysWithTheirTangents) {
+  const Scene scene = smooth_cubic_root();
+  const Animation& clip = scene.animations[0];
+  for (double tol : {1e-5, 1e-4, 1e-3}) {
+    SCOPED_TRACE("tolerance " + std::to_string(tol));
+    auto kept = reduce_clip(scene, clip, keep_cubic(tol));
+    auto flat = reduce_clip(scene, clip, tolerance(tol));
+    ASSERT_TRUE(kept && flat);
+    EXPECT_LE(measured(scene, clip, kept->animation, 0.03), tol);
+    EXPECT_TRUE(kept->within_tolerance);
+    for (std::size_t k = 0; k < clip.samplers.size(); ++k) {
+      const Sampler& s = kept->animation.samplers[k];
+      EXPECT_EQ(s.interpolation, Interpolation::cubic_spline);
+      EXPECT_GT(s.key_count(), 1u);
+      EXPECT_LT(s.key_count(), clip.samplers[k].key_count());
+      EXPECT_TRUE(keys_are_original(clip.samplers[k], s)) << "sampler " << k;
+      EXPECT_EQ(s.times.back(), clip.samplers[k].times.back());
+    }
+    // The curve between kept keys is the curve: far fewer keys than LINEAR pieces need.
+    EXPECT_LT(2 * kept->keys_after.total(), flat->keys_after.total());
+  }
+}
+
+TEST(ReduceClip, KeepCubicSeesTheCurveBulgeBetweenKeysThatAgree) {
+  // Every key at x = 0, tangents alternating +-1 m/s: the curve is td/4 = 2.5 cm off halfway.
+  SceneBuilder b;
+  NodeId root = b.node("root");
+  b.skin("s", {root});
+  Animation& a = b.animation("bulge");
+  std::vector<double> times, v;
+  for (int k = 0; k <= 10; ++k) {
+    times.push_back(k / 10.0);
+    const double m = k % 2 ? -1.0 : 1.0;
+    v.insert(v.end(), {m, 0, 0, 0, 0, 0, m, 0, 0});
+  }
+  SceneBuilder::channel(a, root, Path::translation, cubic(times, v, 3));
+  Scene scene = b.build();
+  auto r = reduce_clip(scene, scene.animations[0], keep_cubic(1e-4));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->constant_tracks, 0u);
+  EXPECT_LE(measured(scene, scene.animations[0], r->animation, 0.03), 1e-4);
+  EXPECT_EQ(r->animation.samplers[0].key_count(), 11u);  // no key can go
+}
+
+TEST(ReduceClip, KeepCubicLeavesAConstantCurveOneLinearKey) {
+  // Tangents of 1 um/s: the curve strays by 25 nm between keys, so it is constant at 0.1 mm.
+  SceneBuilder b;
+  NodeId root = b.node("root");
+  NodeId tip = b.node("tip", root, trs(Vec3(0, 1, 0)));
+  b.skin("s", {root, tip});
+  Animation& a = b.animation("still");
+  std::vector<double> times, v;
+  for (int k = 0; k <= 10; ++k) {
+    times.push_back(k / 10.0);
+    const double m = k % 2 ? -1e-6 : 1e-6;
+    v.insert(v.end(), {m, 0, 0, 0.5, 1, 0, m, 0, 0});
+  }
+  SceneBuilder::channel(a, root, Path::translation, cubic(times, v, 3));
+  // The tip turns, so the clip's end is kept by another track.
+  SceneBuilder::channel(a, tip, Path::rotation,
+                        linear({0, 1}, {0, 0, 0, 1, 0, 0, f32(std::sin(0.5)), f32(std::cos(0.5))}, 4));
+  Scene scene = b.build();
+  auto r = reduce_clip(scene, scene.animations[0], keep_cubic(1e-4));
+  ASSERT_TRUE(r);
+  // glTF wants two keys or more of a CUBICSPLINE sampler; one key is one key in any interpolation.
+  const Sampler& s = r->animation.samplers[0];
+  EXPECT_EQ(s.interpolation, Interpolation::linear);
+  ASSERT_EQ(s.key_count(), 1u);
+  EXPECT_EQ(s.values, (std::vector<double>{0.5, 1, 0}));
+  EXPECT_EQ(r->constant_tracks, 1u);
+}
+
 TEST(ReduceClip, ReducesMorphWeightsAgainstTheirOwnTolerance) {
   SceneBuilder b;
   NodeId face = b.node("face");
@@ -401,6 +504,9 @@ TEST(ReduceOptions, RejectsZeroWeightsTolerance) {
   expect_rejected({{"weights_tolerance", "0"}}, "'weights_tolerance'");
 }
 TEST(ReduceOptions, RejectsNonBooleanDropRest) { expect_rejected({{"drop_rest", "2"}}, "'drop_rest'"); }
+TEST(ReduceOptions, RejectsNonBooleanKeepCubic) {
+  expect_rejected({{"keep_cubic", "sometimes"}}, "'keep_cubic'");
+}
 TEST(ReduceOptions, RejectsUnknownOptions) {
   expect_rejected({{"tolerance", "1e-4"}}, "did you mean 'tolerance_m'");
 }

@@ -24,4 +24,12 @@ std::size_t find_key(std::span<const double> times, double t, std::size_t hint =
 void evaluate(const Sampler& sampler, bool rotation, double t, std::span<double> out,
               std::size_t* hint = nullptr);
 
+// The CUBICSPLINE curve between two keys, each stored as glTF has it (in-tangent, value,
+// out-tangent: 3 * components doubles), `td` seconds apart, at u in [0, 1]: Appendix C's Hermite
+// with the tangents scaled by td, normalised with `rotation`. evaluate() uses it for neighbouring
+// keys; `reduce` for keys that have dropped keys between them (glTF tangents are derivatives per
+// second, so a kept key's tangents stay valid over a longer segment).
+void cubic_segment(const double* key0, const double* key1, std::size_t components, double td,
+                   double u, bool rotation, std::span<double> out);
+
 }  // namespace skelpipe

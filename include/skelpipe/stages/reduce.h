@@ -16,7 +16,10 @@
 //
 // Keys kept are original keys (no value is invented), so a LINEAR or STEP track's kept keys are
 // bit-identical to the input's. CUBICSPLINE tracks are flattened to LINEAR keys chosen among the
-// curve's values at the evaluation times. Morph weights are reduced against
+// curve's values at the evaluation times; with keep_cubic they stay CUBICSPLINE, their kept keys
+// bit-identical to the input's with their tangents (glTF tangents are derivatives per second, so
+// over the longer segment left by dropped keys they still give the curve's slope at both ends),
+// and a track is checked at its keys and halfway between them. Morph weights are reduced against
 // `weights_tolerance` (absolute; weights have no position). Conventions: math/conventions.h.
 #pragma once
 
@@ -37,6 +40,7 @@ struct ReduceOptions {
   double max_gap_s = 0;             // longest time between two kept keys of a track (s); 0: no cap
   double weights_tolerance = 1e-4;  // max morph weight error (absolute), > 0
   bool drop_rest = false;           // remove tracks that are constant and equal to the rest pose
+  bool keep_cubic = false;          // CUBICSPLINE tracks stay CUBICSPLINE (else flattened to LINEAR)
 };
 
 struct ReduceResult {

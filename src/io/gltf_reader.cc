@@ -66,14 +66,9 @@ std::uint64_t hash_doubles(std::span<const double> values) {
 
 namespace {
 
-// The fingerprint of `animation` given the hashes of its samplers' times and values (so that the
-// reader can hash each array while it is still in cache, and times shared by many samplers once);
-// with no hashes (empty spans: no samplers, or only the shape wanted), its shape_fingerprint().
-std::uint64_t fingerprint_of(const Animation& animation, std::span<const std::uint64_t> times_hash,
-                             std::span<const std::uint64_t> values_hash) {
-  const bool contents = !times_hash.empty();
-  // splitmix64-style mixing over every word the writer would emit, the arrays by their hashes;
-  // 2^-64 collision odds.
+// A 64-bit fingerprint of the structure of `animation`: splitmix64-style mixing over its name,
+// each sampler's interpolation, components and array sizes, and its channels.
+std::uint64_t shape_of(const Animation& animation) {
   std::uint64_t h = 0x9E3779B97F4A7C15ull;
   auto mix = [&h](std::uint64_t v) {
     h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
@@ -83,14 +78,11 @@ std::uint64_t fingerprint_of(const Animation& animation, std::span<const std::ui
   };
   for (char c : animation.name) mix(static_cast<unsigned char>(c));
   mix(animation.samplers.size());
-  for (std::size_t k = 0; k < animation.samplers.size(); ++k) {
-    const Sampler& s = animation.samplers[k];
+  for (const Sampler& s : animation.samplers) {
     mix(static_cast<std::uint64_t>(s.interpolation));
     mix(static_cast<std::uint64_t>(s.components));
     mix(s.times.size());
-    if (contents) mix(times_hash[k]);
     mix(s.values.size());
-    if (contents) mix(values_hash[k]);
   }
   mix(animation.channels.size());
   for (const Channel& c : animation.channels) {
@@ -654,32 +646,27 @@ Result<int> index_field(const json& obj, const char* key, const std::string& at)
 // Key times decoded and checked once per input accessor: samplers commonly share one (all 200 of
 // the stress clip's do), and decoding it again for each was most of their reading. The samplers
 // that name one input share its KeyTimes; the cache lets go of them when the last of those
-// samplers is read. The hash is the fingerprint's.
+// samplers is read.
 struct DecodedTimes {
   KeyTimes times;
-  std::uint64_t hash = 0;
   bool decoded = false;
   std::size_t uses_left = 0;  // samplers in the JSON that name this input and are not read yet
 };
 using TimesCache = std::vector<DecodedTimes>;  // by accessor index
 
-// A cache for the samplers of `animations`, with every input's number of users counted (samplers
-// that are never read, say those of pass-through channels only, keep their input's last copy in
-// the cache until the end, which is all an overcount costs).
-TimesCache times_cache_for(const json& animations, std::size_t accessor_count) {
-  TimesCache cache(accessor_count);
-  for (const json& anim : animations) {
-    if (!anim.is_object()) continue;
-    auto samplers = anim.find("samplers");
-    if (samplers == anim.end() || !samplers->is_array()) continue;
-    for (const json& sampler : *samplers) {
-      if (!sampler.is_object()) continue;
-      auto input = sampler.find("input");
-      if (input != sampler.end() && is_index(*input) && input->get<std::uint64_t>() < accessor_count)
-        ++cache[input->get<std::size_t>()].uses_left;
-    }
+// Counts, in `cache`, the samplers of one animation that name each input (samplers that are never
+// read, say those of pass-through channels only, keep their input's times in the cache until the
+// end, which is all an overcount costs).
+void count_inputs(const json& anim, TimesCache& cache) {
+  if (!anim.is_object()) return;
+  auto samplers = anim.find("samplers");
+  if (samplers == anim.end() || !samplers->is_array()) return;
+  for (const json& sampler : *samplers) {
+    if (!sampler.is_object()) continue;
+    auto input = sampler.find("input");
+    if (input != sampler.end() && is_index(*input) && input->get<std::uint64_t>() < cache.size())
+      ++cache[input->get<std::size_t>()].uses_left;
   }
-  return cache;
 }
 
 // The index of the first value that is not finite, or values.size(). The scan is integer
@@ -707,11 +694,9 @@ std::size_t first_non_finite(std::span<const double> values) {
   return values.size();
 }
 
-// Reads samplers[index] as the sampler of a `path` channel on `target`; `values_hash` receives
-// the hash of its values (for the fingerprint) and `times_hash` that of its key times.
+// Reads samplers[index] as the sampler of a `path` channel on `target`.
 Result<Sampler> read_sampler(const SourceDocument& source, const json& sampler, Path path,
                              const Node& target, const std::string& at, TimesCache& times_cache,
-                             std::uint64_t& times_hash, std::uint64_t& values_hash,
                              std::vector<std::string>& warnings) {
   Sampler s;
   auto interpolation = interpolation_of(sampler, at);
@@ -741,7 +726,6 @@ Result<Sampler> read_sampler(const SourceDocument& source, const json& sampler, 
                     ") is not after key ", k - 1, " (t=", times[k - 1],
                     "); key times must strictly increase");
     DecodedTimes& decoded = times_cache[input_slot];  // read_accessor checked input_slot
-    decoded.hash = hash_doubles(times);
     decoded.times = std::move(input->values);
     decoded.decoded = true;
   }
@@ -752,7 +736,6 @@ Result<Sampler> read_sampler(const SourceDocument& source, const json& sampler, 
     cached.times = KeyTimes();
     cached.decoded = false;
   }
-  times_hash = cached.hash;
 
   const std::string out_at = at + ".output (accessors[" + std::to_string(*output_index) + "])";
   auto output = read_accessor(source, *output_index, at + ".output");
@@ -793,8 +776,67 @@ Result<Sampler> read_sampler(const SourceDocument& source, const json& sampler, 
       for (int c = 0; c < 4; ++c) q[c] *= inv;
     }
   }
-  values_hash = hash_doubles(s.values);  // while the values are still in cache
   return s;
+}
+
+// animations[ai] of the document, its channels on `nodes` (the scene's nodes as read); `origin`
+// receives how its samplers and channels map onto the file's.
+Result<Animation> read_animation(const json& src, std::size_t ai, const SourceDocument& source,
+                                 const std::vector<Node>& nodes, TimesCache& times_cache,
+                                 AnimationOrigin& origin, std::vector<std::string>& warnings) {
+  const std::string at = index_path("animations", ai);
+  if (!src.is_object()) return fail(at, ": not an object");
+  Animation anim;
+  anim.source_index = static_cast<int>(ai);
+  if (auto name = src.find("name"); name != src.end() && name->is_string())
+    anim.name = name->get<std::string>();
+  const json empty = json::array();
+  auto samplers_it = src.find("samplers");
+  auto channels_it = src.find("channels");
+  const json& samplers = samplers_it != src.end() && samplers_it->is_array() ? *samplers_it : empty;
+  const json& channels = channels_it != src.end() && channels_it->is_array() ? *channels_it : empty;
+  std::vector<int> model_sampler(samplers.size(), -1);  // source sampler -> model sampler
+  for (std::size_t ci = 0; ci < channels.size(); ++ci) {
+    const json& ch = channels[ci];
+    const std::string cat = at + ".channels[" + std::to_string(ci) + "]";
+    if (!ch.is_object()) return fail(cat, ": not an object");
+    auto target = ch.find("target");
+    if (target == ch.end() || !target->is_object()) return fail(cat, ".target: missing");
+    auto path_it = target->find("path");
+    if (path_it == target->end() || !path_it->is_string()) return fail(cat, ".target.path: missing");
+    auto path = path_from_string(path_it->get<std::string>());
+    if (!path || target->find("node") == target->end()) {
+      origin.passthrough.push_back(static_cast<int>(ci));  // e.g. KHR_animation_pointer
+      continue;
+    }
+    auto node = index_field(*target, "node", cat + ".target");
+    if (!node) return node.error();
+    if (static_cast<std::size_t>(*node) >= nodes.size())
+      return fail(cat, ".target.node: node ", *node, " does not exist (", nodes.size(), " nodes)");
+    auto sampler = index_field(ch, "sampler", cat);
+    if (!sampler) return sampler.error();
+    if (static_cast<std::size_t>(*sampler) >= samplers.size())
+      return fail(cat, ".sampler: sampler ", *sampler, " does not exist (", samplers.size(),
+                  " samplers)");
+    int& ms = model_sampler[static_cast<std::size_t>(*sampler)];
+    const Node& target_node = nodes[static_cast<std::size_t>(*node)];
+    const std::string sat = at + ".samplers[" + std::to_string(*sampler) + "]";
+    if (ms < 0) {
+      auto s = read_sampler(source, samplers[static_cast<std::size_t>(*sampler)], *path,
+                            target_node, sat, times_cache, warnings);
+      if (!s) return s.error();
+      ms = static_cast<int>(anim.samplers.size());
+      anim.samplers.push_back(std::move(*s));
+      origin.sampler_source.push_back(*sampler);
+    } else if (anim.samplers[static_cast<std::size_t>(ms)].components !=
+               components_of(*path, target_node)) {
+      return fail(cat, ": shares ", sat, " with a channel of another value size");
+    }
+    anim.channels.push_back(Channel{NodeId(*node), *path, ms});
+    origin.channel_source.push_back(static_cast<int>(ci));
+  }
+  origin.shape = shape_of(anim);
+  return anim;
 }
 
 Status read_animations(const json& doc, const SourceDocument& source, Scene& scene,
@@ -802,70 +844,13 @@ Status read_animations(const json& doc, const SourceDocument& source, Scene& sce
   auto it = doc.find("animations");
   if (it == doc.end()) return Status::ok();
   if (!it->is_array()) return fail("animations: not an array");
-  TimesCache times_cache = times_cache_for(*it, source.model.accessors.size());  // across animations too
+  TimesCache times_cache(source.model.accessors.size());  // across animations too
+  for (const json& anim : *it) count_inputs(anim, times_cache);
   for (std::size_t ai = 0; ai < it->size(); ++ai) {
-    const json& src = (*it)[ai];
-    const std::string at = index_path("animations", ai);
-    if (!src.is_object()) return fail(at, ": not an object");
-    Animation anim;
-    anim.source_index = static_cast<int>(ai);
-    if (auto name = src.find("name"); name != src.end() && name->is_string())
-      anim.name = name->get<std::string>();
     AnimationOrigin origin;
-    const json empty = json::array();
-    auto samplers_it = src.find("samplers");
-    auto channels_it = src.find("channels");
-    const json& samplers = samplers_it != src.end() && samplers_it->is_array() ? *samplers_it : empty;
-    const json& channels = channels_it != src.end() && channels_it->is_array() ? *channels_it : empty;
-    std::vector<int> model_sampler(samplers.size(), -1);  // source sampler -> model sampler
-    std::vector<std::uint64_t> sampler_times_hash, sampler_values_hash;  // per model sampler
-    for (std::size_t ci = 0; ci < channels.size(); ++ci) {
-      const json& ch = channels[ci];
-      const std::string cat = at + ".channels[" + std::to_string(ci) + "]";
-      if (!ch.is_object()) return fail(cat, ": not an object");
-      auto target = ch.find("target");
-      if (target == ch.end() || !target->is_object()) return fail(cat, ".target: missing");
-      auto path_it = target->find("path");
-      if (path_it == target->end() || !path_it->is_string()) return fail(cat, ".target.path: missing");
-      auto path = path_from_string(path_it->get<std::string>());
-      if (!path || target->find("node") == target->end()) {
-        origin.passthrough.push_back(static_cast<int>(ci));  // e.g. KHR_animation_pointer
-        continue;
-      }
-      auto node = index_field(*target, "node", cat + ".target");
-      if (!node) return node.error();
-      if (static_cast<std::size_t>(*node) >= scene.nodes.size())
-        return fail(cat, ".target.node: node ", *node, " does not exist (", scene.nodes.size(),
-                    " nodes)");
-      auto sampler = index_field(ch, "sampler", cat);
-      if (!sampler) return sampler.error();
-      if (static_cast<std::size_t>(*sampler) >= samplers.size())
-        return fail(cat, ".sampler: sampler ", *sampler, " does not exist (", samplers.size(),
-                    " samplers)");
-      int& ms = model_sampler[static_cast<std::size_t>(*sampler)];
-      const Node& target_node = scene.nodes[static_cast<std::size_t>(*node)];
-      const std::string sat = at + ".samplers[" + std::to_string(*sampler) + "]";
-      if (ms < 0) {
-        std::uint64_t times_hash = 0, values_hash = 0;
-        auto s = read_sampler(source, samplers[static_cast<std::size_t>(*sampler)], *path,
-                              target_node, sat, times_cache, times_hash, values_hash, warnings);
-        if (!s) return s.error();
-        ms = static_cast<int>(anim.samplers.size());
-        anim.samplers.push_back(std::move(*s));
-        sampler_times_hash.push_back(times_hash);
-        sampler_values_hash.push_back(values_hash);
-        origin.sampler_source.push_back(*sampler);
-      } else if (anim.samplers[static_cast<std::size_t>(ms)].components !=
-                 components_of(*path, target_node)) {
-        return fail(cat, ": shares ", sat, " with a channel of another value size");
-      }
-      anim.channels.push_back(Channel{NodeId(*node), *path, ms});
-      origin.channel_source.push_back(static_cast<int>(ci));
-    }
-    origin.fingerprint = fingerprint_of(anim, sampler_times_hash, sampler_values_hash);
-    origin.shape = shape_fingerprint(anim);
-    SKELPIPE_ASSERT(origin.fingerprint == fingerprint(anim), "the reader's fingerprint is fingerprint()'s");
-    scene.animations.push_back(std::move(anim));
+    auto anim = read_animation((*it)[ai], ai, source, scene.nodes, times_cache, origin, warnings);
+    if (!anim) return anim.error();
+    scene.animations.push_back(std::move(*anim));
     origins.push_back(std::move(origin));
   }
   return Status::ok();
@@ -873,17 +858,20 @@ Status read_animations(const json& doc, const SourceDocument& source, Scene& sce
 
 }  // namespace
 
-std::uint64_t shape_fingerprint(const Animation& animation) { return fingerprint_of(animation, {}, {}); }
+std::uint64_t shape_fingerprint(const Animation& animation) { return shape_of(animation); }
 
-std::uint64_t fingerprint(const Animation& animation) {
-  std::vector<std::uint64_t> times_hash, values_hash;
-  times_hash.reserve(animation.samplers.size());
-  values_hash.reserve(animation.samplers.size());
-  for (const Sampler& s : animation.samplers) {
-    times_hash.push_back(hash_doubles(s.times));
-    values_hash.push_back(hash_doubles(s.values));
-  }
-  return fingerprint_of(animation, times_hash, values_hash);
+bool is_as_read(const SourceDocument& source, const Animation& animation) {
+  const int ai = animation.source_index;
+  if (ai < 0 || static_cast<std::size_t>(ai) >= source.animations.size()) return false;
+  if (shape_of(animation) != source.animations[static_cast<std::size_t>(ai)].shape) return false;
+  const json& src = source.json["animations"][static_cast<std::size_t>(ai)];
+  TimesCache times_cache(source.model.accessors.size());
+  count_inputs(src, times_cache);
+  AnimationOrigin origin;
+  std::vector<std::string> warnings;  // said when it was read
+  auto again = read_animation(src, static_cast<std::size_t>(ai), source, source.nodes,
+                              times_cache, origin, warnings);
+  return again && *again == animation;
 }
 
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,

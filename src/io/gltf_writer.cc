@@ -442,9 +442,7 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
                 static_cast<std::size_t>(a.source_index) < source->animations.size()
             ? &source->animations[static_cast<std::size_t>(a.source_index)]
             : nullptr;
-    // The structure first: an animation a stage rebuilt (resampled, reduced) rarely has the
-    // shape it was read with, and then its keys need not be hashed.
-    if (origin && shape_fingerprint(a) == origin->shape && fingerprint(a) == origin->fingerprint) {
+    if (origin && is_as_read(*source, a)) {
       anims.push_back(original_anims[static_cast<std::size_t>(a.source_index)]);
       continue;
     }

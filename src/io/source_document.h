@@ -21,7 +21,6 @@ namespace skelpipe::io {
 
 // How one source animation maps onto its modeled Animation.
 struct AnimationOrigin {
-  std::uint64_t fingerprint = 0;      // of the Animation as read; unchanged => write the original
   std::uint64_t shape = 0;            // shape_fingerprint() of the Animation as read
   std::vector<int> sampler_source;    // model sampler k came from samplers[sampler_source[k]]
   std::vector<int> channel_source;    // model channel k came from channels[channel_source[k]]
@@ -53,13 +52,17 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
 // name). read_gltf() is both phases.
 Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<std::string> warnings);
 
-// A 64-bit fingerprint of everything the writer would put in the file for `animation`.
-std::uint64_t fingerprint(const Animation& animation);
-
 // A 64-bit fingerprint of the structure of `animation` only: name, samplers' interpolation,
-// components and sizes, channels; no times or values. Cheap: the writer compares it first, and
-// hashes the contents only of an animation whose structure is as read.
+// components and sizes, channels; no times or values.
 std::uint64_t shape_fingerprint(const Animation& animation);
+
+// True when `animation` is exactly what the reader made of animations[animation.source_index]:
+// then the writer copies the file's own animation. The structure is compared first (an animation
+// a stage rebuilt rarely has the shape it was read with); only an animation of the same shape is
+// decoded again from the document (which keeps the file's bytes) and compared key for key. The
+// reader keeps no copy or hash of what it read: hashing every key as it was read was a sixth of a
+// `resample` run on the stress clip, for a comparison that resampled clips never need.
+bool is_as_read(const SourceDocument& source, const Animation& animation);
 
 // A 64-bit hash of the bytes of `values` (XXH64), fast enough for million-key arrays.
 std::uint64_t hash_doubles(std::span<const double> values);

@@ -582,36 +582,51 @@ TEST(ReadAccessor, IntoAReusedBufferDecodesWhatAFreshDecodeDoes) {
   }
 }
 
-// The reader hashes each sampler's arrays as it reads them (shared key times once); the writer
-// compares that with fingerprint() of the animation it is given, so the two must agree.
-TEST(GltfReader, FingerprintsTheAnimationAsFingerprintDoes) {
+// The writer copies an animation verbatim when is_as_read() says it is what the reader made of
+// the file's; anything a stage changed must make it false.
+TEST(GltfReader, EveryAnimationIsAsReadUntilChanged) {
   for (const char* name : kEveryFixture) {
     SCOPED_TRACE(name);
     Asset asset = load(name);
     ASSERT_NE(asset.source, nullptr);
-    const Animation& a = asset.scene.animations[0];
-    const AnimationOrigin& origin = asset.source->animations[0];
-    EXPECT_EQ(origin.fingerprint, fingerprint(a));
-    EXPECT_EQ(origin.shape, shape_fingerprint(a));
+    for (const Animation& a : asset.scene.animations) {
+      EXPECT_TRUE(is_as_read(*asset.source, a)) << a.name;
+      EXPECT_EQ(asset.source->animations.at(static_cast<std::size_t>(a.source_index)).shape,
+                shape_fingerprint(a));
+    }
   }
 }
 
-TEST(GltfReader, AChangedKeyChangesTheFingerprintButNotTheShape) {
+TEST(GltfReader, AChangedKeyIsNotAsReadThoughTheShapeIs) {
   Asset asset = load("two_bone_arm.gltf");
   const Animation& read = asset.scene.animations[0];
   Animation changed = read;
   changed.samplers[0].values[1] = std::nextafter(changed.samplers[0].values[1], 2.0);
-  EXPECT_NE(fingerprint(changed), fingerprint(read));
+  EXPECT_FALSE(is_as_read(*asset.source, changed));
   EXPECT_EQ(shape_fingerprint(changed), shape_fingerprint(read));
+  changed = read;
+  changed.samplers[1].times.set(1, std::nextafter(changed.samplers[1].times[1], 0.0));
+  EXPECT_FALSE(is_as_read(*asset.source, changed));
   changed = read;
   changed.samplers[0].times.pop_back();
   changed.samplers[0].values.resize(changed.samplers[0].times.size() * changed.samplers[0].stride());
   EXPECT_NE(shape_fingerprint(changed), shape_fingerprint(read));
+  EXPECT_FALSE(is_as_read(*asset.source, changed));
+  changed = read;
+  changed.name += " (edited)";
+  EXPECT_FALSE(is_as_read(*asset.source, changed));
+  changed = read;
+  changed.source_index = -1;  // a new animation
+  EXPECT_FALSE(is_as_read(*asset.source, changed));
+  for (double& v : changed.samplers[0].values) v = -v;  // rotations negated: the same, but not as read
+  changed.source_index = read.source_index;
+  EXPECT_FALSE(is_as_read(*asset.source, changed));
+  EXPECT_TRUE(is_as_read(*asset.source, read));
 }
 
-// Negating rotation keys (a stage moving them to one hemisphere) is a change: two sign flips that
-// land in the same hash lane must not cancel, as they would in a plain xor-multiply hash.
-TEST(GltfReader, NegatedRotationKeysChangeTheFingerprint) {
+// The writer finds samplers with the same key times by this hash: arrays that differ only in
+// signs (two flips in the same hash lane, as a plain xor-multiply hash would cancel) must differ.
+TEST(HashDoubles, TellsArraysApartThatDifferInSignsOnly) {
   std::vector<double> q(64);
   for (std::size_t i = 0; i < q.size(); ++i) q[i] = 0.01 * static_cast<double>(i + 1);
   const std::uint64_t h = hash_doubles(q);

@@ -89,6 +89,7 @@ struct Animation {
   double end_time() const;    // last key time over all samplers, 0 when there is none
   // Every key time of every sampler, sorted, duplicates removed.
   std::vector<double> key_times() const;
+  bool operator==(const Animation&) const = default;
 };
 
 struct Scene {

@@ -108,7 +108,8 @@ VerbRun add_run_verb(CLI::App& app) {
   cmd->footer(
       "The whole file is checked before any input is read. Relative paths in the file resolve against "
       "its folder; --input and --output against the working directory. Outputs are written atomically; "
-      "an output newer than its input and the pipeline is skipped unless --force.\n"
+      "an output newer than its input and the pipeline is skipped unless --force or --set (file times "
+      "cannot tell which option values made an output).\n"
       "Exit: 0 all files ok, 1 a file failed, 2 configuration error, 130 interrupted.\n\n"
       "Examples:\n  skelpipe run pipeline/default.yaml\n"
       "  skelpipe run pipeline/batch-resample.yaml --input 'clips/**/*.glb' -j 8 --report run.json\n"
@@ -124,7 +125,8 @@ VerbRun add_run_verb(CLI::App& app) {
     if (!args->output.empty()) options.output = args->output;
     options.jobs = args->jobs;
     options.dry_run = args->dry_run;
-    options.force = args->force;
+    // File times cannot tell which option values made an output: with --set, every file runs.
+    options.force = args->force || !args->sets.empty();
     options.interrupted = &g_interrupted;
     if (!args->shard.empty()) {
       auto s = parse_shard(args->shard);

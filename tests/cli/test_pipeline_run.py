@@ -570,6 +570,35 @@ class ShardsAndSkipping(unittest.TestCase):
         self.assertEqual(ran, [str(one)])
 
 
+class SetOverridesRerun(unittest.TestCase):
+    def test_an_up_to_date_output_is_rewritten_under_set(self):
+        # The up-to-date check looks at file times; a --set changes the output without touching
+        # a file, so under --set every file runs (else a 10 fps request would keep 30 fps files).
+        d = fresh_dir("set_rerun")
+        (d / "clips").mkdir()
+        shutil.copy(SOURCE_DIR / "fixtures" / "two_bone_arm.gltf", d / "clips" / "arm.gltf")
+        backdate(d / "clips" / "arm.gltf")
+        p = write_pipeline(d, inputs='["clips/*.gltf"]', extra_stages="  - resample: {fps: 30}\n")
+        out = d / "out" / "arm.glb"
+
+        def keys():
+            with open(out, "rb") as f:
+                data = f.read()
+            length = int.from_bytes(data[12:16], "little")
+            doc = json.loads(data[20:20 + length])
+            return doc["accessors"][doc["animations"][0]["samplers"][0]["input"]]["count"]
+
+        for args, status in (([], "ok"), ([], "skipped"), (["--set", "resample.fps=10"], "ok")):
+            report = d / "report.json"
+            r = run(["run", p, "--report", report] + args, cwd=d)
+            self.assertEqual(r.returncode, 0, r.stderr[-3000:])
+            files = json.loads(report.read_text())["files"]
+            self.assertEqual([f["status"] for f in files], [status], args)
+            if not args:
+                at_30 = keys()
+        self.assertLess(keys(), at_30, "the 10 fps output replaced the 30 fps one")
+
+
 # ------------------------------------------------------------------------------------------------
 # The repository's own pipelines and the stages verb
 

@@ -1,6 +1,9 @@
 #include "cli/common.h"
 
+#include <filesystem>
 #include <iostream>
+
+#include "cli/verbs.h"
 
 namespace skelpipe::cli {
 
@@ -18,6 +21,22 @@ std::optional<io::Asset> load(const std::string& path) {
     return std::nullopt;
   }
   return std::move(*asset);
+}
+
+std::optional<io::Asset> load_input(const std::string& in, const std::string& out, int& exit_code) {
+  std::error_code ec;
+  if (std::filesystem::equivalent(in, out, ec)) {
+    print_error(fail(out, ": is the input file; skelpipe never overwrites its input"));
+    exit_code = kExitUsageError;
+    return std::nullopt;
+  }
+  auto asset = load(in);
+  if (!asset) {
+    exit_code = kExitDataError;
+    return std::nullopt;
+  }
+  print_warnings(*asset);
+  return asset;
 }
 
 void append_json_string(std::string& out, std::string_view s) {

@@ -18,6 +18,11 @@ void print_warnings(const io::Asset& asset);
 // Reads a glTF file; on failure prints the error and returns nullopt.
 std::optional<io::Asset> load(const std::string& path);
 
+// Reads IN for a verb that will write OUT, and prints its warnings. Refuses OUT being IN (skelpipe
+// never overwrites its input). On failure prints the error, sets `exit_code` (2 for OUT = IN, 1
+// for an unreadable input) and returns nullopt.
+std::optional<io::Asset> load_input(const std::string& in, const std::string& out, int& exit_code);
+
 // Appends the shortest decimal form of `v` that reads back as the same double.
 inline void append_number(std::string& out, double v) {
   char buf[32];

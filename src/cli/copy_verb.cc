@@ -23,14 +23,9 @@ VerbRun add_copy_verb(CLI::App& app) {
       "the GLB binary chunk. The output is written to a temporary file and renamed into place.\n\n"
       "Example:\n  skelpipe copy fixtures/two_bone_arm.gltf out/two_bone_arm.glb");
   return [args] {
-    std::error_code ec;
-    if (std::filesystem::equivalent(args->in, args->out, ec)) {
-      print_error(fail(args->out, ": is the input file; skelpipe never overwrites its input"));
-      return kExitUsageError;
-    }
-    auto asset = load(args->in);
-    if (!asset) return kExitDataError;
-    print_warnings(*asset);
+    int exit_code = kExitOk;
+    auto asset = load_input(args->in, args->out, exit_code);
+    if (!asset) return exit_code;
     auto written = io::write_gltf(*asset, args->out);
     if (!written) {
       print_error(written.error());

@@ -87,16 +87,12 @@ VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string descrip
       print_error(stage.error());
       return kExitUsageError;
     }
-    std::error_code ec;
-    if (std::filesystem::equivalent(args->in, args->out, ec)) {
-      print_error(fail(args->out, ": is the input file; skelpipe never overwrites its input"));
-      return kExitUsageError;
-    }
-    auto asset = load(args->in);
-    if (!asset) return kExitDataError;
-    print_warnings(*asset);
+    int exit_code = kExitOk;
+    auto asset = load_input(args->in, args->out, exit_code);
+    if (!asset) return exit_code;
     Job job{args->in, args->out, std::move(*asset)};
     StageReport report;
+    std::error_code ec;
     RunContext ctx{report, std::filesystem::current_path(ec)};
     if (Status s = (*stage)->run(job, ctx); !s) {
       print_error(s.error());

@@ -688,6 +688,25 @@ def sample_document(g: Gltf, animation="all", keys=False, fps=None, times=None,
     return doc
 
 
+def data_accessors(g):
+    """{JSON path: accessor index} of the mesh and skin data a copy must keep."""
+    items = {}
+    for mi, mesh in enumerate(g.json.get("meshes", [])):
+        for pi, prim in enumerate(mesh.get("primitives", [])):
+            base = f"/meshes/{mi}/primitives/{pi}"
+            for attr, acc in prim.get("attributes", {}).items():
+                items[f"{base}/attributes/{attr}"] = acc
+            if "indices" in prim:
+                items[f"{base}/indices"] = prim["indices"]
+            for ti, tgt in enumerate(prim.get("targets", [])):
+                for attr, acc in tgt.items():
+                    items[f"{base}/targets/{ti}/{attr}"] = acc
+    for si, skin in enumerate(g.json.get("skins", [])):
+        if "inverseBindMatrices" in skin:
+            items[f"/skins/{si}/inverseBindMatrices"] = skin["inverseBindMatrices"]
+    return items
+
+
 def _main(argv):
     import argparse
 

@@ -23,12 +23,10 @@ import hashlib
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 import tempfile
 import threading
-import time
 import unittest
 
 import numpy as np
@@ -36,7 +34,10 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "support"))
 import gltf_reference as R  # noqa: E402
+import harness  # noqa: E402
+from harness import serious_codes  # noqa: E402
 
 SOURCE_DIR = os.environ.get("SKELPIPE_SOURCE_DIR") or os.path.dirname(os.path.dirname(HERE))
 BIN = os.environ.get("SKELPIPE_BIN") or os.path.join(SOURCE_DIR, "build", "src", "skelpipe")
@@ -227,40 +228,11 @@ def validation():
                 for fmt in FORMATS:
                     if res.copies[fmt].rc == 0 and os.path.isfile(res.outputs[fmt]):
                         files.append(res.outputs[fmt])
-            _validation = run_validator(files)
+            _validation = harness.run_validator(files, TOOLS, timeout=600)
         except Exception as e:
             _validation = RuntimeError(str(e))
             raise _validation
         return _validation
-
-
-def run_validator(files):
-    script = os.path.join(TOOLS, "validate.mjs")
-    node = shutil.which("node")
-    if node is None:
-        raise RuntimeError("validator unavailable: `node` is not on PATH")
-    if not os.path.isfile(script):
-        raise RuntimeError(f"validator unavailable: {script} not found (SKELPIPE_TOOLS_DIR)")
-    if not os.path.isdir(os.path.join(TOOLS, "node_modules", "gltf-validator")):
-        raise RuntimeError(f"validator unavailable: {TOOLS}/node_modules/gltf-validator is not "
-                           f"installed (npm ci in {TOOLS})")
-    env = dict(os.environ, NODE_PATH=os.path.join(TOOLS, "node_modules"))
-    p = subprocess.run([node, script] + files, capture_output=True, text=True, cwd=TOOLS, env=env,
-                       timeout=600)
-    out = {}
-    for line in p.stdout.splitlines():
-        if line.strip():
-            rep = json.loads(line)
-            out[os.path.abspath(rep["file"])] = rep
-    missing = [f for f in files if os.path.abspath(f) not in out]
-    if missing:
-        raise RuntimeError(f"validator gave no report for {missing[:3]}... (exit {p.returncode}, "
-                           f"stderr {p.stderr[-800:]!r})")
-    return out
-
-
-def serious_codes(rep):
-    return {c for c, sev in rep.get("codes", {}).items() if sev <= 1}
 
 
 # --------------------------------------------------------------------------------------------
@@ -318,28 +290,9 @@ def describe_path(doc, path):
     return "/".join(str(x) for x in path)
 
 
-def data_accessors(g):
-    """{JSON path: accessor index} of the mesh and skin data a copy must keep."""
-    items = {}
-    for mi, mesh in enumerate(g.json.get("meshes", [])):
-        for pi, prim in enumerate(mesh.get("primitives", [])):
-            base = f"/meshes/{mi}/primitives/{pi}"
-            for attr, acc in prim.get("attributes", {}).items():
-                items[f"{base}/attributes/{attr}"] = acc
-            if "indices" in prim:
-                items[f"{base}/indices"] = prim["indices"]
-            for ti, tgt in enumerate(prim.get("targets", [])):
-                for attr, acc in tgt.items():
-                    items[f"{base}/targets/{ti}/{attr}"] = acc
-    for si, skin in enumerate(g.json.get("skins", [])):
-        if "inverseBindMatrices" in skin:
-            items[f"/skins/{si}/inverseBindMatrices"] = skin["inverseBindMatrices"]
-    return items
-
-
 def compare_data(asset, fmt, gin, gout):
     errs = []
-    a_items, b_items = data_accessors(gin), data_accessors(gout)
+    a_items, b_items = R.data_accessors(gin), R.data_accessors(gout)
     for p in sorted(set(a_items) - set(b_items)):
         errs.append(f"{asset} -> .{fmt}: {p} is missing in the copy")
     for p in sorted(set(b_items) - set(a_items)):
@@ -518,29 +471,9 @@ for _asset, _path in ASSETS:
     setattr(RoundTrip, f"test_{safe_name(_asset)}_input_unchanged", _make("input", _asset, _path))
 
 
-def _iter_tests(suite):
-    for t in suite:
-        if isinstance(t, unittest.TestSuite):
-            yield from _iter_tests(t)
-        else:
-            yield t
-
-
 def main(argv):
     """Runs every test, or those whose name contains one of `-k PATTERN` (repeatable)."""
-    t0 = time.time()
-    patterns = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "-k"]
-    loader = unittest.TestLoader()
-    if patterns:
-        loader.testNamePatterns = [f"*{p}*" for p in patterns]
-    suite = loader.loadTestsFromModule(sys.modules[__name__])
-    SELECTED.update(t.id() for t in _iter_tests(suite))
-    result = unittest.TextTestRunner(stream=sys.stdout, verbosity=2).run(suite)
-    failed = len(result.failures) + len(result.errors) + len(result.unexpectedSuccesses)
-    passed = result.testsRun - failed - len(result.skipped) - len(result.expectedFailures)
-    print(f"total {time.time() - t0:.1f} s")
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 and passed > 0 else 1
+    return harness.run_module(sys.modules[__name__], argv, SELECTED)
 
 
 if __name__ == "__main__":

@@ -36,7 +36,9 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "support"))
 import gltf_reference as R  # noqa: E402
+import harness  # noqa: E402
 
 SOURCE_DIR = os.environ.get("SKELPIPE_SOURCE_DIR") or os.path.dirname(os.path.dirname(HERE))
 BIN = os.environ.get("SKELPIPE_BIN") or os.path.join(SOURCE_DIR, "build", "src", "skelpipe")
@@ -768,29 +770,9 @@ class ReferenceSelfTest(unittest.TestCase):
 # --------------------------------------------------------------------------------------------
 
 
-def _iter_tests(suite):
-    for t in suite:
-        if isinstance(t, unittest.TestSuite):
-            yield from _iter_tests(t)
-        else:
-            yield t
-
-
 def main(argv):
     """Runs every test, or those whose name contains one of `-k PATTERN` (repeatable)."""
-    t0 = time.time()
-    patterns = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "-k"]
-    loader = unittest.TestLoader()
-    if patterns:
-        loader.testNamePatterns = [f"*{p}*" for p in patterns]
-    suite = loader.loadTestsFromModule(sys.modules[__name__])
-    SELECTED.update(t.id() for t in _iter_tests(suite))
-    result = unittest.TextTestRunner(stream=sys.stdout, verbosity=2).run(suite)
-    failed = len(result.failures) + len(result.errors) + len(result.unexpectedSuccesses)
-    passed = result.testsRun - failed - len(result.skipped) - len(result.expectedFailures)
-    print(f"total {time.time() - t0:.1f} s")
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 and passed > 0 else 1
+    return harness.run_module(sys.modules[__name__], argv, SELECTED)
 
 
 if __name__ == "__main__":

@@ -35,6 +35,8 @@ import unittest
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "support"))
+import harness  # noqa: E402
 SOURCE_DIR = Path(os.environ.get("SKELPIPE_SOURCE_DIR", HERE.parent.parent))
 BIN = Path(os.environ.get("SKELPIPE_BIN", "/work/main/build/src/skelpipe"))
 BASE_FIXTURE = SOURCE_DIR / "fixtures" / "two_bone_arm.gltf"
@@ -759,10 +761,9 @@ def main():
             print(f"kept {TMP}")
         else:
             shutil.rmtree(TMP, ignore_errors=True)
-    failed = len(result.failures) + len(result.errors) + len(result.unexpectedSuccesses)
-    passed = result.testsRun - failed - len(result.skipped)
+    passed, failed = harness.tally(result)
     print(f"total {time.monotonic() - start:.1f} s", flush=True)
-    print(f"{passed} passed, {failed} failed", flush=True)
+    harness.print_summary(passed, failed)
     return 1 if failed or result.testsRun == 0 else 0
 
 

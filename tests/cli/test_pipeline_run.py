@@ -32,6 +32,9 @@ import time
 import unittest
 from pathlib import Path
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 SOURCE_DIR = Path(os.environ.get("SKELPIPE_SOURCE_DIR", HERE.parent.parent)).resolve()
 BIN = Path(os.environ.get("SKELPIPE_BIN", "/work/main/build/src/skelpipe"))
@@ -766,15 +769,10 @@ def main():
             print(f"kept {TMP}", file=sys.stderr)
         else:
             shutil.rmtree(TMP, ignore_errors=True)
-    # A test with several failing subtests counts once; a failing setUpClass counts once too.
-    failed_ids = {getattr(t, "test_case", t).id() for t, _ in result.failures + result.errors}
-    failed_ids |= {t.id() for t in result.unexpectedSuccesses}
-    failed = len(failed_ids)
+    passed, failed = harness.tally(result)
     skipped = len(result.skipped)
-    passed = max(0, result.testsRun - failed - skipped)
     print(f"{time.monotonic() - start:.1f} s; {skipped} skipped", file=sys.stderr)
-    sys.stdout.flush()
-    print(f"{passed} passed, {failed} failed")
+    harness.print_summary(passed, failed)
     return 1 if failed else 0
 
 

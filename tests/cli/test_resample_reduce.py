@@ -26,7 +26,6 @@ import concurrent.futures
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -39,7 +38,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE_DIR = os.environ.get("SKELPIPE_SOURCE_DIR") or os.path.dirname(os.path.dirname(HERE))
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.join(SOURCE_DIR, "tests", "acceptance"))
+sys.path.insert(0, os.path.join(SOURCE_DIR, "tests", "support"))
 import gltf_reference as R  # noqa: E402
+import harness  # noqa: E402
+from harness import serious_codes  # noqa: E402
 
 BIN = os.environ.get("SKELPIPE_BIN") or os.path.join(SOURCE_DIR, "build", "src", "skelpipe")
 CORPUS = os.path.abspath(os.environ.get("SKELPIPE_CORPUS_DIR")
@@ -188,7 +190,7 @@ def validation():
         files.append(path)
         files += asset_runs(asset, path).outputs()
     try:
-        result = run_validator(files)
+        result = harness.run_validator(files, TOOLS)
     except Exception as e:
         result = RuntimeError(str(e))
     with _lock:
@@ -196,32 +198,6 @@ def validation():
     if isinstance(result, Exception):
         raise result
     return result
-
-
-def run_validator(files):
-    script = os.path.join(TOOLS, "validate.mjs")
-    node = shutil.which("node")
-    if node is None:
-        raise RuntimeError("validator unavailable: `node` is not on PATH")
-    if not os.path.isdir(os.path.join(TOOLS, "node_modules", "gltf-validator")):
-        raise RuntimeError(f"validator unavailable: {TOOLS}/node_modules/gltf-validator missing")
-    env = dict(os.environ, NODE_PATH=os.path.join(TOOLS, "node_modules"))
-    p = subprocess.run([node, script] + files, capture_output=True, text=True, cwd=TOOLS, env=env,
-                       timeout=900)
-    out = {}
-    for line in p.stdout.splitlines():
-        if line.strip():
-            rep = json.loads(line)
-            out[os.path.abspath(rep["file"])] = rep
-    missing = [f for f in files if os.path.abspath(f) not in out]
-    if missing:
-        raise RuntimeError(f"validator gave no report for {missing[:3]} (exit {p.returncode}, "
-                           f"stderr {p.stderr[-600:]!r})")
-    return out
-
-
-def serious_codes(rep):
-    return {c for c, sev in rep.get("codes", {}).items() if sev <= 1}
 
 
 # --------------------------------------------------------------------------------------------
@@ -270,28 +246,10 @@ def shell_error(pa, pb):
     return err
 
 
-def data_accessors(g):
-    items = {}
-    for mi, mesh in enumerate(g.json.get("meshes", [])):
-        for pi, prim in enumerate(mesh.get("primitives", [])):
-            base = f"/meshes/{mi}/primitives/{pi}"
-            for attr, acc in prim.get("attributes", {}).items():
-                items[f"{base}/attributes/{attr}"] = acc
-            if "indices" in prim:
-                items[f"{base}/indices"] = prim["indices"]
-            for ti, tgt in enumerate(prim.get("targets", [])):
-                for attr, acc in tgt.items():
-                    items[f"{base}/targets/{ti}/{attr}"] = acc
-    for si, skin in enumerate(g.json.get("skins", [])):
-        if "inverseBindMatrices" in skin:
-            items[f"/skins/{si}/inverseBindMatrices"] = skin["inverseBindMatrices"]
-    return items
-
-
 def compare_data(gin, gout):
     """Mesh, skin and image data of two documents: the list of differences."""
     errs = []
-    a_items, b_items = data_accessors(gin), data_accessors(gout)
+    a_items, b_items = R.data_accessors(gin), R.data_accessors(gout)
     if set(a_items) != set(b_items):
         errs.append(f"data accessors differ: {sorted(set(a_items) ^ set(b_items))[:5]}")
     for p in sorted(set(a_items) & set(b_items)):
@@ -678,8 +636,8 @@ def main():
     if not patterns:
         SELECTED.clear()
     result = unittest.TextTestRunner(verbosity=1).run(suite)
-    failed = len(result.failures) + len(result.errors)
-    print(f"{result.testsRun - failed} passed, {failed} failed")
+    passed, failed = harness.tally(result)
+    harness.print_summary(passed, failed)
     _pool.shutdown(wait=False)
     return 1 if failed or result.testsRun == 0 else 0
 

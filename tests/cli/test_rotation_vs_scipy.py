@@ -26,6 +26,9 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402
+
 BIN = os.environ.get("SKELPIPE_BIN", "")
 SEED = int(os.environ.get("SKELPIPE_TEST_SEED", "20240611"))
 
@@ -371,10 +374,8 @@ def main():
         return 2
     suite = unittest.defaultTestLoader.loadTestsFromTestCase(RotationVsScipy)
     result = unittest.TextTestRunner(verbosity=2).run(suite)
-    # A test with failing subtests appears once per failing subtest; count tests.
-    failed = len({getattr(t, "test_case", t).id() for t, _ in result.failures + result.errors})
-    passed = result.testsRun - failed
-    print(f"{passed} passed, {failed} failed ({CALLS[0]} skelpipe runs, seed {SEED})")
+    passed, failed = harness.tally(result)
+    harness.print_summary(passed, failed, f" ({CALLS[0]} skelpipe runs, seed {SEED})")
     return 0 if result.wasSuccessful() else 1
 
 

@@ -64,6 +64,8 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent / "support"))
+import harness  # noqa: E402
 # The broken-file builders and cases of the loader's own test, reused as they are.
 import test_bad_input as bad  # noqa: E402
 
@@ -2073,8 +2075,7 @@ def run_shards(argv):
         passed += int(m[1])
         failed += int(m[2])
         ok = ok and proc.returncode == 0
-    sys.stdout.flush()
-    print(f"{passed} passed, {failed} failed")
+    harness.print_summary(passed, failed)
     return 0 if ok and not failed else 1
 
 
@@ -2111,14 +2112,10 @@ def main():
             print(f"kept {TMP}", file=sys.stderr)
         else:
             shutil.rmtree(TMP, ignore_errors=True)
-    failed_ids = {getattr(t, "test_case", t).id() for t, _ in result.failures + result.errors}
-    failed_ids |= {t.id() for t in result.unexpectedSuccesses}
-    failed = len(failed_ids)
+    passed, failed = harness.tally(result)
     skipped = len(result.skipped)
-    passed = max(0, result.testsRun - failed - skipped)
     print(f"{time.monotonic() - start:.1f} s; {skipped} skipped", file=sys.stderr)
-    sys.stdout.flush()
-    print(f"{passed} passed, {failed} failed")
+    harness.print_summary(passed, failed)
     return 1 if failed or skipped or result.testsRun == 0 else 0
 
 

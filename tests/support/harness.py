@@ -1,0 +1,89 @@
+"""What the Python test programs share: the summary line ctest reads, and the Khronos validator.
+
+Each program under tests/cli and tests/acceptance ends with the line `N passed, M failed`: ctest
+goes by the exit code, people and test_validate.py (which runs itself in shards) by that line.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+import unittest
+
+
+def iter_tests(suite):
+    """Every test case of a (nested) unittest suite."""
+    for t in suite:
+        if isinstance(t, unittest.TestSuite):
+            yield from iter_tests(t)
+        else:
+            yield t
+
+
+def tally(result):
+    """(passed, failed) of a unittest result. A test with several failing subtests, or a failing
+    setUpClass, counts once; skipped tests count as neither."""
+    failed_ids = {getattr(t, "test_case", t).id() for t, _ in result.failures + result.errors}
+    failed_ids |= {t.id() for t in result.unexpectedSuccesses}
+    failed = len(failed_ids)
+    passed = max(0, result.testsRun - failed - len(result.skipped) - len(result.expectedFailures))
+    return passed, failed
+
+
+def print_summary(passed, failed, note=""):
+    """The last line of every test program: `N passed, M failed` (and an optional note)."""
+    sys.stdout.flush()
+    print(f"{passed} passed, {failed} failed{note}", flush=True)
+
+
+def run_module(module, argv, selected=None):
+    """Runs the tests of `module`, or those whose name contains one of `-k PATTERN` (repeatable),
+    first adding their ids to `selected` (for programs that prepare only what will run). Prints
+    the time and the summary; returns the exit code (0: something ran and nothing failed)."""
+    t0 = time.time()
+    patterns = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "-k"]
+    loader = unittest.TestLoader()
+    if patterns:
+        loader.testNamePatterns = [f"*{p}*" for p in patterns]
+    suite = loader.loadTestsFromModule(module)
+    if selected is not None:
+        selected.update(t.id() for t in iter_tests(suite))
+    result = unittest.TextTestRunner(stream=sys.stdout, verbosity=2).run(suite)
+    passed, failed = tally(result)
+    print(f"total {time.time() - t0:.1f} s")
+    print_summary(passed, failed)
+    return 0 if failed == 0 and passed > 0 else 1
+
+
+def run_validator(files, tools_dir, timeout=900):
+    """The Khronos glTF-Validator (tests/tools/validate.mjs, one Node process) on `files`: a dict
+    from each file's absolute path to its report (`codes`: code -> severity, `messages`, or
+    `fatal`). Raises RuntimeError when the validator is not installed or leaves a file out."""
+    script = os.path.join(tools_dir, "validate.mjs")
+    node = shutil.which("node")
+    if node is None:
+        raise RuntimeError("validator unavailable: `node` is not on PATH")
+    if not os.path.isfile(script):
+        raise RuntimeError(f"validator unavailable: {script} not found (SKELPIPE_TOOLS_DIR)")
+    if not os.path.isdir(os.path.join(tools_dir, "node_modules", "gltf-validator")):
+        raise RuntimeError(f"validator unavailable: {tools_dir}/node_modules/gltf-validator is not "
+                           f"installed (npm ci in {tools_dir})")
+    env = dict(os.environ, NODE_PATH=os.path.join(tools_dir, "node_modules"))
+    p = subprocess.run([node, script] + list(files), capture_output=True, text=True, cwd=tools_dir,
+                       env=env, timeout=timeout)
+    out = {}
+    for line in p.stdout.splitlines():
+        if line.strip():
+            rep = json.loads(line)
+            out[os.path.abspath(rep["file"])] = rep
+    missing = [f for f in files if os.path.abspath(f) not in out]
+    if missing:
+        raise RuntimeError(f"validator gave no report for {missing[:3]}... (exit {p.returncode}, "
+                           f"stderr {p.stderr[-800:]!r})")
+    return out
+
+
+def serious_codes(report):
+    """The codes of a validator report at severity error (0) or warning (1)."""
+    return {c for c, sev in report.get("codes", {}).items() if sev <= 1}

@@ -432,14 +432,22 @@ void append_u32(std::string& out, std::uint32_t v) {
 // tinygltf copies a GLB's BIN chunk into its own buffer (a zero-fill, then a memcpy: two passes
 // over as much fresh memory as the file). It is handed a stand-in instead: the same JSON with
 // buffers[0] 4 bytes long, and a 4-byte BIN chunk; the reader decodes the real chunk in place.
-// `doc` is the parsed JSON (checked: buffers[0] fits in the chunk); it is changed only for the
-// moment of writing the stand-in's JSON.
+// The stand-in has no images either: tinygltf would hand its image loader a pointer into buffer 0
+// at each image's bufferView, past the stand-in's 4 bytes (skelpipe passes images through from the
+// document's own JSON and never reads tinygltf's). `doc` is the parsed JSON (checked: buffers[0]
+// fits in the chunk); it is changed only for the moment of writing the stand-in's JSON.
 std::string stand_in_glb(json& doc) {
   json& length = doc["buffers"][0]["byteLength"];
   json declared = std::exchange(length, 4);
+  json images;
+  if (auto it = doc.find("images"); it != doc.end()) {
+    images = std::move(*it);
+    doc.erase(it);
+  }
   // The parser accepted only valid UTF-8, so `replace` never replaces anything here.
   std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
-  length = std::move(declared);
+  doc["buffers"][0]["byteLength"] = std::move(declared);
+  if (!images.is_null()) doc["images"] = std::move(images);
   text.append((4 - text.size() % 4) % 4, ' ');
   std::string glb;
   glb.reserve(12 + 8 + text.size() + 8 + 4);

@@ -29,6 +29,11 @@ struct AnimationOrigin {
 
 class SourceDocument {
  public:
+  SourceDocument() = default;
+  // `buffers` may point into `model`: a copy would point into the original's.
+  SourceDocument(const SourceDocument&) = delete;
+  SourceDocument& operator=(const SourceDocument&) = delete;
+
   std::filesystem::path path;
   bool binary = false;   // read from .glb
   nlohmann::json json;   // the glTF JSON exactly as in the file

@@ -397,7 +397,7 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
       t.rotation = c.path == Path::rotation;
       t.comps = static_cast<std::size_t>(s.components);
       t.step = s.interpolation == Interpolation::step;
-      if (s.interpolation == Interpolation::cubic_spline && options.keep_cubic) {
+      if (s.interpolation == Interpolation::cubic_spline && options.keep_cubic && s.key_count() > 1) {
         // Candidates: the keys themselves, their values made unit for a rotation as the curve
         // is, and the curve halfway between neighbours.
         t.cubic = true;

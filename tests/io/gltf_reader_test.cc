@@ -597,6 +597,16 @@ TEST(GltfReader, EveryAnimationIsAsReadUntilChanged) {
   }
 }
 
+TEST(GltfReader, AGlbReadInPlaceIsAsReadUntilChanged) {
+  auto asset = read_gltf(kCorpus / "CMU_01_01" / "CMU_01_01.glb");
+  ASSERT_TRUE(asset) << asset.error().message();
+  ASSERT_FALSE(asset->scene.animations.empty());
+  for (const Animation& a : asset->scene.animations) EXPECT_TRUE(is_as_read(*asset->source, a));
+  Animation changed = asset->scene.animations[0];
+  changed.samplers.back().values.back() += 1e-3;
+  EXPECT_FALSE(is_as_read(*asset->source, changed));
+}
+
 TEST(GltfReader, AChangedKeyIsNotAsReadThoughTheShapeIs) {
   Asset asset = load("two_bone_arm.gltf");
   const Animation& read = asset.scene.animations[0];

@@ -342,6 +342,7 @@ TEST(ReduceClip, KeepCubicSeesTheCurveBulgeBetweenKeysThatAgree) {
   EXPECT_EQ(r->constant_tracks, 0u);
   EXPECT_LE(measured(scene, scene.animations[0], r->animation, 0.03), 1e-4);
   EXPECT_EQ(r->animation.samplers[0].key_count(), 11u);  // no key can go
+  EXPECT_EQ(r->keys_restored, 0u);  // the track's own check saw it, not only the measurement
 }
 
 TEST(ReduceClip, KeepCubicLeavesAConstantCurveOneLinearKey) {

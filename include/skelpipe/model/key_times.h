@@ -15,7 +15,9 @@ namespace skelpipe {
 // clip, and as much fresh memory to fault in). Reading is as from a const std::vector<double>.
 // Every change (assignment from a vector, set, push_back, pop_back, resize) is made to times of this
 // object's own, copied first when they are shared (copy on write), so a sampler never sees another's
-// change.
+// change. Like a vector, a KeyTimes is changed from one thread at a time; copies that share an array
+// may be read from many threads, but not changed from several at once (the sharing count that
+// decides whether to copy first is not a synchronisation).
 class KeyTimes {
  public:
   using value_type = double;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,10 @@ Status read_accessor(const SourceDocument& doc, int index, const std::string& wh
 // Checks that every byte accessors[index] refers to (dense and sparse parts) lies inside its
 // bufferViews and buffers, without decoding anything.
 Status check_accessor_bounds(const SourceDocument& doc, int index);
+
+// The index of the first value of `values` that is NaN or infinite, or values.size(): the reader
+// refuses such sampler data, validate reports it (ACCESSOR_INVALID_FLOAT).
+std::size_t first_non_finite(std::span<const double> values);
 
 // Element counts for a TINYGLTF_TYPE_*; 0 for an unknown type.
 int components_of_type(int type);

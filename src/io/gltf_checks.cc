@@ -863,29 +863,6 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
   }
 }
 
-// Whether no value is NaN or infinite, in one branch-free pass: the common case costs a fraction
-// of the per-value test that then finds and names the first bad one. Adding 1 to the exponent
-// field carries into the sign bit exactly when the exponent is all ones (inf or NaN).
-bool all_finite(const std::vector<double>& values) {
-  constexpr std::uint64_t kExponent = 0x7FF0000000000000ull, kExponentOne = 1ull << 52;
-  auto flag = [&values](std::size_t i) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &values[i], sizeof bits);
-    return (bits & kExponent) + kExponentOne;
-  };
-  // Four independent chains: the loop runs at the speed of the loads, not of one OR chain.
-  std::uint64_t b0 = 0, b1 = 0, b2 = 0, b3 = 0;
-  std::size_t i = 0;
-  for (; i + 4 <= values.size(); i += 4) {
-    b0 |= flag(i);
-    b1 |= flag(i + 1);
-    b2 |= flag(i + 2);
-    b3 |= flag(i + 3);
-  }
-  for (; i < values.size(); ++i) b0 |= flag(i);
-  return ((b0 | b1 | b2 | b3) >> 63) == 0;
-}
-
 // "key 5 (t=0.2083333)", or "key 5" when the key times are not known.
 std::string CheckPass::key_time(int input, std::size_t key) const {
   std::string s = "key " + std::to_string(key);
@@ -934,7 +911,7 @@ void CheckPass::run_job(AccessorJob& j) {
   if (j.values && !j.times && decoded->component_type == TINYGLTF_COMPONENT_TYPE_FLOAT) {
     const auto components = static_cast<std::size_t>(decoded->components);
     const auto per_key = static_cast<std::size_t>(j.values_per_key);
-    for (std::size_t i = all_finite(v) ? v.size() : 0; i < v.size(); ++i) {
+    for (std::size_t i = first_non_finite(v); i < v.size(); ++i) {
       if (std::isfinite(v[i])) continue;
       const std::size_t element = i / components;
       report_each("ACCESSOR_INVALID_FLOAT", [&] {

@@ -677,31 +677,6 @@ void count_inputs(const json& anim, TimesCache& cache) {
   }
 }
 
-// The index of the first value that is not finite, or values.size(). The scan is integer
-// arithmetic on the exponent bits, which SSE2 has (a double or 64-bit compare would need later
-// instruction sets): (bits & exponent) + 1 ulp of exponent carries into the sign bit exactly when
-// the exponent is all ones (inf, NaN). No branch, four independent lanes: the common case finds
-// nothing and this runs at load speed; the exact index is looked for only when there is one.
-std::size_t first_non_finite(std::span<const double> values) {
-  constexpr std::uint64_t kExponent = 0x7FF0000000000000ull, kExponentUlp = 0x0010000000000000ull;
-  auto lane = [&](std::size_t i) {
-    return (std::bit_cast<std::uint64_t>(values[i]) & kExponent) + kExponentUlp;
-  };
-  std::uint64_t a = 0, b = 0, c = 0, d = 0;
-  std::size_t i = 0;
-  for (; i + 4 <= values.size(); i += 4) {
-    a |= lane(i);
-    b |= lane(i + 1);
-    c |= lane(i + 2);
-    d |= lane(i + 3);
-  }
-  for (; i < values.size(); ++i) a |= lane(i);
-  if (((a | b | c | d) >> 63) == 0) return values.size();
-  for (std::size_t k = 0; k < values.size(); ++k)
-    if (!std::isfinite(values[k])) return k;
-  return values.size();
-}
-
 // Reads samplers[index] as the sampler of a `path` channel on `target`.
 Result<Sampler> read_sampler(const SourceDocument& source, const json& sampler, Path path,
                              const Node& target, const std::string& at, TimesCache& times_cache,

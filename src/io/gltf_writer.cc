@@ -193,7 +193,7 @@ class NewData {
     std::uint64_t h = hash_doubles(times);
     auto [lo, hi] = shared_times_.equal_range(h);
     for (auto it = lo; it != hi; ++it)
-      if (*it->second.first == times) return it->second.second;
+      if (it->second.first == &times || *it->second.first == times) return it->second.second;
     json a = add(times, 1, "SCALAR");
     a["min"] = json::array({static_cast<float>(times.front())});
     a["max"] = json::array({static_cast<float>(times.back())});

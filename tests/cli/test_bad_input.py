@@ -25,7 +25,6 @@ import base64
 import copy
 import json
 import os
-import shutil
 import signal
 import struct
 import sys
@@ -757,10 +756,7 @@ def main():
                                                                    verbosity=1))
         result = program.result
     finally:
-        if os.environ.get("SKELPIPE_KEEP_TMP") == "1":
-            print(f"kept {TMP}")
-        else:
-            shutil.rmtree(TMP, ignore_errors=True)
+        harness.remove_tmp(TMP)
     passed, failed = harness.tally(result)
     print(f"total {time.monotonic() - start:.1f} s", flush=True)
     harness.print_summary(passed, failed)

@@ -50,7 +50,7 @@ TMP = None          # the temporary folder, set in main()
 CLIPS = None        # TMP/gen/batch: the generated clips (never modified; tests copy them)
 STAGES = set()      # stages the binary registers
 
-TEMP_MARK = ".skelpipe-tmp"
+from harness import error_lines, temporaries  # noqa: E402
 
 
 # ------------------------------------------------------------------------------------------------
@@ -60,18 +60,6 @@ def run(args, cwd=None, timeout=300):
     """Runs skelpipe with `args`; returns the CompletedProcess (text stdout/stderr)."""
     return subprocess.run([str(BIN)] + [str(a) for a in args], cwd=cwd, capture_output=True,
                           text=True, timeout=timeout)
-
-
-def error_lines(stderr):
-    return [line for line in stderr.splitlines() if line.startswith("error:")]
-
-
-def temporaries(folder):
-    """Every leftover temporary file below `folder` (hidden files included)."""
-    found = []
-    for root, _dirs, files in os.walk(folder):
-        found += [os.path.join(root, f) for f in files if TEMP_MARK in f]
-    return found
 
 
 def outputs(folder, pattern="*.glb"):
@@ -84,11 +72,7 @@ def backdate(path, seconds=60):
 
 
 def fresh_dir(name):
-    d = Path(TMP) / name
-    if d.exists():
-        shutil.rmtree(d)
-    d.mkdir(parents=True)
-    return d
+    return harness.fresh_dir(TMP, name)
 
 
 def copy_clips(dest):
@@ -765,10 +749,7 @@ def main():
         program = unittest.main(argv=argv, exit=False, verbosity=2 if "-v" in argv else 1)
         result = program.result
     finally:
-        if os.environ.get("SKELPIPE_KEEP_TMP") == "1":
-            print(f"kept {TMP}", file=sys.stderr)
-        else:
-            shutil.rmtree(TMP, ignore_errors=True)
+        harness.remove_tmp(TMP)
     passed, failed = harness.tally(result)
     skipped = len(result.skipped)
     print(f"{time.monotonic() - start:.1f} s; {skipped} skipped", file=sys.stderr)

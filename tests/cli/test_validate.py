@@ -78,7 +78,7 @@ CATALOGUE_SOURCE = SOURCE_DIR / "src" / "model" / "finding.cc"
 
 RUN_TIMEOUT = 300
 HANG_GUARD_S = 20  # bad files: a run that takes longer is a hang (a guard, not a timing check)
-TEMP_MARK = ".skelpipe-tmp"
+from harness import error_lines, temporaries  # noqa: E402
 SANITIZER_MARKERS = bad.SANITIZER_MARKERS
 TMP = None  # the temporary folder, set in main()
 
@@ -136,23 +136,8 @@ def run(args, cwd=None, timeout=RUN_TIMEOUT):
     return Run(argv, p.returncode, p.stdout, p.stderr, time.monotonic() - start)
 
 
-def error_lines(stderr):
-    return [line for line in stderr.splitlines() if line.startswith("error:")]
-
-
-def temporaries(folder):
-    found = []
-    for root, _dirs, files in os.walk(folder):
-        found += [os.path.join(root, f) for f in files if TEMP_MARK in f]
-    return found
-
-
 def fresh_dir(name):
-    d = Path(TMP) / name
-    if d.exists():
-        shutil.rmtree(d)
-    d.mkdir(parents=True)
-    return d
+    return harness.fresh_dir(TMP, name)
 
 
 def path_key(p):
@@ -2108,10 +2093,7 @@ def main():
         else:
             result = unittest.main(argv=argv, exit=False, verbosity=verbosity).result
     finally:
-        if os.environ.get("SKELPIPE_KEEP_TMP") == "1":
-            print(f"kept {TMP}", file=sys.stderr)
-        else:
-            shutil.rmtree(TMP, ignore_errors=True)
+        harness.remove_tmp(TMP)
     passed, failed = harness.tally(result)
     skipped = len(result.skipped)
     print(f"{time.monotonic() - start:.1f} s; {skipped} skipped", file=sys.stderr)

@@ -5,11 +5,46 @@ goes by the exit code, people and test_validate.py (which runs itself in shards)
 """
 import json
 import os
+import pathlib
 import shutil
 import subprocess
 import sys
 import time
 import unittest
+
+
+# What skelpipe's temporary output files have in their names (io/atomic_file.cc).
+TEMP_MARK = ".skelpipe-tmp"
+
+
+def temporaries(folder):
+    """Every leftover temporary file below `folder` (hidden files included)."""
+    found = []
+    for root, _dirs, files in os.walk(folder):
+        found += [os.path.join(root, f) for f in files if TEMP_MARK in f]
+    return found
+
+
+def fresh_dir(parent, name):
+    """parent/name, emptied (made anew) for one test."""
+    d = pathlib.Path(parent) / name
+    if d.exists():
+        shutil.rmtree(d)
+    d.mkdir(parents=True)
+    return d
+
+
+def remove_tmp(tmp):
+    """Removes a program's temporary folder, or with SKELPIPE_KEEP_TMP=1 keeps it and says where."""
+    if os.environ.get("SKELPIPE_KEEP_TMP") == "1":
+        print(f"kept {tmp}", file=sys.stderr)
+    else:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def error_lines(stderr):
+    """The `error: ...` lines of a skelpipe run's stderr (text)."""
+    return [line for line in stderr.splitlines() if line.startswith("error:")]
 
 
 def iter_tests(suite):

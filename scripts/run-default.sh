@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # Quick start, command 1: install dependencies, build skelpipe, and run the default pipeline
 # (pipeline/default.yaml) on the bundled fixture, writing into out/.
+#
+# build/ is configured exactly as command 2 (scripts/test.sh) configures it, every option given
+# explicitly: the two commands share one build folder in either order, neither undoes the other's
+# configuration (command 2 after command 1 runs the whole optimised suite), and nothing is
+# compiled twice. This command builds only the skelpipe binary.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKELPIPE_BUILD_TESTS=OFF >/dev/null
+source scripts/build-options.sh
+cmake -S . -B build "${skelpipe_optimised_options[@]}" >/dev/null
 cmake --build build -j"$(nproc)" --target skelpipe
 build/src/skelpipe inspect fixtures/two_bone_arm.gltf
 build/src/skelpipe run pipeline/default.yaml --force --report out/default-report.json

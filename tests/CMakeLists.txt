@@ -41,3 +41,12 @@ foreach(script ${skelpipe_py_tests})
       ENVIRONMENT "SKELPIPE_BIN=$<TARGET_FILE:skelpipe>;SKELPIPE_CORPUS_DIR=${SKELPIPE_CORPUS_DIR};SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR};SKELPIPE_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tests/tools"
       TIMEOUT 900)
 endforeach()
+
+# The README's two quick-start commands in sequence (tests/scripts/test_quickstart.py). It runs
+# command 1 on this checkout's build/, so it exists only in that build (the optimised one both
+# commands share) and runs alone.
+if(CMAKE_BINARY_DIR STREQUAL "${PROJECT_SOURCE_DIR}/build")
+  add_test(NAME py.test_quickstart COMMAND ${SKELPIPE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_quickstart.py)
+  set_tests_properties(py.test_quickstart PROPERTIES RUN_SERIAL TRUE TIMEOUT 3000
+      ENVIRONMENT "SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

@@ -34,6 +34,7 @@ class Progress {
   void operator()(const FileResult& r, std::size_t done, std::size_t total) {
     using namespace std::chrono;
     const double elapsed = duration<double>(steady_clock::now() - start_).count();
+    print_findings(r);
     if (r.status == FileStatus::failed) {
       clear_bar();
       std::fprintf(stderr, "error: %s\n", r.error.c_str());
@@ -58,6 +59,20 @@ class Progress {
   }
 
  private:
+  // What a `validate` stage found, as `skelpipe validate` prints it: "FILE: SEVERITY: PATH: MESSAGE
+  // [CODE]" (the stage reports "SEVERITY: ..." lines, stages/validate.h); infos with -v only, and
+  // under -q only errors.
+  void print_findings(const FileResult& r) {
+    for (const StageTiming& s : r.stages) {
+      if (s.stage != "validate") continue;
+      for (const std::string& line : s.report.warnings) {
+        const bool info = line.rfind("info: ", 0) == 0, error = line.rfind("error: ", 0) == 0;
+        if ((info && !verbose_) || (quiet_ && !error)) continue;
+        clear_bar();
+        std::fprintf(stderr, "%s: %s\n", r.input.string().c_str(), line.c_str());
+      }
+    }
+  }
   void clear_bar() {
     if (bar_shown_) std::fprintf(stderr, "\r%80s\r", "");
     bar_shown_ = false;
@@ -79,15 +94,27 @@ struct RunArgs {
   bool force = false, quiet = false, verbose = false;
 };
 
-Result<Pipeline> load_checked(const std::string& file, const std::vector<std::string>& sets) {
+// The checked pipeline; nullopt after printing every error of the file (in file order, capped)
+// and of the --set arguments.
+std::optional<Pipeline> load_checked(const std::string& file, const std::vector<std::string>& sets) {
   std::vector<OptionOverride> overrides;
+  std::vector<Error> bad_sets;
   for (const std::string& s : sets) {
     auto o = parse_override(s);
-    if (!o) return o.error();
-    overrides.push_back(*o);
+    if (o) overrides.push_back(*o);
+    else bad_sets.push_back(o.error());
   }
-  return load_pipeline(file, registry(), overrides);
+  PipelineCheck check = check_pipeline(file, registry(), overrides);
+  for (const Error& e : check.errors) print_error(e);
+  if (check.more_errors) std::fprintf(stderr, "note: %zu more errors not shown\n", check.more_errors);
+  for (const Error& e : bad_sets) print_error(e);
+  if (!bad_sets.empty()) return std::nullopt;
+  return std::move(check.pipeline);
 }
+
+constexpr const char* kSetHelp =
+    "override an option: STAGE.OPTION=VALUE (every stage of that name), STAGE#N.OPTION=VALUE (the "
+    "N-th, from 1) or ID.OPTION=VALUE (the stage with `id: ID`); repeatable";
 
 }  // namespace
 
@@ -97,7 +124,7 @@ VerbRun add_run_verb(CLI::App& app) {
   cmd->add_option("PIPELINE", args->pipeline, "the pipeline .yaml")->required();
   cmd->add_option("--input", args->inputs, "replace the file's inputs (files, folders, globs; repeatable)");
   cmd->add_option("--output", args->output, "replace the output template ({stem} {name} {ext} {dir})");
-  cmd->add_option("--set", args->sets, "override an option: STAGE.OPTION=VALUE (repeatable)");
+  cmd->add_option("--set", args->sets, kSetHelp);
   cmd->add_option("-j,--jobs", args->jobs, "files in parallel (default: the machine's cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--report", args->report, "write a JSON report of every file (status, stage times, figures)");
   cmd->add_flag("--dry-run", args->dry_run, "check and list the files that would run; write nothing");
@@ -111,16 +138,16 @@ VerbRun add_run_verb(CLI::App& app) {
       "an output newer than its input and the pipeline is skipped unless --force or --set (file times "
       "cannot tell which option values made an output; for the same reason, outputs made under --set "
       "look up to date to a later run without it: give that run --force).\n"
+      "--set resample.fps=30 sets every `resample` stage; with two of them, --set resample#2.fps=30 "
+      "sets the second only, and --set coarse.fps=10 the one whose entry says "
+      "`- resample: { id: coarse, fps: 10 }`.\n"
       "Exit: 0 all files ok, 1 a file failed, 2 configuration error, 130 interrupted.\n\n"
       "Examples:\n  skelpipe run pipeline/default.yaml\n"
       "  skelpipe run pipeline/batch-resample.yaml --input 'clips/**/*.glb' -j 8 --report run.json\n"
       "  skelpipe run pipeline/batch-resample.yaml --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");
   return [args] {
     auto pipeline = load_checked(args->pipeline, args->sets);
-    if (!pipeline) {
-      print_error(pipeline.error());
-      return kExitUsageError;
-    }
+    if (!pipeline) return kExitUsageError;
     RunOptions options;
     options.inputs = args->inputs;
     if (!args->output.empty()) options.output = args->output;
@@ -181,15 +208,13 @@ VerbRun add_check_verb(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("check", "Check a pipeline file without reading any input");
   cmd->add_option("PIPELINE", args->pipeline, "the pipeline .yaml")->required();
-  cmd->add_option("--set", args->sets, "override an option: STAGE.OPTION=VALUE (repeatable)");
+  cmd->add_option("--set", args->sets, kSetHelp);
   cmd->footer("Catches unknown stages and options, wrong types, values out of range and inputs that match "
-              "nothing, each with file:line:col. Exit 0 when the file is good, 2 otherwise.");
+              "nothing, each with file:line:col: every error of the file in one pass, in file order "
+              "(the first 50, then how many more). Exit 0 when the file is good, 2 otherwise.");
   return [args] {
     auto pipeline = load_checked(args->pipeline, args->sets);
-    if (!pipeline) {
-      print_error(pipeline.error());
-      return kExitUsageError;
-    }
+    if (!pipeline) return kExitUsageError;
     if (pipeline->inputs.empty()) {  // they come from `run --input`
       std::printf("%s: ok (%zu stages; inputs from --input)\n", args->pipeline.c_str(), pipeline->stages.size());
       return kExitOk;

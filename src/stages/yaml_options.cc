@@ -10,15 +10,22 @@ std::string yaml_position(const std::filesystem::path& file, const YAML::Mark& m
   return file.string() + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
 }
 
-Status check_unique_keys(const std::filesystem::path& file, const YAML::Node& map) {
-  if (!map.IsMap()) return Status::ok();
+std::vector<Error> duplicate_keys(const std::filesystem::path& file, const YAML::Node& map) {
+  std::vector<Error> out;
+  if (!map.IsMap()) return out;
   std::set<std::string> seen;
   for (const auto& kv : map) {
     std::string key = kv.first.as<std::string>();
     if (!seen.insert(key).second)
-      return fail(yaml_position(file, kv.first.Mark()), ": `", key, "` is given twice");
+      out.push_back(fail(yaml_position(file, kv.first.Mark()), ": `", key, "` is given twice"));
   }
-  return Status::ok();
+  return out;
+}
+
+Status check_unique_keys(const std::filesystem::path& file, const YAML::Node& map) {
+  std::vector<Error> errors = duplicate_keys(file, map);
+  if (errors.empty()) return Status::ok();
+  return errors.front();
 }
 
 YamlOptionSource::YamlOptionSource(std::filesystem::path file, YAML::Node map, std::string where,

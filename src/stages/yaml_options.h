@@ -18,8 +18,10 @@ namespace skelpipe {
 // "file:line:col" for a node of `file` (just the file when yaml-cpp has no mark).
 std::string yaml_position(const std::filesystem::path& file, const YAML::Mark& mark);
 
-// yaml-cpp keeps the last of two equal keys without a word; a file with both is a mistake worth
-// naming at the second one.
+// yaml-cpp keeps one of two equal keys without a word; a file with both is a mistake worth
+// naming at the second one. duplicate_keys: one error per repeated key (empty for a non-map);
+// check_unique_keys: the first of them.
+std::vector<Error> duplicate_keys(const std::filesystem::path& file, const YAML::Node& map);
 Status check_unique_keys(const std::filesystem::path& file, const YAML::Node& map);
 
 // An option given outside the file (--set STAGE.OPTION=VALUE), which wins over the file's.

@@ -466,8 +466,15 @@ TEST(ParseOverride, RejectsMalformedText) {
 
 const char* const kScale = "version: 1\nstages:\n  - load: {}\n  - scale: { factor: 2 }\n";
 
+// An override as the command line gives it.
+OptionOverride set(const std::string& text) {
+  auto o = parse_override(text);
+  EXPECT_TRUE(o) << text << ": " << (o ? "" : o.error().message());
+  return o ? *o : OptionOverride{};
+}
+
 TEST_F(PipelineFile, AppliesAnOverrideOverTheFile) {
-  auto p = load(kScale, {{"scale", "factor", "4.5"}});
+  auto p = load(kScale, {set("scale.factor=4.5")});
   ASSERT_TRUE(p) << p.error().message();
   const auto* scale = dynamic_cast<const ScaleStage*>(p->stages[1].stage.get());
   ASSERT_NE(scale, nullptr);
@@ -475,13 +482,13 @@ TEST_F(PipelineFile, AppliesAnOverrideOverTheFile) {
 }
 
 TEST_F(PipelineFile, AppliesTheLastOfRepeatedOverrides) {
-  auto p = load(kScale, {{"scale", "factor", "4"}, {"scale", "factor", "5"}});
+  auto p = load(kScale, {set("scale.factor=4"), set("scale.factor=5")});
   ASSERT_TRUE(p) << p.error().message();
   EXPECT_DOUBLE_EQ(dynamic_cast<const ScaleStage*>(p->stages[1].stage.get())->options.factor, 5);
 }
 
 TEST_F(PipelineFile, AppliesAnOverrideOfAnOptionNotInTheFile) {
-  auto p = load(kScale, {{"scale", "tags", "x,y"}});
+  auto p = load(kScale, {set("scale.tags=x,y")});
   ASSERT_TRUE(p) << p.error().message();
   EXPECT_EQ(dynamic_cast<const ScaleStage*>(p->stages[1].stage.get())->options.tags,
             (std::vector<std::string>{"x", "y"}));
@@ -489,7 +496,7 @@ TEST_F(PipelineFile, AppliesAnOverrideOfAnOptionNotInTheFile) {
 
 TEST_F(PipelineFile, AppliesAnOverrideToEveryStageOfThatName) {
   auto p = load("version: 1\nstages:\n  - load: {}\n  - scale: { factor: 2 }\n  - scale: { factor: 3 }\n",
-                {{"scale", "count", "4"}});
+                {set("scale.count=4")});
   ASSERT_TRUE(p) << p.error().message();
   EXPECT_EQ(dynamic_cast<const ScaleStage*>(p->stages[1].stage.get())->options.count, 4);
   EXPECT_EQ(dynamic_cast<const ScaleStage*>(p->stages[2].stage.get())->options.count, 4);
@@ -497,21 +504,266 @@ TEST_F(PipelineFile, AppliesAnOverrideToEveryStageOfThatName) {
 }
 
 TEST_F(PipelineFile, PositionsABadOverrideValueAtTheFlag) {
-  std::string e = error_of(kScale, {{"scale", "factor", "-1"}});
+  std::string e = error_of(kScale, {set("scale.factor=-1")});
   EXPECT_STARTS_WITH(e, "--set scale.factor: ");
   EXPECT_CONTAINS(e, "must be > 0");
 }
 
 TEST_F(PipelineFile, RejectsAnOverrideOfAnUnknownOptionWithASuggestion) {
-  std::string e = error_of(kScale, {{"scale", "factro", "3"}});
+  std::string e = error_of(kScale, {set("scale.factro=3")});
   EXPECT_STARTS_WITH(e, "--set scale.factro: ");
   EXPECT_CONTAINS(e, "did you mean 'factor'");
 }
 
 TEST_F(PipelineFile, RejectsAnOverrideForAStageNotInThePipeline) {
-  std::string e = error_of(kScale, {{"passthrough", "x", "1"}});
+  std::string e = error_of(kScale, {set("passthrough.x=1")});
   EXPECT_CONTAINS(e, "--set passthrough.x");
   EXPECT_CONTAINS(e, "no stage 'passthrough'");
+}
+
+// --- every error in one pass ------------------------------------------------------------------
+
+// The errors of checking `text`, in the order check_pipeline gives them; a failure when it loads.
+class EveryError : public PipelineFile {
+ protected:
+  std::vector<std::string> errors_of(const std::string& text, std::vector<OptionOverride> overrides = {}) {
+    write(text);
+    PipelineCheck check = check_pipeline(file_, registry, overrides);
+    EXPECT_FALSE(check.ok()) << "loaded, expected errors:\n" << text;
+    more_ = check.more_errors;
+    std::vector<std::string> out;
+    for (const Error& e : check.errors) out.push_back(e.message());
+    return out;
+  }
+  std::size_t more_ = 0;
+};
+
+// Each error of the file, where the file has it, whatever order the checks run in: a top-level
+// key after `stages`, a stage's bad option between two other stages' errors.
+TEST_F(EveryError, ListsEveryErrorOfTheFileInFileOrder) {
+  const std::string text =
+      "version: 2\n"
+      "ouptut: out/{stem}.glb\n"
+      "on_error: ignore\n"
+      "inputs: [a.glb, {b: 1}, [c]]\n"
+      "stages:\n"
+      "  - load: {}\n"
+      "  - scale: { count: 9 }\n"
+      "  - scalr: {}\n"
+      "  - scale: { factr: 2 }\n"
+      "  - scale:\n"
+      "      factor: 1\n"
+      "      factor: 2\n"
+      "  - passthrough: yes\n"
+      "  - load: {}\n"
+      "  - write: {}\n"
+      "overwrite: 3\n";
+  std::vector<std::string> e = errors_of(text);
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {at("2\n"), "`version` must be 1"},
+      {at("ouptut"), "unknown key `ouptut`"},
+      {at("ignore"), "stop or continue"},
+      {at("{b: 1}"), "`inputs` entries must be strings"},
+      {at("[c]"), "`inputs` entries must be strings"},
+      {at("9 }"), "must be >= 1, <= 5, got 9"},
+      {at("scalr"), "unknown stage 'scalr'"},
+      {at("factr"), "unknown option 'factr'"},
+      {at("factor", 2), "`factor` is given twice"},
+      {at("yes"), "must be a mapping"},
+      {at("load", 2), "`load` may only be the first stage"},
+      {at("3\n"), "`overwrite` must be true or false"},
+  };
+  ASSERT_EQ(e.size(), expected.size()) << ::testing::PrintToString(e);
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    EXPECT_STARTS_WITH(e[i], expected[i].first + ": ");
+    EXPECT_CONTAINS(e[i], expected[i].second);
+  }
+  EXPECT_EQ(more_, 0u);
+}
+
+TEST_F(EveryError, LoadPipelineRefusesWithTheFirstOfThem) {
+  write("version: 1\nstages:\n  - load: {}\n  - scale: { count: 0 }\n  - scale: { factor: 0 }\n");
+  auto p = load_pipeline(file_, registry);
+  ASSERT_FALSE(p);
+  EXPECT_STARTS_WITH(p.error().message(), at("0 }") + ": ");
+  EXPECT_EQ(check_pipeline(file_, registry).errors.size(), 2u);
+}
+
+TEST_F(EveryError, CapsTheListAndCountsTheRest) {
+  std::string text = "version: 1\nstages:\n  - load: {}\n";
+  const std::size_t bad = kMaxPipelineErrors + 7;
+  for (std::size_t i = 0; i < bad; ++i) text += "  - scale: { count: " + std::to_string(100 + i) + " }\n";
+  std::vector<std::string> e = errors_of(text);
+  ASSERT_EQ(e.size(), kMaxPipelineErrors);
+  EXPECT_EQ(more_, 7u);
+  for (std::size_t i = 0; i < e.size(); ++i) {  // the first ones, in order
+    EXPECT_STARTS_WITH(e[i], at(std::to_string(100 + i) + " }") + ": ");
+  }
+}
+
+TEST_F(EveryError, AnOverrideValueErrorSortsWithItsStage) {
+  std::vector<std::string> e = errors_of(
+      "version: 1\nstages:\n  - load: {}\n  - scale: { id: a }\n  - scale: { count: 0 }\noverwrite: 3\n",
+      {set("a.factor=-1")});
+  ASSERT_EQ(e.size(), 3u) << ::testing::PrintToString(e);
+  EXPECT_STARTS_WITH(e[0], "--set a.factor: ");
+  EXPECT_STARTS_WITH(e[1], at("0 }") + ": ");
+  EXPECT_STARTS_WITH(e[2], at("3\n") + ": ");
+}
+
+TEST_F(EveryError, OverridesThatMatchNoStageComeAfterTheFileErrors) {
+  std::vector<std::string> e = errors_of("version: 1\nstages:\n  - load: {}\n  - scale: { count: 0 }\n",
+                                         {set("nothing.x=1"), set("scale#2.count=2")});
+  ASSERT_EQ(e.size(), 3u) << ::testing::PrintToString(e);
+  EXPECT_STARTS_WITH(e[0], at("0 }") + ": ");
+  EXPECT_STARTS_WITH(e[1], "--set nothing.x=1: ");
+  EXPECT_STARTS_WITH(e[2], "--set scale#2.count=2: ");
+}
+
+// What follows from an error already reported is not reported again.
+TEST_F(EveryError, AMisspelledKeyIsNotAlsoMissing) {
+  std::vector<std::string> e = errors_of("verison: 1\nouptut: o/{stem}.glb\nstags: [load]\nstages_: 1\n");
+  ASSERT_EQ(e.size(), 4u) << ::testing::PrintToString(e);
+  for (const std::string& m : e) EXPECT_CONTAINS(m, "unknown key");
+  e = errors_of("version: 1\nouptut: o/{stem}.glb\nstages: [load, write]\n");
+  ASSERT_EQ(e.size(), 1u) << ::testing::PrintToString(e);  // not also "write but no output"
+}
+
+TEST_F(EveryError, ABadOutputIsNotAlsoMissing) {
+  std::vector<std::string> e = errors_of("version: 1\noutput: o/{stem}.fbx\nstages: [load, write]\n");
+  ASSERT_EQ(e.size(), 1u) << ::testing::PrintToString(e);
+  EXPECT_CONTAINS(e[0], ".glb or .gltf");
+}
+
+TEST_F(EveryError, AStageWithBadOptionsStillCountsAsGiven) {
+  std::vector<std::string> e =
+      errors_of("version: 1\noutput: o/{stem}.glb\nstages:\n  - load: {}\n  - write: { bogus: 1 }\n");
+  ASSERT_EQ(e.size(), 1u) << ::testing::PrintToString(e);
+  EXPECT_CONTAINS(e[0], "unknown option 'bogus'");
+  e = errors_of("version: 1\noutput: o/{stem}.glb\nstages:\n  - load: {}\n  - wirte: {}\n");
+  ASSERT_EQ(e.size(), 1u) << ::testing::PrintToString(e);  // not also "no stage writes it"
+  EXPECT_CONTAINS(e[0], "did you mean 'write'");
+}
+
+TEST_F(EveryError, AMisplacedLoadIsOneError) {
+  std::vector<std::string> e = errors_of("version: 1\nstages:\n  - passthrough: {}\n  - load: {}\n");
+  ASSERT_EQ(e.size(), 1u) << ::testing::PrintToString(e);
+  EXPECT_STARTS_WITH(e[0], at("passthrough") + ": ");
+  EXPECT_CONTAINS(e[0], "first stage must be `load`");
+  EXPECT_CONTAINS(e[0], at("load") + ": move it first");
+  e = errors_of("version: 1\nstages:\n  - passthrough: {}\n  - load: {}\n  - load: {}\n");
+  ASSERT_EQ(e.size(), 2u) << ::testing::PrintToString(e);
+  EXPECT_STARTS_WITH(e[1], at("load", 2) + ": ");
+}
+
+// --- --set by id and by position ---------------------------------------------------------------
+
+const char* const kTwoScales =
+    "version: 1\nstages:\n  - load: {}\n  - scale: { id: coarse, factor: 2 }\n  - scale: { factor: 3 }\n";
+
+double factor_of(const Pipeline& p, std::size_t i) {
+  return dynamic_cast<const ScaleStage&>(*p.stages[i].stage).options.factor;
+}
+
+TEST_F(PipelineFile, AStageIdIsNotAnOptionOfTheStage) {
+  auto p = load(kTwoScales);
+  ASSERT_TRUE(p) << p.error().message();
+  EXPECT_EQ(p->stages[1].id, "coarse");
+  EXPECT_EQ(p->stages[2].id, "");
+  EXPECT_DOUBLE_EQ(factor_of(*p, 1), 2);
+}
+
+TEST_F(PipelineFile, AnOverrideByIdSetsThatStageOnly) {
+  auto p = load(kTwoScales, {set("coarse.factor=5")});
+  ASSERT_TRUE(p) << p.error().message();
+  EXPECT_DOUBLE_EQ(factor_of(*p, 1), 5);
+  EXPECT_DOUBLE_EQ(factor_of(*p, 2), 3);
+}
+
+TEST_F(PipelineFile, AnOverrideByPositionSetsTheNthStageOfThatName) {
+  auto p = load(kTwoScales, {set("scale#2.factor=7")});
+  ASSERT_TRUE(p) << p.error().message();
+  EXPECT_DOUBLE_EQ(factor_of(*p, 1), 2);
+  EXPECT_DOUBLE_EQ(factor_of(*p, 2), 7);
+  p = load(kTwoScales, {set("scale#1.factor=8")});
+  ASSERT_TRUE(p) << p.error().message();
+  EXPECT_DOUBLE_EQ(factor_of(*p, 1), 8);
+  EXPECT_DOUBLE_EQ(factor_of(*p, 2), 3);
+}
+
+TEST_F(PipelineFile, AnOverrideByNameStillSetsEveryStageOfThatName) {
+  auto p = load(kTwoScales, {set("scale.factor=9")});
+  ASSERT_TRUE(p) << p.error().message();
+  EXPECT_DOUBLE_EQ(factor_of(*p, 1), 9);
+  EXPECT_DOUBLE_EQ(factor_of(*p, 2), 9);
+}
+
+TEST_F(PipelineFile, ABadOverrideValueByIdNamesTheFlagAsTyped) {
+  std::string e = error_of(kTwoScales, {set("coarse.factor=-1")});
+  EXPECT_STARTS_WITH(e, "--set coarse.factor: ");
+  EXPECT_CONTAINS(e, "must be > 0");
+}
+
+TEST_F(PipelineFile, RejectsAnOverrideOfAnUnknownIdWithASuggestion) {
+  std::string e = error_of(kTwoScales, {set("coarce.factor=5")});
+  EXPECT_STARTS_WITH(e, "--set coarce.factor=5: ");
+  EXPECT_CONTAINS(e, "no stage 'coarce' and no stage with `id: coarce`");
+  EXPECT_CONTAINS(e, "did you mean 'coarse'");
+}
+
+TEST_F(PipelineFile, RejectsAnOverrideOfAPositionPastTheStagesOfThatName) {
+  std::string e = error_of(kTwoScales, {set("scale#3.factor=5")});
+  EXPECT_STARTS_WITH(e, "--set scale#3.factor=5: ");
+  EXPECT_CONTAINS(e, "has 2 'scale' stages");
+  EXPECT_CONTAINS(e, "scale#2 at " + at("scale", 2));
+  e = error_of(kTwoScales, {set("passthrough#1.x=5")});
+  EXPECT_STARTS_WITH(e, "--set passthrough#1.x=5: ");
+  EXPECT_CONTAINS(e, "no stage 'passthrough'");
+}
+
+TEST_F(PipelineFile, RejectsAnOverrideOfTheIdItself) {
+  std::string e = error_of(kTwoScales, {set("coarse.id=fine")});
+  EXPECT_STARTS_WITH(e, "--set coarse.id=fine: ");
+}
+
+TEST_F(PipelineFile, RejectsATwiceUsedId) {
+  std::string e = error_of("version: 1\nstages:\n  - load: {}\n  - scale: { id: a }\n  - scale: { id: a }\n");
+  EXPECT_STARTS_WITH(e, at("a }", 2) + ": ");
+  EXPECT_CONTAINS(e, "already the id of the stage at " + at("scale"));
+}
+
+TEST_F(PipelineFile, RejectsAnIdThatIsAStageName) {
+  std::string e = error_of("version: 1\nstages:\n  - load: {}\n  - scale: { id: passthrough }\n");
+  EXPECT_STARTS_WITH(e, at("passthrough") + ": ");
+  EXPECT_CONTAINS(e, "is the name of a stage");
+}
+
+TEST_F(PipelineFile, RejectsAnIdThatIsNotAWord) {
+  for (const char* id : {"\"a.b\"", "\"x#1\"", "[a]", "\"\"", "~"}) {
+    std::string e = error_of(std::string("version: 1\nstages:\n  - load: {}\n  - scale: { id: ") + id + " }\n");
+    EXPECT_STARTS_WITH(e, at(id) + ": ");
+    EXPECT_CONTAINS(e, "`id` must be a word");
+  }
+}
+
+TEST(ParseOverride, ReadsAPositionAndKeepsTheTextAsTyped) {
+  auto o = parse_override("resample#2.fps=30");
+  ASSERT_TRUE(o) << o.error().message();
+  EXPECT_EQ(o->stage, "resample#2");
+  EXPECT_EQ(o->option, "fps");
+  EXPECT_EQ(o->typed(), "resample#2.fps=30");
+}
+
+TEST(ParseOverride, RejectsAPositionThatIsNotANumberFromOne) {
+  for (const char* bad : {"resample#0.fps=3", "resample#.fps=3", "resample#x.fps=3", "#2.fps=3",
+                          "resample#-1.fps=3", "resample#2x.fps=3"}) {
+    auto o = parse_override(bad);
+    EXPECT_FALSE(o) << bad;
+    if (!o) {
+      EXPECT_STARTS_WITH(o.error().message(), std::string("--set ") + bad + ": ");
+      EXPECT_CONTAINS(o.error().message(), "STAGE#N.OPTION=VALUE");
+    }
+  }
 }
 
 }  // namespace

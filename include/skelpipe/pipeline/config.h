@@ -8,12 +8,20 @@
 //   on_error: continue                # or stop
 //   stages:
 //     - load: {}
+//     - resample: { id: coarse, fps: 10 }   # `id`: a name for --set (any stage may have one)
 //     - resample: { fps: 30 }
 //     - write: {}
+//
+// Every error of the file is reported in one pass (check_pipeline), in file order: an error in
+// one stage's options does not hide the next stage's, nor a bad `output` an unknown key. A stage
+// reports the first error of its own options (OptionReader stops there). Errors that follow from
+// another one are left out: a misspelled key (`ouptut`, "did you mean `output`?") is not also
+// reported as missing, a stage whose options are wrong still counts as given.
 #pragma once
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,6 +37,7 @@ struct StageInstance {
   std::string name;
   std::unique_ptr<Stage> stage;
   std::string where;  // "pipeline/x.yaml:7:5"
+  std::string id;     // the entry's `id:`, empty when it has none
 };
 
 struct Pipeline {
@@ -47,13 +56,38 @@ struct Pipeline {
   }
 };
 
-// --set STAGE.OPTION=VALUE: replaces the option of every stage of that name.
+// --set TARGET.OPTION=VALUE replaces an option, over the file's value. TARGET is
+//   - a stage name (`resample.fps=30`): every stage of that name, however many there are;
+//   - NAME#N (`resample#2.fps=30`): the N-th stage of that name in the file, counting from 1;
+//   - an id (`coarse.fps=10`): the stage whose entry says `id: coarse`.
+// An id is letters, digits, `_` and `-`, unique in the file and not the name of a stage (so that
+// TARGET always means one thing); `id` is reserved: no stage has an option of that name.
+// A TARGET that matches no stage is an error naming the --set as typed.
 struct OptionOverride {
-  std::string stage, option, value;
+  std::string stage, option, value;  // stage: the TARGET as typed
+  std::string text;                  // the whole argument as typed; empty: STAGE.OPTION=VALUE
+  // "resample#2.fps=30", as typed (or rebuilt from the parts).
+  std::string typed() const { return text.empty() ? stage + "." + option + "=" + value : text; }
 };
 Result<OptionOverride> parse_override(std::string_view text);
 
-// Loads and checks a pipeline file. Errors are config errors (exit 2).
+// How many errors check_pipeline lists; past that it counts them.
+inline constexpr std::size_t kMaxPipelineErrors = 50;
+
+// The outcome of checking a pipeline file: the pipeline when there is no error, else every error
+// found (config errors, exit 2): the file's in file order (each starts with FILE:LINE:COL), then
+// those of --set arguments that match no stage; the first kMaxPipelineErrors of them, and how
+// many more there are.
+struct PipelineCheck {
+  std::optional<Pipeline> pipeline;
+  std::vector<Error> errors;
+  std::size_t more_errors = 0;
+  bool ok() const { return pipeline.has_value(); }
+};
+PipelineCheck check_pipeline(const std::filesystem::path& file, const StageRegistry& registry,
+                             std::span<const OptionOverride> overrides = {});
+
+// Loads and checks a pipeline file: check_pipeline's pipeline, or its first error.
 Result<Pipeline> load_pipeline(const std::filesystem::path& file, const StageRegistry& registry,
                                std::span<const OptionOverride> overrides = {});
 

@@ -81,6 +81,9 @@ constexpr CheckInfo kChecks[] = {
      "inverse bind matrices do not match the joints' rest pose"},
     {"ANIMATION_TARGET_NOT_JOINT", warning, quality,
      "a channel moves a node inside a skinned hierarchy that is not a joint of any skin"},
+    {"RIG_SIZE_IMPLAUSIBLE", warning, quality,
+     "the rig's rest-pose height is outside min_rig_height_m..max_rig_height_m: not in metres "
+     "(a rig in centimetres stands 100 times too tall) and every tolerance in metres is off"},
 
     // Project policy, from the rules file.
     {"ANIMATION_TOO_SHORT", error, policy, "a clip is shorter than min_duration_s"},

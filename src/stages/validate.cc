@@ -14,8 +14,14 @@
 namespace skelpipe {
 namespace {
 
-// A pattern option must compile; the error points at the option.
-Status check_patterns(const OptionReader& in, const ValidateRules& rules) {
+// What one option's range cannot say: a pattern must compile, the rig height range must not be
+// empty. The error points at the option.
+Status check_rules(const OptionReader& in, const ValidateRules& rules) {
+  if (rules.min_rig_height_m > 0 && rules.max_rig_height_m > 0 &&
+      !(rules.min_rig_height_m < rules.max_rig_height_m))
+    return in.error(in.given("min_rig_height_m") ? "min_rig_height_m" : "max_rig_height_m",
+                    fail("min_rig_height_m ", rules.min_rig_height_m, " must be below max_rig_height_m ",
+                         rules.max_rig_height_m).message());
   for (auto [name, pattern] : {std::pair<std::string_view, const std::string*>{"joint_name_pattern", &rules.joint_name_pattern},
                                {"animation_name_pattern", &rules.animation_name_pattern}}) {
     if (pattern->empty()) continue;
@@ -132,9 +138,7 @@ class ValidateStage final : public Stage {
     ctx.report.figures.push_back({"errors", static_cast<double>(v.count(Severity::error)), ""});
     ctx.report.figures.push_back({"warnings", static_cast<double>(v.count(Severity::warning)), ""});
     ctx.report.figures.push_back({"infos", static_cast<double>(v.count(Severity::info)), ""});
-    for (const Finding& f : v.findings)
-      ctx.report.warnings.push_back(std::string(to_string(f.severity)) + " " + f.code + " " +
-                                    (f.path.empty() ? "" : f.path + ": ") + f.message);
+    for (const Finding& f : v.findings) ctx.report.warnings.push_back(finding_text(f));
     if (!fail_on_ || v.passed(*fail_on_)) return Status::ok();
     const auto first = std::find_if(v.findings.begin(), v.findings.end(),
                                     [&](const Finding& f) { return f.severity >= *fail_on_; });
@@ -168,6 +172,12 @@ void read_rule_options(OptionReader& in, ValidateRules& r) {
   in.read("ibm_tolerance_deg", r.ibm_tolerance_deg,
           {.doc = "SKIN_IBM_REST_MISMATCH above this rotation between bind and rest pose",
            .unit = "deg", .min = 0, .max = 180, .min_exclusive = true});
+  in.read("min_rig_height_m", r.min_rig_height_m,
+          {.doc = "RIG_SIZE_IMPLAUSIBLE below this rest-pose height of the joints; 0: not checked",
+           .unit = "m", .min = 0});
+  in.read("max_rig_height_m", r.max_rig_height_m,
+          {.doc = "RIG_SIZE_IMPLAUSIBLE above this rest-pose height (a rig in centimetres); 0: not "
+                  "checked", .unit = "m", .min = 0});
   in.read("min_duration_s", r.min_duration_s,
           {.doc = "ANIMATION_TOO_SHORT below this clip length; 0: not checked", .unit = "s", .min = 0});
   in.read("max_duration_s", r.max_duration_s,
@@ -209,7 +219,7 @@ Result<ValidateRules> load_rules(const std::filesystem::path& file) {
     OptionReader in(&source, "validate");
     read_rule_options(in, rules);
     if (Status s = in.finish(); !s) return s.error();
-    if (Status s = check_patterns(in, rules); !s) return s.error();
+    if (Status s = check_rules(in, rules); !s) return s.error();
   } catch (const YAML::Exception& e) {
     return fail(yaml_position(file, e.mark), ": ", e.msg);
   }
@@ -299,7 +309,7 @@ StageInfo validate_stage_info() {
             }
             read_rule_options(in, rules);  // options given here win over the rules file
             if (Status s = in.finish(); !s) return s.error();
-            if (Status s = check_patterns(in, rules); !s) return s.error();
+            if (Status s = check_rules(in, rules); !s) return s.error();
             std::optional<Severity> threshold;
             if (fail_on == "error") threshold = Severity::error;
             else if (fail_on == "warning") threshold = Severity::warning;

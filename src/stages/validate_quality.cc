@@ -46,6 +46,11 @@
 //      many joints mismatch and the worst one (largest offset relative to its tolerance).
 //      Roots of the skin are not compared: only relative bind transforms affect skinning.
 //  SKIN_TOO_MANY_JOINTS  (max_joints > 0) more joints than max_joints.
+// Per file (path "skins"; only with skins):
+//  RIG_SIZE_IMPLAUSIBLE  skeleton_height() (sample/pose.h: the joints' rest pose) above
+//      max_rig_height_m or below min_rig_height_m (0: that side off). The message gives the
+//      height and the likely unit: of centimetres and millimetres the one that brings the rig
+//      nearest to 1 m (Fox: 60.7 "m" tall, so centimetres and 0.607 m).
 // Other:
 //  JOINT_NAME_MISMATCH  each joint node (once, even when in two skins), path "nodes[N]".
 //  ANIMATION_MISSING  a name of required_animations no animation has, path "animations".
@@ -742,6 +747,35 @@ void check_policy(const Scene& scene, const io::Asset& asset, const ValidateRule
     }
 }
 
+// RIG_SIZE_IMPLAUSIBLE (see the top of the file).
+void check_rig_size(const Scene& scene, const ValidateRules& rules, Findings& findings) {
+  if (scene.skins.empty()) return;
+  const double height = skeleton_height(scene);
+  const bool tall = rules.max_rig_height_m > 0 && height > rules.max_rig_height_m;
+  const bool small = rules.min_rig_height_m > 0 && height < rules.min_rig_height_m;
+  if (!tall && !small) return;
+  struct Unit {
+    double per_metre;
+    const char* name;
+  };
+  constexpr Unit kUnits[] = {{100, "centimetres"}, {1000, "millimetres"}};
+  const Unit* likely = &kUnits[0];
+  for (const Unit& u : kUnits) {
+    auto metres = [&](const Unit& v) { return tall ? height / v.per_metre : height * v.per_metre; };
+    if (std::abs(std::log10(metres(u))) < std::abs(std::log10(metres(*likely)))) likely = &u;
+  }
+  std::string m = "the rig is " + number(height) + " units tall in its rest pose (glTF units are metres), ";
+  if (tall)
+    m += "above max_rig_height_m " + number(rules.max_rig_height_m) + ": likely in " + likely->name +
+         " (" + number(height / likely->per_metre) + " m); every tolerance in metres is then " +
+         number(likely->per_metre) + " times tighter than meant";
+  else
+    m += "below min_rig_height_m " + number(rules.min_rig_height_m) + ": likely scaled down by " +
+         number(likely->per_metre) + " (a rig in metres read as " + likely->name + ": " +
+         number(height * likely->per_metre) + " m)";
+  findings.add("RIG_SIZE_IMPLAUSIBLE", "skins", std::move(m));
+}
+
 }  // namespace
 
 void check_quality(const io::Asset& asset, const ValidateRules& rules, Findings& findings) {
@@ -801,6 +835,7 @@ void check_quality(const io::Asset& asset, const ValidateRules& rules, Findings&
   std::vector<int> joint_of(scene.nodes.size(), -1);
   for (std::size_t s = 0; s < scene.skins.size(); ++s)
     check_ibm(scene, facts, s, rules, joint_of, findings);
+  check_rig_size(scene, rules, findings);
 
   check_policy(scene, asset, rules, findings);
 }

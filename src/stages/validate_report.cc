@@ -71,9 +71,7 @@ std::string seconds_text(double s) {
 // One line per finding, as compilers print diagnostics, so editors and CI log parsers link them:
 //   walk.glb: error: animations[0].samplers[3].input: key 5 ... [ACCESSOR_ANIMATION_INPUT_NON_INCREASING]
 std::string finding_line(const std::filesystem::path& file, const Finding& f) {
-  return clean_text(file.string()) + ": " + std::string(to_string(f.severity)) + ": " +
-         (f.path.empty() ? "" : clean_text(f.path) + ": ") + clean_text(f.message) + " [" + f.code +
-         "]";
+  return clean_text(file.string()) + ": " + finding_text(f);
 }
 
 struct Totals {
@@ -102,13 +100,21 @@ std::string counts_text(std::size_t errors, std::size_t warnings, std::size_t in
 
 }  // namespace
 
+std::string finding_text(const Finding& f) {
+  return std::string(to_string(f.severity)) + ": " + (f.path.empty() ? "" : clean_text(f.path) + ": ") +
+         clean_text(f.message) + " [" + f.code + "]";
+}
+
 std::string format_text(std::span<const FileValidation> files, Severity fail_on, bool list_infos) {
   std::string out;
   for (const FileValidation& f : files) {
     for (const Finding& finding : f.findings)
       if (list_infos || finding.severity != Severity::info) out += finding_line(f.file, finding) + "\n";
-    if (f.suppressed_total())
-      out += clean_text(f.file.string()) + ": note: " + std::to_string(f.suppressed_total()) +
+    // Infos over the cap are not announced when infos are not listed at all.
+    const std::size_t unlisted =
+        f.suppressed_total() - (list_infos ? 0 : f.suppressed[static_cast<int>(Severity::info)]);
+    if (unlisted)
+      out += clean_text(f.file.string()) + ": note: " + std::to_string(unlisted) +
              " more findings of the same codes not shown\n";
     out += clean_text(f.file.string()) + ": " + (f.passed(fail_on) ? "passed" : "FAILED") + " (" +
            counts_text(f.count(Severity::error), f.count(Severity::warning),

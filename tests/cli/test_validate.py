@@ -94,6 +94,8 @@ RULE_KEYS = {
     "min_duration_s": (0, "s"),
     "max_duration_s": (0, "s"),
     "max_joints": (0, None),
+    "min_rig_height_m": (0.01, "m"),
+    "max_rig_height_m": (20, "m"),
     "required_animations": (None, None),
     "joint_name_pattern": (None, None),
     "animation_name_pattern": (None, None),
@@ -657,6 +659,8 @@ class Rules(Case):
                      "min_duration_s: 0.5\n"
                      "max_duration_s: 1.5\n"
                      "max_joints: 3\n"
+                     "min_rig_height_m: 0.1\n"
+                     "max_rig_height_m: 5\n"
                      "required_animations: [wave]\n"
                      'joint_name_pattern: "(shoulder|elbow|hand)"\n'
                      'animation_name_pattern: "idle|wave"\n'
@@ -672,6 +676,8 @@ class Rules(Case):
                      "min_duration_s: 1.5\n"
                      "max_duration_s: 0.5\n"
                      "max_joints: 2\n"
+                     "min_rig_height_m: 0.001\n"
+                     "max_rig_height_m: 0.05\n"
                      "required_animations: [wave, idle, walk]\n"
                      'joint_name_pattern: "sh.*"\n'
                      'animation_name_pattern: "idle|walk"\n')
@@ -743,6 +749,18 @@ class Rules(Case):
         self.assertGreater(self.max_steps[2], others * 1.2, "the elbow turns fastest (construction)")
         mid = self.with_code(self.check(self.base, self.TIGHT2), "ROTATION_STEP_TOO_LARGE")
         self.assertEqual([f["path"] for f in mid], ["animations[0].channels[2]"])
+
+    def test_rig_height_range(self):
+        """The arm's joints (shoulder, elbow, hand) are well under a metre apart: inside LOOSE's
+        0.1..5 m; above TIGHT's 0.05 m; below a minimum of 10 m."""
+        self.assertEqual(self.with_code(self.check(self.base, self.LOOSE, codes=(0,)), "RIG_SIZE_IMPLAUSIBLE"), [])
+        above = self.with_code(self.check(self.base, self.TIGHT), "RIG_SIZE_IMPLAUSIBLE")
+        self.assertEqual([(f["severity"], f["path"]) for f in above], [("warning", "skins")])
+        self.assertIn("above max_rig_height_m 0.05", above[0]["message"])
+        below = self.with_code(self.check(self.base, "min_rig_height_m: 10\nmax_rig_height_m: 100\n"),
+                               "RIG_SIZE_IMPLAUSIBLE")
+        self.assertEqual(len(below), 1)
+        self.assertIn("below min_rig_height_m 10", below[0]["message"])
 
     def test_hemisphere_flip_is_one_warning_on_its_channel_naming_the_node(self):
         findings = self.check(self.flip, codes=(0,))
@@ -1461,7 +1479,7 @@ class Corpus(Case):
     @classmethod
     def setUpClass(cls):
         manifest = json.loads((CORPUS_DIR / "manifest.json").read_text())
-        cls.assets = {a["name"]: (CORPUS_DIR / a["name"] / a["main_file"]) for a in manifest["assets"]}
+        cls.assets = corpus_assets()
         cls.manifest = {a["name"]: a["validator"] for a in manifest["assets"]}
         cls.names = {str(p): n for n, p in cls.assets.items()}
         files = list(cls.assets.values())
@@ -2024,6 +2042,112 @@ class Stage(Case):
         self.assert_clean_exit(r, (0,))
 
 
+class Console(Case):
+    """What a person reads: the `validate` stage inside `run` prints its findings as the verb
+    does; the text report's note on capped findings counts only what it would list; Fox (a rig in
+    centimetres) gets RIG_SIZE_IMPLAUSIBLE, CesiumMan and PAB_Walk do not."""
+
+    FILES = ["CesiumMan/cesium_man.gltf", "Fox/Fox.glb", "PAB_Walk/PAB_Walk.glb"]
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = fresh_dir("console")
+        cls.files = [CORPUS_DIR / f for f in cls.FILES]
+
+    @staticmethod
+    def finding_lines(text):
+        """(file name, rest of the line) of each `FILE: SEVERITY: ...` line, in order."""
+        out = []
+        for line in text.splitlines():
+            m = re.match(r"^(.*?): ((?:error|warning|info): .*\[[A-Z0-9_]+\])$", line)
+            if m:
+                out.append((Path(m[1]).name, m[2]))
+        return out
+
+    def stage_run(self, name, flags=()):
+        p = self.dir / f"{name}.yaml"
+        p.write_text("version: 1\non_error: continue\nstages:\n  - load: {}\n  - validate: { fail_on: never }\n")
+        args = ["run", p, "-j", "1"] + [a for f in self.files for a in ("--input", f)] + list(flags)
+        r = run(args, cwd=self.dir)
+        self.assert_clean_exit(r, (0,))
+        return r
+
+    def verb(self, flags=()):
+        r = run(["validate", "-j", "1"] + list(flags) + self.files, cwd=self.dir)
+        self.assert_clean_exit(r, (1,))  # CesiumMan's weights are an error
+        return r
+
+    def test_the_stage_prints_the_verbs_finding_lines(self):
+        """Fox and PAB_Walk: the same lines. CesiumMan has a structural error, after which the verb
+        (io::read_and_check) builds no Scene and runs no quality check, while the stage has the
+        asset `load` read and checks its quality too: the verb's lines are among the stage's."""
+        for flags in ((), ("-v",)):
+            with self.subTest(flags=flags):
+                expected = self.finding_lines(self.verb(flags).text)
+                self.assertTrue(any("ACCESSOR_WEIGHTS_NON_NORMALIZED" in rest for _f, rest in expected))
+                got = self.finding_lines(self.stage_run("console" + "".join(flags), flags).err)
+                for name in ("Fox.glb", "PAB_Walk.glb"):
+                    self.assertEqual(sorted(x for x in got if x[0] == name),
+                                     sorted(x for x in expected if x[0] == name))
+                cesium = [x for x in expected if x[0] == "cesium_man.gltf"]
+                self.assertTrue(cesium)
+                self.assertEqual([x for x in cesium if x not in got], [])
+                self.assertEqual(any(rest.startswith("info: ") for _f, rest in got), bool(flags),
+                                 "infos with -v only")
+
+    def test_quiet_prints_only_error_findings(self):
+        got = self.finding_lines(self.stage_run("quiet", ("-q",)).err)
+        expected = [x for x in self.finding_lines(self.verb().text) if x[1].startswith("error: ")]
+        self.assertTrue(expected)
+        self.assertEqual(sorted(got), sorted(expected))
+
+    def test_fox_alone_is_an_implausible_size_in_centimetres(self):
+        rep = self.validate_json(self.files, (1,))
+        by_name = {Path(f["file"]).name: f["findings"] for f in rep["files"]}
+        fox = [f for f in by_name["Fox.glb"] if f["code"] == "RIG_SIZE_IMPLAUSIBLE"]
+        self.assertEqual(len(fox), 1, by_name["Fox.glb"])
+        self.assertEqual((fox[0]["severity"], fox[0]["path"]), ("warning", "skins"))
+        m = re.search(r"the rig is ([0-9.]+) units tall", fox[0]["message"])
+        self.assertIsNotNone(m, fox[0]["message"])
+        self.assertGreater(float(m[1]), 20, "Fox stands tens of units tall")
+        self.assertIn("likely in centimetres", fox[0]["message"])
+        for name in ("cesium_man.gltf", "PAB_Walk.glb"):
+            self.assertNotIn("RIG_SIZE_IMPLAUSIBLE", self.codes_of(by_name[name]), name)
+
+    def test_the_note_counts_only_listed_severities(self):
+        """Per file, the JSON's counts minus its listed findings are the capped ones; the text's
+        note says how many of them it would list: errors and warnings, infos too under -v."""
+        files = sorted(str(p) for p in corpus_assets().values())
+        rep = self.validate_json(files, (0, 1))
+        plain, verbose = self.verb_text(files, ()), self.verb_text(files, ("-v",))
+        seen_infos_only = 0
+        for f in rep["files"]:
+            listed = collections.Counter(x["severity"] for x in f["findings"])
+            capped = {s: f[s + "s"] - listed[s] for s in ("error", "warning", "info")}
+            self.assertEqual(sum(capped.values()), f["suppressed"], f["file"])
+            with self.subTest(file=f["file"]):
+                self.assertEqual(plain.get(f["file"], 0), capped["error"] + capped["warning"])
+                self.assertEqual(verbose.get(f["file"], 0), f["suppressed"])
+            seen_infos_only += capped["info"] > 0 and capped["error"] + capped["warning"] == 0
+        self.assertGreater(seen_infos_only, 0, "a corpus file whose capped findings are all infos")
+
+    def verb_text(self, files, flags):
+        r = run(["validate"] + list(flags) + files, cwd=self.dir)
+        self.assert_clean_exit(r, (0, 1))
+        notes = {}
+        for line in r.text.splitlines():
+            m = re.match(r"^(.*): note: (\d+) more findings of the same codes not shown$", line)
+            if m:
+                notes[m[1]] = int(m[2])
+        return notes
+
+
+def corpus_assets():
+    """{asset name: its main file}, from the corpus manifest."""
+    manifest = json.loads((CORPUS_DIR / "manifest.json").read_text())
+    return {a["name"]: (CORPUS_DIR / a["name"] / a["main_file"]) for a in manifest["assets"]}
+
+
 def bad_inspect(path):
     r = run(["inspect", path], timeout=60)
     return r.rc == 0, r.err
@@ -2034,7 +2158,7 @@ def bad_inspect(path):
 # The classes in two shards of about equal cost (a sanitizer build spends ~0.4 s of CPU starting
 # each run): a full run is two processes, one per shard, so that two cores share the work.
 SHARDS = [["BadFiles", "Rules", "Corpus", "StructureAgainstKhronos", "Catalogue"],
-          ["Reports", "RulesFileErrors", "Stage", "ExitCodes"]]
+          ["Reports", "RulesFileErrors", "Stage", "ExitCodes", "Console"]]
 
 
 def run_shards(argv):

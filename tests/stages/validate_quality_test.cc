@@ -670,6 +670,65 @@ TEST(ValidateQualityPolicy, AnInvalidPatternSkipsItsCheck) {
   EXPECT_TRUE(check(rig.scene(), rules).empty()) << dump(check(rig.scene(), rules));
 }
 
+// --- rig size ----------------------------------------------------------------------------------
+
+// The Rig's joints stand 0.5 m tall along +Y only (x = z = 0), so its height is 0.5 m however
+// skeleton_height() measures it (the +Y extent or the box diagonal); the armature's scale makes
+// the whole rig bigger or smaller.
+Scene rig_scaled(double scale) {
+  Rig rig;
+  rig.b.scene().nodes[static_cast<std::size_t>(rig.armature.value)].scale = Vec3(scale);
+  return rig.scene();
+}
+
+TEST(ValidateQuality, ARigInCentimetresIsImplausiblyTall) {
+  const Finding f = sole(check(rig_scaled(100)), "RIG_SIZE_IMPLAUSIBLE", Severity::warning, "skins");
+  EXPECT_HAS(f.message, "the rig is 50 units tall in its rest pose");
+  EXPECT_HAS(f.message, "above max_rig_height_m 20");
+  EXPECT_HAS(f.message, "likely in centimetres (0.5 m)");
+  EXPECT_HAS(f.message, "100 times tighter");
+}
+
+TEST(ValidateQuality, ARigInMillimetresIsNamedSo) {
+  const Finding f = sole(check(rig_scaled(3400)), "RIG_SIZE_IMPLAUSIBLE", Severity::warning, "skins");
+  EXPECT_HAS(f.message, "1700 units tall");
+  EXPECT_HAS(f.message, "likely in millimetres (1.7 m)");
+}
+
+TEST(ValidateQuality, ATinyRigIsImplausibleToo) {
+  const Finding f = sole(check(rig_scaled(0.01)), "RIG_SIZE_IMPLAUSIBLE", Severity::warning, "skins");
+  EXPECT_HAS(f.message, "0.005 units tall");
+  EXPECT_HAS(f.message, "below min_rig_height_m 0.01");
+  EXPECT_HAS(f.message, "likely scaled down by 100");
+}
+
+TEST(ValidateQuality, RigSizeThresholdsComeFromTheRulesAndZeroTurnsThemOff) {
+  EXPECT_TRUE(check(rig_scaled(1)).empty());
+  ValidateRules rules;
+  rules.max_rig_height_m = 0.4;
+  const Finding f = sole(check(rig_scaled(1), rules), "RIG_SIZE_IMPLAUSIBLE", Severity::warning, "skins");
+  EXPECT_HAS(f.message, "above max_rig_height_m 0.4");
+  rules.max_rig_height_m = 0.5;  // at the threshold: no finding
+  EXPECT_TRUE(check(rig_scaled(1), rules).empty()) << dump(check(rig_scaled(1), rules));
+  rules = {};
+  rules.min_rig_height_m = 0.6;
+  sole(check(rig_scaled(1), rules), "RIG_SIZE_IMPLAUSIBLE", Severity::warning, "skins");
+  rules = {};
+  rules.max_rig_height_m = 0;
+  rules.min_rig_height_m = 0;
+  EXPECT_TRUE(check(rig_scaled(100), rules).empty());
+  EXPECT_TRUE(check(rig_scaled(0.01), rules).empty());
+}
+
+TEST(ValidateQuality, RigSizeNeedsASkin) {
+  Rig rig;
+  rig.b.scene().nodes[static_cast<std::size_t>(rig.armature.value)].scale = Vec3(1000);
+  Scene scene = rig.scene();
+  scene.skins.clear();
+  for (Node& n : scene.nodes) n.skin = -1;
+  EXPECT_EQ(check(scene).count("RIG_SIZE_IMPLAUSIBLE"), 0u);
+}
+
 // --- the corpus --------------------------------------------------------------------------------
 
 const std::filesystem::path& kCorpus = skelpipe::testing::corpus_dir();
@@ -691,6 +750,11 @@ TEST(ValidateQualityCorpus, NoErrorsUnderTheDefaultRules) {
     const std::string name = file.parent_path().filename().string();
     // PAB_* bake a scale channel of 1 on every joint: that is no animated scale.
     EXPECT_EQ(findings.count("JOINT_SCALE_ANIMATED"), 0u) << dump(findings);
+    // Fox is modelled in centimetres (60.7 "m" tall); every other rig is in metres.
+    EXPECT_EQ(findings.count("RIG_SIZE_IMPLAUSIBLE"), name.starts_with("Fox") ? 1u : 0u) << dump(findings);
+    if (name.starts_with("Fox")) {
+      EXPECT_HAS(first_of(findings, "RIG_SIZE_IMPLAUSIBLE").message, "likely in centimetres");
+    }
     // Fox's b_Hip_01 moves below a static root bone: it carries the motion, it is no bone.
     if (name.starts_with("Fox")) {
       EXPECT_EQ(findings.count("BONE_LENGTH_ANIMATED"), 0u) << dump(findings);

@@ -139,7 +139,42 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenRules{"joint_name_pattern: \"([a-z\"\n", "1:21", "not a valid regular expression"},
         BrokenRules{"max_joints: 10\nmax_joints: 20\n", "2:1", "given twice"},
         BrokenRules{"max_step_deg: [1\n", "2:1", "invalid YAML"},
-        BrokenRules{"- just a list\n", "1:1", "map of rules"}));
+        BrokenRules{"- just a list\n", "1:1", "map of rules"},
+        BrokenRules{"max_rig_height_m: -1\n", "1:19", "max_rig_height_m"},
+        BrokenRules{"min_rig_height_m: 3\nmax_rig_height_m: 2\n", "1:19", "must be below max_rig_height_m 2"},
+        BrokenRules{"max_rig_height_m: 0.001\n", "1:19", "min_rig_height_m 0.01 must be below"},
+        BrokenRules{"fail_on: warning\n", "1:1", "unknown option 'fail_on'"}));
+
+TEST(ValidateRules, ReadsTheRigHeightRange) {
+  TempDir dir;
+  auto rules = load_rules(write(dir, "rig.yaml", "min_rig_height_m: 0.5\nmax_rig_height_m: 3\n"));
+  ASSERT_TRUE(rules) << rules.error().message();
+  EXPECT_EQ(rules->min_rig_height_m, 0.5);
+  EXPECT_EQ(rules->max_rig_height_m, 3);
+  rules = load_rules(write(dir, "off.yaml", "min_rig_height_m: 0\nmax_rig_height_m: 0\n"));
+  ASSERT_TRUE(rules) << rules.error().message();
+}
+
+// The README's rules example ("Validating assets in CI") is a rules file as it stands.
+TEST(ValidateRules, TheReadmeExampleLoads) {
+  const std::filesystem::path readme =
+      std::filesystem::path(SKELPIPE_FIXTURES_DIR).parent_path() / "README.md";
+  std::ifstream in(readme);
+  ASSERT_TRUE(in) << readme;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t section = text.find("## Validating assets in CI");
+  ASSERT_NE(section, std::string::npos);
+  const std::size_t start = text.find("```yaml\nversion: 1\n", section);
+  ASSERT_NE(start, std::string::npos) << "no rules example in the section";
+  const std::size_t body = start + std::string("```yaml\n").size();
+  const std::size_t end = text.find("```", body);
+  ASSERT_NE(end, std::string::npos);
+  TempDir dir;
+  auto rules = load_rules(write(dir, "readme.yaml", text.substr(body, end - body)));
+  ASSERT_TRUE(rules) << rules.error().message();
+  EXPECT_EQ(rules->max_step_deg, 45);
+  EXPECT_FALSE(rules->ignore.empty());
+}
 
 TEST(ValidateRules, AMissingFileIsNamed) {
   auto rules = load_rules("/nonexistent/rules.yaml");
@@ -230,6 +265,38 @@ TEST(ValidateReport, TextIsOneCompilerStyleLinePerFindingAndAVerdictPerFile) {
   std::vector<FileValidation> one = {apply_rules("w.glb", warn, ValidateRules{})};
   EXPECT_NE(format_text(one, Severity::warning).find("w.glb: FAILED"), std::string::npos);
   EXPECT_NE(format_text(one, Severity::error).find("w.glb: passed"), std::string::npos);
+}
+
+// The note on findings over the per-code cap counts what the text would list: infos only with
+// list_infos.
+TEST(ValidateReport, TextNoteCountsOnlyTheSeveritiesItLists) {
+  Findings f(1);
+  for (int i = 0; i < 6; ++i) f.add("REDUNDANT_KEYS", "animations[0].channels[1]", "keys");  // info
+  for (int i = 0; i < 3; ++i) f.add("ROTATION_STEP_TOO_LARGE", "animations[0].channels[2]", "x");
+  const std::vector<FileValidation> both = {apply_rules("a.glb", f, ValidateRules{})};
+  EXPECT_NE(format_text(both, Severity::error, false).find("a.glb: note: 2 more findings"), std::string::npos)
+      << format_text(both, Severity::error, false);
+  EXPECT_NE(format_text(both, Severity::error, true).find("a.glb: note: 7 more findings"), std::string::npos)
+      << format_text(both, Severity::error, true);
+
+  Findings infos(1);
+  for (int i = 0; i < 4; ++i) infos.add("REDUNDANT_KEYS", "animations[0].channels[1]", "keys");
+  const std::vector<FileValidation> only = {apply_rules("b.glb", infos, ValidateRules{})};
+  EXPECT_EQ(format_text(only, Severity::error, false).find("note:"), std::string::npos)
+      << format_text(only, Severity::error, false);
+  EXPECT_NE(format_text(only, Severity::error, true).find("b.glb: note: 3 more findings"), std::string::npos);
+}
+
+TEST(ValidateReport, FindingTextIsTheTextLineWithoutTheFile) {
+  const Finding f{"NODE_LOOP", Severity::error, "nodes[3]", "3 -> 4 -> 3"};
+  EXPECT_EQ(finding_text(f), "error: nodes[3]: 3 -> 4 -> 3 [NODE_LOOP]");
+  const Finding whole{"FILE_UNREADABLE", Severity::error, "", "cannot open"};
+  EXPECT_EQ(finding_text(whole), "error: cannot open [FILE_UNREADABLE]");
+  Findings one;
+  one.add("NODE_LOOP", "nodes[3]", "3 -> 4 -> 3");
+  const std::vector<FileValidation> files = {apply_rules("x/a.glb", one, ValidateRules{})};
+  EXPECT_NE(format_text(files, Severity::error).find("x/a.glb: error: nodes[3]: 3 -> 4 -> 3 [NODE_LOOP]\n"),
+            std::string::npos);
 }
 
 TEST(ValidateReport, JsonHasTheSummaryAndEveryFinding) {

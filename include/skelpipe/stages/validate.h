@@ -5,7 +5,8 @@
 //    samplers, as the Khronos glTF-Validator checks them, under its codes;
 //  - animation quality (check_quality below), on the Scene: hemisphere flips, large steps,
 //    redundant keys, keys off the expected rate, animated joint scale and bone length, inverse bind
-//    matrices against the rest pose, channels on non-joint nodes inside a skinned hierarchy;
+//    matrices against the rest pose, channels on non-joint nodes inside a skinned hierarchy, a rig
+//    whose size says it is not in metres;
 //  - project policy from the rules: clip durations, required animations, joint count, names.
 // Rules (thresholds, severity overrides, ignores) come from a YAML rules file or the stage's own
 // options; each rule is declared once (read_rule_options) for both.
@@ -34,6 +35,11 @@ struct ValidateRules {
   double bone_length_tolerance_m = 1e-3;  // BONE_LENGTH_ANIMATED above this change (m)
   double ibm_tolerance_m = 1e-3;        // SKIN_IBM_REST_MISMATCH above this offset (m)...
   double ibm_tolerance_deg = 0.5;       // ...or this rotation (deg)
+  // RIG_SIZE_IMPLAUSIBLE outside [min, max] of skeleton_height() (sample/pose.h) in model units,
+  // which glTF says are metres: a rig in centimetres stands 100 times too tall. 0: that side is
+  // not checked.
+  double min_rig_height_m = 0.01;
+  double max_rig_height_m = 20;
   // Policy; 0 / empty: not checked.
   double min_duration_s = 0;
   double max_duration_s = 0;
@@ -60,9 +66,12 @@ struct ValidateRules {
 // One declaration serves the rules file, the stage options and `skelpipe stages validate`.
 void read_rule_options(OptionReader& in, ValidateRules& rules);
 
-// Loads a rules file (YAML):
+// Loads a rules file (YAML): `version`, every option of read_rule_options (the keys
+// `skelpipe stages validate` lists but the stage's own `rules` and `fail_on`), `severity` and
+// `ignore`:
 //   version: 1
 //   max_step_deg: 45
+//   max_rig_height_m: 3
 //   expect_fps: 30
 //   required_animations: [idle, walk]
 //   severity: { REDUNDANT_KEYS: off, KEYS_OFF_RATE: error }
@@ -103,11 +112,17 @@ FileValidation validate_asset(const io::Asset& asset, const ValidateRules& rules
 // Text is for people (one compiler-style line per finding, a verdict per file, a summary); JSON
 // for programs; JUnit XML for CI servers (a testcase per file, its failing findings in one
 // <failure>, the others in <system-out>).
-// Text lists infos only with `list_infos` (they are counted either way).
+// Text lists infos only with `list_infos` (they are counted either way); its note on findings
+// over the per-code cap counts only those of the severities it lists.
 std::string format_text(std::span<const FileValidation> files, Severity fail_on,
                         bool list_infos = true);
 std::string format_json(std::span<const FileValidation> files, Severity fail_on);
 std::string format_junit(std::span<const FileValidation> files, Severity fail_on);
+
+// One finding as the text report prints it, without the file: "SEVERITY: PATH: MESSAGE [CODE]"
+// (no "PATH: " for a finding about the whole file). The stage reports each finding so (in its
+// StageReport warnings; `run` prints them as "FILE: " + this, as the verb does).
+std::string finding_text(const Finding& finding);
 
 
 }  // namespace skelpipe

@@ -1,7 +1,8 @@
 # The rules of pipeline/ci-validate.yaml: a starting point for a project's own policy. Rules
 # files live in pipeline/rules/, so that every pipeline/*.yaml is a pipeline.
-# Every key is optional; `skelpipe stages validate` lists them with their defaults and units,
-# `skelpipe validate --list-checks` lists the check codes `severity` and `ignore` refer to.
+# Every key is optional; `skelpipe stages validate` lists them with their defaults and units (all
+# but `rules` and `fail_on`, which only the stage takes), `skelpipe validate --list-checks` lists
+# the check codes `severity` and `ignore` (rules file only) refer to.
 version: 1
 max_step_deg: 90        # warn when a rotation turns more than this between two neighbouring keys
 max_joints: 256         # a skin with more joints fails (beyond what GPU skinning paths take)

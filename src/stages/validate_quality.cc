@@ -32,10 +32,10 @@
 //      clips often start at frame 1, t0 = 1/fps; a constant offset of the whole clip is fine, a
 //      channel off the others' grid is not). One finding per animation: its path the first
 //      offending channel, its message the first offending key and the totals.
-//  ANIMATION_TOO_SHORT / TOO_LONG  (min/max_duration_s > 0) duration = the last key time
-//      (Animation::end_time(), skelpipe's convention: the clip plays from t = 0), with
-//      kDurationToleranceS slack. Path "animations[A]". An animation with no modeled channels
-//      but pass-through ones (KHR_animation_pointer) has no known duration and is skipped.
+//  ANIMATION_TOO_SHORT / TOO_LONG  (min/max_duration_s > 0) duration = the last key time over
+//      every channel, pass-through ones (KHR_animation_pointer) included (io::clip_times(), the
+//      number `inspect` and `sample` show: the clip plays from t = 0), with kDurationToleranceS
+//      slack. Path "animations[A]". An animation without any key is skipped.
 //  ANIMATION_NAME_MISMATCH  the name does not match animation_name_pattern ("animations[A]").
 // Per skin (path "skins[S]"):
 //  SKIN_IBM_REST_MISMATCH  for each joint with an ancestor joint in the same skin (the nearest
@@ -685,9 +685,9 @@ void check_policy(const Scene& scene, const io::Asset& asset, const ValidateRule
     const Animation& anim = scene.animations[a];
     const std::string path = index_path(
         "animations", anim.source_index >= 0 ? static_cast<std::size_t>(anim.source_index) : a);
-    const bool known_duration =
-        !anim.channels.empty() || io::passthrough_channel_count(asset, anim.source_index) == 0;
-    const double duration = anim.end_time();
+    const io::ClipTimes times = io::clip_times(asset, anim);
+    const bool known_duration = times.has_keys;
+    const double duration = times.duration();
     if (known_duration && rules.min_duration_s > 0 &&
         duration < rules.min_duration_s - kDurationToleranceS)
       findings.add("ANIMATION_TOO_SHORT", path,

@@ -46,6 +46,13 @@ TEST(Animation, StartIsNotClampedToZero) {
   EXPECT_EQ(a.end_time(), 0.35);
 }
 
+TEST(Animation, DurationIsTheLastKeyTimeNotEndMinusStart) {
+  // Keys from frame 1 at 30 fps: the clip still plays from t = 0 (glTF timeline).
+  Animation a = animation_of({linear({1.0 / 30, 1.0, 101.0 / 30}, {0, 0, 0}, 1)});
+  EXPECT_EQ(a.duration(), 101.0 / 30);
+  EXPECT_EQ(Animation{}.duration(), 0.0);
+}
+
 TEST(Animation, KeyTimesAreSortedAndUnique) {
   Animation a =
       animation_of({linear({0.5, 1.0, 3.0}, {0, 0, 0}, 1), step({0.25, 1.0, 2.0}, {0, 0, 0}, 1),

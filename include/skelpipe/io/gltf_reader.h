@@ -3,6 +3,7 @@
 // skelpipe does not model.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -42,6 +43,43 @@ std::vector<AccessorInfo> describe_accessors(const Asset& asset);
 // Channels of source animation `source_index` that skelpipe does not model and passes through
 // unchanged (KHR_animation_pointer and other extension targets).
 int passthrough_channel_count(const Asset& asset, int source_index);
+
+// Where an animation's keys lie on the glTF timeline, over all its channels: the modeled ones
+// (Animation::start_time/end_time) and the ones of source animation `animation.source_index`
+// that skelpipe passes through (KHR_animation_pointer), whose input accessors are read from the
+// file (one that cannot be decoded is left out). The clip plays from t = 0 and lasts `end`
+// seconds, as Animation::duration() says; `inspect`, `sample` and `validate` all take it from here.
+struct ClipTimes {
+  bool has_keys = false;  // false: no channel with keys; start and end are then 0
+  double start = 0;       // first key time
+  double end = 0;         // last key time
+  double duration() const { return end; }
+};
+ClipTimes clip_times(const Asset& asset, const Animation& animation);
+// Every key time of every channel of `animation`, pass-through ones included as above: sorted,
+// duplicates removed (Animation::key_times() plus those of the pass-through channels).
+std::vector<double> clip_key_times(const Asset& asset, const Animation& animation);
+
+// One channel of source animation `source_index` as the file has it (`inspect --channels`), in
+// the file's channel order. Empty for an asset built in code or an index out of range.
+struct ChannelInfo {
+  int channel = -1;           // index in animations[A].channels
+  bool modeled = false;       // false: passed through unchanged (KHR_animation_pointer...)
+  int node = -1;              // target.node, -1 when absent
+  std::string path;           // target.path as written: "rotation", "pointer", ...
+  std::string pointer;        // KHR_animation_pointer's JSON pointer, else empty
+  std::string interpolation;  // sampler's, "LINEAR" when absent
+  int input = -1;             // accessor indices, -1 when the sampler does not exist
+  int output = -1;
+  std::size_t keys = 0;       // the input accessor's count
+  double start = 0, end = 0;  // first and last key time (0 when the input cannot be decoded)
+  std::size_t bytes = 0;      // accessor_bytes(input) + accessor_bytes(output)
+};
+std::vector<ChannelInfo> describe_channels(const Asset& asset, int source_index);
+
+// The bytes of buffer data accessor `index` stands for: count x element size, plus its sparse
+// indices and values; 0 for an index out of range. Gaps of a byteStride are not counted.
+std::size_t accessor_bytes(const Asset& asset, int index);
 
 // The index in the source file of channel `channel` of scene animation `animation` (they differ
 // when the file has channels skelpipe does not model); `channel` itself for an asset built in code

@@ -87,6 +87,13 @@ struct Animation {
 
   double start_time() const;  // first key time over all samplers, 0 when there is none
   double end_time() const;    // last key time over all samplers, 0 when there is none
+  // The clip's length in seconds, the one meaning of "duration" in skelpipe: the glTF playback
+  // length, i.e. the last key time. glTF clips play on a timeline from t = 0 whatever time their
+  // first key has (before it every channel holds its first key), so keys from 0.0333 to 3.3667 s
+  // make a 3.3667 s clip; start_time() says where the keys start. Counts the channels modeled
+  // here; io::clip_times() adds those a file has that skelpipe passes through
+  // (KHR_animation_pointer). 0 for an animation without keys.
+  double duration() const { return end_time(); }
   // Every key time of every sampler, sorted, duplicates removed.
   std::vector<double> key_times() const;
   bool operator==(const Animation&) const = default;

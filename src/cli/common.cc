@@ -39,6 +39,28 @@ std::optional<io::Asset> load_input(const std::string& in, const std::string& ou
   return asset;
 }
 
+std::optional<std::vector<std::size_t>> select_animations(const io::Asset& asset,
+                                                          const std::string& which) {
+  const std::vector<Animation>& animations = asset.scene.animations;
+  std::vector<std::size_t> chosen;
+  if (which == "all") {
+    for (std::size_t i = 0; i < animations.size(); ++i) chosen.push_back(i);
+    return chosen;
+  }
+  std::size_t index = 0;
+  auto r = std::from_chars(which.data(), which.data() + which.size(), index);
+  const bool numeric = r.ec == std::errc() && r.ptr == which.data() + which.size();
+  for (std::size_t i = 0; i < animations.size(); ++i)
+    if ((numeric && i == index) || (!numeric && animations[i].name == which)) chosen.push_back(i);
+  if (!chosen.empty()) return chosen;
+  std::string names;
+  for (const Animation& a : animations) names += (names.empty() ? "" : ", ") + ("\"" + a.name + "\"");
+  print_error(fail(asset.path.string(), ": no animation ", which, " (", animations.size(),
+                   animations.size() == 1 ? " animation: " : " animations: ",
+                   names.empty() ? "none" : names, ")"));
+  return std::nullopt;
+}
+
 void append_json_string(std::string& out, std::string_view s) {
   out.push_back('"');
   for (unsigned char c : s) {

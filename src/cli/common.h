@@ -4,6 +4,7 @@
 #include <charconv>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "skelpipe/error.h"
 #include "skelpipe/io/gltf_reader.h"
@@ -22,6 +23,12 @@ std::optional<io::Asset> load(const std::string& path);
 // never overwrites its input). On failure prints the error, sets `exit_code` (2 for OUT = IN, 1
 // for an unreadable input) and returns nullopt.
 std::optional<io::Asset> load_input(const std::string& in, const std::string& out, int& exit_code);
+
+// The animations `which` names in `asset`: "all" (every one, possibly none), an index, or a name
+// (every animation of that name), in file order. When nothing matches, prints an error listing the
+// file's animations and returns nullopt (a data error: exit 1).
+std::optional<std::vector<std::size_t>> select_animations(const io::Asset& asset,
+                                                          const std::string& which);
 
 // Appends the shortest decimal form of `v` that reads back as the same double.
 inline void append_number(std::string& out, double v) {

@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <set>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -28,7 +31,36 @@ double detected_rate(const Animation& a) {
   return std::round(1000.0 / *mid) / 1000.0;
 }
 
-json describe(const io::Asset& asset) {
+// "1 channel", "2 channels".
+std::string count_of(std::size_t n, const char* what) {
+  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+}
+
+// The animation's channels as the file has them (modeled and passed through), and its bytes:
+// every accessor its samplers use, counted once.
+json channel_list(const io::Asset& asset, const Animation& a, std::size_t& bytes) {
+  json list = json::array();
+  std::set<int> accessors;
+  bytes = 0;
+  for (const io::ChannelInfo& c : io::describe_channels(asset, a.source_index)) {
+    for (int acc : {c.input, c.output})
+      if (acc >= 0 && accessors.insert(acc).second) bytes += io::accessor_bytes(asset, acc);
+    const bool node = c.node >= 0 && static_cast<std::size_t>(c.node) < asset.scene.nodes.size();
+    list.push_back({{"channel", c.channel},
+                    {"node", node ? json(c.node) : json(nullptr)},
+                    {"target", node ? asset.scene.node(NodeId(c.node)).name : c.pointer},
+                    {"path", c.path},
+                    {"passthrough", !c.modeled},
+                    {"keys", c.keys},
+                    {"start", c.start},
+                    {"end", c.end},
+                    {"interpolation", c.interpolation},
+                    {"bytes", c.bytes}});
+  }
+  return list;
+}
+
+json describe(const io::Asset& asset, const std::vector<std::size_t>& chosen, bool with_channels) {
   const Scene& scene = asset.scene;
   json out;
   out["file"] = asset.path.string();
@@ -80,8 +112,9 @@ json describe(const io::Asset& asset) {
                             {"max_depth", max_depth},
                             {"joints", joints}});
   }
+  out["animation_count"] = scene.animations.size();  // "animations" lists the chosen ones
   out["animations"] = json::array();
-  for (std::size_t i = 0; i < scene.animations.size(); ++i) {
+  for (std::size_t i : chosen) {
     const Animation& a = scene.animations[i];
     json keys = json::object(), channels = json::object();
     std::map<std::string, int> interpolation;
@@ -92,17 +125,22 @@ json describe(const io::Asset& asset) {
       channels[path] = channels.value(path, 0) + 1;
       ++interpolation[std::string(to_string(s.interpolation))];
     }
+    const io::ClipTimes times = io::clip_times(asset, a);
+    std::size_t bytes = 0;
+    json list = channel_list(asset, a, bytes);
     out["animations"].push_back({{"index", i},
                                  {"name", a.name},
-                                 {"start", a.start_time()},
-                                 {"end", a.end_time()},
-                                 {"duration", a.end_time() - a.start_time()},
+                                 {"start", times.start},
+                                 {"end", times.end},
+                                 {"duration", times.duration()},
+                                 {"bytes", bytes},
                                  {"channels", a.channels.size()},
                                  {"passthrough_channels", io::passthrough_channel_count(asset, a.source_index)},
                                  {"channels_per_path", channels},
                                  {"keys_per_path", keys},
                                  {"interpolation", interpolation},
                                  {"key_rate_hz", detected_rate(a)}});
+    if (with_channels) out["animations"].back()["channel_list"] = std::move(list);
   }
   json kinds = {{"float", 0}, {"normalized", 0}, {"integer", 0}, {"sparse", 0}};
   for (const io::AccessorInfo& info : io::describe_accessors(asset)) {
@@ -118,7 +156,7 @@ json describe(const io::Asset& asset) {
 void print_text(const json& d) {
   std::printf("%s\n", d["file"].get<std::string>().c_str());
   std::printf("  nodes: %zu, scenes: %zu, skins: %zu, animations: %zu\n", d["nodes"].get<std::size_t>(),
-              d["scenes"].size(), d["skins"].size(), d["animations"].size());
+              d["scenes"].size(), d["skins"].size(), d["animation_count"].get<std::size_t>());
   const json& acc = d["accessors"];
   std::printf("  accessors: %d float, %d normalized, %d integer, %d sparse\n", acc["float"].get<int>(),
               acc["normalized"].get<int>(), acc["integer"].get<int>(), acc["sparse"].get<int>());
@@ -132,12 +170,15 @@ void print_text(const json& d) {
                   j["name"].get<std::string>().c_str(), j["joint"].get<std::size_t>(), j["node"].get<int>());
   }
   for (const json& a : d["animations"]) {
-    std::printf("\nanimation %zu \"%s\": %.4f s (%.4f to %.4f), %zu channels", a["index"].get<std::size_t>(),
+    // Clips play from t = 0 (glTF timeline): the duration is the last key time.
+    std::printf("\nanimation %zu \"%s\": %.4f s (keys from %.4f), %s", a["index"].get<std::size_t>(),
                 a["name"].get<std::string>().c_str(), a["duration"].get<double>(), a["start"].get<double>(),
-                a["end"].get<double>(), a["channels"].get<std::size_t>());
+                count_of(a["channels"].get<std::size_t>(), "channel").c_str());
     if (a["passthrough_channels"].get<int>() > 0)
       std::printf(" + %d passed through", a["passthrough_channels"].get<int>());
-    std::printf(", key rate %.3f Hz\n", a["key_rate_hz"].get<double>());
+    std::printf(", %zu bytes", a["bytes"].get<std::size_t>());
+    if (a["key_rate_hz"].get<double>() > 0) std::printf(", key rate %.3f Hz", a["key_rate_hz"].get<double>());
+    std::printf("\n");
     for (auto& [path, keys] : a["keys_per_path"].items())
       std::printf("  %-12s %5d channels %8d keys\n", path.c_str(), a["channels_per_path"][path].get<int>(),
                   keys.get<int>());
@@ -145,6 +186,23 @@ void print_text(const json& d) {
     for (auto& [name, n] : a["interpolation"].items())
       interp += (interp.empty() ? "" : ", ") + name + " x" + std::to_string(n.get<int>());
     if (!interp.empty()) std::printf("  interpolation: %s\n", interp.c_str());
+    if (!a.contains("channel_list")) continue;
+    int width = 6;  // "target"
+    for (const json& c : a["channel_list"])
+      width = std::max(width, static_cast<int>(c["target"].get<std::string>().size()) + 2);
+    std::printf("  %7s  %-*s  %-11s  %7s  %-11s  %9s  %s\n", "channel", width, "target", "path", "keys",
+                "interp", "bytes", "keys from/to (s)");
+    for (const json& c : a["channel_list"]) {
+      const std::string target = c["node"].is_null() ? c["target"].get<std::string>()
+                                                     : "\"" + c["target"].get<std::string>() + "\"";
+      std::string path = c["path"].get<std::string>();
+      if (c["passthrough"].get<bool>()) path += "*";
+      std::printf("  %7d  %-*s  %-11s  %7zu  %-11s  %9zu  %.4f to %.4f\n", c["channel"].get<int>(), width,
+                  target.c_str(), path.c_str(), c["keys"].get<std::size_t>(),
+                  c["interpolation"].get<std::string>().c_str(), c["bytes"].get<std::size_t>(),
+                  c["start"].get<double>(), c["end"].get<double>());
+    }
+    if (a["passthrough_channels"].get<int>() > 0) std::printf("  * passed through unchanged\n");
   }
 }
 
@@ -153,17 +211,31 @@ void print_text(const json& d) {
 VerbRun add_inspect_verb(CLI::App& app) {
   struct Args {
     std::string file;
+    std::string animation = "all";
+    bool channels = false;
     bool json = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("inspect", "Show the scenes, skins and animations of a glTF file");
   cmd->add_option("FILE", args->file, "input .gltf or .glb")->required();
+  cmd->add_option("--animation", args->animation, "show only this animation: index, name, or 'all'")
+      ->capture_default_str();
+  cmd->add_flag("--channels", args->channels,
+                "list each animation's channels: target, path, keys, interpolation, bytes, key times");
   cmd->add_flag("--json", args->json, "print JSON instead of text");
-  cmd->footer("Examples:\n  skelpipe inspect walk.glb\n  skelpipe inspect walk.glb --json | jq '.animations[].duration'");
+  cmd->footer(
+      "An animation's duration is its last key time (glTF clips play from t = 0), the number "
+      "`sample` and `validate` use too; 'keys from' is its first key time. Both count every "
+      "channel, KHR_animation_pointer ones included. Bytes: the data of the accessors its samplers "
+      "use, each counted once.\n\n"
+      "Examples:\n  skelpipe inspect walk.glb\n  skelpipe inspect walk.glb --animation run --channels\n"
+      "  skelpipe inspect walk.glb --json | jq '.animations[].duration'");
   return [args] {
     auto asset = load(args->file);
     if (!asset) return kExitDataError;
-    json d = describe(*asset);
+    auto chosen = select_animations(*asset, args->animation);
+    if (!chosen) return kExitDataError;
+    json d = describe(*asset, *chosen, args->channels);
     if (args->json) {
       std::cout << d.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
     } else {

@@ -18,15 +18,16 @@ struct Args {
   double fps = 0;
   std::string times;
   bool keys = false;
+  bool world_matrix = false;
   std::string out;
 };
 
-// The times to sample one animation at, per the chosen mode.
-std::vector<double> sample_times(const Animation& a, const Args& args, const std::vector<double>& list) {
-  const double end = a.end_time();
+// The times to sample one animation at, per the chosen mode; `end` is the clip's duration.
+std::vector<double> sample_times(const io::Asset& asset, const Animation& a, double end,
+                                 const Args& args, const std::vector<double>& list) {
   std::vector<double> times;
   if (args.keys) {
-    std::vector<double> keys = a.key_times();
+    std::vector<double> keys = io::clip_key_times(asset, a);
     for (std::size_t i = 0; i < keys.size(); ++i) {
       if (i > 0) times.push_back(0.5 * (keys[i - 1] + keys[i]));
       times.push_back(keys[i]);
@@ -60,13 +61,36 @@ void append_series(std::string& out, const char* key, std::size_t count, int n, 
   out += "\"";
   out += key;
   out += "\":[";
-  double v[4];
+  double v[16];
   for (std::size_t i = 0; i < count; ++i) {
     if (i) out.push_back(',');
     value(i, v);
     append_vec(out, v, n);
   }
   out.push_back(']');
+}
+
+// The nodes `sample` reports for a file without skins: every node a channel of the chosen
+// animations targets, in node order.
+std::vector<std::size_t> animated_nodes(const Scene& scene, const std::vector<std::size_t>& chosen) {
+  std::vector<bool> animated(scene.nodes.size(), false);
+  for (std::size_t a : chosen)
+    for (const Channel& c : scene.animations[a].channels)
+      if (c.node.valid() && static_cast<std::size_t>(c.node.value) < animated.size())
+        animated[static_cast<std::size_t>(c.node.value)] = true;
+  std::vector<std::size_t> nodes;
+  for (std::size_t n = 0; n < animated.size(); ++n)
+    if (animated[n]) nodes.push_back(n);
+  return nodes;
+}
+
+void append_node_list(std::string& out, const Scene& scene, const std::vector<std::size_t>& nodes) {
+  for (std::size_t j = 0; j < nodes.size(); ++j) {
+    out += j ? ",{\"node\":" : "{\"node\":";
+    out += std::to_string(nodes[j]) + ",\"name\":";
+    append_json_string(out, scene.nodes[nodes[j]].name);
+    out += "}";
+  }
 }
 
 }  // namespace
@@ -81,14 +105,25 @@ VerbRun add_sample_verb(CLI::App& app) {
   auto* fps = cmd->add_option("--fps", args->fps, "sample i/N from 0 to the clip's last key, plus the exact end")
                   ->check(CLI::PositiveNumber);
   auto* times = cmd->add_option("--times", args->times, "comma-separated times in seconds (clamped to [0, end])");
-  auto* keys = cmd->add_flag("--keys", args->keys, "every key time of the animation and the midpoints between");
+  auto* keys = cmd->add_flag("--keys", args->keys,
+                             "every key time of the animation (KHR_animation_pointer channels' "
+                             "too) and the midpoints between");
   fps->excludes(times)->excludes(keys);
   times->excludes(keys);
+  cmd->add_flag("--world-matrix", args->world_matrix,
+                "also output world_matrix: each joint's model_T_joint, 16 numbers column-major");
   cmd->add_option("--out", args->out, "write the JSON here (atomically) instead of stdout");
   cmd->footer(
       "Interpolation is glTF 2.0 Appendix C (STEP, LINEAR with slerp, CUBICSPLINE Hermite), clamped "
       "outside the keys; world transforms are forward kinematics from the scene roots. Joints are "
-      "listed per skin in skin.joints order; rotations are [x, y, z, w].\n\n"
+      "listed per skin in skin.joints order; rotations are [x, y, z, w]. A clip lasts until its "
+      "last key time (glTF clips play from t = 0), as `inspect` shows.\n"
+      "world_position is the translation of the world matrix. world_rotation is the product of the "
+      "local rotations from the root down: the rotation of the world matrix when every ancestor's "
+      "scale is uniform and positive, but not under non-uniform or negative ancestor scale, where "
+      "the world matrix holds shear or a reflection; --world-matrix gives the matrix itself.\n"
+      "A file without skins gets a warning, and the nodes the animations target are sampled "
+      "instead (\"nodes\" in place of the skins' joints).\n\n"
       "Examples:\n  skelpipe sample walk.glb --fps 30\n"
       "  skelpipe sample walk.glb --animation run --times 0,0.5,1 --out run.json");
   return [args, fps, times, keys] {
@@ -119,23 +154,26 @@ VerbRun add_sample_verb(CLI::App& app) {
     print_warnings(*asset);
     const Scene& scene = asset->scene;
 
-    std::vector<std::size_t> chosen;
-    if (args->animation == "all") {
-      for (std::size_t i = 0; i < scene.animations.size(); ++i) chosen.push_back(i);
-    } else {
-      std::size_t index = 0;
-      auto r = std::from_chars(args->animation.data(), args->animation.data() + args->animation.size(), index);
-      bool numeric = r.ec == std::errc() && r.ptr == args->animation.data() + args->animation.size();
-      for (std::size_t i = 0; i < scene.animations.size(); ++i)
-        if ((numeric && i == index) || (!numeric && scene.animations[i].name == args->animation))
-          chosen.push_back(i);
-      if (chosen.empty()) {
-        std::string names;
-        for (const Animation& a : scene.animations) names += (names.empty() ? "" : ", ") + ("\"" + a.name + "\"");
-        print_error(fail(args->file, ": no animation ", args->animation, " (", scene.animations.size(),
-                         " animations: ", names.empty() ? "none" : names, ")"));
-        return kExitDataError;
-      }
+    auto selected = select_animations(*asset, args->animation);
+    if (!selected) return kExitDataError;
+    const std::vector<std::size_t>& chosen = *selected;
+
+    // The nodes whose values are written: the joints of every skin or, in a file without skins,
+    // the nodes the animations target. slot[node] numbers them; values are stored [time][slot].
+    std::vector<int> slot(scene.nodes.size(), -1);
+    std::vector<std::size_t> sampled;
+    for (const Skin& skin : scene.skins)
+      for (NodeId j : skin.joints)
+        if (slot[static_cast<std::size_t>(j.value)] < 0) {
+          slot[static_cast<std::size_t>(j.value)] = static_cast<int>(sampled.size());
+          sampled.push_back(static_cast<std::size_t>(j.value));
+        }
+    const bool node_mode = scene.skins.empty();
+    if (node_mode) {
+      sampled = animated_nodes(scene, chosen);
+      std::cerr << "warning: " << args->file << ": no skins: sampling the " << sampled.size()
+                << (sampled.size() == 1 ? " node" : " nodes")
+                << " the animations target instead (\"nodes\" in the output)\n";
     }
 
     std::string out = "{\"format\":\"skelpipe-samples/1\",\"source\":";
@@ -147,58 +185,87 @@ VerbRun add_sample_verb(CLI::App& app) {
       out += "\"index\":" + std::to_string(s) + ",\"name\":";
       append_json_string(out, skin.name);
       out += ",\"joints\":[";
-      for (std::size_t j = 0; j < skin.joints.size(); ++j) {
-        out += j ? ",{\"node\":" : "{\"node\":";
-        out += std::to_string(skin.joints[j].value) + ",\"name\":";
-        append_json_string(out, scene.node(skin.joints[j]).name);
-        out += "}";
-      }
+      std::vector<std::size_t> joints;
+      for (NodeId j : skin.joints) joints.push_back(static_cast<std::size_t>(j.value));
+      append_node_list(out, scene, joints);
       out += "]}";
     }
-    out += "],\"animations\":[";
+    out += "]";
+    if (node_mode) {
+      out += ",\"nodes\":[";
+      append_node_list(out, scene, sampled);
+      out += "]";
+    }
+    out += ",\"animations\":[";
     Pose pose;
     std::vector<Mat4> world;
     std::vector<Quat> world_rot;
+    const std::size_t nodes = sampled.size();
     for (std::size_t n = 0; n < chosen.size(); ++n) {
       const Animation& a = scene.animations[chosen[n]];
-      std::vector<double> ts = sample_times(a, *args, list);
-      // Sample every time once and keep what the output needs: the joints' values, stored
-      // [time][slot] where slot numbers the nodes that are a joint of some skin.
-      std::vector<int> slot(scene.nodes.size(), -1);
-      std::vector<std::size_t> joint_nodes;
-      for (const Skin& skin : scene.skins)
-        for (NodeId j : skin.joints)
-          if (slot[static_cast<std::size_t>(j.value)] < 0) {
-            slot[static_cast<std::size_t>(j.value)] = static_cast<int>(joint_nodes.size());
-            joint_nodes.push_back(static_cast<std::size_t>(j.value));
-          }
-      const std::size_t nodes = joint_nodes.size();
+      const io::ClipTimes clip = io::clip_times(*asset, a);
+      std::vector<double> ts = sample_times(*asset, a, clip.duration(), *args, list);
+      // Sample every time once and keep what the output needs.
       std::vector<Vec3> wpos(ts.size() * nodes);
       std::vector<Quat> wrot(ts.size() * nodes), lrot(ts.size() * nodes);
       std::vector<Vec3> ltra(ts.size() * nodes), lsca(ts.size() * nodes);
+      std::vector<Mat4> wmat(args->world_matrix ? ts.size() * nodes : 0);
       PoseSampler sampler(scene, &a);
       for (std::size_t i = 0; i < ts.size(); ++i) {
         sampler.sample(ts[i], pose);
         sampler.world_transforms(pose, world);
         sampler.world_rotations(pose, world_rot);
         for (std::size_t k = 0; k < nodes; ++k) {
-          const std::size_t node = joint_nodes[k];
+          const std::size_t node = sampled[k];
           wpos[i * nodes + k] = Vec3(world[node][3]);
           wrot[i * nodes + k] = world_rot[node];
           lrot[i * nodes + k] = pose.rotation[node];
           ltra[i * nodes + k] = pose.translation[node];
           lsca[i * nodes + k] = pose.scale[node];
+          if (!wmat.empty()) wmat[i * nodes + k] = world[node];
         }
       }
+      // The series of slot k, as members of one JSON object.
+      auto append_slot = [&](std::size_t k) {
+        auto vec3 = [&](const std::vector<Vec3>& v) {
+          return [&v, k, nodes](std::size_t i, double* o) {
+            const Vec3& p = v[i * nodes + k];
+            o[0] = p.x, o[1] = p.y, o[2] = p.z;
+          };
+        };
+        auto quat = [&](const std::vector<Quat>& v) {
+          return [&v, k, nodes](std::size_t i, double* o) {
+            const Quat& q = v[i * nodes + k];
+            o[0] = q.x, o[1] = q.y, o[2] = q.z, o[3] = q.w;
+          };
+        };
+        append_series(out, "world_position", ts.size(), 3, vec3(wpos));
+        out += ",";
+        append_series(out, "world_rotation", ts.size(), 4, quat(wrot));
+        out += ",";
+        append_series(out, "local_rotation", ts.size(), 4, quat(lrot));
+        out += ",";
+        append_series(out, "local_translation", ts.size(), 3, vec3(ltra));
+        out += ",";
+        append_series(out, "local_scale", ts.size(), 3, vec3(lsca));
+        if (!wmat.empty()) {
+          out += ",";
+          append_series(out, "world_matrix", ts.size(), 16, [&](std::size_t i, double* o) {
+            const Mat4& m = wmat[i * nodes + k];  // GLM is column-major: m[column][row]
+            for (int c = 0; c < 4; ++c)
+              for (int r = 0; r < 4; ++r) o[4 * c + r] = m[c][r];
+          });
+        }
+      };
       out += n ? ",{" : "{";
       out += "\"index\":" + std::to_string(chosen[n]) + ",\"name\":";
       append_json_string(out, a.name);
       out += ",\"start\":";
-      append_number(out, a.start_time());
+      append_number(out, clip.start);
       out += ",\"end\":";
-      append_number(out, a.end_time());
-      out += ",\"duration\":";  // playback length: players start every clip at t = 0
-      append_number(out, a.end_time());
+      append_number(out, clip.end);
+      out += ",\"duration\":";  // Animation::duration(): players start every clip at t = 0
+      append_number(out, clip.duration());
       out += ",\"times\":";
       append_vec(out, ts.data(), static_cast<int>(ts.size()));
       out += ",\"skins\":[";
@@ -206,34 +273,23 @@ VerbRun add_sample_verb(CLI::App& app) {
         out += s ? ",{\"joints\":[" : "{\"joints\":[";
         const Skin& skin = scene.skins[s];
         for (std::size_t j = 0; j < skin.joints.size(); ++j) {
-          const auto k = static_cast<std::size_t>(slot[static_cast<std::size_t>(skin.joints[j].value)]);
           out += j ? ",{" : "{";
-          auto vec3 = [&](const std::vector<Vec3>& v) {
-            return [&v, k, nodes](std::size_t i, double* o) {
-              const Vec3& p = v[i * nodes + k];
-              o[0] = p.x, o[1] = p.y, o[2] = p.z;
-            };
-          };
-          auto quat = [&](const std::vector<Quat>& v) {
-            return [&v, k, nodes](std::size_t i, double* o) {
-              const Quat& q = v[i * nodes + k];
-              o[0] = q.x, o[1] = q.y, o[2] = q.z, o[3] = q.w;
-            };
-          };
-          append_series(out, "world_position", ts.size(), 3, vec3(wpos));
-          out += ",";
-          append_series(out, "world_rotation", ts.size(), 4, quat(wrot));
-          out += ",";
-          append_series(out, "local_rotation", ts.size(), 4, quat(lrot));
-          out += ",";
-          append_series(out, "local_translation", ts.size(), 3, vec3(ltra));
-          out += ",";
-          append_series(out, "local_scale", ts.size(), 3, vec3(lsca));
+          append_slot(static_cast<std::size_t>(slot[static_cast<std::size_t>(skin.joints[j].value)]));
           out += "}";
         }
         out += "]}";
       }
-      out += "]}";
+      out += "]";
+      if (node_mode) {
+        out += ",\"nodes\":[";
+        for (std::size_t k = 0; k < nodes; ++k) {
+          out += k ? ",{" : "{";
+          append_slot(k);
+          out += "}";
+        }
+        out += "]";
+      }
+      out += "}";
     }
     out += "]}\n";
     if (args->out.empty()) {

@@ -11,7 +11,11 @@ must give
   - per skin joint and time, world_position and local_translation to 1e-5 x skeleton height
     (diagonal of the bounding box of the skin's joints in the rest pose; 1 if zero),
     world_rotation and local_rotation to 1e-5 rad (q ~ -q), local_scale to 1e-6 (relative to
-    max(1, |s|)), rotations unit to 1e-4.
+    max(1, |s|)), rotations unit to 1e-4; in the --keys runs (with --world-matrix) also
+    world_matrix, column-major, to 1e-6 (translation column x skeleton height, the rest
+    relative to max(1, |entry|)); without the flag no world_matrix;
+  - for a file without skins: one `warning: ... no skins ...` line, and the same series for the
+    nodes the animations target (top-level and per-animation "nodes"), in node order.
 The ReferenceSelfTest cases check the reference itself against hand-derived values and scipy.
 
 Run by ctest as `/usr/bin/python3 test_sample_vs_reference.py`; environment: SKELPIPE_BIN,
@@ -67,7 +71,11 @@ RUN_TIMEOUT = 300
 FIELDS = ("world_position", "world_rotation", "local_rotation", "local_translation",
           "local_scale")
 WIDTH = {"world_position": 3, "world_rotation": 4, "local_rotation": 4, "local_translation": 3,
-         "local_scale": 3}
+         "local_scale": 3, "world_matrix": 16}
+# Runs with --world-matrix (the --keys runs) must also give world_matrix: the reference's world
+# matrix, 16 numbers column-major; its translation column to POS_TOL x skeleton height, the other
+# entries to MATRIX_TOL x max(1, |entry|). Runs without it must not have the field (opt-in).
+MATRIX_TOL = 1e-6
 
 # --------------------------------------------------------------------------------------------
 # corpus
@@ -251,25 +259,55 @@ def compare_times(got, exp, increasing):
     return None
 
 
-def check_poses(asset, g, ai, got_anim, times, pointer):
-    """List of failure lines for the joint values of one animation entry."""
+def animated_nodes(g):
+    """The nodes `sample` reports for a file without skins (README): those a channel of any
+    animation targets (translation, rotation, scale, weights; KHR_animation_pointer channels not
+    counted), in node order."""
+    nodes = set()
+    for ai in range(len(g.animations)):
+        for ch in g.channels(ai, pointer=False):
+            if ch.node is not None and ch.path in ("translation", "rotation", "scale", "weights"):
+                nodes.add(ch.node)
+    return sorted(nodes)
+
+
+def matrix_error(got, ref_wm, height):
+    """Per time: the largest error of a column-major world matrix against the reference's (N,4,4)
+    ones, translation entries over `height`, the others relative to max(1, |entry|)."""
+    ref = np.transpose(ref_wm, (0, 2, 1)).reshape(-1, 16)  # column-major
+    scale = np.maximum(1.0, np.abs(ref))
+    scale[:, 12:15] = height
+    return np.max(np.abs(got - ref) / scale, axis=1)
+
+
+def check_poses(asset, g, ai, got_anim, times, pointer, world_matrix=False):
+    """List of failure lines for the joint values (or, in a file without skins, the animated
+    nodes' values) of one animation entry."""
     errs = []
     lab = f"{asset} {anim_label(g, ai)}"
     skins = got_anim.get("skins")
     if not isinstance(skins, list) or len(skins) != len(g.skins):
         return [f"{lab}: 'skins' has {len(skins) if isinstance(skins, list) else skins!r} "
                 f"entries, the file has {len(g.skins)} skins"]
+    groups = [(f"skin {si}", skin["joints"], skins[si].get("joints") if isinstance(skins[si], dict)
+               else None, g.skeleton_height(si)) for si, skin in enumerate(g.skins)]
+    if not g.skins:
+        nodes = animated_nodes(g)
+        groups = [("nodes", nodes, got_anim.get("nodes"), 1.0)]
     nt = times.shape[0]
-    for si, skin in enumerate(g.skins):
-        joints = skin["joints"]
-        gj = skins[si].get("joints") if isinstance(skins[si], dict) else None
+    fields = FIELDS + (("world_matrix",) if world_matrix else ())
+    for si, joints, gj, height in groups:
         if not isinstance(gj, list) or len(gj) != len(joints):
-            errs.append(f"{lab} skin {si}: {len(gj) if isinstance(gj, list) else gj!r} joints, "
+            errs.append(f"{lab} {si}: {len(gj) if isinstance(gj, list) else gj!r} entries, "
                         f"expected {len(joints)}")
             continue
-        height = g.skeleton_height(si)
+        if not world_matrix:
+            having = [k for k in range(len(gj)) if isinstance(gj[k], dict) and "world_matrix" in gj[k]]
+            if having:
+                errs.append(f"{lab} {si}: world_matrix given without --world-matrix "
+                            f"({len(having)} entries)")
         ref = g.pose(ai, times, joints, pointer=pointer)
-        for field in FIELDS:
+        for field in fields:
             bad = []  # (err, joint position, time index, got, ref)
             nbad = 0
             for k, node in enumerate(joints):
@@ -279,18 +317,21 @@ def check_poses(asset, g, ai, got_anim, times, pointer):
                 except (TypeError, ValueError):
                     got = None
                 if got is None or got.shape != (nt, WIDTH[field]):
-                    errs.append(f"{lab} skin {si} joint {k} ({node_label(g, node)}): {field} has "
+                    errs.append(f"{lab} {si} entry {k} ({node_label(g, node)}): {field} has "
                                 f"shape {None if got is None else got.shape}, expected "
                                 f"({nt}, {WIDTH[field]})")
                     continue
                 r = np.asarray(ref[node][field], dtype=np.float64)
-                if field in ("world_rotation", "local_rotation"):
+                if field == "world_matrix":
+                    err = matrix_error(got, r, height)
+                    tol = MATRIX_TOL
+                elif field in ("world_rotation", "local_rotation"):
                     err = R.qangle(got, r)
                     tol = ROT_TOL
                     norm_bad = np.abs(np.linalg.norm(got, axis=1) - 1.0) > UNIT_TOL
                     if norm_bad.any():
                         i = int(np.argmax(norm_bad))
-                        errs.append(f"{lab} skin {si} joint {k} ({node_label(g, node)}) "
+                        errs.append(f"{lab} {si} entry {k} ({node_label(g, node)}) "
                                     f"t={times[i]:.9g}: {field} {got[i].tolist()} is not a unit "
                                     f"quaternion (|q| = {np.linalg.norm(got[i]):.9g}; "
                                     f"{int(norm_bad.sum())} times)")
@@ -307,9 +348,9 @@ def check_poses(asset, g, ai, got_anim, times, pointer):
                     bad.append((float(err[i]), k, int(i), got[i], r[i]))
             if nbad:
                 bad.sort(key=lambda b: -b[0])
-                unit = "rad" if "rotation" in field else ("x height" if field != "local_scale"
-                                                          else "")
-                errs.append(f"{lab} skin {si}: {field} differs from the reference at {nbad} "
+                unit = ("rad" if "rotation" in field else "" if field == "local_scale"
+                        else "(mixed)" if field == "world_matrix" else "x height")
+                errs.append(f"{lab} {si}: {field} differs from the reference at {nbad} "
                             f"(joint, time) samples (tolerance {tol:g} {unit}); worst:")
                 for e, k, i, gv, rv in bad[:5]:
                     errs.append(f"    joint {k} ({node_label(g, joints[k])}) t={times[i]:.9g}: "
@@ -358,7 +399,7 @@ def check_animation(asset, g, ai, got_anim, mode, given=None):
         else:
             times = exp  # exact key times: no rounding of printed times near STEP keys
         if times.ndim == 1 and times.size:
-            errs += check_poses(asset, g, ai, got_anim, times, pointer)
+            errs += check_poses(asset, g, ai, got_anim, times, pointer, world_matrix=(mode == "keys"))
         results.append((label, errs))
         if not errs:
             note = None if label == results[0][0] else f"{lab}: matches '{label}'"
@@ -394,6 +435,12 @@ def check_document(asset, g, doc, mode, given=None):
                     nm = g.nodes[n].get("name")
                     if nm is not None and j.get("name") != nm:
                         errs.append(f"{asset} skin {si} {node_label(g, n)}: name {j.get('name')!r}")
+    if not g.skins:  # README: the animated nodes instead of skin joints
+        want = [{"node": n, "name": g.nodes[n].get("name", "")} for n in animated_nodes(g)]
+        if doc.get("nodes") != want:
+            errs.append(f"{asset} (no skins): 'nodes' is {doc.get('nodes')!r}, expected {want!r}")
+    elif "nodes" in doc:
+        errs.append(f"{asset}: 'nodes' given although the file has skins")
     anims = doc.get("animations")
     if not isinstance(anims, list) or len(anims) != len(g.animations):
         errs.append(f"{asset}: 'animations' has "
@@ -443,6 +490,12 @@ class SampleVsReference(unittest.TestCase):
         if run.rc != 0 or run.doc is None:
             self.fail(f"{asset} --{mode}: sample failed: {run.describe()}")
         errs, notes = check_document(asset, g, run.doc, mode, given)
+        said = [ln for ln in run.stderr.splitlines() if ln.startswith("warning: ") and "no skins" in ln]
+        if not g.skins and len(said) != 1:
+            errs.append(f"{asset}: no skins, but stderr has {len(said)} 'no skins' warnings: "
+                        f"{run.stderr.strip()[:400]!r}")
+        if g.skins and said:
+            errs.append(f"{asset}: has skins, but stderr says {said[0]!r}")
         for n in notes:
             print(f"note: {n}")
         if errs:
@@ -485,7 +538,7 @@ for _asset, _path in ASSETS:
         continue
     if not _g.animations:
         continue
-    _make_test(f"test_{safe_name(_asset)}_keys", _asset, _path, "keys", ["--keys"])
+    _make_test(f"test_{safe_name(_asset)}_keys", _asset, _path, "keys", ["--keys", "--world-matrix"])
     if _g.skins:
         for _fps in FPS_VALUES:
             _make_test(f"test_{safe_name(_asset)}_fps{_fps}", _asset, _path, f"fps{_fps}",

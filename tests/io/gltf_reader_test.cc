@@ -335,6 +335,43 @@ TEST(GltfReader, DescribesSparseAndNormalizedAccessors) {
   EXPECT_FALSE(info[1].normalized);  // POSITION: SHORT, not normalized
 }
 
+TEST(GltfReader, CountsAccessorBytesWithSparseParts) {
+  Asset asset = load("sparse.gltf");
+  // count x element size for a bufferView, plus count x (element + index) of the sparse part.
+  EXPECT_EQ(accessor_bytes(asset, 7), 8u * 4);                  // times, dense
+  EXPECT_EQ(accessor_bytes(asset, 8), 8u * 12 + 2 * (12 + 1));  // VEC3 base, UNSIGNED_BYTE indices
+  EXPECT_EQ(accessor_bytes(asset, 9), 2u * (12 + 2));           // no base bufferView: zeros
+  EXPECT_EQ(accessor_bytes(asset, 10), 3u * (4 + 1));
+  EXPECT_EQ(accessor_bytes(asset, 11), 0u);  // out of range
+  EXPECT_EQ(accessor_bytes(asset, -1), 0u);
+  std::vector<ChannelInfo> channels = describe_channels(asset, 0);
+  ASSERT_EQ(channels.size(), 3u);
+  EXPECT_EQ(channels[0].bytes, 32u + 122);
+  EXPECT_EQ(channels[1].bytes, 32u + 28);
+  EXPECT_EQ(channels[2].bytes, 32u + 15);
+  EXPECT_EQ(channels[2].path, "weights");
+  EXPECT_EQ(channels[2].node, 2);
+  EXPECT_TRUE(channels[2].modeled);
+  EXPECT_EQ(channels[0].keys, 8u);
+  EXPECT_EQ(channels[0].start, asset.scene.animations[0].start_time());
+  EXPECT_EQ(channels[0].end, asset.scene.animations[0].end_time());
+  EXPECT_TRUE(describe_channels(asset, 1).empty());
+}
+
+TEST(GltfReader, ClipTimesOfAModeledAnimationAreItsKeyRange) {
+  Asset asset = load("sparse.gltf");
+  const Animation& a = asset.scene.animations[0];
+  ClipTimes t = clip_times(asset, a);
+  EXPECT_TRUE(t.has_keys);
+  EXPECT_EQ(t.start, a.start_time());
+  EXPECT_EQ(t.end, a.end_time());
+  EXPECT_EQ(t.duration(), a.duration());
+  EXPECT_EQ(clip_key_times(asset, a), a.key_times());
+  ClipTimes none = clip_times(Asset{}, Animation{});
+  EXPECT_FALSE(none.has_keys);
+  EXPECT_EQ(none.duration(), 0.0);
+}
+
 // --- normalized_rotation.gltf
 
 // The raw integers of accessor `index` (tightly packed, as the fixture stores rotations).

@@ -111,7 +111,7 @@ VerbRun add_sample_verb(CLI::App& app) {
   fps->excludes(times)->excludes(keys);
   times->excludes(keys);
   cmd->add_flag("--world-matrix", args->world_matrix,
-                "also output world_matrix: each joint's model_T_joint, 16 numbers column-major");
+                "also output world_matrix: model_T_joint (model_T_node), 16 numbers column-major");
   cmd->add_option("--out", args->out, "write the JSON here (atomically) instead of stdout");
   cmd->footer(
       "Interpolation is glTF 2.0 Appendix C (STEP, LINEAR with slerp, CUBICSPLINE Hermite), clamped "

@@ -23,6 +23,7 @@ set(SKELPIPE_CORPUS_DIR "${PROJECT_SOURCE_DIR}/../shared/corpus" CACHE PATH
     "Folder of the shared glTF corpus")
 
 skelpipe_module_tests(math)
+skelpipe_module_tests(util)
 skelpipe_module_tests(model)
 skelpipe_module_tests(io nlohmann_json::nlohmann_json)
 skelpipe_module_tests(sample)

@@ -10,8 +10,10 @@
 #include <optional>
 #include <unordered_map>
 
+#include "io/copied_images.h"
 #include "io/source_document.h"
 #include "io/uri.h"
+#include "skelpipe/io/asset_files.h"
 #include "skelpipe/io/atomic_file.h"
 
 namespace skelpipe::io {
@@ -390,11 +392,6 @@ Result<std::vector<unsigned char>> read_whole_file(const std::filesystem::path& 
   return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
 }
 
-bool ends_with_glb(const std::filesystem::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".glb";
-}
 
 }  // namespace
 
@@ -406,8 +403,11 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext != ".glb" && ext != ".gltf")
     return fail(out_name, ": output must end in .glb or .gltf");
-  const bool binary = ends_with_glb(out);
+  const bool binary = is_glb_path(out);
   WriteReport report;
+  // Callers check this before they start (check_write, plan_run); the writer refuses it again, so
+  // that no path through the code can write onto the files the asset was read from.
+  if (auto clash = find_write_clash(asset_files(asset), output_files(asset, out))) return fail(*clash);
 
   json doc = source ? source->json : json{{"asset", {{"version", "2.0"}, {"generator", "skelpipe"}}}};
   if (!source && !scene.nodes.empty()) {
@@ -520,9 +520,39 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
   }
   if (doc.contains("accessors") && doc["accessors"].empty()) doc.erase("accessors");
 
+  // External images: embedded into a .glb; copied beside a .gltf (io/asset_files.h states the
+  // names), so that the output folder can be moved or shipped without the source tree.
   const std::filesystem::path source_dir = source ? source->path.parent_path() : std::filesystem::path();
   const std::filesystem::path out_dir = out.parent_path();
+  const std::vector<CopiedImage> copies =
+      source && !binary ? copied_images(source->json, source->path, out) : std::vector<CopiedImage>{};
+  std::vector<std::vector<unsigned char>> copy_bytes;  // of the copies that could be read
+  copy_bytes.reserve(copies.size());  // the spans of image_files point into its elements
+  std::vector<PendingFile> image_files;
+  // An image that cannot be read stays external, reachable from where the output is written.
+  auto keep_external = [&out_dir](json& image, const std::filesystem::path& file) {
+    std::error_code ec;
+    std::filesystem::path rel = std::filesystem::relative(
+        std::filesystem::absolute(file, ec), std::filesystem::absolute(out_dir.empty() ? "." : out_dir, ec), ec);
+    if (!ec && !rel.empty()) image["uri"] = path_to_uri(rel);
+  };
   if (auto images = doc.find("images"); images != doc.end() && images->is_array()) {
+    for (const CopiedImage& c : copies) {
+      if (auto read = read_whole_file(c.source)) {
+        copy_bytes.push_back(std::move(*read));
+        const std::vector<unsigned char>& kept = copy_bytes.back();
+        image_files.push_back({c.destination, std::span<const char>(reinterpret_cast<const char*>(kept.data()), kept.size())});
+        for (std::size_t i : c.images) (*images)[i]["uri"] = path_to_uri(c.destination.filename());
+        continue;
+      }
+      for (std::size_t i : c.images) {
+        keep_external((*images)[i], c.source);
+        report.warnings.push_back("images[" + std::to_string(i) + "].uri: \"" + (*images)[i]["uri"].get<std::string>() +
+                                  "\" cannot be read; the output refers to it where it is");
+      }
+    }
+  }
+  if (auto images = doc.find("images"); binary && images != doc.end() && images->is_array()) {
     for (std::size_t i = 0; i < images->size(); ++i) {
       json& image = (*images)[i];
       if (!image.contains("uri") || !image["uri"].is_string()) continue;
@@ -530,26 +560,17 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
       std::optional<std::vector<unsigned char>> bytes;
       std::string mime;
       if (is_data_uri(uri)) {
-        if (!binary) continue;  // a data URI is fine in .gltf
         bytes = decode_data_uri(uri, &mime);
         if (!bytes) return fail(out_name, ": images[", i, "].uri: malformed data URI");
       } else {
         std::filesystem::path file = source_dir / uri_to_path(uri);
-        if (binary) {
-          if (auto read = read_whole_file(file)) {
-            bytes = std::move(*read);
-            mime = image.value("mimeType", mime_from_extension(file));
-          } else {
-            report.warnings.push_back("images[" + std::to_string(i) + "].uri: \"" + uri +
-                                      "\" not found; the .glb refers to it by URI");
-          }
-        }
-        if (!bytes) {
-          // Keep it external, reachable from where the output is written.
-          std::error_code ec;
-          std::filesystem::path rel = std::filesystem::relative(
-              std::filesystem::absolute(file, ec), std::filesystem::absolute(out_dir.empty() ? "." : out_dir, ec), ec);
-          if (!ec && !rel.empty()) image["uri"] = path_to_uri(rel);
+        if (auto read = read_whole_file(file)) {
+          bytes = std::move(*read);
+          mime = image.value("mimeType", mime_from_extension(file));
+        } else {
+          report.warnings.push_back("images[" + std::to_string(i) + "].uri: \"" + uri +
+                                    "\" not found; the .glb refers to it by URI");
+          keep_external(image, file);
           continue;
         }
       }
@@ -609,10 +630,13 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
     text.push_back('\n');
     std::unique_ptr<char[]> bin_bytes(new char[bin.size()]);
     bin.write(bin_bytes.get());
+    // One atomic unit: the .bin and the copied images, then the .gltf that refers to them.
     std::vector<PendingFile> files;
     if (!bin.empty()) files.push_back({bin_path, std::span<const char>(bin_bytes.get(), bin.size())});
+    files.insert(files.end(), image_files.begin(), image_files.end());
     files.push_back({out, std::span<const char>(text.data(), text.size())});
-    report.bytes = text.size() + bin.size();
+    report.bytes = 0;
+    for (const PendingFile& f : files) report.bytes += f.bytes.size();
     if (Status s = write_files_atomic(files); !s) return s.error();
   }
   return report;

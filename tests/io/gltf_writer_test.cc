@@ -153,9 +153,13 @@ void expect_round_trip(const std::filesystem::path& source) {
     WriteReport report = write_ok(asset, out);
     EXPECT_EQ(report.animations_rewritten, 0);
     EXPECT_EQ(report.accessors_dropped, 0);
-    EXPECT_EQ(report.bytes,
-              std::filesystem::file_size(out) +
-                  (std::string(ext) == ".gltf" ? std::filesystem::file_size(dir / "out.bin") : 0));
+    // Every file of the output: the .glb, or the .gltf, its .bin and its image copies.
+    std::uintmax_t written = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+      if (std::string(ext) == ".glb" ? e.path() == out : e.path().filename().string().starts_with("out.") &&
+                                                             e.path().extension() != ".glb")
+        written += e.file_size();
+    EXPECT_EQ(report.bytes, written);
     Asset back = read_ok(out);
     expect_scenes_equal(asset.scene, back.scene);
     for (std::size_t i = 0; i < asset.scene.animations.size(); ++i)
@@ -574,7 +578,9 @@ TEST(GltfWriter, EmbedsExternalImagesInAGlb) {
   }
 }
 
-TEST(GltfWriter, KeepsExternalImagesReachableFromAGltfWrittenElsewhere) {
+TEST(GltfWriter, CopiesExternalImagesBesideAGltf) {
+  // The output folder must be movable: images are copied beside the .gltf as STEM.imageN.EXT
+  // (io/asset_files.h), not referred to by a relative path into the source tree.
   TempDir dir;
   Asset asset = read_ok(kCorpus / "MorphStressTest" / "MorphStressTest.gltf");
   std::filesystem::create_directories(dir / "deeper" / "still");
@@ -582,11 +588,33 @@ TEST(GltfWriter, KeepsExternalImagesReachableFromAGltfWrittenElsewhere) {
   write_ok(asset, out);
   const json doc = output_json(out);
   ASSERT_EQ(doc["images"].size(), 3u);
-  for (const json& image : doc["images"]) {
-    ASSERT_TRUE(image.contains("uri")) << image.dump();
-    const std::filesystem::path resolved = out.parent_path() / image["uri"].get<std::string>();
-    EXPECT_TRUE(std::filesystem::is_regular_file(resolved)) << image.dump() << " -> " << resolved;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const json& image = doc["images"][i];
+    const std::string uri = image.value("uri", "");
+    EXPECT_EQ(uri, "stress.image" + std::to_string(i) + ".png") << image.dump();
+    const std::string source_uri = asset.source->json["images"][i]["uri"];
+    EXPECT_TRUE(file_bytes(out.parent_path() / uri) == file_bytes(kCorpus / "MorphStressTest" / source_uri))
+        << uri << " is not a copy of " << source_uri;
   }
+}
+
+TEST(GltfWriter, RefusesToWriteOntoAFileTheAssetWasReadFrom) {
+  TempDir dir;
+  std::filesystem::copy(kCorpus / "SimpleMorph", dir / "sm");
+  std::filesystem::permissions(dir / "sm", std::filesystem::perms::owner_all,  // the corpus is read-only
+                               std::filesystem::perm_options::add);
+  Asset asset = read_ok(dir / "sm" / "SimpleMorph.gltf");
+  const std::string before = file_bytes(dir / "sm" / "simpleMorphAnimation.bin");
+  for (const char* name : {"SimpleMorph.gltf", "simpleMorphAnimation.gltf", "simpleMorphGeometry.gltf"}) {
+    SCOPED_TRACE(name);
+    auto result = write_gltf(asset, dir / "sm" / name);
+    ASSERT_FALSE(result.has_value());
+    EXPECT_NE(result.error().message().find("skelpipe never replaces a file it reads"), std::string::npos)
+        << result.error().message();
+  }
+  EXPECT_EQ(file_bytes(dir / "sm" / "simpleMorphAnimation.bin"), before);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"sm", "sm/LICENSE.md", "sm/SimpleMorph.gltf",
+                                                      "sm/simpleMorphAnimation.bin", "sm/simpleMorphGeometry.bin"}));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -860,6 +888,14 @@ TEST(GltfWriter, WritesAGltfAndItsBinAndNothingElse) {
   TempDir dir;
   write_ok(read_ok(kFixtures / "sparse.gltf"), dir / "out.gltf");
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"out.bin", "out.gltf"}));
+}
+
+TEST(GltfWriter, FailedGltfWriteLeavesNoImageCopyBehind) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "out.gltf" / "occupied");
+  auto result = write_gltf(read_ok(kCorpus / "MorphStressTest" / "MorphStressTest.gltf"), dir / "out.gltf");
+  ASSERT_FALSE(result.has_value());
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"out.gltf", "out.gltf/occupied"}));
 }
 
 TEST(GltfWriter, FailedGltfWriteLeavesNoBinBehind) {

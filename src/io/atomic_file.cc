@@ -40,18 +40,40 @@ Status write_files_atomic(std::span<const PendingFile> files) {
       return fail(f.destination.string(), ": write failed (disk full?)");
     }
   }
+  // Before a file that others depend on is replaced, its previous version gets a second name (a
+  // hard link: the destination never goes missing), so that a failed rename further on can put
+  // it back: the previous output stays whole, the new one never appears in part.
+  std::vector<std::filesystem::path> backups(files.size());
+  auto drop_backups = [&backups] {
+    std::error_code ignored;
+    for (const auto& b : backups)
+      if (!b.empty()) std::filesystem::remove(b, ignored);
+  };
   for (std::size_t i = 0; i < files.size(); ++i) {
     std::error_code ec;
+    if (i + 1 < files.size() && std::filesystem::exists(files[i].destination, ec)) {
+      std::filesystem::path backup = temporary_path_for(files[i].destination);
+      std::filesystem::create_hard_link(files[i].destination, backup, ec);
+      if (!ec) backups[i] = backup;  // else (no hard links there) the old version cannot come back
+    }
     std::filesystem::rename(temporaries[i], files[i].destination, ec);
     if (ec) {
-      // The files belong together: those already in place are useless without this one.
       std::error_code ignored;
-      for (std::size_t k = 0; k < i; ++k) std::filesystem::remove(files[k].destination, ignored);
+      for (std::size_t k = 0; k < i; ++k) {
+        if (backups[k].empty()) {
+          std::filesystem::remove(files[k].destination, ignored);
+        } else {
+          std::filesystem::rename(backups[k], files[k].destination, ignored);
+          backups[k].clear();
+        }
+      }
+      drop_backups();
       discard();
       return fail(files[i].destination.string(), ": cannot rename the temporary file into place: ",
                   ec.message());
     }
   }
+  drop_backups();
   return Status::ok();
 }
 

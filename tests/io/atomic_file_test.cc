@@ -99,5 +99,29 @@ TEST(WriteFilesAtomic, LeavesNoFileWhenTheLastRenameFails) {
   EXPECT_EQ(dir.names(), (std::vector<std::string>{"x.gltf"}));
 }
 
+TEST(WriteFilesAtomic, RestoresThePreviousOutputWhenTheLastRenameFails) {
+  TempDir dir;
+  const std::string old_bin = "OLD", bin = "NEW", gltf = "{}";
+  ASSERT_TRUE(write_file_atomic(dir / "x.bin", span_of(old_bin)));
+  std::filesystem::create_directories(dir / "x.gltf" / "occupied");
+  const std::vector<PendingFile> files = {{dir / "x.bin", span_of(bin)},
+                                          {dir / "x.gltf", span_of(gltf)}};
+  EXPECT_FALSE(write_files_atomic(files));
+  // One unit: the new .bin must not replace the old one when its .gltf cannot follow.
+  EXPECT_EQ(file_bytes(dir / "x.bin"), "OLD");
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"x.bin", "x.gltf"}));
+}
+
+TEST(WriteFilesAtomic, LeavesNoSecondNameAfterReplacingAPreviousOutput) {
+  TempDir dir;
+  const std::string old_bin = "OLD", bin = "NEW", gltf = "{}";
+  ASSERT_TRUE(write_file_atomic(dir / "x.bin", span_of(old_bin)));
+  const std::vector<PendingFile> files = {{dir / "x.bin", span_of(bin)},
+                                          {dir / "x.gltf", span_of(gltf)}};
+  ASSERT_TRUE(write_files_atomic(files));
+  EXPECT_EQ(file_bytes(dir / "x.bin"), "NEW");
+  EXPECT_EQ(dir.names(), (std::vector<std::string>{"x.bin", "x.gltf"}));
+}
+
 }  // namespace
 }  // namespace skelpipe::io

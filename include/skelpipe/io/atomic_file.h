@@ -17,8 +17,11 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& destinatio
 // Writes `bytes` to `destination` atomically. On error nothing is left behind.
 Status write_file_atomic(const std::filesystem::path& destination, std::span<const char> bytes);
 
-// Several files that belong together (a .gltf and its .bin): all are written to temporary files
-// first, then renamed in order, the last one (the .gltf) last. On error the temporaries are removed.
+// Several files that belong together (a .gltf, its .bin and images): one unit. All are written
+// to temporary files first, then renamed in order, the last one (the .gltf) last. On error the
+// temporaries are removed, and files already renamed into place are taken back: the previous
+// versions are restored (kept under a second name, a hard link, until the last rename), or, where
+// there was none or the file system has no hard links, the new files are removed.
 struct PendingFile {
   std::filesystem::path destination;
   std::span<const char> bytes;

@@ -7,6 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "skelpipe/io/asset_files.h"
+#include "skelpipe/util/file_identity.h"
+
 namespace skelpipe {
 
 std::string_view to_string(FileStatus status) {
@@ -101,18 +104,22 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
     if (!expanded) return expanded.error().at(pipeline.inputs_where + ": inputs");
     inputs = std::move(*expanded);
   }
-  inputs = shard(inputs, options.shard.index, options.shard.count);
 
   const bool writes = !pipeline.output.empty() || options.output.has_value();
   const std::string tpl = options.output.value_or(pipeline.output);
+  const std::string output_where = options.output ? "--output" : pipeline.output_where;
   if (options.output) {
     std::string ext = std::filesystem::path(tpl).extension().string();
     if (ext != ".glb" && ext != ".gltf")
       return fail("--output: must end in .glb or .gltf, got \"", tpl, "\"");
   }
+  // Every shard plans every input, so that what one shard writes is checked against what the
+  // others read and write too.
   const std::filesystem::path out_base = options.output ? std::filesystem::current_path() : pipeline.folder();
   std::vector<PlannedFile> plan;
-  std::map<std::filesystem::path, std::filesystem::path> claimed;  // output -> input
+  std::map<std::string, std::filesystem::path> claimed;  // file_identity(output) -> input
+  std::vector<NamedFile> written;                        // every file of every output
+  std::vector<std::size_t> output_files;                 // how many of `written` each output has
   for (const std::filesystem::path& input : inputs) {
     PlannedFile f{input, {}};
     if (writes) {
@@ -120,22 +127,46 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
       // and however the pipeline file was named; then written relative to the working directory
       // when the pipeline was named relative to it, as its inputs are.
       auto out = output_path(tpl, std::filesystem::absolute(input));
-      if (!out) return out.error().at(options.output ? "--output" : pipeline.output_where);
+      if (!out) return out.error().at(output_where);
       f.output = (out->is_relative() ? std::filesystem::absolute(out_base) / *out : *out).lexically_normal();
       if (!options.output && pipeline.folder().is_relative())
         f.output = f.output.lexically_proximate(std::filesystem::current_path());
-      auto [it, inserted] = claimed.emplace(f.output, input);
+      auto [it, inserted] = claimed.emplace(file_identity(f.output), input);
       if (!inserted)
-        return fail(options.output ? "--output" : pipeline.output_where, ": inputs ", it->second.string(),
-                    " and ", input.string(), " both map to ", f.output.string());
-      std::error_code ec;
-      if (!pipeline.overwrite && (f.output == input || std::filesystem::equivalent(f.output, input, ec)))
-        return fail(options.output ? "--output" : pipeline.output_where, ": output ", f.output.string(),
-                    " is its own input; set `overwrite: true` to allow that");
+        return fail(output_where, ": inputs ", it->second.string(), " and ", input.string(), " both map to ",
+                    f.output.string());
+      const std::vector<NamedFile> files = io::planned_output_files(input, f.output);
+      written.insert(written.end(), files.begin(), files.end());
+      output_files.push_back(files.size());
     }
     plan.push_back(std::move(f));
   }
-  return plan;
+  // No write may replace a file the run reads (an input, or a buffer or image one refers to), nor
+  // another output's file; `overwrite: true` does not change that. Only then the sidecars that
+  // exist: what `overwrite` decides.
+  const std::vector<NamedFile> read = io::files_read(inputs);
+  if (auto clash = find_write_clash(read, written)) return fail(output_where, ": ", *clash);
+  for (std::size_t i = 0, first = 0; i < output_files.size(); first += output_files[i++])
+    if (Status s = io::check_sidecars(std::span(written).subspan(first, output_files[i]), pipeline.overwrite); !s)
+      return fail(output_where, ": ", s.error().message(), ", or set `overwrite: true`");
+  if (!options.report.empty()) {
+    const std::filesystem::path report(options.report);
+    written.push_back({report, "run report --report"});
+    if (auto clash = find_write_clash(read, written)) return fail("--report: ", *clash);
+    const std::filesystem::path folder = report.has_parent_path() ? report.parent_path() : ".";
+    std::error_code ec;
+    if (!std::filesystem::is_directory(folder, ec))
+      return fail("--report: ", report.string(), ": folder ", folder.string(), " does not exist");
+  }
+
+  const std::vector<std::filesystem::path> mine = shard(inputs, options.shard.index, options.shard.count);
+  std::vector<PlannedFile> sharded;
+  for (std::size_t i = 0, k = 0; i < plan.size() && k < mine.size(); ++i)
+    if (plan[i].input == mine[k]) {
+      sharded.push_back(std::move(plan[i]));
+      ++k;
+    }
+  return sharded;
 }
 
 RunSummary run_pipeline(const Pipeline& pipeline, const std::vector<PlannedFile>& plan,

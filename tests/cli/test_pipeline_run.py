@@ -140,7 +140,7 @@ BROKEN = [
     ("invalid_yaml.yaml", 8, 4, ["invalid YAML"], None),
     ("unknown_placeholder.yaml", 4, 9, ["unknown placeholder {stemm}"], None),
     ("outputs_collide.yaml", 6, 9, ["both map to", "two_bone_arm.gltf", "step.gltf"], None),
-    ("output_is_input.yaml", 4, 9, ["is its own input", "overwrite: true"], None),
+    ("output_is_input.yaml", 4, 9, ["two_bone_arm.gltf (input ", "never replaces a file it reads"], None),
     ("stage_options_not_a_mapping.yaml", 7, 18, ["options of stage 'passthrough' must be a mapping"],
      None),
 ]

@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/io/gltf_writer.h"
 
+#include "support/file_bytes.h"
 #include "support/temp_dir.h"
 
 namespace skelpipe {
@@ -145,14 +147,87 @@ TEST_F(Batch, RejectsAnOutputThatIsItsOwnInput) {
   auto r = plan_run(p, {});
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().message().rfind(p.output_where + ": ", 0), 0u) << r.error().message();
-  EXPECT_CONTAINS(r.error().message(), "overwrite: true");
+  EXPECT_CONTAINS(r.error().message(), "c0.gltf (input ");
+  EXPECT_CONTAINS(r.error().message(), "skelpipe never replaces a file it reads");
 }
 
-TEST_F(Batch, AllowsAnOutputThatIsItsOwnInputWithOverwrite) {
+// Changed with issue 10: `overwrite: true` used to let an output replace its own input; no write
+// may replace a file the run reads any more, whatever `overwrite` says.
+TEST_F(Batch, RejectsAnOutputThatIsItsOwnInputEvenWithOverwrite) {
   Pipeline p = pipeline("overwrite: true\n", "clips/{stem}.gltf");
   auto r = plan_run(p, {});
-  ASSERT_TRUE(r) << r.error().message();
-  EXPECT_EQ(r->size(), 4u);
+  ASSERT_FALSE(r);
+  EXPECT_CONTAINS(r.error().message(), "skelpipe never replaces a file it reads");
+}
+
+TEST_F(Batch, RejectsAnOutputOntoItsInputThroughAHardLinkOrASymlinkedFolder) {
+  fs::create_directories(dir.path() / "hard");
+  fs::create_hard_link(clip(2), dir.path() / "hard" / "c2.gltf");
+  fs::create_directory_symlink(dir.path() / "clips", dir.path() / "alias");
+  for (const char* tpl : {"hard/{stem}.gltf", "alias/{stem}.glb", "alias/../clips/{stem}.gltf"}) {
+    SCOPED_TRACE(tpl);
+    auto r = plan_run(pipeline("", tpl), {});
+    if (std::string(tpl).ends_with(".glb")) {  // alias/c0.glb is no input file
+      EXPECT_TRUE(r) << r.error().message();
+      continue;
+    }
+    ASSERT_FALSE(r);
+    EXPECT_CONTAINS(r.error().message(), "never replaces a file it reads");
+  }
+}
+
+TEST_F(Batch, RejectsABinSidecarOntoAnotherInputsBuffer) {
+  // clips/c1.gltf keeps its buffer in out/c0.bin, which is where c0's output puts its .bin.
+  auto asset = io::read_gltf(clip(1));
+  ASSERT_TRUE(asset) << asset.error().message();
+  fs::create_directories(dir.path() / "out");
+  ASSERT_TRUE(io::write_gltf(*asset, dir.path() / "out" / "c0.gltf"));
+  std::string text = skelpipe::testing::file_bytes(dir.path() / "out" / "c0.gltf");
+  const std::size_t at = text.find("\"uri\": \"c0.bin\"");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, 15, "\"uri\": \"../out/c0.bin\"");
+  std::ofstream(clip(1), std::ios::trunc) << text;
+  fs::remove(dir.path() / "out" / "c0.gltf");
+  ASSERT_TRUE(io::read_gltf(clip(1))) << "c1 reads its buffer from out/c0.bin";
+
+  for (bool overwrite : {false, true}) {
+    auto r = plan_run(pipeline(overwrite ? "overwrite: true\n" : "", "out/{stem}.gltf"), {});
+    ASSERT_FALSE(r);
+    EXPECT_CONTAINS(r.error().message(), "c0.bin (the .bin of output ");
+    EXPECT_CONTAINS(r.error().message(), "c0.bin (buffers[0] of input ");
+    EXPECT_CONTAINS(r.error().message(), "c1.gltf)");
+  }
+  EXPECT_TRUE(plan_run(pipeline("", "out/{stem}.glb"), {})) << "a .glb has no sidecar";
+}
+
+TEST_F(Batch, RefusesAnUnclaimedSidecarUnlessOverwrite) {
+  fs::create_directories(dir.path() / "out");
+  std::ofstream(dir.path() / "out" / "c0.bin") << "the user's";
+  auto r = plan_run(pipeline("", "out/{stem}.gltf"), {});
+  ASSERT_FALSE(r);
+  EXPECT_CONTAINS(r.error().message(), "c0.bin (the .bin of output ");
+  EXPECT_CONTAINS(r.error().message(), "overwrite: true");
+  EXPECT_TRUE(plan_run(pipeline("overwrite: true\n", "out/{stem}.gltf"), {}));
+}
+
+TEST_F(Batch, ChecksTheReportBeforeAnythingRuns) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.report = clip(3).string();
+  auto r = plan_run(p, o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message().rfind("--report: ", 0), 0u) << r.error().message();
+  EXPECT_CONTAINS(r.error().message(), "input ");
+  o.report = out(1).string();
+  r = plan_run(p, o);
+  ASSERT_FALSE(r);
+  EXPECT_CONTAINS(r.error().message(), "which the same run writes");
+  o.report = (dir.path() / "missing" / "run.json").string();
+  r = plan_run(p, o);
+  ASSERT_FALSE(r);
+  EXPECT_CONTAINS(r.error().message(), "does not exist");
+  o.report = (dir.path() / "run.json").string();
+  EXPECT_TRUE(plan_run(p, o));
 }
 
 TEST_F(Batch, RejectsAnUnknownPlaceholderAtTheOutput) {

@@ -38,7 +38,8 @@ struct Pipeline {
   std::string output;               // template; empty when nothing is written
   std::string output_where;
   OnError on_error = OnError::stop;
-  bool overwrite = false;           // allow an output to replace its own input
+  bool overwrite = false;           // let an output's sidecars replace files no previous output
+                                    // claims; never an input or a file an input refers to
   std::vector<StageInstance> stages;
 
   // The pipeline file's folder ("." for a file named without one).

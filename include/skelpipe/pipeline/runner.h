@@ -22,6 +22,7 @@ struct RunOptions {
   ShardSpec shard;                       // this process's slice of the inputs
   bool force = false;                    // rerun files whose output is up to date
   const std::atomic<bool>* interrupted = nullptr;  // set by SIGINT: finish nothing new
+  std::string report;                    // --report FILE.json, checked by plan_run; empty: none
 };
 
 enum class FileStatus { ok, failed, skipped, planned, interrupted };
@@ -54,8 +55,13 @@ struct RunSummary {
   int jobs = 1;
 };
 
-// The plan: the inputs of this shard and their output paths, checked for clashes (two inputs to
-// one output; an output that is its own input without `overwrite: true`). Config errors (exit 2).
+// The plan: the inputs of this shard and their output paths, checked before anything is read
+// or written (config errors, exit 2, at the output's YAML position or the flag): two inputs to
+// one output; any file of an output (main file, .bin, image copies: io/asset_files.h) or the
+// report that would replace a file the run reads (any input, or a buffer or image an input
+// refers to, found from the inputs' JSON alone) or a file of another output, whatever
+// `overwrite` says; an existing sidecar that no previous output claims, unless `overwrite: true`;
+// a report whose folder does not exist. Every shard checks against every input's files.
 struct PlannedFile {
   std::filesystem::path input, output;
 };

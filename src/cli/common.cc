@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/verbs.h"
+#include "skelpipe/io/asset_files.h"
 
 namespace skelpipe::cli {
 
@@ -24,19 +25,29 @@ std::optional<io::Asset> load(const std::string& path) {
 }
 
 std::optional<io::Asset> load_input(const std::string& in, const std::string& out, int& exit_code) {
-  std::error_code ec;
-  if (std::filesystem::equivalent(in, out, ec)) {
-    print_error(fail(out, ": is the input file; skelpipe never overwrites its input"));
-    exit_code = kExitUsageError;
-    return std::nullopt;
-  }
   auto asset = load(in);
   if (!asset) {
     exit_code = kExitDataError;
     return std::nullopt;
   }
+  if (Status s = io::check_write(*asset, out); !s) {
+    print_error(s.error());
+    exit_code = kExitUsageError;
+    return std::nullopt;
+  }
   print_warnings(*asset);
   return asset;
+}
+
+bool may_write(const std::filesystem::path& path, std::string_view role, std::span<const NamedFile> reads,
+               std::span<const NamedFile> writes) {
+  std::vector<NamedFile> all(writes.begin(), writes.end());
+  all.push_back({path, std::string(role)});
+  if (auto clash = find_write_clash(reads, all)) {
+    print_error(Error(*clash));
+    return false;
+  }
+  return true;
 }
 
 void append_json_string(std::string& out, std::string_view s) {

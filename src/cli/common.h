@@ -2,11 +2,15 @@
 #pragma once
 
 #include <charconv>
+#include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "skelpipe/error.h"
 #include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/util/file_identity.h"
 
 namespace skelpipe::cli {
 
@@ -18,10 +22,18 @@ void print_warnings(const io::Asset& asset);
 // Reads a glTF file; on failure prints the error and returns nullopt.
 std::optional<io::Asset> load(const std::string& path);
 
-// Reads IN for a verb that will write OUT, and prints its warnings. Refuses OUT being IN (skelpipe
-// never overwrites its input). On failure prints the error, sets `exit_code` (2 for OUT = IN, 1
-// for an unreadable input) and returns nullopt.
+// Reads IN for a verb that will write OUT, and prints its warnings. Refuses, before anything is
+// written, a write of OUT (the main file, its .bin, its image copies) that would replace IN or a
+// file IN refers to, or an existing sidecar that is not a part of a previous OUT
+// (io::check_write). On failure prints the error, sets `exit_code` (2 for a refused OUT, 1 for an
+// unreadable input) and returns nullopt.
 std::optional<io::Asset> load_input(const std::string& in, const std::string& out, int& exit_code);
+
+// Refuses (prints the error naming both files, returns false) a file the verb writes besides its
+// glTF output (a report, an export: `role` says which, e.g. "--out") that would replace one of
+// `reads` (io::asset_files, io::files_read) or one of `writes`.
+bool may_write(const std::filesystem::path& path, std::string_view role, std::span<const NamedFile> reads,
+               std::span<const NamedFile> writes = {});
 
 // Appends the shortest decimal form of `v` that reads back as the same double.
 inline void append_number(std::string& out, double v) {

@@ -129,6 +129,7 @@ VerbRun add_run_verb(CLI::App& app) {
     // File times cannot tell which option values made an output: with --set, every file runs.
     options.force = args->force || !args->sets.empty();
     options.interrupted = &g_interrupted;
+    options.report = args->report;  // checked by plan_run before the first file runs
     if (!args->shard.empty()) {
       auto s = parse_shard(args->shard);
       if (!s) {

@@ -6,6 +6,7 @@
 
 #include "cli/common.h"
 #include "cli/verbs.h"
+#include "skelpipe/io/asset_files.h"
 #include "skelpipe/io/atomic_file.h"
 #include "skelpipe/sample/pose.h"
 
@@ -116,6 +117,7 @@ VerbRun add_sample_verb(CLI::App& app) {
     }
     auto asset = load(args->file);
     if (!asset) return kExitDataError;
+    if (!args->out.empty() && !may_write(args->out, "sample --out", io::asset_files(*asset))) return kExitUsageError;
     print_warnings(*asset);
     const Scene& scene = asset->scene;
 

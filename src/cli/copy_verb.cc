@@ -20,7 +20,10 @@ VerbRun add_copy_verb(CLI::App& app) {
   cmd->footer(
       "Everything skelpipe does not model (meshes, materials, images, extensions, "
       "KHR_animation_pointer channels) is kept; buffers are merged into one, data: URIs move into "
-      "the GLB binary chunk. The output is written to a temporary file and renamed into place.\n\n"
+      "the GLB binary chunk; a .gltf gets OUT_STEM.bin and copies of its external images "
+      "(OUT_STEM.imageN.EXT) beside it. The files are written to temporary files and renamed into "
+      "place together. Refused (exit 2, nothing written): any of them replacing IN or a file IN refers "
+      "to, or an existing OUT_STEM.bin or image copy that is not part of a previous OUT.\n\n"
       "Example:\n  skelpipe copy fixtures/two_bone_arm.gltf out/two_bone_arm.glb");
   return [args] {
     int exit_code = kExitOk;

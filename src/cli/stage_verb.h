@@ -20,7 +20,8 @@ namespace skelpipe::cli {
 using StageSummary = std::function<void(const Scene& scene, const StageReport& report, std::ostream& out)>;
 
 // Adds subcommand `info.name`: load IN, run the stage, write OUT (.gltf or .glb). Exit codes:
-// 0 done; 1 IN cannot be read, the stage fails or OUT cannot be written; 2 bad flags or options.
+// 0 done; 1 IN cannot be read, the stage fails or OUT cannot be written; 2 bad flags or options,
+// or a file of OUT that would replace IN or a file IN refers to (cli/common.h, load_input).
 VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string description,
                        std::string footer, StageSummary summary);
 

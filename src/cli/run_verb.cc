@@ -1,8 +1,14 @@
 // skelpipe run / check / stages: pipelines from YAML files.
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
+#include <set>
+#include <thread>
 
+#include <fcntl.h>
+#include <pthread.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include "cli/common.h"
@@ -14,8 +20,99 @@ namespace skelpipe::cli {
 namespace {
 
 std::atomic<bool> g_interrupted{false};
+std::atomic<int> g_parked{0};
 
-extern "C" void on_interrupt(int) { g_interrupted.store(true); }
+// A thread told to stop dead for an abort: it never returns, and touches nothing on the way.
+extern "C" void park_thread(int) {
+  g_parked.fetch_add(1);
+  for (;;) ::pause();
+}
+
+// Calls f(name) for each entry of the open folder `dir`, with system calls alone (no malloc): an
+// abort runs while the other threads are parked wherever they were, perhaps holding malloc's lock.
+template <typename F>
+void for_each_entry(int dir, F f) {
+  alignas(8) char buffer[8192];
+  for (long n; (n = ::syscall(SYS_getdents64, dir, buffer, sizeof buffer)) > 0;)
+    for (long at = 0; at < n;) {
+      // struct linux_dirent64: d_ino (8 bytes), d_off (8), d_reclen (2), d_type (1), d_name.
+      unsigned short reclen = 0;
+      std::memcpy(&reclen, buffer + at + 16, sizeof reclen);
+      f(static_cast<const char*>(buffer + at + 19));
+      at += reclen;
+    }
+}
+
+// SIGINT and SIGTERM (Slurm's notice before its kill): the first lets the files in flight finish
+// and starts no new one; the second aborts at once. Both signals are blocked in every thread and
+// taken by one watcher thread with sigwait, so that the abort runs as ordinary code: it parks every
+// other thread (SIGUSR1, waits until each has stopped), so that none can create a file after the
+// cleanup, removes this process's temporary files from every folder the run writes, and exits 130.
+// Outputs already renamed into place are complete; nothing else of this run is left.
+class Interrupts {
+ public:
+  explicit Interrupts(const std::vector<std::filesystem::path>& folders) : marker_(io::temporary_marker()) {
+    for (const std::filesystem::path& f : folders) folders_.push_back(f.empty() ? "." : f.string());
+    struct sigaction park {};
+    park.sa_handler = park_thread;
+    sigemptyset(&park.sa_mask);
+    sigaction(SIGUSR1, &park, nullptr);
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);  // inherited by the workers started later
+    std::thread([this, set] { watch(set); }).detach();
+  }
+
+ private:
+  [[noreturn]] void watch(sigset_t set) {
+    int signal = 0;
+    sigwait(&set, &signal);
+    g_interrupted.store(true);
+    std::fprintf(stderr, "interrupted: finishing the files in flight, starting no new one "
+                         "(interrupt again to abort at once)\n");
+    sigwait(&set, &signal);
+    abort_now();
+  }
+
+  [[noreturn]] void abort_now() {
+    static constexpr char kMessage[] = "aborted: removing temporary files; no partial output is left\n";
+    (void)!::write(2, kMessage, sizeof kMessage - 1);
+    const long self = ::syscall(SYS_gettid);
+    int signalled = 0;
+    if (const int tasks = ::open("/proc/self/task", O_RDONLY | O_DIRECTORY | O_CLOEXEC); tasks >= 0) {
+      for_each_entry(tasks, [&](const char* name) {
+        if (name[0] < '0' || name[0] > '9') return;
+        const long tid = std::strtol(name, nullptr, 10);
+        if (tid != self && ::syscall(SYS_tgkill, ::getpid(), tid, SIGUSR1) == 0) ++signalled;
+      });
+      ::close(tasks);
+    }
+    // A thread in the middle of a system call stops when it returns; give that two seconds.
+    for (int i = 0; i < 2000 && g_parked.load() < signalled; ++i) {
+      struct timespec ms {0, 1000000};
+      ::nanosleep(&ms, nullptr);
+    }
+    for (const std::string& folder : folders_) {
+      const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+      if (dir < 0) continue;
+      // A listing that entries vanish from may skip some: list again until a pass removes none.
+      for (bool removed = true; removed;) {
+        removed = false;
+        ::lseek(dir, 0, SEEK_SET);
+        for_each_entry(dir, [&](const char* name) {
+          if (std::strstr(name, marker_.c_str()) && ::unlinkat(dir, name, 0) == 0) removed = true;
+        });
+      }
+      ::close(dir);
+    }
+    ::_exit(130);
+  }
+
+  std::string marker_;
+  std::vector<std::string> folders_;
+};
 
 const StageRegistry& registry() {
   static const StageRegistry r = [] {
@@ -100,17 +197,19 @@ VerbRun add_run_verb(CLI::App& app) {
   cmd->add_option("--set", args->sets, "override an option: STAGE.OPTION=VALUE (repeatable)");
   cmd->add_option("-j,--jobs", args->jobs, "files in parallel (default: the machine's cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--report", args->report, "write a JSON report of every file (status, stage times, figures)");
-  cmd->add_flag("--dry-run", args->dry_run, "check and list the files that would run; write nothing");
+  cmd->add_flag("--dry-run", args->dry_run,
+                "check, list the files that would run and those up to date; write nothing (no report)");
   cmd->add_option("--shard", args->shard, "run slice I of N (0 <= I < N) of the sorted inputs");
-  cmd->add_flag("--force", args->force, "rerun files whose output is newer than input and pipeline");
-  cmd->add_flag("-q,--quiet", args->quiet, "only errors and the summary");
+  cmd->add_flag("--force", args->force, "rerun files whose output is up to date");
+  cmd->add_flag("-q,--quiet", args->quiet, "only errors and the summary line");
   cmd->add_flag("-v,--verbose", args->verbose, "a line per file with stage timings");
   cmd->footer(
       "The whole file is checked before any input is read. Relative paths in the file resolve against "
       "its folder; --input and --output against the working directory. Outputs are written atomically; "
-      "an output newer than its input and the pipeline is skipped unless --force or --set (file times "
-      "cannot tell which option values made an output; for the same reason, outputs made under --set "
-      "look up to date to a later run without it: give that run --force).\n"
+      "an output is skipped as up to date (unless --force) when its input and the files it refers to, "
+      "the pipeline file and the files it names, the option values after --set and skelpipe's version "
+      "are all as they were when it was written (recorded in .skelpipe-state/ beside the outputs). "
+      "Interrupt (Ctrl-C, SIGTERM) finishes the files in flight; a second interrupt aborts at once.\n"
       "Exit: 0 all files ok, 1 a file failed, 2 configuration error, 130 interrupted.\n\n"
       "Examples:\n  skelpipe run pipeline/default.yaml\n"
       "  skelpipe run pipeline/batch-resample.yaml --input 'clips/**/*.glb' -j 8 --report run.json\n"
@@ -126,8 +225,8 @@ VerbRun add_run_verb(CLI::App& app) {
     if (!args->output.empty()) options.output = args->output;
     options.jobs = args->jobs;
     options.dry_run = args->dry_run;
-    // File times cannot tell which option values made an output: with --set, every file runs.
-    options.force = args->force || !args->sets.empty();
+    options.force = args->force;  // --set values are part of the up-to-date record
+    options.version = SKELPIPE_VERSION;
     options.interrupted = &g_interrupted;
     if (!args->shard.empty()) {
       auto s = parse_shard(args->shard);
@@ -142,18 +241,30 @@ VerbRun add_run_verb(CLI::App& app) {
       print_error(plan.error());
       return kExitUsageError;
     }
-    struct sigaction action {};
-    action.sa_handler = on_interrupt;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
+    {
+      std::set<std::filesystem::path> folders;  // every folder this run may write a file in
+      for (const PlannedFile& f : *plan)
+        if (!f.output.empty()) {
+          folders.insert(f.output.parent_path());
+          folders.insert(state_path(f.output).parent_path());
+        }
+      if (!args->report.empty()) folders.insert(std::filesystem::path(args->report).parent_path());
+      // Never deleted: its watcher thread lives as long as the process.
+      [[maybe_unused]] static const Interrupts* const interrupts =
+          new Interrupts(std::vector<std::filesystem::path>(folders.begin(), folders.end()));
+    }
 
     Progress progress(args->quiet, args->verbose);
     RunSummary summary = run_pipeline(*pipeline, *plan, options,
                                       [&progress](const FileResult& r, std::size_t d, std::size_t t) { progress(r, d, t); });
-    if (args->dry_run)
+    if (args->dry_run) {
       for (const FileResult& r : summary.files)
-        std::printf("%s%s%s\n", r.input.string().c_str(), r.output.empty() ? "" : " -> ", r.output.string().c_str());
+        std::printf("%s%s%s%s\n", r.input.string().c_str(), r.output.empty() ? "" : " -> ", r.output.string().c_str(),
+                    r.status == FileStatus::skipped ? "  # up to date: would be skipped" : "");
+      std::fprintf(stderr, "dry run: %zu file%s: %d would run, %d up to date; nothing written\n",
+                   summary.files.size(), summary.files.size() == 1 ? "" : "s", summary.planned, summary.skipped);
+      return g_interrupted.load() ? 130 : kExitOk;
+    }
     if (!args->report.empty()) {
       std::string json = report_json(*pipeline, summary);
       if (Status s = io::write_file_atomic(args->report, json); !s) {
@@ -161,12 +272,14 @@ VerbRun add_run_verb(CLI::App& app) {
         return kExitDataError;
       }
     }
-    if (!args->quiet || summary.failed)
-      std::fprintf(stderr, "%zu files: %d ok, %d failed, %d skipped%s in %.2f s (%.1f files/s, %d jobs)\n",
-                   summary.files.size(), summary.ok, summary.failed, summary.skipped,
-                   summary.interrupted ? (", " + std::to_string(summary.interrupted) + " not run (interrupted)").c_str() : "",
-                   summary.seconds, summary.seconds > 0 ? static_cast<double>(summary.ok) / summary.seconds : 0.0,
-                   summary.jobs);
+    std::string not_started;
+    if (summary.not_started)
+      not_started = ", " + std::to_string(summary.not_started) + " not started" +
+                    (g_interrupted.load() ? " (interrupted)" : " (stopped after a failure)");
+    std::fprintf(stderr, "%zu file%s: %d ok, %d failed, %d skipped%s in %.2f s (%.1f files/s, %d jobs)\n",
+                 summary.files.size(), summary.files.size() == 1 ? "" : "s", summary.ok, summary.failed,
+                 summary.skipped, not_started.c_str(), summary.seconds,
+                 summary.seconds > 0 ? static_cast<double>(summary.ok) / summary.seconds : 0.0, summary.jobs);
     if (summary.failed) {
       std::fprintf(stderr, "failed:\n");
       for (const FileResult& r : summary.files)

@@ -67,19 +67,20 @@ int run_validate(const ValidateArgs& a) {
     }
     rules = std::move(*loaded);
   }
-  auto files = expand_inputs(a.inputs, std::filesystem::current_path());
-  if (!files) {
-    print_error(files.error().at("validate"));
+  auto expanded = expand_inputs(a.inputs, std::filesystem::current_path());
+  if (!expanded) {
+    print_error(expanded.error().at("validate"));
     return kExitUsageError;
   }
+  std::vector<std::filesystem::path> files = input_paths(*expanded);
   // Paths as the user spelled them: relative to the current folder when they were given so.
-  for (std::filesystem::path& f : *files) {
+  for (std::filesystem::path& f : files) {
     std::error_code ec;
     auto rel = std::filesystem::relative(f, std::filesystem::current_path(), ec);
     if (!ec && !rel.empty() && rel.native().rfind("..", 0) != 0) f = rel;
   }
   const int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const std::vector<FileValidation> results = validate_all(*files, rules, jobs);
+  const std::vector<FileValidation> results = validate_all(files, rules, jobs);
   const Severity fail_on = a.warnings_as_errors ? Severity::warning : Severity::error;
 
   std::string report = a.format == "json"    ? format_json(results, fail_on)

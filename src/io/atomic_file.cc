@@ -11,10 +11,11 @@
 
 namespace skelpipe::io {
 
+std::string temporary_marker() { return ".skelpipe-tmp-" + std::to_string(::getpid()) + "-"; }
+
 std::filesystem::path temporary_path_for(const std::filesystem::path& destination) {
   static std::atomic<unsigned> counter{0};
-  std::string name = "." + destination.filename().string() + ".skelpipe-tmp-" +
-                     std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  std::string name = "." + destination.filename().string() + temporary_marker() + std::to_string(counter++);
   return destination.parent_path() / name;
 }
 

@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "skelpipe/pipeline/inputs.h"
 #include "stages/yaml_options.h"
 
 namespace skelpipe {
@@ -89,9 +90,7 @@ Result<Pipeline> load_pipeline(const std::filesystem::path& file, const StageReg
       if (!output.IsScalar()) return fail(position(file, output.Mark()), ": `output` must be a string");
       p.output = output.Scalar();
       p.output_where = position(file, output.Mark());
-      std::string ext = std::filesystem::path(p.output).extension().string();
-      if (ext != ".glb" && ext != ".gltf")
-        return fail(p.output_where, ": `output` must end in .glb or .gltf, got \"", p.output, "\"");
+      if (Status s = check_output_extension(p.output, "`output`"); !s) return s.error().at(p.output_where);
     }
     if (const YAML::Node on_error = root["on_error"]) {
       std::string v = on_error.IsScalar() ? on_error.Scalar() : "";
@@ -145,7 +144,7 @@ Result<Pipeline> load_pipeline(const std::filesystem::path& file, const StageReg
       auto stage = info->make(reader);
       if (!stage) return stage.error();
       if (Status s = reader.finish(); !s) return s.error();
-      p.stages.push_back({stage_name, std::move(*stage), where});
+      p.stages.push_back({stage_name, std::move(*stage), where, reader.effective(), reader.named_files()});
     }
     if (p.stages.front().name != "load")
       return fail(p.stages.front().where, ": the first stage must be `load`, got '", p.stages.front().name, "'");

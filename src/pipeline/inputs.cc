@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
-#include <set>
+#include <map>
 
 namespace skelpipe {
 namespace {
@@ -18,53 +18,98 @@ constexpr auto kWalk = std::filesystem::directory_options::skip_permission_denie
 
 bool has_glob(std::string_view s) { return s.find_first_of("*?[") != std::string_view::npos; }
 
+// The files found so far, keyed by identity (the canonical path: one file however spelled).
+class Found {
+ public:
+  void add(const std::filesystem::path& path, const std::filesystem::path& base) {
+    std::error_code ec;
+    std::filesystem::path key = std::filesystem::weakly_canonical(path, ec);
+    if (ec) key = std::filesystem::absolute(path).lexically_normal();
+    auto [it, inserted] = files_.emplace(key, InputFile{path, base});
+    // The outermost base wins (an ancestor has fewer components), whichever entry came first.
+    if (!inserted && std::distance(base.begin(), base.end()) <
+                         std::distance(it->second.base.begin(), it->second.base.end()))
+      it->second = InputFile{path, base};
+  }
+  std::vector<InputFile> sorted() const {
+    std::vector<InputFile> out;
+    for (const auto& [key, file] : files_) out.push_back(file);
+    std::sort(out.begin(), out.end(), [](const InputFile& a, const InputFile& b) { return a.path < b.path; });
+    return out;
+  }
+
+ private:
+  std::map<std::filesystem::path, InputFile> files_;
+};
+
 }  // namespace
 
-
-Result<std::vector<std::filesystem::path>> expand_inputs(std::span<const std::string> entries,
-                                                         const std::filesystem::path& base) {
-  std::set<std::filesystem::path> found;
+Result<std::vector<InputFile>> expand_inputs(std::span<const std::string> entries,
+                                             const std::filesystem::path& base) {
+  Found found;
   for (const std::string& entry : entries) {
     std::filesystem::path path(entry);
     if (path.is_relative()) path = base / path;
     path = path.lexically_normal();
-    std::size_t before = found.size();
     std::error_code ec;
     if (!has_glob(entry) || std::filesystem::is_regular_file(path, ec)) {  // a file named "a[1].glb" is a file
       if (std::filesystem::is_directory(path, ec)) {
-        for (auto it = std::filesystem::recursive_directory_iterator(path, kWalk, ec);
+        const std::filesystem::path folder = path.has_filename() ? path : path.parent_path();
+        std::size_t matches = 0;
+        for (auto it = std::filesystem::recursive_directory_iterator(folder, kWalk, ec);
              !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
-          if (it->is_regular_file(ec) && is_gltf(it->path())) found.insert(it->path().lexically_normal());
+          if (it->is_regular_file(ec) && is_gltf(it->path())) {
+            found.add(it->path().lexically_normal(), folder);
+            ++matches;
+          }
         if (ec) return fail("\"", entry, "\": cannot list ", path.string(), ": ", ec.message());
-        if (found.size() == before) return fail("\"", entry, "\": folder holds no .gltf or .glb file");
+        if (matches == 0) return fail("\"", entry, "\": folder holds no .gltf or .glb file");
       } else if (std::filesystem::is_regular_file(path, ec)) {
-        found.insert(path);
+        found.add(path, path.parent_path());
       } else {
         return fail("\"", entry, "\": no such file or folder (", path.string(), ")");
       }
       continue;
     }
-    // Walk from the longest leading part without wildcards.
+    // Walk from the longest leading part without wildcards: the glob's fixed prefix, its base.
     const std::string generic = path.generic_string();
     std::size_t wildcard = generic.find_first_of("*?[");
     std::size_t slash = generic.rfind('/', wildcard);
     std::filesystem::path root = slash == std::string::npos ? std::filesystem::path(".")
                                                             : std::filesystem::path(generic.substr(0, slash + 1));
+    std::size_t matches = 0, others = 0;
     if (std::filesystem::is_directory(root, ec)) {
+      const std::filesystem::path folder = root.has_filename() ? root : root.parent_path();
       for (auto it = std::filesystem::recursive_directory_iterator(root, kWalk, ec);
            !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
         if (!it->is_regular_file(ec)) continue;
         std::filesystem::path candidate = it->path().lexically_normal();
-        if (glob_match(generic, candidate.generic_string())) found.insert(candidate);
+        if (!glob_match(generic, candidate.generic_string())) continue;
+        if (!is_gltf(candidate)) {
+          ++others;
+          continue;
+        }
+        found.add(candidate, folder);
+        ++matches;
       }
       if (ec) return fail("\"", entry, "\": cannot list ", root.string(), ": ", ec.message());
     }
-    if (found.size() == before) return fail("\"", entry, "\": no file matches");
+    if (matches == 0 && others > 0)
+      return fail("\"", entry, "\": matches no .gltf or .glb file (only ", others, " other file",
+                  others == 1 ? "" : "s", ")");
+    if (matches == 0) return fail("\"", entry, "\": no file matches");
   }
-  return std::vector<std::filesystem::path>(found.begin(), found.end());
+  return found.sorted();
 }
 
-Result<std::filesystem::path> output_path(std::string_view tpl, const std::filesystem::path& input) {
+std::vector<std::filesystem::path> input_paths(std::span<const InputFile> inputs) {
+  std::vector<std::filesystem::path> out;
+  for (const InputFile& f : inputs) out.push_back(f.path);
+  return out;
+}
+
+Result<std::filesystem::path> output_path(std::string_view tpl, const std::filesystem::path& input,
+                                          const std::filesystem::path& base) {
   std::string out;
   for (std::size_t i = 0; i < tpl.size(); ++i) {
     if (tpl[i] != '{') {
@@ -77,18 +122,23 @@ Result<std::filesystem::path> output_path(std::string_view tpl, const std::files
     if (key == "stem") out += input.stem().string();
     else if (key == "name") out += input.filename().string();
     else if (key == "ext") out += input.extension().string().substr(input.has_extension() ? 1 : 0);
-    else if (key == "dir") out += input.parent_path().string();
-    else return fail("output \"", tpl, "\": unknown placeholder {", key, "} (use {stem}, {name}, {ext}, {dir})");
+    else if (key == "dir") {
+      std::filesystem::path dir = input.parent_path().lexically_normal().lexically_relative(base.lexically_normal());
+      out += dir.empty() ? std::string(".") : dir.string();
+    } else {
+      return fail("output \"", tpl, "\": unknown placeholder {", key, "} (use {stem}, {name}, {ext}, {dir})");
+    }
     i = close;
   }
   return std::filesystem::path(out);
 }
 
-std::vector<std::filesystem::path> shard(std::span<const std::filesystem::path> inputs, int index, int count) {
-  std::vector<std::filesystem::path> out;
-  for (std::size_t i = static_cast<std::size_t>(index); i < inputs.size(); i += static_cast<std::size_t>(count))
-    out.push_back(inputs[i]);
-  return out;
+Status check_output_extension(std::string_view tpl, std::string_view what) {
+  auto ends_with = [tpl](std::string_view end) {
+    return tpl.size() >= end.size() && tpl.substr(tpl.size() - end.size()) == end;
+  };
+  if (ends_with(".glb") || ends_with(".gltf") || ends_with(".{ext}")) return Status::ok();
+  return fail(what, " must end in .glb or .gltf (or .{ext}: the input's own), got \"", tpl, "\"");
 }
 
 Result<ShardSpec> parse_shard(std::string_view text) {

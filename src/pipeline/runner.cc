@@ -1,13 +1,25 @@
 #include "skelpipe/pipeline/runner.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <thread>
 
+#include <sys/stat.h>
+
 #include <nlohmann/json.hpp>
 
+#include "io/uri.h"
+#include "skelpipe/io/atomic_file.h"
+
 namespace skelpipe {
+namespace io {
+// XXH64 of 64-bit words (src/io/source_document.h, which is private to io/ as it sees tinygltf).
+std::uint64_t hash_doubles(std::span<const double> values);
+}  // namespace io
 
 std::string_view to_string(FileStatus status) {
   switch (status) {
@@ -15,7 +27,7 @@ std::string_view to_string(FileStatus status) {
     case FileStatus::failed: return "failed";
     case FileStatus::skipped: return "skipped";
     case FileStatus::planned: return "planned";
-    case FileStatus::interrupted: return "interrupted";
+    case FileStatus::not_started: return "not started";
   }
   return "?";
 }
@@ -38,27 +50,10 @@ std::vector<AnimationKeys> count_keys(const Scene& scene) {
   return out;
 }
 
-// An output newer than both its input and the pipeline file needs no rerun.
-bool up_to_date(const std::filesystem::path& output, const std::filesystem::path& input,
-                const std::filesystem::path& pipeline) {
-  std::error_code ec;
-  auto out_time = std::filesystem::last_write_time(output, ec);
-  if (ec) return false;
-  auto in_time = std::filesystem::last_write_time(input, ec);
-  if (ec) return false;
-  auto cfg_time = std::filesystem::last_write_time(pipeline, ec);
-  if (ec) return false;
-  return out_time > in_time && out_time > cfg_time;
-}
-
-void run_one(const Pipeline& pipeline, FileResult& result, const std::atomic<bool>* interrupted) {
+void run_one(const Pipeline& pipeline, FileResult& result) {
   const auto start = Clock::now();
   Job job{result.input, result.output, std::nullopt};
   for (const StageInstance& stage : pipeline.stages) {
-    if (interrupted && interrupted->load()) {
-      result.status = FileStatus::interrupted;
-      break;
-    }
     StageTiming timing{stage.name, 0, {}};
     RunContext ctx{timing.report, pipeline.folder()};
     const auto t0 = Clock::now();
@@ -86,10 +81,145 @@ void run_one(const Pipeline& pipeline, FileResult& result, const std::atomic<boo
   result.seconds = seconds_since(start);
 }
 
+// ---- Up-to-date records (see runner.h) ----
+
+std::string absolute_text(const std::filesystem::path& p) {
+  return std::filesystem::absolute(p).lexically_normal().generic_string();
+}
+
+std::optional<std::string> read_bytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return std::nullopt;
+  return bytes;
+}
+
+// {"path", "size", "xxh64"} of a file's contents; nullopt when it cannot be read.
+std::optional<nlohmann::json> content_stamp(const std::filesystem::path& file) {
+  auto bytes = read_bytes(file);
+  if (!bytes) return std::nullopt;
+  std::vector<double> words((bytes->size() + 7) / 8, 0.0);  // zero-padded; the size tells the tail
+  std::memcpy(words.data(), bytes->data(), bytes->size());
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(io::hash_doubles(words)));
+  return nlohmann::json{{"path", absolute_text(file)}, {"size", bytes->size()}, {"xxh64", hex}};
+}
+
+// {"path", "size", "mtime_ns", "inode"} of an output as it stands; nullopt when it is missing.
+std::optional<nlohmann::json> output_stamp(const std::filesystem::path& file) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
+  const long long mtime_ns = static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  return nlohmann::json{{"path", absolute_text(file)}, {"size", static_cast<long long>(st.st_size)},
+                        {"mtime_ns", mtime_ns}, {"inode", static_cast<unsigned long long>(st.st_ino)}};
+}
+
+// What made an output, without the output's own stamps: nullopt when a file it needs is unreadable.
+std::optional<nlohmann::json> inputs_record(const Pipeline& pipeline, const PlannedFile& file,
+                                            const RunOptions& options) {
+  using nlohmann::json;
+  json inputs = json::array(), named = json::array(), stages = json::array();
+  for (const std::filesystem::path& f : asset_files(file.input)) {
+    auto stamp = content_stamp(f);
+    if (!stamp) return std::nullopt;
+    inputs.push_back(*stamp);
+  }
+  auto config = content_stamp(pipeline.file);
+  if (!config) return std::nullopt;
+  for (const StageInstance& stage : pipeline.stages) {
+    stages.push_back({{"stage", stage.name}, {"options", stage.options}});
+    for (const std::filesystem::path& f : stage.files) {
+      auto stamp = content_stamp(f);
+      if (!stamp) return std::nullopt;
+      named.push_back(*stamp);
+    }
+  }
+  return json{{"format", "skelpipe-state/1"}, {"version", options.version}, {"pipeline", *config},
+              {"stages", stages}, {"named_files", named}, {"inputs", inputs}};
+}
+
+// The output's stamps (the main file and its sidecars); nullopt when one is missing.
+std::optional<nlohmann::json> outputs_record(const std::filesystem::path& output) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const std::filesystem::path& f : asset_files(output)) {
+    auto stamp = output_stamp(f);
+    if (!stamp) return std::nullopt;
+    out.push_back(*stamp);
+  }
+  return out;
+}
+
+// True when the record stored for `output` is `record` with the output's stamps as they are now.
+bool matches_stored(nlohmann::json record, const std::filesystem::path& output) {
+  auto stored_text = read_bytes(state_path(output));
+  if (!stored_text) return false;
+  nlohmann::json stored = nlohmann::json::parse(*stored_text, nullptr, false);
+  auto outputs = outputs_record(output);
+  if (!stored.is_object() || !outputs) return false;
+  record["outputs"] = *outputs;
+  return stored == record;
+}
+
+// Writes the record of a finished output; a failure only costs a rerun next time.
+void write_record(nlohmann::json record, const std::filesystem::path& output) {
+  auto outputs = outputs_record(output);
+  if (!outputs) return;
+  record["outputs"] = *outputs;
+  const std::filesystem::path path = state_path(output);
+  std::error_code ec;
+  std::filesystem::create_directories(path.parent_path(), ec);  // concurrent creation is fine
+  if (ec) return;
+  const std::string text = record.dump() + "\n";
+  (void)io::write_file_atomic(path, text);
+}
+
 }  // namespace
 
+std::vector<std::filesystem::path> asset_files(const std::filesystem::path& file) {
+  std::vector<std::filesystem::path> files{file};
+  std::ifstream in(file, std::ios::binary);
+  char header[20] = {};
+  in.read(header, sizeof header);
+  std::string text(header, static_cast<std::size_t>(in.gcount()));
+  if (text.size() == 20 && text.compare(0, 4, "glTF") == 0) {
+    // GLB: the JSON chunk alone (12-byte header, then chunk length, type, data); not the BIN chunk.
+    std::uint32_t length = 0;
+    std::memcpy(&length, header + 12, 4);
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(file, ec);
+    text.assign(ec ? 0 : static_cast<std::size_t>(std::min<std::uintmax_t>(length, size - 20)), '\0');
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  } else {
+    text.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+  if (!doc.is_object()) return files;
+  for (const char* key : {"buffers", "images"}) {
+    auto list = doc.find(key);
+    if (list == doc.end() || !list->is_array()) continue;
+    for (const nlohmann::json& item : *list) {
+      if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
+      const std::string uri = item["uri"].get<std::string>();
+      if (io::is_data_uri(uri)) continue;
+      files.push_back((file.parent_path() / io::uri_to_path(uri)).lexically_normal());
+    }
+  }
+  return files;
+}
+
+std::filesystem::path state_path(const std::filesystem::path& output) {
+  return output.parent_path() / ".skelpipe-state" / (output.filename().string() + ".json");
+}
+
+bool up_to_date(const Pipeline& pipeline, const PlannedFile& file, const RunOptions& options) {
+  auto record = inputs_record(pipeline, file, options);
+  return record && matches_stored(*record, file.output);
+}
+
 Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOptions& options) {
-  std::vector<std::filesystem::path> inputs;
+  std::vector<InputFile> inputs;
   if (!options.inputs.empty()) {
     auto expanded = expand_inputs(options.inputs, std::filesystem::current_path());
     if (!expanded) return expanded.error().at("--input");
@@ -105,22 +235,22 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
 
   const bool writes = !pipeline.output.empty() || options.output.has_value();
   const std::string tpl = options.output.value_or(pipeline.output);
-  if (options.output) {
-    std::string ext = std::filesystem::path(tpl).extension().string();
-    if (ext != ".glb" && ext != ".gltf")
-      return fail("--output: must end in .glb or .gltf, got \"", tpl, "\"");
-  }
+  if (options.output)
+    if (Status s = check_output_extension(tpl, "--output:"); !s) return s.error();
   const std::filesystem::path out_base = options.output ? std::filesystem::current_path() : pipeline.folder();
   std::vector<PlannedFile> plan;
   std::map<std::filesystem::path, std::filesystem::path> claimed;  // output -> input
-  for (const std::filesystem::path& input : inputs) {
+  for (const InputFile& in : inputs) {
+    const std::filesystem::path& input = in.path;
     PlannedFile f{input, {}};
     if (writes) {
-      // Built absolute, so that {dir} is the input's real folder whatever the working directory
-      // and however the pipeline file was named; then written relative to the working directory
+      // {dir} is the input's folder below its base, whatever the working directory and however
+      // the pipeline file was named; the output is written relative to the working directory
       // when the pipeline was named relative to it, as its inputs are.
-      auto out = output_path(tpl, std::filesystem::absolute(input));
+      auto out = output_path(tpl, std::filesystem::absolute(input), std::filesystem::absolute(in.base));
       if (!out) return out.error().at(options.output ? "--output" : pipeline.output_where);
+      if (Status s = check_output_extension(out->string(), "output"); !s)  // {ext} of an odd input
+        return s.error().at(input.string()).at(options.output ? "--output" : pipeline.output_where);
       f.output = (out->is_relative() ? std::filesystem::absolute(out_base) / *out : *out).lexically_normal();
       if (!options.output && pipeline.folder().is_relative())
         f.output = f.output.lexically_proximate(std::filesystem::current_path());
@@ -160,14 +290,19 @@ RunSummary run_pipeline(const Pipeline& pipeline, const std::vector<PlannedFile>
       const std::size_t i = next.fetch_add(1);
       if (i >= plan.size()) return;
       FileResult& r = summary.files[i];
-      if (options.dry_run) {
-        r.status = FileStatus::planned;
-      } else if ((options.interrupted && options.interrupted->load()) || stop.load()) {
-        r.status = FileStatus::interrupted;
-      } else if (!options.force && !r.output.empty() && up_to_date(r.output, r.input, pipeline.file)) {
+      // The record is taken before the run: an input edited meanwhile makes the output stale.
+      std::optional<nlohmann::json> record;
+      const bool started = !(options.interrupted && options.interrupted->load()) && !stop.load();
+      if (started && !r.output.empty()) record = inputs_record(pipeline, plan[i], options);
+      if (!started) {
+        r.status = FileStatus::not_started;
+      } else if (!options.force && record && matches_stored(*record, r.output)) {
         r.status = FileStatus::skipped;
+      } else if (options.dry_run) {
+        r.status = FileStatus::planned;
       } else {
-        run_one(pipeline, r, options.interrupted);
+        run_one(pipeline, r);
+        if (r.status == FileStatus::ok && record) write_record(std::move(*record), r.output);
         if (r.status == FileStatus::failed && pipeline.on_error == OnError::stop) stop = true;
       }
       std::lock_guard lock(progress_mutex);
@@ -184,7 +319,8 @@ RunSummary run_pipeline(const Pipeline& pipeline, const std::vector<PlannedFile>
     summary.ok += r.status == FileStatus::ok;
     summary.failed += r.status == FileStatus::failed;
     summary.skipped += r.status == FileStatus::skipped;
-    summary.interrupted += r.status == FileStatus::interrupted;
+    summary.planned += r.status == FileStatus::planned;
+    summary.not_started += r.status == FileStatus::not_started;
   }
   summary.seconds = seconds_since(start);
   return summary;
@@ -218,7 +354,7 @@ std::string report_json(const Pipeline& pipeline, const RunSummary& summary) {
                  {"jobs", summary.jobs},
                  {"seconds", summary.seconds},
                  {"counts", {{"ok", summary.ok}, {"failed", summary.failed}, {"skipped", summary.skipped},
-                             {"interrupted", summary.interrupted}, {"total", summary.files.size()}}},
+                             {"not_started", summary.not_started}, {"total", summary.files.size()}}},
                  {"files", files}};
   return report.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }

@@ -135,6 +135,12 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
   d.unit = std::string(spec.unit);
   d.range = range_text(spec);
   declared_.push_back(d);
+  struct Effective {  // the value as it stands when reading ends, whichever way it ends
+    std::vector<std::string>& out;
+    std::string_view name;
+    const T& value;
+    ~Effective() { out.push_back(std::string(name) + "=" + default_text(value)); }
+  } effective{effective_, name, value};
   if (!source_ || first_error_) return;
   auto given = source_->get(name);
   if (!given) {
@@ -230,8 +236,10 @@ Status OptionReader::finish() {
 }
 
 std::filesystem::path OptionReader::resolve(const std::filesystem::path& path) const {
-  if (path.is_absolute() || !source_ || source_->base_dir().empty()) return path;
-  return source_->base_dir() / path;
+  std::filesystem::path resolved = path.is_absolute() || !source_ || source_->base_dir().empty()
+                                       ? path : source_->base_dir() / path;
+  named_files_.push_back(resolved);
+  return resolved;
 }
 
 Error OptionReader::error(std::string_view name, std::string_view message) const {

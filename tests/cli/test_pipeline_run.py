@@ -66,6 +66,13 @@ def outputs(folder, pattern="*.glb"):
     return sorted(p.name for p in Path(folder).glob(pattern)) if Path(folder).is_dir() else []
 
 
+def out_entries(folder):
+    """What an output folder holds besides the up-to-date records (.skelpipe-state/), sorted."""
+    if not Path(folder).is_dir():
+        return []
+    return sorted(x for x in os.listdir(folder) if x != ".skelpipe-state")
+
+
 def backdate(path, seconds=60):
     t = time.time() - seconds
     os.utime(path, (t, t))
@@ -100,14 +107,37 @@ def write_pipeline(folder, on_error="continue", inputs='["clips/*.glb"]', output
     return p
 
 
-def dry_run_listing(stdout):
-    """`input -> output` lines of a dry run, as (input, output) pairs."""
+UP_TO_DATE_MARK = "  # up to date: would be skipped"
+
+
+def dry_run_listing(stdout, skipped=None):
+    """`input -> output` lines of a dry run, as (input, output) pairs; with skipped=True only the
+    files it calls up to date, with skipped=False only those it would run."""
     pairs = []
     for line in stdout.splitlines():
         if " -> " in line:
-            a, b = line.split(" -> ", 1)
-            pairs.append((a.strip(), b.strip()))
+            is_skipped = line.endswith(UP_TO_DATE_MARK)
+            if is_skipped:
+                line = line[:-len(UP_TO_DATE_MARK)]
+            if skipped is None or skipped == is_skipped:
+                a, b = line.split(" -> ", 1)
+                pairs.append((a.strip(), b.strip()))
     return pairs
+
+
+def summary_line(stderr):
+    """The run's last line: "N files: A ok, B failed, C skipped ..."."""
+    lines = [x for x in stderr.splitlines() if " file" in x and " ok, " in x]
+    return lines[-1] if lines else None
+
+
+def arm_tree(root, names):
+    """Copies of the arm fixture at root/NAME for each name (folders made), a minute old."""
+    for name in names:
+        path = Path(root) / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(SOURCE_DIR / "fixtures" / "two_bone_arm.gltf", path)
+        backdate(path)
 
 
 def inspect_ok(path):
@@ -311,7 +341,9 @@ class Batch(unittest.TestCase):
         outs = outputs(d / "out")
         want = sorted(f"clip_{i:03d}.glb" for i in range(BATCH_COUNT) if i != BAD_INDEX)
         self.assertEqual(outs, want)
-        self.assertEqual(sorted(os.listdir(d / "out")), want, "only the outputs in out/")
+        # Only the outputs in out/, and the up-to-date records in out/.skelpipe-state/.
+        self.assertEqual(out_entries(d / "out"), want, "only the outputs in out/")
+        self.assertEqual(sorted(os.listdir(d / "out" / ".skelpipe-state")), [w + ".json" for w in want])
         self.assertEqual(temporaries(d), [])
 
         # stderr: one error line naming the bad file; a final "failed:" list naming it.
@@ -384,10 +416,12 @@ class Batch(unittest.TestCase):
         rep = json.loads(report.read_text())
         self.assertEqual(rep["counts"]["failed"], 1)
         self.assertEqual(rep["counts"]["ok"], len(outs))
-        self.assertEqual(rep["counts"]["interrupted"], BATCH_COUNT - 1 - len(outs))
+        # Files never started after the failure are "not started" (they were "interrupted").
+        self.assertEqual(rep["counts"]["not_started"], BATCH_COUNT - 1 - len(outs))
         status = {Path(f["input"]).name: f["status"] for f in rep["files"]}
         self.assertEqual(status["clip_010.glb"], "failed")
-        self.assertEqual(status["clip_199.glb"], "interrupted")
+        self.assertEqual(status["clip_199.glb"], "not started")
+        self.assertIn("not started (stopped after a failure)", summary_line(r.stderr))
 
     def test_sigint_midway_exits_130_leaving_only_complete_outputs(self):
         d = fresh_dir("sigint")
@@ -417,14 +451,14 @@ class Batch(unittest.TestCase):
         outs = outputs(d / "out")
         self.assertLess(len(outs), total, "SIGINT stopped the run early")
         self.assertEqual(temporaries(d), [])
-        self.assertEqual(sorted(os.listdir(d / "out")) if (d / "out").exists() else [], outs)
+        self.assertEqual(out_entries(d / "out"), outs)
         for name in outs:
             ok, err = inspect_ok(d / "out" / name)
             self.assertTrue(ok, f"{name} is not a complete file: {err}")
         self.assertIn("interrupted", stderr)
         rep = json.loads(report.read_text())
         self.assertEqual(rep["counts"]["ok"], len(outs))
-        self.assertEqual(rep["counts"]["interrupted"], total - len(outs))
+        self.assertEqual(rep["counts"]["not_started"], total - len(outs))
         self.assertEqual(rep["counts"]["failed"], 0)
 
     def test_sigint_with_two_workers_leaves_only_complete_outputs(self):
@@ -444,34 +478,151 @@ class Batch(unittest.TestCase):
         outs = outputs(d / "out")
         self.assertLess(len(outs), BATCH_COUNT)
         self.assertEqual(temporaries(d), [])
-        self.assertEqual(sorted(os.listdir(d / "out")), outs)
+        self.assertEqual(out_entries(d / "out"), outs)
         for name in outs:
             ok, err = inspect_ok(d / "out" / name)
             self.assertTrue(ok, f"{name}: {err}")
 
 
+    def big_run(self, name):
+        """A run over copies of the 3.5 MB CMU clip (resampled at 480 Hz and reduced: about half a
+        second of CPU each), -j 1, with its stderr read line by line. Returns (folder, process,
+        report path)."""
+        cmu = CORPUS_DIR / "CMU_01_01" / "CMU_01_01.glb"
+        if not cmu.exists():
+            self.skipTest(f"{cmu} is missing")
+        d = fresh_dir(name)
+        (d / "clips").mkdir()
+        for i in range(6):
+            shutil.copy(cmu, d / "clips" / f"big_{i}.glb")
+        p = write_pipeline(d, inputs='["clips/*.glb"]',
+                           extra_stages="  - resample: { fps: 480 }\n  - reduce: {}\n")
+        report = d / "r.json"
+        proc = subprocess.Popen([str(BIN), "run", str(p), "-j", "1", "--report", str(report)], cwd=d,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        return d, proc, report
+
+    def wait_for_line(self, proc, part):
+        """Reads proc's stderr until a line holding `part`; returns the lines read."""
+        lines = []
+        for line in proc.stderr:
+            lines.append(line)
+            if part in line:
+                return lines
+        self.fail(f"no line with {part!r} before the run ended:\n{''.join(lines)}")
+
+    def test_sigint_finishes_the_file_in_flight_and_starts_no_other(self):
+        # After big_0's progress line big_1 is under way (about a second of work); SIGINT a few
+        # tenths of a second later lands in it. big_1 must be finished and written (it used to be
+        # dropped as "interrupted"); the files after the one in flight are not started.
+        d, proc, report = self.big_run("sigint_in_flight")
+        head = self.wait_for_line(proc, "big_0.glb -> ")
+        time.sleep(0.3)  # not a measurement: only so that big_1 has surely begun
+        proc.send_signal(signal.SIGINT)
+        _out, rest = proc.communicate(timeout=120)
+        stderr = "".join(head) + rest
+        self.assertEqual(proc.returncode, 130, stderr[-2000:])
+        rep = json.loads(report.read_text())
+        status = [f["status"] for f in rep["files"]]
+        done = status.count("ok")
+        self.assertGreaterEqual(done, 2, f"the file in flight was not finished: {status}")
+        self.assertLess(done, 6, "SIGINT stopped the run early")
+        self.assertEqual(status, ["ok"] * done + ["not started"] * (6 - done))
+        self.assertEqual(outputs(d / "out"), [f"big_{i}.glb" for i in range(done)])
+        for name in outputs(d / "out"):
+            ok, err = inspect_ok(d / "out" / name)
+            self.assertTrue(ok, f"{name}: {err}")
+        self.assertEqual(temporaries(d), [])
+        self.assertIn("finishing the files in flight", stderr)
+        self.assertIn(f"6 files: {done} ok, 0 failed, 0 skipped, {6 - done} not started (interrupted)",
+                      summary_line(stderr))
+
+    def test_a_second_sigint_aborts_at_once_leaving_no_temporary(self):
+        d, proc, report = self.big_run("sigint_twice")
+        head = self.wait_for_line(proc, "big_0.glb -> ")
+        time.sleep(0.1)  # as above: big_1 has begun
+        proc.send_signal(signal.SIGINT)
+        head += self.wait_for_line(proc, "finishing the files in flight")
+        proc.send_signal(signal.SIGINT)
+        _out, rest = proc.communicate(timeout=60)
+        stderr = "".join(head) + rest
+        self.assertEqual(proc.returncode, 130, stderr[-2000:])
+        self.assertIn("aborted", stderr)
+        # Aborted, not finished: no report, no summary line; big_1 never got its output.
+        self.assertFalse(report.exists(), "an aborted run writes no report")
+        self.assertIsNone(summary_line(stderr), stderr)
+        self.assertEqual(outputs(d / "out"), ["big_0.glb"])
+        self.assertEqual(temporaries(d), [])
+        self.assertEqual(out_entries(d / "out"), ["big_0.glb"])
+        self.assertEqual(os.listdir(d / "out" / ".skelpipe-state"), ["big_0.glb.json"])
+        ok, err = inspect_ok(d / "out" / "big_0.glb")
+        self.assertTrue(ok, err)
+
+
 class OutputTemplates(unittest.TestCase):
-    def test_dir_placeholder_puts_the_output_beside_the_input_however_the_pipeline_is_named(self):
-        # proj/pipe/p.yaml names ../clips/a.gltf; {dir}/{stem}_out.glb is proj/clips/a_out.glb,
-        # whether the pipeline is given as an absolute path or relative to the working directory.
+    def test_dir_is_the_inputs_folder_below_its_base_however_the_pipeline_is_named(self):
+        # proj/pipe/p.yaml names the folder ../clips; out/{dir}/{stem}.glb mirrors the tree below
+        # it (proj/pipe/out/walk/deep/a.glb), whether the pipeline is given as an absolute path or
+        # relative to the working directory. (Before issue 10 {dir} was the input's absolute
+        # folder, so the same template wrote beside the inputs: changed on purpose.)
         proj = fresh_dir("dir_placeholder")
+        arm_tree(proj, ["clips/walk/deep/a.gltf", "clips/b.gltf"])
         (proj / "pipe").mkdir()
-        (proj / "clips").mkdir()
-        shutil.copy(SOURCE_DIR / "fixtures" / "two_bone_arm.gltf", proj / "clips" / "a.gltf")
         p = proj / "pipe" / "p.yaml"
-        p.write_text('version: 1\ninputs: ["../clips/a.gltf"]\noutput: "{dir}/{stem}_out.glb"\n'
+        p.write_text('version: 1\ninputs: ["../clips"]\noutput: "out/{dir}/{stem}.glb"\n'
                      "stages:\n  - load: {}\n  - write: {}\n")
-        want = (proj / "clips" / "a_out.glb").resolve()
+        want = sorted([(proj / "clips" / "b.gltf").resolve(), (proj / "pipe" / "out" / "b.glb").resolve(),
+                       (proj / "clips" / "walk" / "deep" / "a.gltf").resolve(),
+                       (proj / "pipe" / "out" / "walk" / "deep" / "a.glb").resolve()])
         for spelling in (str(p), "pipe/p.yaml"):
             with self.subTest(pipeline=spelling):
                 r = run(["run", spelling, "--dry-run"], cwd=proj)
                 self.assertEqual(r.returncode, 0, r.stderr)
-                pairs = dry_run_listing(r.stdout)
-                self.assertEqual(len(pairs), 1, r.stdout)
-                self.assertEqual((proj / pairs[0][1]).resolve(), want, r.stdout)
+                got = sorted((proj / x).resolve() for pair in dry_run_listing(r.stdout) for x in pair)
+                self.assertEqual(got, want, r.stdout)
         r = run(["run", "pipe/p.yaml"], cwd=proj)
         self.assertEqual(r.returncode, 0, r.stderr)
-        self.assertTrue(want.exists(), f"expected {want}; proj holds {sorted(str(x.relative_to(proj)) for x in proj.rglob('*'))}")
+        for name in ("pipe/out/b.glb", "pipe/out/walk/deep/a.glb"):
+            ok, err = inspect_ok(proj / name)
+            self.assertTrue(ok, f"{name}: {err}")
+
+    def test_dir_mirrors_a_tree_so_equal_stems_in_two_folders_do_not_collide(self):
+        d = fresh_dir("dir_mirror")
+        arm_tree(d, ["tree/a/x.gltf", "tree/b/x.gltf", "tree/b/c/y.gltf"])
+        flat = write_pipeline(d, inputs='["tree/**/*.gltf"]', output="flat/{stem}.glb", name="flat.yaml")
+        r = run(["check", flat], cwd=d)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("both map to", r.stderr)
+        tree = write_pipeline(d, inputs='["tree/**/*.gltf"]', output="out/{dir}/{stem}.glb", name="tree.yaml")
+        r = run(["run", tree], cwd=d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        got = sorted(str(x.relative_to(d / "out")) for x in (d / "out").rglob("*.glb"))
+        self.assertEqual(got, ["a/x.glb", "b/c/y.glb", "b/x.glb"])
+        # With --input, the base is the glob's fixed prefix as typed: tree/b/.
+        r = run(["run", tree, "--input", "tree/b/**/*.gltf", "--output", "o2/{dir}/{stem}.glb"], cwd=d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        got = sorted(str(x.relative_to(d / "o2")) for x in (d / "o2").rglob("*.glb"))
+        self.assertEqual(got, ["c/y.glb", "x.glb"])
+
+    def test_ext_completes_the_name_keeping_each_inputs_format(self):
+        d = fresh_dir("ext_placeholder")
+        arm_tree(d, ["clips/a.gltf"])
+        shutil.copy(CORPUS_DIR / "QuadSkin" / "quad_skin.glb", d / "clips" / "q.glb")
+        p = write_pipeline(d, inputs='["clips"]', output="out/{stem}.{ext}")
+        r = run(["check", p], cwd=d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run(["run", p, "--output", "flag/{stem}.{ext}"], cwd=d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run(["run", p], cwd=d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for out in ("out", "flag"):
+            self.assertEqual(outputs(d / out, "*.gl*"), ["a.gltf", "q.glb"])
+            self.assertTrue((d / out / "q.glb").read_bytes().startswith(b"glTF"), "a .glb stays binary")
+            json.loads((d / out / "a.gltf").read_text())  # a .gltf stays JSON
+        bad = write_pipeline(d, inputs='["clips"]', output="out/{stem}{ext}", name="bad.yaml")
+        r = run(["check", bad], cwd=d)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn(".{ext}", r.stderr)
 
 
 class ShardsAndSkipping(unittest.TestCase):
@@ -539,17 +690,26 @@ class ShardsAndSkipping(unittest.TestCase):
         after = self.mtimes()
         self.assertTrue(all(after[k] != before[k] for k in before), "--force rewrites every output")
 
-    def test_4_touching_the_pipeline_or_an_input_makes_outputs_stale(self):
+    def test_4_a_changed_pipeline_or_input_makes_outputs_stale_a_touched_one_does_not(self):
+        # Up to date is decided by content: a newer file time alone (a checkout, a copy) reruns
+        # nothing; a changed byte reruns what it made.
         os.utime(self.pipeline, None)
+        os.utime(self.clips / "clip_005.glb", None)
         rep = self.report("touched.json", [])
-        self.assertEqual(rep["counts"]["ok"], BATCH_COUNT, "a newer pipeline file reruns everything")
-        self.assertEqual(rep["counts"]["skipped"], 0)
+        self.assertEqual(rep["counts"]["skipped"], BATCH_COUNT, "touching changes nothing")
+
+        with open(self.pipeline, "a") as f:
+            f.write("# edited\n")
+        backdate(self.pipeline)
+        rep = self.report("edited.json", [])
+        self.assertEqual(rep["counts"]["ok"], BATCH_COUNT, "an edited pipeline file reruns everything")
 
         rep = self.report("settled.json", [])
         self.assertEqual(rep["counts"]["skipped"], BATCH_COUNT, "and afterwards they are up to date")
 
         one = self.clips / "clip_123.glb"
-        os.utime(one, None)
+        shutil.copy(self.clips / "clip_124.glb", one)  # other bytes, older than its output
+        backdate(one, 3600)
         rep = self.report("one.json", [])
         self.assertEqual(rep["counts"]["ok"], 1)
         self.assertEqual(rep["counts"]["skipped"], BATCH_COUNT - 1)
@@ -557,14 +717,14 @@ class ShardsAndSkipping(unittest.TestCase):
         self.assertEqual(ran, [str(one)])
 
 
-class SetOverridesRerun(unittest.TestCase):
-    def test_an_up_to_date_output_is_rewritten_under_set(self):
-        # The up-to-date check looks at file times; a --set changes the output without touching
-        # a file, so under --set every file runs (else a 10 fps request would keep 30 fps files).
+class UpToDate(unittest.TestCase):
+    """The record beside the outputs: option values after --set, buffers, rules files."""
+
+    def test_set_values_are_part_of_up_to_date(self):
+        # --set no longer forces a rerun of everything: a run under the same --set is up to date,
+        # a run without it (the file's 30 fps again) is not.
         d = fresh_dir("set_rerun")
-        (d / "clips").mkdir()
-        shutil.copy(SOURCE_DIR / "fixtures" / "two_bone_arm.gltf", d / "clips" / "arm.gltf")
-        backdate(d / "clips" / "arm.gltf")
+        arm_tree(d, ["clips/arm.gltf"])
         p = write_pipeline(d, inputs='["clips/*.gltf"]', extra_stages="  - resample: {fps: 30}\n")
         out = d / "out" / "arm.glb"
 
@@ -575,17 +735,143 @@ class SetOverridesRerun(unittest.TestCase):
             doc = json.loads(data[20:20 + length])
             return doc["accessors"][doc["animations"][0]["samplers"][0]["input"]]["count"]
 
-        for args, status in (([], "ok"), ([], "skipped"), (["--set", "resample.fps=10"], "ok")):
+        counts = {}
+        for args, status in (([], "ok"), ([], "skipped"), (["--set", "resample.fps=10"], "ok"),
+                             (["--set", "resample.fps=10"], "skipped"), ([], "ok")):
             report = d / "report.json"
             r = run(["run", p, "--report", report] + args, cwd=d)
             self.assertEqual(r.returncode, 0, r.stderr[-3000:])
             files = json.loads(report.read_text())["files"]
             self.assertEqual([f["status"] for f in files], [status], args)
-            if not args:
-                at_30 = keys()
-        self.assertLess(keys(), at_30, "the 10 fps output replaced the 30 fps one")
+            counts.setdefault(tuple(args), keys())
+        self.assertEqual(counts[()], 31, "30 fps over the arm's 1 s")
+        self.assertEqual(counts[("--set", "resample.fps=10")], 11)
+        self.assertEqual(keys(), 31, "the last run, without --set, rewrote the 30 fps output")
+
+    def test_a_changed_buffer_or_rules_file_reruns_and_a_tightened_rule_fails(self):
+        # SkinnedCylinder: a .gltf with its .bin. Validate with a rules file, then (1) nothing
+        # changed: skipped; (2) one byte of the .bin changed: rerun; (3) the rules file tightened
+        # below the clip's length: rerun, and the file fails (it silently passed before).
+        src = CORPUS_DIR / "SkinnedCylinder"
+        if not src.exists():
+            self.skipTest(f"{src} is missing")
+        d = fresh_dir("bin_and_rules")
+        shutil.copytree(src, d / "clips")
+        for f in (d / "clips").iterdir():
+            os.chmod(f, 0o644)
+            backdate(f)
+        rules = d / "rules.yaml"
+        rules.write_text("version: 1\nmax_duration_s: 1000\n")
+        backdate(rules)
+        p = write_pipeline(d, inputs='["clips"]', extra_stages="  - validate: { rules: rules.yaml }\n")
+
+        def statuses(expect=0):
+            report = d / "report.json"
+            r = run(["run", p, "--report", report], cwd=d)
+            self.assertEqual(r.returncode, expect, r.stderr[-3000:])
+            return [f["status"] for f in json.loads(report.read_text())["files"]], r.stderr
+
+        self.assertEqual(statuses()[0], ["ok"])
+        self.assertEqual(statuses()[0], ["skipped"], "nothing changed")
+        for f in list((d / "clips").iterdir()) + [rules, p]:
+            os.utime(f, None)
+        self.assertEqual(statuses()[0], ["skipped"], "only file times changed")
+
+        bin_file = d / "clips" / "03_skinned_cylinder.bin"
+        data = bytearray(bin_file.read_bytes())
+        data[-4] ^= 0x01  # same size; the lowest mantissa bit of the last float
+        bin_file.write_bytes(bytes(data))
+        backdate(bin_file, 3600)
+        self.assertEqual(statuses()[0], ["ok"], "a changed .bin reruns")
+
+        rules.write_text("version: 1\nmax_duration_s: 0.01\n")
+        backdate(rules, 3600)
+        got, stderr = statuses(expect=1)
+        self.assertEqual(got, ["failed"], "a tightened rules file reruns and fails")
+        self.assertIn("ANIMATION_TOO_LONG", stderr)
+
+    def test_dry_run_writes_nothing_and_lists_the_files_up_to_date(self):
+        d = fresh_dir("dry_run_skips")
+        arm_tree(d, ["clips/a.gltf", "clips/b.gltf", "clips/c.gltf"])
+        p = write_pipeline(d, inputs='["clips"]')
+        first = run(["run", p], cwd=d)
+        self.assertEqual(first.returncode, 0, first.stderr)
+        with open(d / "clips" / "b.gltf", "a") as f:
+            f.write("\n")
+        backdate(d / "clips" / "b.gltf")
+        before = {str(x): x.stat().st_mtime_ns for x in d.rglob("*")}
+        r = run(["run", p, "--dry-run", "--report", d / "r.json"], cwd=d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual([Path(a).name for a, _ in dry_run_listing(r.stdout, skipped=True)], ["a.gltf", "c.gltf"])
+        self.assertEqual([Path(a).name for a, _ in dry_run_listing(r.stdout, skipped=False)], ["b.gltf"])
+        self.assertIn("3 files: 1 would run, 2 up to date; nothing written", r.stderr)
+        self.assertFalse((d / "r.json").exists(), "a dry run writes no report")
+        after = {str(x): x.stat().st_mtime_ns for x in d.rglob("*")}
+        self.assertEqual(after, before, "a dry run writes nothing: no output, no record")
+
+    def test_quiet_still_prints_the_summary_line(self):
+        d = fresh_dir("quiet")
+        arm_tree(d, ["clips/a.gltf", "clips/b.gltf"])
+        p = write_pipeline(d, inputs='["clips"]')
+        r = run(["run", p, "-q"], cwd=d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        lines = r.stderr.splitlines()
+        self.assertEqual(len(lines), 1, r.stderr)
+        self.assertTrue(lines[0].startswith("2 files: 2 ok, 0 failed, 0 skipped in "), lines[0])
 
 
+class InputLists(unittest.TestCase):
+    """Overlapping entries, non-glTF files in folders and globs, patterns finding no glTF."""
+
+    @classmethod
+    def setUpClass(cls):
+        # tree/a.gltf tree/sub/b.gltf, beside them what a real asset folder holds.
+        cls.dir = fresh_dir("input_lists")
+        arm_tree(cls.dir, ["tree/a.gltf", "tree/sub/b.gltf"])
+        for name in ("tree/LICENSE.md", "tree/MANIFEST.md", "tree/sub/b.bin", "tree/sub/tex.png"):
+            (cls.dir / name).write_text("not glTF\n")
+
+    def dry(self, args):
+        r = run(["run", write_pipeline(self.dir, inputs='["tree"]')] + args + ["--dry-run"], cwd=self.dir)
+        return r, sorted(str(Path(a).relative_to(self.dir)) for a, _ in dry_run_listing(r.stdout))
+
+    def test_overlapping_inputs_are_listed_once(self):
+        for inputs in ('["tree", "tree/*.gltf"]', '["tree/a.gltf", "tree"]', '["tree/**/*.gltf", "tree/sub"]'):
+            with self.subTest(inputs=inputs):
+                p = write_pipeline(self.dir, inputs=inputs, name="overlap.yaml")
+                r = run(["check", p], cwd=self.dir)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                r = run(["run", p, "--dry-run"], cwd=self.dir)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                listed = sorted(str(Path(a).relative_to(self.dir)) for a, _ in dry_run_listing(r.stdout))
+                self.assertEqual(listed, ["tree/a.gltf", "tree/sub/b.gltf"])
+
+    def test_folders_and_globs_take_only_gltf_files(self):
+        for entry in ("tree/*", "tree/**", "tree"):
+            with self.subTest(input=entry):
+                r, listed = self.dry(["--input", entry])
+                self.assertEqual(r.returncode, 0, r.stderr)
+                want = ["tree/a.gltf"] if entry == "tree/*" else ["tree/a.gltf", "tree/sub/b.gltf"]
+                self.assertEqual(listed, want)
+        v = run(["validate", "tree/**"], cwd=self.dir)
+        self.assertEqual(v.returncode, 0, v.stdout + v.stderr)
+        self.assertNotIn("LICENSE", v.stdout + v.stderr)
+        self.assertNotIn("b.bin", v.stdout + v.stderr)
+
+    def test_a_pattern_finding_no_gltf_file_is_an_error_naming_it(self):
+        for verb in ("run", "validate"):
+            with self.subTest(verb=verb):
+                args = ["validate", "tree/*.md"] if verb == "validate" else \
+                    ["run", write_pipeline(self.dir, inputs='["tree"]'), "--input", "tree/*.md"]
+                r = run(args, cwd=self.dir)
+                self.assertEqual(r.returncode, 2, r.stderr)
+                errors = error_lines(r.stderr)
+                self.assertEqual(len(errors), 1, r.stderr)
+                self.assertIn('"tree/*.md"', errors[0])
+                self.assertIn("no .gltf or .glb file", errors[0])
+
+
+# ------------------------------------------------------------------------------------------------
 # ------------------------------------------------------------------------------------------------
 # The repository's own pipelines and the stages verb
 

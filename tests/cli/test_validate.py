@@ -1914,7 +1914,7 @@ class Stage(Case):
         report = self.dir / f"{name}.report.json"
         r = run(["run", p, "--force", "--report", report], cwd=self.dir)
         self.assert_clean_exit(r, codes)
-        out = sorted(x.name for x in (self.dir / f"out_{name}").glob("*")) if (self.dir / f"out_{name}").exists() else []
+        out = sorted(x.name for x in (self.dir / f"out_{name}").glob("*.glb")) if (self.dir / f"out_{name}").exists() else []
         rep = json.loads(report.read_text())
         return r, out, {Path(f["input"]).name: f for f in rep["files"]}
 
@@ -1989,7 +1989,7 @@ class Stage(Case):
         self.pipeline("bare_name", "{ fail_on: error }")
         r = run(["run", "bare_name.yaml", "--force"], cwd=self.dir)
         self.assert_clean_exit(r, (1,))
-        self.assertEqual(sorted(x.name for x in (self.dir / "out_bare_name").glob("*")), ["good.glb"])
+        self.assertEqual(sorted(x.name for x in (self.dir / "out_bare_name").glob("*.glb")), ["good.glb"])
 
     def test_stages_validate_lists_its_options(self):
         r = run(["stages", "validate"])

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <set>
 #include <string>
@@ -30,13 +31,27 @@ class InputTree : public ::testing::Test {
                           "empty/readme.txt"})
       dir.touch(f);
   }
-  std::vector<fs::path> expand(std::vector<std::string> entries) const {
+  std::vector<InputFile> expand_with_bases(std::vector<std::string> entries) const {
     auto r = expand_inputs(entries, dir.path());
     if (!r) {
       ADD_FAILURE() << r.error().message();
       return {};
     }
     return *r;
+  }
+  std::vector<fs::path> expand(std::vector<std::string> entries) const {
+    return input_paths(expand_with_bases(std::move(entries)));
+  }
+  // The base each input was found under, relative to the tree ("." for the tree itself).
+  std::map<std::string, std::string> bases(std::vector<std::string> entries) const {
+    std::map<std::string, std::string> out;
+    for (const InputFile& f : expand_with_bases(std::move(entries)))
+      out[f.path.lexically_relative(dir.path()).generic_string()] = f.base.lexically_relative(dir.path()).generic_string();
+    return out;
+  }
+  std::string error_of(std::vector<std::string> entries) const {
+    auto r = expand_inputs(entries, dir.path());
+    return r ? std::string("(no error)") : r.error().message();
   }
   fs::path at(const std::string& relative) const { return (dir.path() / relative).lexically_normal(); }
   TempDir dir;
@@ -197,33 +212,110 @@ TEST_F(InputTree, RejectsTheFirstBadEntryEvenAfterGoodOnes) {
   EXPECT_NE(r.error().message().find("clips/*.fbx"), std::string::npos) << r.error().message();
 }
 
+TEST_F(InputTree, OverlappingEntriesAreListedOnceAndAreNoError) {
+  // Each entry finds its files even when another entry found them first (issue 10: a folder and
+  // a glob of it, or a file and its folder, gave a false "no file matches").
+  const std::vector<fs::path> glb_and_gltf = {at("clips/a.glb"), at("clips/b.gltf")};
+  EXPECT_EQ(expand({"clips/*.glb", "clips/*.gltf", "clips/*"}), glb_and_gltf);
+  EXPECT_EQ(expand({"clips/a.glb", "clips/*.glb"}), (std::vector<fs::path>{at("clips/a.glb")}));
+  EXPECT_EQ(expand({"clips/walk/c.glb", "clips/walk"}), (std::vector<fs::path>{at("clips/walk/c.glb"),
+                                                                                at("clips/walk/deep/d.GLB"),
+                                                                                at("clips/walk/deep/e.glb")}));
+  EXPECT_EQ(expand({"clips", "clips/**/*.glb"}).size(), 5u);
+}
+
+TEST_F(InputTree, ListsOneFileReachedThroughASymlinkOnce) {
+  fs::create_directory_symlink(dir.path() / "other", dir.path() / "alias");
+  EXPECT_EQ(expand({"other", "alias/f.glb"}).size(), 1u);
+}
+
+TEST_F(InputTree, FoldersAndGlobsTakeOnlyGltfAndGlbFiles) {
+  // clips/notes.txt is in the folder and matches the globs; it is no input.
+  EXPECT_EQ(expand({"clips/*"}), (std::vector<fs::path>{at("clips/a.glb"), at("clips/b.gltf")}));
+  EXPECT_EQ(expand({"clips/**"}), (std::vector<fs::path>{at("clips/a.glb"), at("clips/b.gltf"),
+                                                         at("clips/walk/c.glb"), at("clips/walk/deep/d.GLB"),
+                                                         at("clips/walk/deep/e.glb")}));
+  EXPECT_EQ(expand({"*"}), (std::vector<fs::path>{at("top.glb")}));
+}
+
+TEST_F(InputTree, AGlobFindingOnlyOtherFilesIsAnErrorNamingIt) {
+  const std::string e = error_of({"clips/*.txt"});
+  EXPECT_NE(e.find("\"clips/*.txt\""), std::string::npos) << e;
+  EXPECT_NE(e.find("no .gltf or .glb file"), std::string::npos) << e;
+  EXPECT_NE(error_of({"empty/*"}).find("\"empty/*\""), std::string::npos);
+}
+
+TEST_F(InputTree, TakesAFileNamedAsSuchWhateverItsExtension) {
+  EXPECT_EQ(expand({"clips/notes.txt"}), (std::vector<fs::path>{at("clips/notes.txt")}));
+}
+
+TEST_F(InputTree, GivesEachInputTheFolderOrGlobPrefixItWasFoundUnder) {
+  EXPECT_EQ(bases({"clips"}), (std::map<std::string, std::string>{
+                                  {"clips/a.glb", "clips"}, {"clips/b.gltf", "clips"}, {"clips/walk/c.glb", "clips"},
+                                  {"clips/walk/deep/d.GLB", "clips"}, {"clips/walk/deep/e.glb", "clips"}}));
+  EXPECT_EQ(bases({"clips/walk/**/*.glb"}),
+            (std::map<std::string, std::string>{{"clips/walk/c.glb", "clips/walk"},
+                                                {"clips/walk/deep/e.glb", "clips/walk"}}));
+  EXPECT_EQ(bases({"clips/walk/deep/e.glb"}),
+            (std::map<std::string, std::string>{{"clips/walk/deep/e.glb", "clips/walk/deep"}}));
+  EXPECT_EQ(bases({"*/f.glb"}), (std::map<std::string, std::string>{{"other/f.glb", "."}}));
+}
+
+TEST_F(InputTree, AFileFoundTwiceKeepsTheOutermostBaseWhateverTheOrder) {
+  for (const auto& entries : {std::vector<std::string>{"clips/walk", "clips"},
+                              std::vector<std::string>{"clips", "clips/walk"},
+                              std::vector<std::string>{"clips/walk/deep/e.glb", "clips/**/*.glb"}})
+    EXPECT_EQ(bases(entries).at("clips/walk/deep/e.glb"), "clips") << entries[0];
+}
+
 TEST(OutputPath, FillsEveryPlaceholder) {
   const fs::path input = "/data/clips/walk.fast.glb";
-  EXPECT_EQ(*output_path("out/{stem}_30fps.glb", input), fs::path("out/walk.fast_30fps.glb"));
-  EXPECT_EQ(*output_path("out/{name}.gltf", input), fs::path("out/walk.fast.glb.gltf"));
-  EXPECT_EQ(*output_path("out/{stem}.{ext}.glb", input), fs::path("out/walk.fast.glb.glb"));
-  EXPECT_EQ(*output_path("{dir}/{stem}.gltf", input), fs::path("/data/clips/walk.fast.gltf"));
-  EXPECT_EQ(*output_path("out/{stem}-{stem}.glb", input), fs::path("out/walk.fast-walk.fast.glb"));
+  EXPECT_EQ(*output_path("out/{stem}_30fps.glb", input, "/data"), fs::path("out/walk.fast_30fps.glb"));
+  EXPECT_EQ(*output_path("out/{name}.gltf", input, "/data"), fs::path("out/walk.fast.glb.gltf"));
+  EXPECT_EQ(*output_path("out/{stem}.{ext}.glb", input, "/data"), fs::path("out/walk.fast.glb.glb"));
+  EXPECT_EQ(*output_path("out/{stem}.{ext}", input, "/data"), fs::path("out/walk.fast.glb"));
+  EXPECT_EQ(*output_path("out/{dir}/{stem}.gltf", input, "/data"), fs::path("out/clips/walk.fast.gltf"));
+  EXPECT_EQ(*output_path("out/{stem}-{stem}.glb", input, "/data"), fs::path("out/walk.fast-walk.fast.glb"));
+}
+
+TEST(OutputPath, DirIsTheInputsFolderBelowItsBaseSoATreeIsMirrored) {
+  EXPECT_EQ(*output_path("out/{dir}/{stem}.glb", "/data/clips/walk/deep/x.gltf", "/data/clips"),
+            fs::path("out/walk/deep/x.glb"));
+  EXPECT_EQ(output_path("out/{dir}/{stem}.glb", "/data/clips/x.gltf", "/data/clips")->lexically_normal(),
+            fs::path("out/x.glb"));
+  // Same stem in two folders: two outputs.
+  EXPECT_NE(*output_path("out/{dir}/{stem}.glb", "/d/a/x.glb", "/d"), *output_path("out/{dir}/{stem}.glb", "/d/b/x.glb", "/d"));
+  EXPECT_EQ(*output_path("{dir}/{stem}.glb", "clips/a/x.glb", "clips"), fs::path("a/x.glb"));
 }
 
 TEST(OutputPath, KeepsATemplateWithoutPlaceholders) {
-  EXPECT_EQ(*output_path("out/all.glb", "a/b.glb"), fs::path("out/all.glb"));
+  EXPECT_EQ(*output_path("out/all.glb", "a/b.glb", "a"), fs::path("out/all.glb"));
 }
 
 TEST(OutputPath, GivesAnEmptyExtensionForAFileWithoutOne) {
-  EXPECT_EQ(*output_path("out/{stem}[{ext}].glb", "a/clip"), fs::path("out/clip[].glb"));
+  EXPECT_EQ(*output_path("out/{stem}[{ext}].glb", "a/clip", "a"), fs::path("out/clip[].glb"));
 }
 
 TEST(OutputPath, RejectsAnUnknownPlaceholderNamingIt) {
-  auto r = output_path("out/{stm}.glb", "a/b.glb");
+  auto r = output_path("out/{stm}.glb", "a/b.glb", "a");
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find("{stm}"), std::string::npos) << r.error().message();
 }
 
-TEST(OutputPath, RejectsAnEmptyPlaceholder) { EXPECT_FALSE(output_path("out/{}.glb", "a/b.glb")); }
+TEST(OutputPath, RejectsAnEmptyPlaceholder) { EXPECT_FALSE(output_path("out/{}.glb", "a/b.glb", "a")); }
+
+TEST(OutputExtension, AcceptsGlbGltfAndTheInputsOwnExtension) {
+  for (const char* ok : {"out/{stem}.glb", "out/{stem}.gltf", "out/{stem}.{ext}", "{dir}/x.glb"})
+    EXPECT_TRUE(check_output_extension(ok, "`output`")) << ok;
+  for (const char* bad : {"out/{stem}.fbx", "out/{stem}{ext}", "out/{stem}.{ext}.bak", "out/{stem}"}) {
+    Status s = check_output_extension(bad, "`output`");
+    ASSERT_FALSE(s) << bad;
+    EXPECT_NE(s.error().message().find(bad), std::string::npos) << s.error().message();
+  }
+}
 
 TEST(OutputPath, RejectsAnUnclosedBrace) {
-  auto r = output_path("out/{stem.glb", "a/b.glb");
+  auto r = output_path("out/{stem.glb", "a/b.glb", "a");
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find("unclosed"), std::string::npos) << r.error().message();
 }

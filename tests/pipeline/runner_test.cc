@@ -10,9 +10,11 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/io/gltf_writer.h"
 
 #include "support/temp_dir.h"
 
@@ -64,12 +66,14 @@ class Batch : public ::testing::Test {
   fs::path clip(int i) const { return dir.path() / "clips" / ("c" + std::to_string(i) + ".gltf"); }
   fs::path out(int i) const { return dir.path() / "out" / ("c" + std::to_string(i) + ".glb"); }
 
-  Pipeline pipeline(const std::string& extra = "", const std::string& output = "out/{stem}.glb") {
+  Pipeline pipeline(const std::string& extra = "", const std::string& output = "out/{stem}.glb",
+                    const std::string& stages = "  - passthrough: {}\n",
+                    std::vector<OptionOverride> overrides = {}) {
     const fs::path file = dir.path() / "p.yaml";
     std::ofstream(file) << "version: 1\ninputs: [\"clips\"]\noutput: \"" << output << "\"\n" << extra
-                        << "stages:\n  - load: {}\n  - passthrough: {}\n  - write: {}\n";
+                        << "stages:\n  - load: {}\n" << stages << "  - write: {}\n";
     backdate(file);
-    auto p = load_pipeline(file, registry_);
+    auto p = load_pipeline(file, registry_, overrides);
     if (!p) {
       ADD_FAILURE() << p.error().message();
       return Pipeline{};
@@ -83,6 +87,13 @@ class Batch : public ::testing::Test {
       return {};
     }
     return *r;
+  }
+  // Plans and runs `p` once, every file ok (the outputs and records a test then works on).
+  std::vector<PlannedFile> first_run(const Pipeline& p, const RunOptions& o) {
+    std::vector<PlannedFile> files = plan(p, o);
+    RunSummary s = run_pipeline(p, files, o);
+    EXPECT_EQ(s.ok, static_cast<int>(files.size())) << report_json(p, s);
+    return files;
   }
   void corrupt(int i) const {
     std::ofstream(clip(i), std::ios::trunc) << "{ \"asset\": ";
@@ -240,7 +251,7 @@ TEST_F(Batch, ContinuesAfterAFailedFileUnderContinue) {
   EXPECT_FALSE(any_temporary(dir.path()));
 }
 
-TEST_F(Batch, StopsAfterAFailedFileUnderStop) {
+TEST_F(Batch, StopsAfterAFailedFileUnderStopAndCallsTheRestNotStarted) {
   corrupt(1);
   Pipeline p = pipeline("on_error: stop\n");
   RunOptions o;
@@ -248,12 +259,27 @@ TEST_F(Batch, StopsAfterAFailedFileUnderStop) {
   RunSummary s = run_pipeline(p, plan(p, o), o);
   EXPECT_EQ(s.ok, 1);
   EXPECT_EQ(s.failed, 1);
-  EXPECT_EQ(s.interrupted, 2);
-  EXPECT_EQ(s.files[2].status, FileStatus::interrupted);
-  EXPECT_EQ(s.files[3].status, FileStatus::interrupted);
+  EXPECT_EQ(s.not_started, 2);
+  EXPECT_EQ(s.files[2].status, FileStatus::not_started);
+  EXPECT_EQ(s.files[3].status, FileStatus::not_started);
   EXPECT_TRUE(fs::exists(out(0)));
   for (int i : {1, 2, 3}) EXPECT_FALSE(fs::exists(out(i))) << i;
+  EXPECT_CONTAINS(report_json(p, s), "\"status\": \"not started\"");
+  EXPECT_CONTAINS(report_json(p, s), "\"not_started\": 2");
 }
+
+// ---- Up to date (runner.h): a record beside the outputs of what made each one ----
+
+std::vector<FileStatus> statuses(const RunSummary& s) {
+  std::vector<FileStatus> out;
+  for (const FileResult& r : s.files) out.push_back(r.status);
+  return out;
+}
+
+const std::vector<FileStatus> kAllSkipped(4, FileStatus::skipped);
+const std::vector<FileStatus> kAllOk(4, FileStatus::ok);
+
+void append(const fs::path& file, const std::string& text) { std::ofstream(file, std::ios::app) << text; }
 
 TEST_F(Batch, SkipsUpToDateOutputsAndRerunsWithForce) {
   Pipeline p = pipeline();
@@ -263,51 +289,227 @@ TEST_F(Batch, SkipsUpToDateOutputsAndRerunsWithForce) {
   ASSERT_EQ(run_pipeline(p, files, o).ok, 4);
   const auto written = fs::last_write_time(out(0));
   RunSummary again = run_pipeline(p, files, o);
-  EXPECT_EQ(again.skipped, 4);
-  EXPECT_EQ(again.ok, 0);
+  EXPECT_EQ(statuses(again), kAllSkipped);
   EXPECT_EQ(fs::last_write_time(out(0)), written);
   o.force = true;
   RunSummary forced = run_pipeline(p, files, o);
-  EXPECT_EQ(forced.ok, 4);
-  EXPECT_EQ(forced.skipped, 0);
+  EXPECT_EQ(statuses(forced), kAllOk);
 }
 
-TEST_F(Batch, RerunsAnOutputOlderThanItsInputOrThePipeline) {
+TEST_F(Batch, KeepsTheRecordBesideTheOutputsNotInsideThem) {
   Pipeline p = pipeline();
   RunOptions o;
-  o.jobs = 1;
-  auto files = plan(p, o);
-  ASSERT_EQ(run_pipeline(p, files, o).ok, 4);
-  const auto later = fs::last_write_time(out(0)) + std::chrono::seconds(5);
+  ASSERT_EQ(run_pipeline(p, plan(p, o), o).ok, 4);
+  for (int i = 0; i < 4; ++i) {
+    const fs::path record = dir.path() / "out" / ".skelpipe-state" / ("c" + std::to_string(i) + ".glb.json");
+    EXPECT_EQ(state_path(out(i)), record);
+    std::ifstream in(record);
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line)) << record;
+    EXPECT_CONTAINS(line, "\"format\":\"skelpipe-state/1\"");
+    EXPECT_CONTAINS(line, clip(i).filename().string());
+  }
+  std::ifstream glb(out(0), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(glb)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(bytes.find("skelpipe-state"), std::string::npos);
+}
+
+TEST_F(Batch, StaysUpToDateWhenOnlyFileTimesChange) {
+  // Content, not time: a touched input or pipeline file (a checkout, a copy) changes nothing.
+  Pipeline p = pipeline();
+  RunOptions o;
+  auto files = first_run(p, o);
+  const auto later = fs::file_time_type::clock::now() + std::chrono::seconds(5);
   fs::last_write_time(clip(2), later);
-  RunSummary s = run_pipeline(p, files, o);
-  EXPECT_EQ(s.files[2].status, FileStatus::ok);
-  EXPECT_EQ(s.skipped, 3);
-  fs::last_write_time(p.file, later + std::chrono::seconds(5));
-  RunSummary after_edit = run_pipeline(p, files, o);
-  EXPECT_EQ(after_edit.ok, 4);
+  fs::last_write_time(p.file, later);
+  EXPECT_EQ(statuses(run_pipeline(p, files, o)), kAllSkipped);
 }
 
-TEST_F(Batch, WritesNothingInADryRun) {
+TEST_F(Batch, RerunsAFileWhoseInputChanged) {
   Pipeline p = pipeline();
   RunOptions o;
-  o.dry_run = true;
-  RunSummary s = run_pipeline(p, plan(p, o), o);
-  ASSERT_EQ(s.files.size(), 4u);
-  for (const FileResult& r : s.files) EXPECT_EQ(r.status, FileStatus::planned);
-  EXPECT_EQ(s.ok, 0);
-  EXPECT_FALSE(fs::exists(dir.path() / "out"));
+  auto files = first_run(p, o);
+  append(clip(2), "\n");  // same glTF, other bytes
+  backdate(clip(2));      // and older than its output
+  RunSummary s = run_pipeline(p, files, o);
+  EXPECT_EQ(statuses(s), (std::vector<FileStatus>{FileStatus::skipped, FileStatus::skipped, FileStatus::ok,
+                                                  FileStatus::skipped}));
+  EXPECT_EQ(statuses(run_pipeline(p, files, o)), kAllSkipped) << "and then it is up to date again";
 }
 
-TEST_F(Batch, RunsNothingOnceInterrupted) {
+TEST_F(Batch, RerunsAFileWhoseBufferChanged) {
+  // c1.gltf with its buffer in c1.bin: a change to the .bin alone makes c1's output stale.
+  auto asset = io::read_gltf(clip(1));
+  ASSERT_TRUE(asset) << asset.error().message();
+  fs::remove(clip(1));
+  ASSERT_TRUE(io::write_gltf(*asset, clip(1)));
+  std::vector<fs::path> parts = asset_files(clip(1));
+  ASSERT_EQ(parts.size(), 2u);
+  ASSERT_EQ(parts[1].extension(), ".bin");
+  for (const fs::path& f : parts) backdate(f);
+  Pipeline p = pipeline();
+  RunOptions o;
+  auto files = first_run(p, o);
+  ASSERT_EQ(statuses(run_pipeline(p, files, o)), kAllSkipped);
+  {
+    std::fstream bin(parts[1], std::ios::in | std::ios::out | std::ios::binary);
+    bin.seekp(-4, std::ios::end);  // the lowest mantissa byte of the last float (an output key)
+    bin.put('\x01');                // same size, one byte changed, every value still finite
+  }
+  backdate(parts[1]);
+  RunSummary s = run_pipeline(p, files, o);
+  EXPECT_EQ(statuses(s), (std::vector<FileStatus>{FileStatus::skipped, FileStatus::ok, FileStatus::skipped,
+                                                  FileStatus::skipped}))
+      << report_json(p, s);
+}
+
+TEST_F(Batch, RerunsEverythingWhenThePipelineFileChanges) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  auto files = first_run(p, o);
+  append(p.file, "# a comment\n");
+  backdate(p.file);
+  EXPECT_EQ(statuses(run_pipeline(p, files, o)), kAllOk);
+}
+
+TEST_F(Batch, RerunsWhenAnOptionValueDiffersUnderSet) {
+  // resample at 30 fps, then --set resample.fps=10 (same file, same times): a rerun; the same
+  // --set again: up to date; back to the file's 30 fps: a rerun.
+  const std::string stages = "  - resample: { fps: 30 }\n";
+  Pipeline at30 = pipeline("", "out/{stem}.glb", stages);
+  RunOptions o;
+  auto files = plan(at30, o);
+  ASSERT_EQ(run_pipeline(at30, files, o).ok, 4);
+  ASSERT_EQ(statuses(run_pipeline(at30, files, o)), kAllSkipped);
+  Pipeline at10 = pipeline("", "out/{stem}.glb", stages, {{"resample", "fps", "10"}});
+  EXPECT_EQ(statuses(run_pipeline(at10, files, o)), kAllOk);
+  EXPECT_EQ(statuses(run_pipeline(at10, files, o)), kAllSkipped);
+  Pipeline again = pipeline("", "out/{stem}.glb", stages);
+  EXPECT_EQ(statuses(run_pipeline(again, files, o)), kAllOk);
+}
+
+TEST_F(Batch, ATightenedRulesFileFailsTheNextRunInsteadOfSkipping) {
+  // The arm's clip is 1 s long. A rules file allowing 10 s passes; tightened to 0.5 s it must
+  // fail every file, not skip them as up to date (issue 10: it silently passed).
+  const fs::path rules = dir.path() / "rules.yaml";
+  const std::string stages = "  - validate: { rules: rules.yaml }\n";
+  std::ofstream(rules) << "version: 1\nmax_duration_s: 10\n";
+  backdate(rules);
+  Pipeline p = pipeline("on_error: continue\n", "out/{stem}.glb", stages);
+  RunOptions o;
+  auto files = plan(p, o);
+  ASSERT_EQ(statuses(run_pipeline(p, files, o)), kAllOk);
+  ASSERT_EQ(statuses(run_pipeline(p, files, o)), kAllSkipped);
+  std::ofstream(rules, std::ios::trunc) << "version: 1\nmax_duration_s: 0.5\n";
+  backdate(rules);
+  Pipeline tightened = pipeline("on_error: continue\n", "out/{stem}.glb", stages);
+  RunSummary s = run_pipeline(tightened, files, o);
+  EXPECT_EQ(s.failed, 4) << report_json(tightened, s);
+  for (const FileResult& r : s.files) EXPECT_CONTAINS(r.error, "ANIMATION_TOO_LONG");
+}
+
+TEST_F(Batch, RerunsUnderAnotherSkelpipeVersion) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.version = "1.0.0";
+  auto files = first_run(p, o);
+  ASSERT_EQ(statuses(run_pipeline(p, files, o)), kAllSkipped);
+  o.version = "1.0.1";
+  EXPECT_EQ(statuses(run_pipeline(p, files, o)), kAllOk);
+}
+
+TEST_F(Batch, RerunsAFileWhoseOutputWasReplacedOrRemoved) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  auto files = first_run(p, o);
+  fs::copy_file(out(0), dir.path() / "copy.glb");
+  fs::rename(dir.path() / "copy.glb", out(0));  // same bytes, another file
+  fs::remove(out(3));
+  EXPECT_EQ(statuses(run_pipeline(p, files, o)),
+            (std::vector<FileStatus>{FileStatus::ok, FileStatus::skipped, FileStatus::skipped, FileStatus::ok}));
+}
+
+TEST_F(Batch, ConcurrentWorkersAndShardsWritingOneFolderLeaveEveryRecordWhole) {
+  // Two "shards" (as two processes of a Slurm array would) run at once, with two workers each,
+  // all writing out/ and out/.skelpipe-state/; afterwards every output is up to date.
+  for (int i = 4; i < 16; ++i) fs::copy_file(clip(0), dir.path() / "clips" / ("c" + std::to_string(i) + ".gltf"));
+  Pipeline p = pipeline();
+  RunOptions first, second;
+  first.jobs = second.jobs = 2;
+  first.shard = {0, 2};
+  second.shard = {1, 2};
+  auto a = plan(p, first), b = plan(p, second);
+  RunSummary sa, sb;
+  std::thread ta([&] { sa = run_pipeline(p, a, first); });
+  std::thread tb([&] { sb = run_pipeline(p, b, second); });
+  ta.join();
+  tb.join();
+  EXPECT_EQ(sa.ok + sb.ok, 16);
+  RunOptions all;
+  all.jobs = 2;
+  RunSummary again = run_pipeline(p, plan(p, all), all);
+  EXPECT_EQ(again.skipped, 16);
+  EXPECT_FALSE(any_temporary(dir.path()));
+}
+
+TEST_F(Batch, WritesNothingInADryRunAndSaysWhatIsUpToDate) {
+  Pipeline p = pipeline();
+  RunOptions o;
+  auto files = plan(p, o);
+  RunOptions dry = o;
+  dry.dry_run = true;
+  RunSummary first = run_pipeline(p, files, dry);
+  EXPECT_EQ(statuses(first), std::vector<FileStatus>(4, FileStatus::planned));
+  EXPECT_EQ(first.planned, 4);
+  EXPECT_FALSE(fs::exists(dir.path() / "out"));
+
+  ASSERT_EQ(run_pipeline(p, files, o).ok, 4);
+  append(clip(1), "\n");
+  const std::vector<std::string> before = dir.entries();
+  std::vector<fs::file_time_type> times;
+  for (const std::string& e : before) times.push_back(fs::last_write_time(dir.path() / e));
+  RunSummary s = run_pipeline(p, files, dry);
+  EXPECT_EQ(statuses(s), (std::vector<FileStatus>{FileStatus::skipped, FileStatus::planned, FileStatus::skipped,
+                                                  FileStatus::skipped}));
+  EXPECT_EQ(dir.entries(), before) << "a dry run writes no file, no record";
+  for (std::size_t i = 0; i < before.size(); ++i)
+    EXPECT_EQ(fs::last_write_time(dir.path() / before[i]), times[i]) << before[i];
+}
+
+TEST_F(Batch, StartsNothingOnceInterrupted) {
   Pipeline p = pipeline();
   std::atomic<bool> interrupted{true};
   RunOptions o;
   o.interrupted = &interrupted;
   RunSummary s = run_pipeline(p, plan(p, o), o);
-  EXPECT_EQ(s.interrupted, 4);
+  EXPECT_EQ(s.not_started, 4);
   EXPECT_EQ(s.ok, 0);
   EXPECT_FALSE(fs::exists(dir.path() / "out"));
+}
+
+TEST_F(Batch, FinishesTheFileInFlightAndStartsNoOtherWhenInterrupted) {
+  // The interrupt comes while c0 runs, from inside its `write` stage (a stage that sets the flag
+  // stands in for the signal): c0 is finished and written, the others are not started.
+  Pipeline p = pipeline();
+  std::atomic<bool> interrupted{false};
+  struct Interrupting final : Stage {
+    std::atomic<bool>* flag;
+    explicit Interrupting(std::atomic<bool>* f) : flag(f) {}
+    Status run(Job&, RunContext&) const override {
+      *flag = true;
+      return Status::ok();
+    }
+  };
+  p.stages.insert(p.stages.begin() + 1, StageInstance{"interrupting", std::make_unique<Interrupting>(&interrupted),
+                                                      "test", {}, {}});
+  RunOptions o;
+  o.jobs = 1;
+  o.interrupted = &interrupted;
+  RunSummary s = run_pipeline(p, plan(p, o), o);
+  EXPECT_EQ(statuses(s), (std::vector<FileStatus>{FileStatus::ok, FileStatus::not_started,
+                                                  FileStatus::not_started, FileStatus::not_started}));
+  ASSERT_EQ(s.files[0].stages.size(), 4u) << "every stage of the file in flight ran";
+  EXPECT_TRUE(io::read_gltf(out(0)));
 }
 
 TEST_F(Batch, ReportsStatusErrorTimingsAndKeysAsJson) {
@@ -334,7 +536,7 @@ TEST(FileStatusNames, AreReadable) {
   EXPECT_EQ(to_string(FileStatus::failed), "failed");
   EXPECT_EQ(to_string(FileStatus::skipped), "skipped");
   EXPECT_EQ(to_string(FileStatus::planned), "planned");
-  EXPECT_EQ(to_string(FileStatus::interrupted), "interrupted");
+  EXPECT_EQ(to_string(FileStatus::not_started), "not started");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "skelpipe/error.h"
@@ -13,6 +14,9 @@ namespace skelpipe::io {
 
 // Temporary name used while writing `destination`: ".NAME.skelpipe-tmp-PID-N" in the same folder.
 std::filesystem::path temporary_path_for(const std::filesystem::path& destination);
+// ".skelpipe-tmp-PID-": in the name of every temporary file this process makes (and of no other
+// process's), for a cleanup that cannot wait for the writer (run's abort on a second SIGINT).
+std::string temporary_marker();
 
 // Writes `bytes` to `destination` atomically. On error nothing is left behind.
 Status write_file_atomic(const std::filesystem::path& destination, std::span<const char> bytes);

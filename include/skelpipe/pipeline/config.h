@@ -29,6 +29,10 @@ struct StageInstance {
   std::string name;
   std::unique_ptr<Stage> stage;
   std::string where;  // "pipeline/x.yaml:7:5"
+  // What the stage was made from, for the runner's up-to-date check: every option's effective
+  // value (after --set, defaults included) and the files its options name (a rules file).
+  std::vector<std::string> options;
+  std::vector<std::filesystem::path> files;
 };
 
 struct Pipeline {

@@ -94,6 +94,11 @@ class OptionReader {
   Error error(std::string_view name, std::string_view message) const;
 
   const std::vector<OptionDescription>& declared() const { return declared_; }
+  // Every option read, with the value it has after reading ("fps=30", defaults included), in
+  // read order; and every path resolve() gave (files an option names, e.g. a rules file). The
+  // runner's up-to-date check fingerprints both (pipeline/runner.h).
+  const std::vector<std::string>& effective() const { return effective_; }
+  const std::vector<std::filesystem::path>& named_files() const { return named_files_; }
   bool describing_only() const { return source_ == nullptr; }
 
  private:
@@ -104,6 +109,8 @@ class OptionReader {
   std::string stage_;
   std::vector<OptionDescription> declared_;
   std::optional<Error> first_error_;
+  std::vector<std::string> effective_;
+  mutable std::vector<std::filesystem::path> named_files_;
 };
 
 // The closest of `candidates` to `word` when it is close enough to be a likely typo, else empty.

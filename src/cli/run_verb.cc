@@ -134,7 +134,8 @@ class Progress {
     if (r.status == FileStatus::failed) {
       clear_bar();
       std::fprintf(stderr, "error: %s\n", r.error.c_str());
-    } else if (!quiet_ && (!tty_ || verbose_)) {
+    } else if (!quiet_ && (!tty_ || verbose_) && (r.status != FileStatus::not_started || verbose_)) {
+      // Files not started after an interrupt are counted in the summary line, not listed.
       clear_bar();
       std::fprintf(stderr, "%-7s %s%s%s (%.3f s)\n", std::string(to_string(r.status)).c_str(),
                    r.input.string().c_str(), r.output.empty() ? "" : " -> ",

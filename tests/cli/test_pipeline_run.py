@@ -543,6 +543,13 @@ class Batch(unittest.TestCase):
         time.sleep(0.1)  # as above: big_1 has begun
         proc.send_signal(signal.SIGINT)
         head += self.wait_for_line(proc, "finishing the files in flight")
+        # Temporaries as a write cut short would leave them: this process's (".NAME.skelpipe-tmp-
+        # PID-N", io/atomic_file.h) must go, another process's (a concurrent shard's) must stay.
+        ours = [d / "out" / f".big_1.glb.skelpipe-tmp-{proc.pid}-7",
+                d / "out" / ".skelpipe-state" / f".big_1.glb.json.skelpipe-tmp-{proc.pid}-8"]
+        theirs = d / "out" / f".big_9.glb.skelpipe-tmp-{proc.pid + 100000}-0"
+        for f in ours + [theirs]:
+            f.write_bytes(b"partial")
         proc.send_signal(signal.SIGINT)
         _out, rest = proc.communicate(timeout=60)
         stderr = "".join(head) + rest
@@ -552,7 +559,8 @@ class Batch(unittest.TestCase):
         self.assertFalse(report.exists(), "an aborted run writes no report")
         self.assertIsNone(summary_line(stderr), stderr)
         self.assertEqual(outputs(d / "out"), ["big_0.glb"])
-        self.assertEqual(temporaries(d), [])
+        self.assertEqual(temporaries(d), [str(theirs)], "this run's temporaries removed, no other's")
+        theirs.unlink()
         self.assertEqual(out_entries(d / "out"), ["big_0.glb"])
         self.assertEqual(os.listdir(d / "out" / ".skelpipe-state"), ["big_0.glb.json"])
         ok, err = inspect_ok(d / "out" / "big_0.glb")
@@ -676,6 +684,28 @@ class ShardsAndSkipping(unittest.TestCase):
         self.assertEqual(len(set(union)), len(union))
         self.assertEqual(outputs(self.dir / "out"), sorted(Path(x).stem + ".glb" for x in self.all_inputs))
         self.assertEqual(temporaries(self.dir), [])
+
+    def test_2b_shards_running_at_once_into_one_folder_leave_every_record_whole(self):
+        # Three shard processes at once (a Slurm array on one node), two workers each, all writing
+        # out/ and out/.skelpipe-state/: afterwards a plain run finds every output up to date.
+        d = fresh_dir("shards_at_once")
+        copy_clips(d)
+        p = write_pipeline(d)
+        procs = [subprocess.Popen([str(BIN), "run", str(p), "-j", "2", "-q", "--shard", f"{i}/3"], cwd=d,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for i in range(3)]
+        for proc in procs:
+            _out, err = proc.communicate(timeout=300)
+            self.assertEqual(proc.returncode, 0, err[-2000:])
+        records = sorted(os.listdir(d / "out" / ".skelpipe-state"))
+        self.assertEqual(records, [n + ".json" for n in outputs(d / "out")])
+        self.assertEqual(len(records), BATCH_COUNT)
+        for name in records:
+            json.loads((d / "out" / ".skelpipe-state" / name).read_text())  # whole JSON each
+        report = d / "r.json"
+        r = run(["run", p, "-j", "2", "--report", report], cwd=d)
+        self.assertEqual(r.returncode, 0, r.stderr[-2000:])
+        self.assertEqual(json.loads(report.read_text())["counts"]["skipped"], BATCH_COUNT)
+        self.assertEqual(temporaries(d), [])
 
     def test_3_rerun_skips_up_to_date_outputs_and_force_reruns(self):
         before = self.mtimes()

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <map>
+#include <tuple>
 
 namespace skelpipe {
 namespace {
@@ -26,10 +27,12 @@ class Found {
     std::filesystem::path key = std::filesystem::weakly_canonical(path, ec);
     if (ec) key = std::filesystem::absolute(path).lexically_normal();
     auto [it, inserted] = files_.emplace(key, InputFile{path, base});
-    // The outermost base wins (an ancestor has fewer components), whichever entry came first.
-    if (!inserted && std::distance(base.begin(), base.end()) <
-                         std::distance(it->second.base.begin(), it->second.base.end()))
-      it->second = InputFile{path, base};
+    // The outermost base wins (an ancestor has fewer components), whichever entry came first;
+    // between equally deep ones (a file reached through a symlink), the first in sort order.
+    auto rank = [](const InputFile& f) {
+      return std::tuple(std::distance(f.base.begin(), f.base.end()), f.base, f.path);
+    };
+    if (!inserted && rank(InputFile{path, base}) < rank(it->second)) it->second = InputFile{path, base};
   }
   std::vector<InputFile> sorted() const {
     std::vector<InputFile> out;

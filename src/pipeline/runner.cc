@@ -97,13 +97,17 @@ std::optional<std::string> read_bytes(const std::filesystem::path& file) {
 
 // {"path", "size", "xxh64"} of a file's contents; nullopt when it cannot be read.
 std::optional<nlohmann::json> content_stamp(const std::filesystem::path& file) {
-  auto bytes = read_bytes(file);
-  if (!bytes) return std::nullopt;
-  std::vector<double> words((bytes->size() + 7) / 8, 0.0);  // zero-padded; the size tells the tail
-  std::memcpy(words.data(), bytes->data(), bytes->size());
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  std::ifstream in(file, std::ios::binary);
+  if (ec || !in) return std::nullopt;
+  // Read straight into 64-bit words, zero-padded (the size, recorded too, tells the tail apart).
+  std::vector<double> words(static_cast<std::size_t>((size + 7) / 8), 0.0);
+  in.read(reinterpret_cast<char*>(words.data()), static_cast<std::streamsize>(size));
+  if (static_cast<std::uintmax_t>(in.gcount()) != size) return std::nullopt;
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(io::hash_doubles(words)));
-  return nlohmann::json{{"path", absolute_text(file)}, {"size", bytes->size()}, {"xxh64", hex}};
+  return nlohmann::json{{"path", absolute_text(file)}, {"size", size}, {"xxh64", hex}};
 }
 
 // {"path", "size", "mtime_ns", "inode"} of an output as it stands; nullopt when it is missing.

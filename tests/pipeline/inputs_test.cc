@@ -227,6 +227,7 @@ TEST_F(InputTree, OverlappingEntriesAreListedOnceAndAreNoError) {
 TEST_F(InputTree, ListsOneFileReachedThroughASymlinkOnce) {
   fs::create_directory_symlink(dir.path() / "other", dir.path() / "alias");
   EXPECT_EQ(expand({"other", "alias/f.glb"}).size(), 1u);
+  EXPECT_EQ(expand({"other", "alias"}), expand({"alias", "other"})) << "whichever comes first";
 }
 
 TEST_F(InputTree, FoldersAndGlobsTakeOnlyGltfAndGlbFiles) {

@@ -322,7 +322,11 @@ TEST_F(Batch, StaysUpToDateWhenOnlyFileTimesChange) {
   const auto later = fs::file_time_type::clock::now() + std::chrono::seconds(5);
   fs::last_write_time(clip(2), later);
   fs::last_write_time(p.file, later);
+  EXPECT_TRUE(up_to_date(p, files[2], o));
   EXPECT_EQ(statuses(run_pipeline(p, files, o)), kAllSkipped);
+  append(clip(2), " ");
+  EXPECT_FALSE(up_to_date(p, files[2], o));
+  EXPECT_TRUE(up_to_date(p, files[1], o));
 }
 
 TEST_F(Batch, RerunsAFileWhoseInputChanged) {

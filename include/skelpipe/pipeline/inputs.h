@@ -26,7 +26,8 @@ struct InputFile {
 // `base`. An entry that finds no glTF file is an error naming it, even when another entry found
 // the same files (overlapping entries are fine: `clips` and `clips/*.glb`). A file reached from
 // two entries (the same file by identity, however spelled) is listed once, under the outermost
-// base of the two, so that `{dir}` mirrors as much of the tree as either entry would.
+// base of the two, so that `{dir}` mirrors as much of the tree as either entry would (equally
+// deep bases, as through a symlink: the first in sort order), whatever the entries' order.
 Result<std::vector<InputFile>> expand_inputs(std::span<const std::string> entries,
                                              const std::filesystem::path& base);
 

@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "skelpipe/pipeline/inputs.h"
 #include "stages/yaml_options.h"
 
 namespace skelpipe {
@@ -115,6 +116,8 @@ struct Entry {
   std::string id;
   int ordinal = 0;    // 1 for the first stage of its name, 2 for the second...
   std::unique_ptr<Stage> stage;
+  std::vector<std::string> options;         // OptionReader::effective(), for the up-to-date record
+  std::vector<std::filesystem::path> files; // OptionReader::named_files()
 };
 
 // An error about an override that matches no stage (or cannot apply), naming it as typed.
@@ -229,6 +232,8 @@ void read_stage(const std::filesystem::path& file, const YAML::Node& node, const
     return;
   }
   entry.stage = std::move(*stage);
+  entry.options = reader.effective();
+  entry.files = reader.named_files();
 }
 
 // The checks on the whole list of stages: `load` first and only there; `write` with `output`.
@@ -326,9 +331,8 @@ PipelineCheck check_pipeline(const std::filesystem::path& file, const StageRegis
       const std::string at = position(file, output.Mark());
       if (!output.IsScalar()) {
         errors.add(fail(at, ": `output` must be a string"));
-      } else if (std::string ext = std::filesystem::path(output.Scalar()).extension().string();
-                 ext != ".glb" && ext != ".gltf") {
-        errors.add(fail(at, ": `output` must end in .glb or .gltf, got \"", output.Scalar(), "\""));
+      } else if (Status ext = check_output_extension(output.Scalar(), "`output`"); !ext) {
+        errors.add(ext.error().at(at));
       } else {
         p.output = output.Scalar();
         p.output_where = at;
@@ -374,7 +378,8 @@ PipelineCheck check_pipeline(const std::filesystem::path& file, const StageRegis
     errors.move_to(out);
     return out;
   }
-  for (Entry& e : entries) p.stages.push_back({e.name, std::move(e.stage), e.where, e.id});
+  for (Entry& e : entries)
+    p.stages.push_back({e.name, std::move(e.stage), e.where, e.id, std::move(e.options), std::move(e.files)});
   out.pipeline = std::move(p);
   return out;
 }

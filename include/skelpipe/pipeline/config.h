@@ -38,6 +38,10 @@ struct StageInstance {
   std::unique_ptr<Stage> stage;
   std::string where;  // "pipeline/x.yaml:7:5"
   std::string id;     // the entry's `id:`, empty when it has none
+  // What the stage was made from, for the runner's up-to-date check: every option's effective
+  // value (after --set, defaults included) and the files its options name (a rules file).
+  std::vector<std::string> options;
+  std::vector<std::filesystem::path> files;
 };
 
 struct Pipeline {

@@ -59,6 +59,8 @@ std::optional<std::vector<std::size_t>> select_animations(const io::Asset& asset
                    animations.size() == 1 ? " animation: " : " animations: ",
                    names.empty() ? "none" : names, ")"));
   return std::nullopt;
+}
+
 bool may_write(const std::filesystem::path& path, std::string_view role, std::span<const NamedFile> reads,
                std::span<const NamedFile> writes) {
   std::vector<NamedFile> all(writes.begin(), writes.end());

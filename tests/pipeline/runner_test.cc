@@ -459,7 +459,7 @@ TEST_F(Batch, RerunsWhenAnOptionValueDiffersUnderSet) {
   auto files = plan(at30, o);
   ASSERT_EQ(run_pipeline(at30, files, o).ok, 4);
   ASSERT_EQ(statuses(run_pipeline(at30, files, o)), kAllSkipped);
-  Pipeline at10 = pipeline("", "out/{stem}.glb", stages, {{"resample", "fps", "10"}});
+  Pipeline at10 = pipeline("", "out/{stem}.glb", stages, {{"resample", "fps", "10", ""}});
   EXPECT_EQ(statuses(run_pipeline(at10, files, o)), kAllOk);
   EXPECT_EQ(statuses(run_pipeline(at10, files, o)), kAllSkipped);
   Pipeline again = pipeline("", "out/{stem}.glb", stages);
@@ -579,7 +579,7 @@ TEST_F(Batch, FinishesTheFileInFlightAndStartsNoOtherWhenInterrupted) {
     }
   };
   p.stages.insert(p.stages.begin() + 1, StageInstance{"interrupting", std::make_unique<Interrupting>(&interrupted),
-                                                      "test", {}, {}});
+                                                      "test", {}, {}, {}});
   RunOptions o;
   o.jobs = 1;
   o.interrupted = &interrupted;

@@ -204,23 +204,54 @@ Result<Container> parse_container(const FileBytes& bytes) {
     if (std::uint64_t{20} + json_length > length)
       return fail("GLB chunk 0 (JSON): length ", json_length, " runs past the end of the file (",
                   length, " bytes)");
+    if (json_length == 0) return fail("GLB chunk 0 (JSON): empty");
     c.json_text = std::string_view(reinterpret_cast<const char*>(bytes.data() + 20), json_length);
     std::uint64_t next = (std::uint64_t{20} + json_length + 3u) & ~std::uint64_t{3};
+    // What follows the JSON chunk must be the BIN chunk, of 4 bytes or more, 4-byte aligned
+    // (glTF 2.0 section 4.4.3.3); tinygltf refuses anything else, in words that name no chunk.
+    if (next < length && next + 8 > length)
+      return fail("GLB: ", length - next, " bytes after the JSON chunk, too few for a chunk header (8 bytes)");
     if (next + 8 <= length) {
       std::uint32_t bin_length = read_u32(bytes, next), bin_type = read_u32(bytes, next + 4);
-      if (bin_type == kChunkBin) {
-        if (next + 8 + bin_length > length)
-          return fail("GLB chunk 1 (BIN): length ", bin_length, " runs past the end of the file (",
-                      length, " bytes, truncated)");
-        c.has_bin = true;
-        c.bin_size = bin_length;
-        c.bin = bytes.data() + next + 8;
-      }
+      if (bin_type != kChunkBin)
+        return fail("GLB chunk 1: type 0x", std::hex, bin_type, std::dec, ", expected BIN (0x4e4942)");
+      if (next + 8 + bin_length > length)
+        return fail("GLB chunk 1 (BIN): length ", bin_length, " runs past the end of the file (",
+                    length, " bytes, truncated)");
+      if (bin_length < 4 || bin_length % 4 != 0)
+        return fail("GLB chunk 1 (BIN): length ", bin_length, " is not a multiple of 4 (at least 4)");
+      c.has_bin = true;
+      c.bin_size = bin_length;
+      c.bin = bytes.data() + next + 8;
     }
     return c;
   }
   c.json_text = std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   return c;
+}
+
+// nlohmann's message without its own prefixes: "[json.exception.parse_error.101] parse error at
+// line 3, column 7: syntax error ..." becomes "line 3, column 7: syntax error ...". The position
+// is counted here from `byte` (1-based, the last byte read; 0 when there is none), so it is the
+// same whatever nlohmann's version says.
+std::string json_error_text(std::string_view text, std::size_t byte, std::string_view what) {
+  if (what.rfind("[json.exception.", 0) == 0) what.remove_prefix(std::min(what.size(), what.find(']') + 1));
+  while (!what.empty() && what.front() == ' ') what.remove_prefix(1);
+  if (what.rfind("parse error", 0) == 0) {
+    const std::size_t colon = what.find(": ");
+    what.remove_prefix(colon == std::string_view::npos ? what.size() : colon + 2);
+  }
+  if (byte == 0) return std::string(what);
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + std::string(what);
 }
 
 Result<json> parse_json(std::string_view text) {
@@ -229,8 +260,18 @@ Result<json> parse_json(std::string_view text) {
     json doc = json::parse(text.begin(), text.end());
     if (!doc.is_object()) return fail("JSON: the top level is not an object");
     return doc;
+  } catch (const json::parse_error& e) {
+    return fail("invalid JSON: ", json_error_text(text, e.byte, e.what()));
   } catch (const json::exception& e) {
-    return fail("invalid JSON: ", e.what());
+    // Only parse errors carry a position; a number too large names its literal ("number overflow
+    // parsing '1e400'"), found in the text for the position.
+    std::string_view what = e.what();
+    std::size_t byte = 0;
+    if (auto open = what.find(" '"); open != std::string_view::npos && what.back() == '\'') {
+      const std::size_t at = text.find(what.substr(open + 2, what.size() - open - 3));
+      if (at != std::string_view::npos) byte = at + 1;
+    }
+    return fail("invalid JSON: ", json_error_text(text, byte, what));
   }
 }
 
@@ -309,8 +350,11 @@ Status check_buffers(const json& doc, const Container& c, const std::filesystem:
     if (ec || !std::filesystem::is_regular_file(status))
       return fail(at, ".uri: external buffer \"", u, "\" not found (", file.string(), ")");
     std::uint64_t size = std::filesystem::file_size(file, ec);
-    if (ec || declared > size)
-      return fail(at, ".byteLength: ", declared, " bytes declared, \"", u, "\" has ", size);
+    // Exactly byteLength bytes: tinygltf refuses any other size (with text that names no buffer),
+    // and a file of another size is most likely not the buffer this glTF was written with.
+    if (ec || declared != size)
+      return fail(at, ".byteLength: ", declared, " bytes declared, but \"", u, "\" (", file.string(),
+                  ") has ", size, " bytes");
   }
   return Status::ok();
 }
@@ -397,6 +441,140 @@ Status check_accessor_fields(const json& doc) {
              itype->get<std::int64_t>() != 5125))
           return fail(sat, ".indices.componentType: must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
       }
+    }
+  }
+  return Status::ok();
+}
+
+std::string index_path(const char* array, std::size_t i) {
+  return std::string(array) + "[" + std::to_string(i) + "]";
+}
+
+// What else tinygltf refuses a file for, checked here so that the error names the object and
+// property (tinygltf's text names neither: "'attributes' property is missing in Primitive.").
+// Run after check_document_shape() and check_accessor_fields().
+Status check_tinygltf_requirements(const json& doc) {
+  auto size_of = [&doc](const char* key) {
+    auto it = doc.find(key);
+    return it != doc.end() && it->is_array() ? it->size() : std::size_t{0};
+  };
+  auto is_index_below = [](const json* v, std::size_t n) { return v && is_index(*v) && v->get<std::uint64_t>() < n; };
+  auto member = [](const json& o, const char* key) -> const json* {
+    auto it = o.find(key);
+    return it == o.end() ? nullptr : &*it;
+  };
+  auto numbers = [&member](const json& o, const char* key, std::size_t n, const std::string& at) -> Status {
+    const json* v = member(o, key);
+    if (!v) return Status::ok();
+    if (!v->is_array() || v->size() != n ||
+        !std::all_of(v->begin(), v->end(), [](const json& x) { return x.is_number(); }))
+      return fail(at, ".", key, ": ", v->dump(), " is not an array of ", n, " numbers");
+    return Status::ok();
+  };
+  const std::size_t accessors = size_of("accessors"), views = size_of("bufferViews");
+  if (auto it = doc.find("meshes"); it != doc.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const std::string at = index_path("meshes", i);
+      const json* prims = member((*it)[i], "primitives");
+      if (!prims) continue;
+      if (!prims->is_array()) return fail(at, ".primitives: ", prims->type_name(), ", expected an array");
+      for (std::size_t j = 0; j < prims->size(); ++j) {
+        const json& p = (*prims)[j];
+        const std::string pat = at + "." + index_path("primitives", j);
+        if (!p.is_object()) return fail(pat, ": ", p.type_name(), ", expected an object");
+        const json* attributes = member(p, "attributes");
+        if (!attributes || !attributes->is_object())
+          return fail(pat, ".attributes: ", attributes ? attributes->type_name() : "missing", ", expected an object");
+        for (const auto& [name, index] : attributes->items())
+          if (!index.is_number_integer())
+            return fail(pat, ".attributes.", name, ": ", index.dump(), " is not an accessor index");
+        if (const json* indices = member(p, "indices")) {
+          if (!is_index_below(indices, accessors))
+            return fail(pat, ".indices: ", indices->dump(), " is not an accessor index (", accessors, " accessors)");
+          const json& a = doc["accessors"][indices->get<std::size_t>()];
+          if (!is_index_below(member(a, "bufferView"), views))
+            return fail(pat, ".indices: accessors[", indices->dump(), "] has no bufferView");
+        }
+      }
+    }
+  }
+  if (auto it = doc.find("materials"); it != doc.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const std::string at = index_path("materials", i);
+      if (const json* pbr = member((*it)[i], "pbrMetallicRoughness"); pbr && pbr->is_object())
+        if (Status s = numbers(*pbr, "baseColorFactor", 4, at + ".pbrMetallicRoughness"); !s) return s;
+      if (Status s = numbers((*it)[i], "emissiveFactor", 3, at); !s) return s;
+    }
+  }
+  if (auto it = doc.find("cameras"); it != doc.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const std::string at = index_path("cameras", i);
+      const json* type = member((*it)[i], "type");
+      const std::string kind = type && type->is_string() ? type->get<std::string>() : "";
+      if (kind != "perspective" && kind != "orthographic")
+        return fail(at, ".type: ", type ? type->dump() : "missing", ", expected \"perspective\" or \"orthographic\"");
+      const json* params = member((*it)[i], kind.c_str());
+      if (!params || !params->is_object()) return fail(at, ".", kind, ": missing or not an object");
+      const std::vector<const char*> required = kind == "perspective" ? std::vector<const char*>{"yfov", "znear"}
+                                                                    : std::vector<const char*>{"xmag", "ymag", "zfar", "znear"};
+      for (const char* key : required) {
+        const json* v = member(*params, key);
+        if (!v || !v->is_number())
+          return fail(at, ".", kind, ".", key, ": ", v ? v->dump() : "missing", ", expected a number");
+      }
+    }
+  }
+  if (auto it = doc.find("images"); it != doc.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const std::string at = index_path("images", i);
+      const json* uri = member((*it)[i], "uri");
+      const json* view = member((*it)[i], "bufferView");
+      if (!uri == !view) return fail(at, ": needs exactly one of uri and bufferView");
+      if (uri && !uri->is_string()) return fail(at, ".uri: not a string");
+      if (view && !is_index_below(view, views))
+        return fail(at, ".bufferView: ", view->dump(), " is not a bufferView index (", views, " bufferViews)");
+    }
+  }
+  if (auto it = doc.find("skins"); it != doc.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const json* joints = member((*it)[i], "joints");
+      if (!joints || !joints->is_array() ||
+          !std::all_of(joints->begin(), joints->end(), [](const json& j) { return j.is_number_integer(); }))
+        return fail(index_path("skins", i), ".joints: ", joints ? joints->dump() : "missing",
+                    ", expected an array of node indices");
+    }
+  }
+  if (auto ext = doc.find("extensions"); ext != doc.end() && ext->is_object()) {
+    auto lights = ext->find("KHR_lights_punctual");
+    const json* list = lights != ext->end() && lights->is_object() ? member(*lights, "lights") : nullptr;
+    for (std::size_t i = 0; list && list->is_array() && i < list->size(); ++i) {
+      const std::string at = "extensions.KHR_lights_punctual." + index_path("lights", i);
+      const json& light = (*list)[i];
+      const json* type = light.is_object() ? member(light, "type") : nullptr;
+      if (!type || !type->is_string())
+        return fail(at, ".type: ", type ? type->dump() : "missing", ", expected \"directional\", \"point\" or \"spot\"");
+      if (type->get<std::string>() == "spot" && !(member(light, "spot") && member(light, "spot")->is_object()))
+        return fail(at, ".spot: missing (a spot light needs one)");
+    }
+  }
+  if (auto it = doc.find("animations"); it != doc.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const std::string at = index_path("animations", i);
+      const json& channels = (*it)[i]["channels"];
+      for (std::size_t j = 0; j < channels.size(); ++j) {
+        const json* sampler = channels[j].is_object() ? member(channels[j], "sampler") : nullptr;
+        if (!sampler || !is_index(*sampler))
+          return fail(at, ".", index_path("channels", j), ".sampler: ", sampler ? sampler->dump() : "missing",
+                      ", expected a sampler index");
+      }
+      const json& samplers = (*it)[i]["samplers"];
+      for (std::size_t j = 0; j < samplers.size(); ++j)
+        for (const char* key : {"input", "output"}) {
+          const json* v = samplers[j].is_object() ? member(samplers[j], key) : nullptr;
+          if (!v || !is_index(*v))
+            return fail(at, ".", index_path("samplers", j), ".", key, ": ", v ? v->dump() : "missing",
+                        ", expected an accessor index");
+        }
     }
   }
   return Status::ok();
@@ -490,10 +668,6 @@ Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c, j
 
 Vec3 vec3_or(const std::vector<double>& v, Vec3 fallback) {
   return v.size() == 3 ? Vec3(v[0], v[1], v[2]) : fallback;
-}
-
-std::string index_path(const char* array, std::size_t i) {
-  return std::string(array) + "[" + std::to_string(i) + "]";
 }
 
 Status read_nodes(const tinygltf::Model& model, Scene& scene, std::vector<std::string>& warnings) {
@@ -870,6 +1044,7 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   if (Status s = check_buffers(*doc, *container, base_dir); !s)
     return s.error().with_code("GLTF_INVALID");
   if (Status s = check_accessor_fields(*doc); !s) return s.error().with_code("GLTF_INVALID");
+  if (Status s = check_tinygltf_requirements(*doc); !s) return s.error().with_code("GLTF_INVALID");
 
   auto source = std::make_shared<SourceDocument>();
   source->path = path;

@@ -48,6 +48,9 @@ MB = 1024 * 1024
 PLAIN_BASE_BYTES = 64 * MB
 PLAIN_PER_FILE_BYTE = 4
 SANITIZED_BOUND_BYTES = 600 * MB
+# Text of the libraries skelpipe reads with: never shown to the user as it is.
+LIBRARY_MARKERS = ("[json.exception", "property is missing", "File size mismatch", "requestedBytes",
+                   "Invalid glTF binary", "tinygltf", "parse error at", "Chunk1", "chunk1")
 SANITIZER_MARKERS = ("AddressSanitizer", "LeakSanitizer", "UndefinedBehaviorSanitizer",
                      "runtime error:", "MemorySanitizer", "ThreadSanitizer")
 
@@ -643,6 +646,122 @@ def _(doc, data):
     doc["accessors"][a]["count"] = 31
 
 
+# --- what a library would otherwise say (tinygltf, nlohmann): translated, positioned
+
+def line_column(text, index):
+    """1-based line and column of text[index]."""
+    line = text.count(b"\n", 0, index) + 1
+    return line, index - (text.rfind(b"\n", 0, index) + 1) + 1
+
+
+@case("invalid_json_says_line_and_column", None)
+def _(folder):
+    doc, data = load_base()
+    text = gltf_text(doc, data).replace(b'"name": "elbow"', b'"name": elbow', 1)
+    line, column = line_column(text, text.index(b"elbow,"))  # where the bad literal starts
+    return write(folder, "arm.gltf", text), [("invalid JSON: ", f"line {line}, column {column}: ")]
+
+
+@case("json_number_overflow_says_line_and_column", None)
+def _(folder):
+    doc, data = load_base()
+    text = gltf_text(doc, data).replace(b'"name": "elbow"', b'"name": "elbow", "extras": 1e400', 1)
+    line, column = line_column(text, text.index(b"1e400"))
+    return write(folder, "arm.gltf", text), [(f"line {line}, column {column}: ", "1e400")]
+
+
+@case("external_buffer_larger_than_declared", None)
+def _(folder):
+    # tinygltf: "File size mismatch : arm.bin, requestedBytes N, but got M"
+    doc, data = load_base()
+    doc["buffers"][0]["uri"] = "arm.bin"
+    write(folder, "arm.bin", bytes(data) + bytes(116))
+    return (write(folder, "arm.gltf", gltf_text(doc)),
+            [("buffers[0].byteLength", f"{len(data)} bytes declared", "arm.bin",
+              f"has {len(data) + 116} bytes")])
+
+
+@gltf_case("mesh_primitive_without_attributes", ["meshes[0].primitives[0].attributes"])
+def _(doc, data):
+    doc["meshes"] = [{"primitives": [{}]}]
+
+
+@gltf_case("mesh_primitive_indices_out_of_range", ["meshes[0].primitives[0].indices"])
+def _(doc, data):
+    doc["meshes"] = [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 99}]}]
+
+
+@gltf_case("camera_without_type", ["cameras[0].type"])
+def _(doc, data):
+    doc["cameras"] = [{}]
+
+
+@gltf_case("perspective_camera_without_yfov", ["cameras[0].perspective.yfov"])
+def _(doc, data):
+    doc["cameras"] = [{"type": "perspective", "perspective": {"znear": 0.1}}]
+
+
+@gltf_case("image_without_uri_or_buffer_view", ["images[0]"])
+def _(doc, data):
+    doc["images"] = [{"name": "nothing"}]
+
+
+@gltf_case("material_base_color_of_3_numbers", ["materials[0].pbrMetallicRoughness.baseColorFactor"])
+def _(doc, data):
+    doc["materials"] = [{"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1]}}]
+
+
+@gltf_case("skin_without_joints", ["skins[0].joints"])
+def _(doc, data):
+    del doc["skins"][0]["joints"]
+
+
+@gltf_case("channel_without_sampler", ["animations[0].channels[1].sampler"])
+def _(doc, data):
+    del doc["animations"][0]["channels"][1]["sampler"]
+
+
+@gltf_case("sampler_without_output", ["animations[0].samplers[2].output"])
+def _(doc, data):
+    del sampler(doc, 2)["output"]
+
+
+@gltf_case("light_without_type", ["extensions.KHR_lights_punctual.lights[0].type"])
+def _(doc, data):
+    doc["extensionsUsed"] = doc.get("extensionsUsed", []) + ["KHR_lights_punctual"]
+    doc.setdefault("extensions", {})["KHR_lights_punctual"] = {"lights": [{"color": [1, 1, 1]}]}
+
+
+def glb_tail(tail, patch=None):
+    """The base as GLB, then `tail` bytes appended (the header's length covering them); `patch`
+    may change the blob first (offsets from the JSON chunk length j)."""
+    def build(folder):
+        doc, data = load_base()
+        blob = bytearray(glb_bytes(doc, data))
+        if patch:
+            patch(blob, struct.unpack_from("<I", blob, 12)[0])
+        blob += tail
+        struct.pack_into("<I", blob, 8, len(blob))
+        return write(folder, "arm.glb", bytes(blob))
+    return build
+
+
+def set_u32(offset_of, value):
+    return lambda blob, j: struct.pack_into("<I", blob, offset_of(j), value)
+
+
+case("glb_bin_chunk_of_unknown_type", ["GLB chunk 1"])(glb_tail(b"", set_u32(lambda j: 24 + j, 0x12345678)))
+case("glb_bin_chunk_length_not_multiple_of_4", ["GLB chunk 1"])(
+    glb_tail(b"\0" * 8, set_u32(lambda j: 20 + j, 6)))
+
+
+@case("glb_json_chunk_empty", ["GLB chunk 0"])
+def _(folder):
+    doc, data = load_base()
+    blob = bytearray(glb_bytes(doc, data, json_chunk=b""))
+    return write(folder, "arm.glb", bytes(blob))
+
+
 # --- odd but not necessarily wrong: exit 0 or 1, never a crash
 
 @case("invalid_utf8_in_node_name", None, codes=(0, 1))
@@ -717,6 +836,8 @@ class BadInput(unittest.TestCase):
         line = lines[0]
         self.assertTrue(line.startswith("error: "), "stderr starts with 'error: '" + info)
         self.assertIn(str(path), line, "the message names the file" + info)
+        for marker in LIBRARY_MARKERS:
+            self.assertNotIn(marker, line, "no library text" + info)
         message = line.replace(str(path), "<FILE>")
         if expect:
             alternatives = [(e,) if isinstance(e, str) else tuple(e) for e in expect]

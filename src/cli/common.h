@@ -30,6 +30,11 @@ inline void append_number(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
+// "1 channel", "2 channels": `n`, then `noun` with an s unless `n` is 1.
+inline std::string counted(std::size_t n, std::string_view noun) {
+  return std::to_string(n) + " " + std::string(noun) + (n == 1 ? "" : "s");
+}
+
 // Appends `s` as a JSON string literal.
 void append_json_string(std::string& out, std::string_view s);
 

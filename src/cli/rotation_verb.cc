@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/verbs.h"
+#include "skelpipe/stages/option_reader.h"
 #include "skelpipe/math/approx.h"
 #include "skelpipe/math/euler.h"
 #include "skelpipe/math/quat.h"
@@ -56,8 +57,9 @@ Examples:
   skelpipe rotation rotvec 0 0 3.14159265
   skelpipe rotation matrix 0 -1 0  1 0 0  0 0 1
 
-Exit codes: 0 ok; 1 the values are not a rotation (zero quaternion, det <= 0, not finite);
-2 usage (unknown FROM, bad sequence, wrong number of values, not a number).)";
+Exit codes: 0 ok; 1 the values are not a rotation (zero quaternion, det <= 0); 2 usage
+(unknown FROM, bad sequence, wrong number of values, a value that is not a finite number
+within +-1e9).)";
 
 // CLI11 2.1 prints the hidden TAIL positional as "[]" in the usage line; say what we mean.
 class RotationFormatter : public CLI::Formatter {
@@ -80,7 +82,7 @@ struct RotationArgs {
 };
 
 int usage_error(const std::string& message) {
-  std::cerr << "error: rotation: " << message << "\nRun with --help for more information.\n";
+  std::cerr << "error: rotation: " << message << " (skelpipe help rotation)\n";
   return kExitUsageError;
 }
 
@@ -113,16 +115,6 @@ std::vector<std::string> ordered_values(const RotationArgs& args) {
   while (next_dot < args.dot_values.size()) out.push_back("-." + args.dot_values[next_dot++]);
   if (!args.tail.empty()) out.push_back(args.tail);
   return out;
-}
-
-// Strict number: the whole text must be a decimal or scientific number ("+" allowed).
-std::optional<double> parse_number(std::string_view text) {
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  if (text.empty()) return std::nullopt;
-  double v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size()) return std::nullopt;
-  return v;
 }
 
 // -0.0 prints as "-0"; the sign of a zero carries no meaning here.
@@ -245,13 +237,12 @@ int run_rotation(const RotationArgs& args) {
     return usage_error(args.from + " takes " + std::to_string(expected) + " values (" +
                        kWhat[static_cast<int>(from)] + "), got " + std::to_string(texts.size()));
   }
+  // Every value is read as every number on the command line is (read_number: finite, within
+  // +-1e9, where an angle in radians still resolves 1e-7 rad).
   std::vector<double> v;
   for (std::size_t i = 0; i < texts.size(); ++i) {
-    const std::optional<double> x = parse_number(texts[i]);
-    if (!x)
-      return usage_error("value " + std::to_string(i + 1) + " '" + texts[i] + "' is not a number");
-    if (!std::isfinite(*x))
-      return data_error("value " + std::to_string(i + 1) + " '" + texts[i] + "' is not finite");
+    const Result<double> x = read_number(texts[i], false, {});
+    if (!x) return usage_error(x.error().at("value " + std::to_string(i + 1)).message());
     v.push_back(*x);
   }
   const double in_unit = args.degrees ? 1.0 / kDegPerRad : 1.0;

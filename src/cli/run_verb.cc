@@ -1,4 +1,5 @@
 // skelpipe run / check / stages: pipelines from YAML files.
+#include <array>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -6,6 +7,7 @@
 #include <unistd.h>
 
 #include "cli/common.h"
+#include "cli/numbers.h"
 #include "cli/verbs.h"
 #include "skelpipe/io/atomic_file.h"
 #include "skelpipe/pipeline/runner.h"
@@ -75,7 +77,7 @@ struct RunArgs {
   int jobs = 0;
   std::string report;
   bool dry_run = false;
-  std::string shard;
+  ShardSpec shard;
   bool force = false, quiet = false, verbose = false;
 };
 
@@ -98,10 +100,19 @@ VerbRun add_run_verb(CLI::App& app) {
   cmd->add_option("--input", args->inputs, "replace the file's inputs (files, folders, globs; repeatable)");
   cmd->add_option("--output", args->output, "replace the output template ({stem} {name} {ext} {dir})");
   cmd->add_option("--set", args->sets, "override an option: STAGE.OPTION=VALUE (repeatable)");
-  cmd->add_option("-j,--jobs", args->jobs, "files in parallel (default: the machine's cores)")->check(CLI::NonNegativeNumber);
+  add_number_option(*cmd, "-j,--jobs", args->jobs,
+                    {.doc = "files in parallel (0, the default: the machine's cores)", .min = 0, .max = kMaxJobs});
   cmd->add_option("--report", args->report, "write a JSON report of every file (status, stage times, figures)");
   cmd->add_flag("--dry-run", args->dry_run, "check and list the files that would run; write nothing");
-  cmd->add_option("--shard", args->shard, "run slice I of N (0 <= I < N) of the sorted inputs");
+  add_parsed_option(
+      *cmd, "--shard",
+      [args](const std::string& text) -> Status {
+        auto s = parse_shard(text);
+        if (!s) return s.error();
+        args->shard = *s;
+        return Status::ok();
+      },
+      "run slice I of N (0 <= I < N) of the sorted inputs", "I/N");
   cmd->add_flag("--force", args->force, "rerun files whose output is newer than input and pipeline");
   cmd->add_flag("-q,--quiet", args->quiet, "only errors and the summary");
   cmd->add_flag("-v,--verbose", args->verbose, "a line per file with stage timings");
@@ -129,14 +140,7 @@ VerbRun add_run_verb(CLI::App& app) {
     // File times cannot tell which option values made an output: with --set, every file runs.
     options.force = args->force || !args->sets.empty();
     options.interrupted = &g_interrupted;
-    if (!args->shard.empty()) {
-      auto s = parse_shard(args->shard);
-      if (!s) {
-        print_error(s.error());
-        return kExitUsageError;
-      }
-      options.shard = *s;
-    }
+    options.shard = args->shard;
     auto plan = plan_run(*pipeline, options);
     if (!plan) {
       print_error(plan.error());
@@ -162,11 +166,11 @@ VerbRun add_run_verb(CLI::App& app) {
       }
     }
     if (!args->quiet || summary.failed)
-      std::fprintf(stderr, "%zu files: %d ok, %d failed, %d skipped%s in %.2f s (%.1f files/s, %d jobs)\n",
-                   summary.files.size(), summary.ok, summary.failed, summary.skipped,
+      std::fprintf(stderr, "%s: %d ok, %d failed, %d skipped%s in %.2f s (%.1f files/s, %s)\n",
+                   counted(summary.files.size(), "file").c_str(), summary.ok, summary.failed, summary.skipped,
                    summary.interrupted ? (", " + std::to_string(summary.interrupted) + " not run (interrupted)").c_str() : "",
                    summary.seconds, summary.seconds > 0 ? static_cast<double>(summary.ok) / summary.seconds : 0.0,
-                   summary.jobs);
+                   counted(static_cast<std::size_t>(summary.jobs), "job").c_str());
     if (summary.failed) {
       std::fprintf(stderr, "failed:\n");
       for (const FileResult& r : summary.files)
@@ -191,7 +195,8 @@ VerbRun add_check_verb(CLI::App& app) {
       return kExitUsageError;
     }
     if (pipeline->inputs.empty()) {  // they come from `run --input`
-      std::printf("%s: ok (%zu stages; inputs from --input)\n", args->pipeline.c_str(), pipeline->stages.size());
+      std::printf("%s: ok (%s; inputs from --input)\n", args->pipeline.c_str(),
+                  counted(pipeline->stages.size(), "stage").c_str());
       return kExitOk;
     }
     auto plan = plan_run(*pipeline, RunOptions{});
@@ -199,7 +204,8 @@ VerbRun add_check_verb(CLI::App& app) {
       print_error(plan.error());
       return kExitUsageError;
     }
-    std::printf("%s: ok (%zu stages, %zu inputs)\n", args->pipeline.c_str(), pipeline->stages.size(), plan->size());
+    std::printf("%s: ok (%s, %s)\n", args->pipeline.c_str(), counted(pipeline->stages.size(), "stage").c_str(),
+                counted(plan->size(), "input").c_str());
     return kExitOk;
   };
 }
@@ -228,14 +234,22 @@ VerbRun add_stages_verb(CLI::App& app) {
       std::printf("\n  (no options)\n");
       return kExitOk;
     }
-    std::printf("\n  %-16s %-16s %-12s %s\n", "option", "type", "default", "description");
+    // Columns as wide as their longest entry, so a long name, type or default never shifts the
+    // description of its row.
+    std::vector<std::array<std::string, 4>> rows{{"option", "type", "default", "description"}};
     for (const OptionDescription& d : reader.declared()) {
       std::string type(to_string(d.type));
       if (!d.unit.empty()) type += " (" + d.unit + ")";
-      std::string doc = d.doc + (d.range.empty() ? "" : " [" + d.range + "]");
-      std::printf("  %-16s %-16s %-12s %s\n", d.name.c_str(), type.c_str(),
-                  d.default_value.empty() ? "-" : d.default_value.c_str(), doc.c_str());
+      rows.push_back({d.name, type, d.default_value.empty() ? "-" : d.default_value,
+                      d.doc + (d.range.empty() ? "" : " [" + d.range + "]")});
     }
+    std::array<int, 3> width{};
+    for (const auto& row : rows)
+      for (std::size_t c = 0; c < width.size(); ++c) width[c] = std::max(width[c], static_cast<int>(row[c].size()));
+    std::printf("\n");
+    for (const auto& row : rows)
+      std::printf("  %-*s  %-*s  %-*s  %s\n", width[0], row[0].c_str(), width[1], row[1].c_str(), width[2],
+                  row[2].c_str(), row[3].c_str());
     return kExitOk;
   };
 }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli/common.h"
+#include "cli/numbers.h"
 #include "cli/verbs.h"
 #include "skelpipe/io/atomic_file.h"
 #include "skelpipe/sample/pose.h"
@@ -16,10 +17,32 @@ struct Args {
   std::string file;
   std::string animation = "all";
   double fps = 0;
-  std::string times;
+  std::vector<double> times;  // --times
   bool keys = false;
   std::string out;
 };
+
+// Highest --fps: a sample every 10 us (float key times near 1 s are 6e-8 s apart).
+constexpr double kMaxSampleFps = 100000;
+// Most samples (times x joints) one animation may ask for: each takes about 500 bytes of
+// arrays and JSON text, so the output stays under about 1 GB.
+constexpr double kMaxSamples = 2e6;
+
+// Refuses, before anything is allocated, a mode that would sample animation `index` more than
+// kMaxSamples times x joints (--fps on a long clip; --keys or --times on a huge file).
+Status check_sample_count(const Animation& a, std::size_t index, const Args& args, std::size_t listed,
+                          std::size_t joints) {
+  // As sample_times(): floor(end * fps) + 1 grid times plus the end; 2k - 1 times for k keys.
+  const double times = args.keys ? 2.0 * static_cast<double>(a.key_times().size())
+                       : args.fps > 0 ? std::floor(a.end_time() * args.fps) + 2
+                                      : static_cast<double>(listed);
+  const double samples = times * static_cast<double>(std::max<std::size_t>(joints, 1));
+  if (samples <= kMaxSamples) return Status::ok();
+  const std::string flag = args.keys ? "--keys" : args.fps > 0 ? "--fps" : "--times";
+  return fail("sample: ", flag, ": animation ", index, " \"", a.name, "\" (last key ", a.end_time(),
+              " s) would take ", times, " times x ", counted(joints, "joint"), " = ", samples,
+              " samples; the limit is ", kMaxSamples, " (lower --fps, or choose --animation)");
+}
 
 // The times to sample one animation at, per the chosen mode.
 std::vector<double> sample_times(const Animation& a, const Args& args, const std::vector<double>& list) {
@@ -78,9 +101,11 @@ VerbRun add_sample_verb(CLI::App& app) {
   cmd->add_option("FILE", args->file, "input .gltf or .glb")->required();
   cmd->add_option("--animation", args->animation, "animation index, name, or 'all'")
       ->capture_default_str();
-  auto* fps = cmd->add_option("--fps", args->fps, "sample i/N from 0 to the clip's last key, plus the exact end")
-                  ->check(CLI::PositiveNumber);
-  auto* times = cmd->add_option("--times", args->times, "comma-separated times in seconds (clamped to [0, end])");
+  auto* fps = add_number_option(*cmd, "--fps", args->fps,
+                                {.doc = "sample i/N from 0 to the clip's last key, plus the exact end",
+                                 .unit = "Hz", .min = 0, .max = kMaxSampleFps, .min_exclusive = true});
+  auto* times = add_numbers_option(*cmd, "--times", args->times,
+                                   {.doc = "comma-separated times, clamped to [0, end]", .unit = "s"});
   auto* keys = cmd->add_flag("--keys", args->keys, "every key time of the animation and the midpoints between");
   fps->excludes(times)->excludes(keys);
   times->excludes(keys);
@@ -96,24 +121,7 @@ VerbRun add_sample_verb(CLI::App& app) {
       print_error(fail("sample: choose one of --fps N, --times T1,T2,... or --keys"));
       return kExitUsageError;
     }
-    std::vector<double> list;
-    if (*times) {
-      std::stringstream ss(args->times);
-      std::string item;
-      while (std::getline(ss, item, ',')) {
-        double t = 0;
-        auto r = std::from_chars(item.data(), item.data() + item.size(), t);
-        if (r.ec != std::errc() || r.ptr != item.data() + item.size() || !std::isfinite(t)) {
-          print_error(fail("sample: --times: \"", item, "\" is not a number"));
-          return kExitUsageError;
-        }
-        list.push_back(t);
-      }
-      if (list.empty()) {
-        print_error(fail("sample: --times: no times given"));
-        return kExitUsageError;
-      }
-    }
+    const std::vector<double>& list = args->times;
     auto asset = load(args->file);
     if (!asset) return kExitDataError;
     print_warnings(*asset);
@@ -132,8 +140,8 @@ VerbRun add_sample_verb(CLI::App& app) {
       if (chosen.empty()) {
         std::string names;
         for (const Animation& a : scene.animations) names += (names.empty() ? "" : ", ") + ("\"" + a.name + "\"");
-        print_error(fail(args->file, ": no animation ", args->animation, " (", scene.animations.size(),
-                         " animations: ", names.empty() ? "none" : names, ")"));
+        print_error(fail(args->file, ": no animation ", args->animation, " (", counted(scene.animations.size(), "animation"),
+                         ": ", names.empty() ? "none" : names, ")"));
         return kExitDataError;
       }
     }
@@ -159,20 +167,24 @@ VerbRun add_sample_verb(CLI::App& app) {
     Pose pose;
     std::vector<Mat4> world;
     std::vector<Quat> world_rot;
+    // Sample every time once and keep what the output needs: the joints' values, stored
+    // [time][slot] where slot numbers the nodes that are a joint of some skin.
+    std::vector<int> slot(scene.nodes.size(), -1);
+    std::vector<std::size_t> joint_nodes;
+    for (const Skin& skin : scene.skins)
+      for (NodeId j : skin.joints)
+        if (slot[static_cast<std::size_t>(j.value)] < 0) {
+          slot[static_cast<std::size_t>(j.value)] = static_cast<int>(joint_nodes.size());
+          joint_nodes.push_back(static_cast<std::size_t>(j.value));
+        }
+    const std::size_t nodes = joint_nodes.size();
     for (std::size_t n = 0; n < chosen.size(); ++n) {
       const Animation& a = scene.animations[chosen[n]];
+      if (Status s = check_sample_count(a, chosen[n], *args, list.size(), nodes); !s) {
+        print_error(s.error());
+        return kExitUsageError;
+      }
       std::vector<double> ts = sample_times(a, *args, list);
-      // Sample every time once and keep what the output needs: the joints' values, stored
-      // [time][slot] where slot numbers the nodes that are a joint of some skin.
-      std::vector<int> slot(scene.nodes.size(), -1);
-      std::vector<std::size_t> joint_nodes;
-      for (const Skin& skin : scene.skins)
-        for (NodeId j : skin.joints)
-          if (slot[static_cast<std::size_t>(j.value)] < 0) {
-            slot[static_cast<std::size_t>(j.value)] = static_cast<int>(joint_nodes.size());
-            joint_nodes.push_back(static_cast<std::size_t>(j.value));
-          }
-      const std::size_t nodes = joint_nodes.size();
       std::vector<Vec3> wpos(ts.size() * nodes);
       std::vector<Quat> wrot(ts.size() * nodes), lrot(ts.size() * nodes);
       std::vector<Vec3> ltra(ts.size() * nodes), lsca(ts.size() * nodes);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cli/common.h"
+#include "cli/numbers.h"
 #include "skelpipe/io/gltf_writer.h"
 
 namespace skelpipe::cli {
@@ -21,10 +22,10 @@ namespace {
 std::string type_name(OptionType type) {
   switch (type) {
     case OptionType::boolean: return "";
-    case OptionType::integer: return "INT";
-    case OptionType::number: return "NUM";
+    case OptionType::integer: return kIntegerType;
+    case OptionType::number: return kNumberType;
     case OptionType::string: return "TEXT";
-    case OptionType::numbers: return "N1,N2,...";
+    case OptionType::numbers: return kNumberListType;
     case OptionType::strings: return "A,B,...";
   }
   return "TEXT";
@@ -59,9 +60,7 @@ VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string descrip
     Flag& f = args->flags[i];
     f.option = d.name;
     f.boolean = d.type == OptionType::boolean;
-    std::string flag = "--" + d.name;
-    for (char& c : flag)
-      if (c == '_') c = '-';
+    const std::string flag = flag_name(d.name);
     std::string help = d.doc;
     if (!d.unit.empty()) help += " (" + d.unit + ")";
     if (!d.range.empty()) help += " [" + d.range + "]";
@@ -79,8 +78,8 @@ VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string descrip
     std::vector<std::pair<std::string, std::string>> given;
     for (const Flag& f : args->flags)
       if (f.cli->count() > 0) given.emplace_back(f.option, f.boolean ? std::string("true") : f.text);
-    const std::string verb = "skelpipe " + std::string(stage_info.name);
-    MapOptionSource source(std::move(given), verb);
+    // Errors read as every verb's: "resample: --fps: must be > 0, <= 10000, got 0".
+    MapOptionSource source(std::move(given), std::string(stage_info.name), MapOptionSource::Names::flags);
     OptionReader reader(&source, std::string(stage_info.name));
     auto stage = stage_info.make(reader);
     if (!stage) {

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "cli/common.h"
+#include "cli/numbers.h"
 #include "cli/verbs.h"
 #include "skelpipe/io/atomic_file.h"
 #include "skelpipe/pipeline/inputs.h"
@@ -95,8 +96,8 @@ int run_validate(const ValidateArgs& a) {
       return kExitUsageError;
     }
     if (!a.quiet)
-      std::fprintf(stderr, "validate: %zu files, %zu failed; %s report written to %s\n", results.size(),
-                   failed, a.format.c_str(), a.output.c_str());
+      std::fprintf(stderr, "validate: %s, %zu failed; %s report written to %s\n",
+                   counted(results.size(), "file").c_str(), failed, a.format.c_str(), a.output.c_str());
   }
   return failed ? kExitDataError : kExitOk;
 }
@@ -117,8 +118,8 @@ VerbRun add_validate_verb(CLI::App& app) {
       ->check(CLI::IsMember({"text", "json", "junit"}))
       ->capture_default_str();
   cmd->add_option("-o,--output", args->output, "write the report to this file (atomically) instead of stdout");
-  cmd->add_option("-j,--jobs", args->jobs, "files checked in parallel (default: one per core)")
-      ->check(CLI::Range(1, 1024));
+  add_number_option(*cmd, "-j,--jobs", args->jobs,
+                    {.doc = "files checked in parallel (0, the default: one per core)", .min = 0, .max = kMaxJobs});
   cmd->add_flag("--warnings-as-errors", args->warnings_as_errors, "a warning fails the file too");
   cmd->add_flag("--list-checks", args->list_checks, "print every check: code, default severity, what it finds");
   cmd->add_flag("-q,--quiet", args->quiet, "no summary line on stderr when writing --output");

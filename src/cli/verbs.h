@@ -12,6 +12,9 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitDataError = 1;   // a bad input file, a failed stage
 inline constexpr int kExitUsageError = 2;  // bad arguments or configuration
 
+// The most files in parallel -j takes (run, validate); beyond the cores more only costs memory.
+inline constexpr int kMaxJobs = 1024;
+
 // A verb adds its subcommand (options bound to its own state) and returns what runs it when the
 // subcommand was chosen. The returned function reports its own errors on stderr and returns the
 // exit code.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace skelpipe {
@@ -20,8 +21,19 @@ std::string_view to_string(OptionType type) {
 }
 
 MapOptionSource::MapOptionSource(std::vector<std::pair<std::string, std::string>> values,
-                                 std::string where)
-    : values_(std::move(values)), where_(std::move(where)) {}
+                                 std::string where, Names names)
+    : values_(std::move(values)), where_(std::move(where)), names_(names) {}
+
+std::string MapOptionSource::flag(std::string_view name) const {
+  return names_ == Names::flags ? flag_name(name) : std::string();
+}
+
+std::string flag_name(std::string_view name) {
+  std::string flag = "--" + std::string(name);
+  for (char& c : flag)
+    if (c == '_') c = '-';
+  return flag;
+}
 
 std::vector<std::string> MapOptionSource::names() const {
   std::vector<std::string> out;
@@ -33,7 +45,7 @@ std::optional<OptionSource::Value> MapOptionSource::get(std::string_view name) c
   for (const auto& [k, v] : values_) {
     if (k != name) continue;
     Value value;
-    value.where = where_ + " " + k;
+    value.where = names_ == Names::flags ? where_ : where_ + " " + k;
     std::string_view text = v;
     if (!text.empty() && text.front() == '[' && text.back() == ']') text = text.substr(1, text.size() - 2);
     if (text.find(',') != std::string_view::npos || (!v.empty() && v.front() == '[')) {
@@ -64,6 +76,8 @@ std::string format_number(double v) {
   return out.str();
 }
 
+}  // namespace
+
 std::string range_text(const OptionSpec& spec) {
   std::string r;
   if (spec.min) r += (spec.min_exclusive ? "> " : ">= ") + format_number(*spec.min);
@@ -73,6 +87,39 @@ std::string range_text(const OptionSpec& spec) {
   }
   return r;
 }
+
+static_assert(kMaxTypedNumber == 1e9, "read_number's messages say 1e9");
+
+Result<double> read_number(std::string_view text, bool integer, const OptionSpec& spec) {
+  const std::string quoted = "\"" + std::string(text) + "\"";
+  std::string_view digits = text;
+  if (!digits.empty() && digits.front() == '+' && digits.size() > 1 && digits[1] != '-') digits.remove_prefix(1);
+  double v = 0;
+  std::errc ec{};
+  const char* end = digits.data() + digits.size();
+  const char* stop = nullptr;
+  if (integer) {
+    long long i = 0;
+    auto r = std::from_chars(digits.data(), end, i);
+    ec = r.ec, stop = r.ptr;
+    v = static_cast<double>(i);
+  } else {
+    auto r = std::from_chars(digits.data(), end, v, std::chars_format::general);
+    ec = r.ec, stop = r.ptr;
+  }
+  if (digits.empty() || stop != end || (ec != std::errc() && ec != std::errc::result_out_of_range))
+    return fail(integer ? "expected an integer, got " : "expected a number, got ", quoted);
+  if (ec == std::errc::result_out_of_range || !std::isfinite(v))
+    return fail("expected a finite number, got ", text);
+  const bool below = spec.min && (spec.min_exclusive ? !(v > *spec.min) : !(v >= *spec.min));
+  const bool above = spec.max && !(v <= *spec.max);
+  if (below || above) return fail("must be ", range_text(spec), ", got ", text);
+  if ((!spec.min && v < -kMaxTypedNumber) || (!spec.max && v > kMaxTypedNumber))
+    return fail("must be within +-1e9 (no option takes more), got ", text);
+  return v;
+}
+
+namespace {
 
 std::string default_text(bool v) { return v ? "true" : "false"; }
 std::string default_text(int v) { return std::to_string(v); }
@@ -89,26 +136,12 @@ std::string default_text(const std::vector<std::string>& v) {
   return s + "]";
 }
 
-std::optional<double> parse_number(const std::string& text) {
-  double v = 0;
-  auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
-
 // Scalar conversions; nullopt when the text is not of the type.
 std::optional<bool> convert(const std::string& t, bool*) {
   if (t == "true" || t == "yes" || t == "on") return true;
   if (t == "false" || t == "no" || t == "off") return false;
   return std::nullopt;
 }
-std::optional<int> convert(const std::string& t, int*) {
-  int v = 0;
-  auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (r.ec != std::errc() || r.ptr != t.data() + t.size()) return std::nullopt;
-  return v;
-}
-std::optional<double> convert(const std::string& t, double*) { return parse_number(t); }
 std::optional<std::string> convert(const std::string& t, std::string*) { return t; }
 
 std::string_view type_phrase(OptionType type) {
@@ -141,19 +174,10 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
     if (spec.required) first_error_ = error(name, "is required");
     return;
   }
+  const std::string at = given->where + ": " + subject(name) + ": ";
   auto bad_type = [&] {
-    first_error_ = fail(given->where, ": stage '", stage_, "': option '", name, "': expected ",
-                        type_phrase(type), given->kind == OptionSource::Value::Kind::scalar
-                                               ? ", got \"" + given->text + "\"" : std::string());
-  };
-  auto check_range = [&](double v) {
-    if ((spec.min && (spec.min_exclusive ? !(v > *spec.min) : !(v >= *spec.min))) ||
-        (spec.max && !(v <= *spec.max))) {
-      first_error_ = fail(given->where, ": stage '", stage_, "': option '", name, "': must be ",
-                          range_text(spec), ", got ", format_number(v));
-      return false;
-    }
-    return true;
+    first_error_ = fail(at, "expected ", type_phrase(type),
+                        given->kind == OptionSource::Value::Kind::scalar ? ", got \"" + given->text + "\"" : std::string());
   };
   if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
     if (given->kind != OptionSource::Value::Kind::list) {
@@ -162,41 +186,51 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
       given->items = {given->text};
     }
     T parsed;
-    for (const std::string& item : given->items) {
+    for (std::size_t i = 0; i < given->items.size(); ++i) {
       if constexpr (std::is_same_v<T, std::vector<double>>) {
-        auto v = parse_number(item);
+        auto v = read_number(given->items[i], false, spec);
         if (!v) {
-          first_error_ = fail(given->where, ": stage '", stage_, "': option '", name,
-                              "': \"", item, "\" is not a number");
+          first_error_ = fail(at, "item ", i + 1, ": ", v.error().message());
           return;
         }
-        if (!check_range(*v)) return;
         parsed.push_back(*v);
       } else {
-        parsed.push_back(item);
+        parsed.push_back(given->items[i]);
       }
     }
     value = std::move(parsed);
   } else {
     if (given->kind != OptionSource::Value::Kind::scalar || given->null) return bad_type();
-    auto v = convert(given->text, static_cast<T*>(nullptr));
-    if (!v) return bad_type();
     if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
-      if (!check_range(static_cast<double>(*v))) return;
-    }
-    if constexpr (std::is_same_v<T, std::string>) {
-      if (!spec.choices.empty() &&
-          std::find(spec.choices.begin(), spec.choices.end(), *v) == spec.choices.end()) {
-        std::vector<std::string> choices(spec.choices.begin(), spec.choices.end());
-        std::string hint = did_you_mean(*v, choices);
-        first_error_ = fail(given->where, ": stage '", stage_, "': option '", name, "': \"", *v,
-                            "\" is not one of ", range_text(spec),
-                            hint.empty() ? "" : " (did you mean \"" + hint + "\"?)");
+      auto v = read_number(given->text, std::is_same_v<T, int>, spec);
+      if (v && std::is_same_v<T, int> && !(std::abs(*v) <= std::numeric_limits<int>::max()))
+        v = fail("must be within +-", std::numeric_limits<int>::max(), ", got ", given->text);
+      if (!v) {
+        first_error_ = fail(at, v.error().message());
         return;
       }
+      value = static_cast<T>(*v);
+    } else {
+      auto v = convert(given->text, static_cast<T*>(nullptr));
+      if (!v) return bad_type();
+      if constexpr (std::is_same_v<T, std::string>) {
+        if (!spec.choices.empty() &&
+            std::find(spec.choices.begin(), spec.choices.end(), *v) == spec.choices.end()) {
+          std::vector<std::string> choices(spec.choices.begin(), spec.choices.end());
+          std::string hint = did_you_mean(*v, choices);
+          first_error_ = fail(at, "\"", *v, "\" is not one of ", range_text(spec),
+                              hint.empty() ? "" : " (did you mean \"" + hint + "\"?)");
+          return;
+        }
+      }
+      value = *v;
     }
-    value = *v;
   }
+}
+
+std::string OptionReader::subject(std::string_view name) const {
+  std::string flag = source_ ? source_->flag(name) : std::string();
+  return flag.empty() ? "stage '" + stage_ + "': option '" + std::string(name) + "'" : flag;
 }
 
 void OptionReader::read(std::string_view n, bool& v, const OptionSpec& s) { read_value(n, v, OptionType::boolean, s); }
@@ -237,7 +271,7 @@ std::filesystem::path OptionReader::resolve(const std::filesystem::path& path) c
 Error OptionReader::error(std::string_view name, std::string_view message) const {
   std::optional<OptionSource::Value> given = source_ ? source_->get(name) : std::nullopt;
   return fail(given ? given->where : (source_ ? source_->where() : std::string("<defaults>")),
-              ": stage '", stage_, "': option '", name, "': ", message);
+              ": ", subject(name), ": ", message);
 }
 
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {

@@ -517,19 +517,19 @@ class Options(unittest.TestCase):
         self.expect_usage_error("resample", ["--fsp", "30"], "fsp")
 
     def test_reduce_rejects_zero_tolerance(self):
-        self.expect_usage_error("reduce", ["--tolerance-m", "0"], "tolerance_m")
+        self.expect_usage_error("reduce", ["--tolerance-m", "0"], "--tolerance-m")
 
     def test_reduce_rejects_negative_tolerance(self):
-        self.expect_usage_error("reduce", ["--tolerance-m", "-1e-4"], "tolerance_m")
+        self.expect_usage_error("reduce", ["--tolerance-m", "-1e-4"], "--tolerance-m")
 
     def test_reduce_rejects_negative_shell(self):
-        self.expect_usage_error("reduce", ["--shell-m", "-0.03"], "shell_m")
+        self.expect_usage_error("reduce", ["--shell-m", "-0.03"], "--shell-m")
 
     def test_reduce_rejects_negative_max_gap(self):
-        self.expect_usage_error("reduce", ["--max-gap-s", "-1"], "max_gap_s")
+        self.expect_usage_error("reduce", ["--max-gap-s", "-1"], "--max-gap-s")
 
     def test_reduce_rejects_zero_weights_tolerance(self):
-        self.expect_usage_error("reduce", ["--weights-tolerance", "0"], "weights_tolerance")
+        self.expect_usage_error("reduce", ["--weights-tolerance", "0"], "--weights-tolerance")
 
     def test_unknown_animation_is_a_data_error(self):
         out = os.path.join(TMP.name, "unknown_animation.glb")

@@ -336,6 +336,8 @@ class RotationVsScipy(unittest.TestCase):
                      ["euler:XYZW", "1", "2", "3"],
                      ["euler", "1", "2", "3"],
                      ["rotvec", "1", "abc", "2"],        # not a number
+                     ["rotvec", "nan", "0", "0"],        # not finite (cli/numbers.h)
+                     ["rotvec", "0", "1e308", "0"],      # beyond +-1e9
                      ["rotvec", "1", "2", "3", "--bogus"],
                      []):
             with self.subTest(args=args):
@@ -346,8 +348,7 @@ class RotationVsScipy(unittest.TestCase):
     def test_data_errors_exit_1(self):
         for args in (["quat", "0", "0", "0", "0"],                            # zero quaternion
                      ["matrix", "1", "0", "0", "0", "1", "0", "0", "0", "-1"],  # det < 0
-                     ["matrix", "1", "0", "0", "0", "1", "0", "0", "0", "0"],   # singular
-                     ["rotvec", "nan", "0", "0"]):
+                     ["matrix", "1", "0", "0", "0", "1", "0", "0", "0", "0"]):  # singular
             with self.subTest(args=args):
                 proc = run(*args)
                 self.assertEqual(proc.returncode, 1, proc.stdout + proc.stderr)

@@ -483,8 +483,10 @@ class ExitCodes(Case):
     def test_a_bad_format_is_a_usage_error(self):
         self.expect_usage_error(["--format", "xml", "base.gltf"], ["--format"], one_error_line=False)
 
-    def test_jobs_zero_is_a_usage_error(self):
-        self.expect_usage_error(["-j", "0", "base.gltf"], ["-j"], one_error_line=False)
+    def test_negative_jobs_is_a_usage_error(self):
+        # -j 0 is one job per core, as for `run` (tests/cli/test_cli_numbers.py feeds -j every
+        # bad number); a negative count is refused, naming the flag as typed.
+        self.expect_usage_error(["-j", "-1", "base.gltf"], ["-j"])
 
     def test_a_missing_rules_file_is_a_usage_error(self):
         self.expect_usage_error(["--rules", "nope.yaml", "base.gltf"], ["nope.yaml"], one_error_line=False)

@@ -154,7 +154,7 @@ TEST(OptionReader, RejectsAListWhereAScalarIsExpected) {
 TEST(OptionReader, RejectsANonNumberInsideAListOfNumbers) {
   Outcome r = read_all({{"weights", "[1, x]"}});
   ASSERT_FALSE(r.status);
-  EXPECT_NE(message(r.status).find("\"x\" is not a number"), std::string::npos) << message(r.status);
+  EXPECT_NE(message(r.status).find("item 2: expected a number, got \"x\""), std::string::npos) << message(r.status);
 }
 
 TEST(OptionReader, RejectsTheExclusiveMinimumItself) {
@@ -280,6 +280,64 @@ TEST(OptionReader, PositionsAStageErrorAtTheOption) {
   EXPECT_EQ(e.message().rfind("test.yaml:4:7", 0), 0u) << e.message();
   EXPECT_NE(e.message().find("option 'fps': does not divide the source rate"), std::string::npos)
       << e.message();
+}
+
+TEST(OptionReader, NamesAVerbFlagAsTyped) {
+  MapOptionSource source({{"fps", "0"}}, "resample", MapOptionSource::Names::flags);
+  OptionReader in(&source, "imaginary");
+  Options o;
+  declare(in, o);
+  EXPECT_EQ(message(in.finish()), "resample: --fps: must be > 0, got 0");
+  EXPECT_EQ(in.error("fps", "does not divide the source rate").message(),
+            "resample: --fps: does not divide the source rate");
+}
+
+TEST(OptionReader, RefusesABigNumberWhereTheRangeIsOpen) {
+  Outcome r = read_all({{"tolerance", "1e308"}});
+  EXPECT_EQ(message(r.status), "test.yaml:3:5 tolerance: stage 'imaginary': option 'tolerance': "
+                               "must be within +-1e9 (no option takes more), got 1e308");
+}
+
+TEST(FlagName, SpellsAnOptionAsAFlag) { EXPECT_EQ(flag_name("max_gap_s"), "--max-gap-s"); }
+
+TEST(ReadNumber, AcceptsEveryDecimalSpelling) {
+  for (auto [text, value] : std::vector<std::pair<const char*, double>>{
+           {"30", 30}, {"-0.5", -0.5}, {".5", 0.5}, {"+2", 2}, {"1e-4", 1e-4}, {"1e9", 1e9}, {"-1e9", -1e9}}) {
+    auto v = read_number(text, false, {});
+    ASSERT_TRUE(v) << text << ": " << v.error().message();
+    EXPECT_EQ(*v, value) << text;
+  }
+}
+
+TEST(ReadNumber, RefusesWhatIsNotOneFiniteNumber) {
+  for (const char* text : {"", "thirty", "30fps", "0x10", "+-5", "+", "1,5", " 1", "1 "}) {
+    auto v = read_number(text, false, {});
+    ASSERT_FALSE(v) << text;
+    EXPECT_EQ(v.error().message(), "expected a number, got \"" + std::string(text) + "\"") << text;
+  }
+  for (const char* text : {"nan", "inf", "-inf", "infinity", "1e400"}) {
+    auto v = read_number(text, false, {});
+    ASSERT_FALSE(v) << text;
+    EXPECT_EQ(v.error().message(), "expected a finite number, got " + std::string(text)) << text;
+  }
+}
+
+TEST(ReadNumber, RefusesBeyondTheTypedBoundOnAnOpenSide) {
+  EXPECT_FALSE(read_number("1.0000001e9", false, {}));
+  EXPECT_FALSE(read_number("-2e9", false, {.doc = "", .min = 0}));  // below the declared min
+  EXPECT_FALSE(read_number("-2e9", false, {.doc = "", .max = 5}));  // below the open lower side
+  EXPECT_TRUE(read_number("1e12", false, {.doc = "", .max = 1e12}));  // a declared max may be wider
+}
+
+TEST(ReadNumber, ReadsAnIntegerOnlyFromDigits) {
+  EXPECT_EQ(*read_number("-12", true, {}), -12);
+  for (const char* text : {"1.5", "1e3", "1.0", "2147483648e0"}) {
+    auto v = read_number(text, true, {});
+    ASSERT_FALSE(v) << text;
+    EXPECT_EQ(v.error().message(), "expected an integer, got \"" + std::string(text) + "\"") << text;
+  }
+  EXPECT_FALSE(read_number("99999999999999999999", true, {}));  // past long long
+  EXPECT_FALSE(read_number("2147483648", true, {}));            // past the 1e9 bound
 }
 
 TEST(OptionReader, DescribingOnlyRecordsEveryDeclarationWithItsDefault) {

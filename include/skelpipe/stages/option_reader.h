@@ -7,6 +7,9 @@
 //
 // Values come from an OptionSource: the YAML of a pipeline file (src/pipeline/), a map in tests,
 // or the flags of a one-shot verb. Stages never see yaml-cpp.
+//
+// Numbers are read by read_number(), the one reading of a number a person typed: option values
+// here, and the command line's own numeric flags (src/cli/numbers.h).
 #pragma once
 
 #include <filesystem>
@@ -55,23 +58,53 @@ class OptionSource {
   virtual std::vector<std::string> names() const = 0;  // every option given
   virtual std::optional<Value> get(std::string_view name) const = 0;
   virtual std::string where() const = 0;  // the stage's own position, for errors without an option
+  // How errors name option `name`: empty for "stage 'S': option 'NAME'" (a pipeline file, --set);
+  // the flag as the user typed it ("--tolerance-m") when the options are a one-shot verb's flags.
+  virtual std::string flag(std::string_view /*name*/) const { return {}; }
   // The folder relative paths in option values resolve against (a pipeline file's folder);
   // empty: the current directory.
   virtual std::filesystem::path base_dir() const { return {}; }
 };
 
 // An OptionSource over (name, value) pairs: tests and one-shot verbs. Lists are "[a, b]" or "a,b".
+// Every value is positioned at `where` followed by its name ("test.yaml:3:5 fps"); with
+// `Names::flags` the values are a verb's flags: positioned at `where` ("skelpipe reduce") and
+// named by flag_name() in errors ("skelpipe reduce: --tolerance-m: must be > 0, got 0").
 class MapOptionSource final : public OptionSource {
  public:
-  MapOptionSource(std::vector<std::pair<std::string, std::string>> values, std::string where);
+  enum class Names { options, flags };
+  MapOptionSource(std::vector<std::pair<std::string, std::string>> values, std::string where,
+                  Names names = Names::options);
   std::vector<std::string> names() const override;
   std::optional<Value> get(std::string_view name) const override;
   std::string where() const override { return where_; }
+  std::string flag(std::string_view name) const override;
 
  private:
   std::vector<std::pair<std::string, std::string>> values_;
   std::string where_;
+  Names names_;
 };
+
+// The command-line flag of option `name`: "tolerance_m" -> "--tolerance-m".
+std::string flag_name(std::string_view name);
+
+// No number typed by a person is accepted beyond this magnitude unless its option declares a
+// wider range: no option has a use for more (1e9 s is 31 years, 1e9 m reaches past the moon),
+// and such a value is a typo or an overflow in a script (1e308), which would otherwise turn into
+// a count of frames or threads.
+inline constexpr double kMaxTypedNumber = 1e9;
+
+// The one reading of a number typed by a person. `text` must be, whole, a decimal or scientific
+// number ("30", "-0.5", ".5", "+2", "1e-4"; for `integer`, digits only: "8", "-1"); NaN, infinity,
+// hex and trailing text are refused. The value must lie in `spec`'s range (min, max,
+// min_exclusive), and within +-kMaxTypedNumber on any side the spec leaves open. The error is the
+// message alone, to follow "OPTION: " or "FLAG: ": `expected a number, got "thirty"`,
+// `must be > 0, got 0`.
+Result<double> read_number(std::string_view text, bool integer, const OptionSpec& spec);
+
+// `spec`'s range as help and errors write it: "> 0, <= 10000", "a | b | c"; empty when open.
+std::string range_text(const OptionSpec& spec);
 
 class OptionReader {
  public:
@@ -99,6 +132,8 @@ class OptionReader {
  private:
   template <typename T>
   void read_value(std::string_view name, T& value, OptionType type, const OptionSpec& spec);
+  // "stage 'S': option 'NAME'", or the flag the user typed (OptionSource::flag).
+  std::string subject(std::string_view name) const;
 
   const OptionSource* source_;
   std::string stage_;

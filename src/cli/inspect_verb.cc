@@ -123,8 +123,8 @@ void print_text(const json& d) {
   std::printf("  accessors: %d float, %d normalized, %d integer, %d sparse\n", acc["float"].get<int>(),
               acc["normalized"].get<int>(), acc["integer"].get<int>(), acc["sparse"].get<int>());
   for (const json& skin : d["skins"]) {
-    std::printf("\nskin %zu \"%s\": %zu joints, depth %d, skeleton %s\n", skin["index"].get<std::size_t>(),
-                skin["name"].get<std::string>().c_str(), skin["joint_count"].get<std::size_t>(),
+    std::printf("\nskin %zu \"%s\": %s, depth %d, skeleton %s\n", skin["index"].get<std::size_t>(),
+                skin["name"].get<std::string>().c_str(), counted(skin["joint_count"].get<std::size_t>(), "joint").c_str(),
                 skin["max_depth"].get<int>(),
                 skin["skeleton"].is_null() ? "(none)" : std::to_string(skin["skeleton"].get<int>()).c_str());
     for (const json& j : skin["joints"])
@@ -132,15 +132,17 @@ void print_text(const json& d) {
                   j["name"].get<std::string>().c_str(), j["joint"].get<std::size_t>(), j["node"].get<int>());
   }
   for (const json& a : d["animations"]) {
-    std::printf("\nanimation %zu \"%s\": %.4f s (%.4f to %.4f), %zu channels", a["index"].get<std::size_t>(),
+    std::printf("\nanimation %zu \"%s\": %.4f s (%.4f to %.4f), %s", a["index"].get<std::size_t>(),
                 a["name"].get<std::string>().c_str(), a["duration"].get<double>(), a["start"].get<double>(),
-                a["end"].get<double>(), a["channels"].get<std::size_t>());
+                a["end"].get<double>(), counted(a["channels"].get<std::size_t>(), "channel").c_str());
     if (a["passthrough_channels"].get<int>() > 0)
       std::printf(" + %d passed through", a["passthrough_channels"].get<int>());
     std::printf(", key rate %.3f Hz\n", a["key_rate_hz"].get<double>());
-    for (auto& [path, keys] : a["keys_per_path"].items())
-      std::printf("  %-12s %5d channels %8d keys\n", path.c_str(), a["channels_per_path"][path].get<int>(),
-                  keys.get<int>());
+    for (auto& [path, keys] : a["keys_per_path"].items()) {
+      const int channels = a["channels_per_path"][path].get<int>();
+      std::printf("  %-12s %5d %-8s %8d %s\n", path.c_str(), channels, channels == 1 ? "channel" : "channels",
+                  keys.get<int>(), keys.get<int>() == 1 ? "key" : "keys");
+    }
     std::string interp;
     for (auto& [name, n] : a["interpolation"].items())
       interp += (interp.empty() ? "" : ", ") + name + " x" + std::to_string(n.get<int>());

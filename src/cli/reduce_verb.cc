@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <ostream>
 
+#include "cli/common.h"
 #include "cli/stage_verb.h"
 #include "skelpipe/stages/reduce.h"
 
@@ -30,9 +31,9 @@ VerbRun add_reduce_verb(CLI::App& app) {
           const double worst_t = find_figure(report, at + "worst_time_s").value_or(0);
           char line[512];
           std::snprintf(line, sizeof line,
-                        "animations[%zu] \"%s\": %.0f -> %.0f keys (%.1f%%), max error %.3g m "
+                        "animations[%zu] \"%s\": %.0f -> %.0f key%s (%.1f%%), max error %.3g m "
                         "(%.3g of height %.3g m), mean %.3g m",
-                        i, scene.animations[i].name.c_str(), *before, *after,
+                        i, scene.animations[i].name.c_str(), *before, *after, *after == 1 ? "" : "s",
                         *before > 0 ? 100.0 * *after / *before : 100.0, max_m, max_m / height, height,
                         mean_m);
           out << line;
@@ -42,7 +43,7 @@ VerbRun add_reduce_verb(CLI::App& app) {
             out << line;
           }
           const double restored = find_figure(report, at + "keys_restored").value_or(0);
-          if (restored > 0) out << "; " << restored << " keys put back after measuring";
+          if (restored > 0) out << "; " << counted(static_cast<std::size_t>(restored), "key") << " put back after measuring";
           out << "\n";
           for (const char* path : {"translation", "rotation", "scale", "weights"}) {
             auto pb = find_figure(report, at + path + ".keys_before");

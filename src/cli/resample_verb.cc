@@ -1,6 +1,7 @@
 // skelpipe resample IN OUT --fps 30: the `resample` stage on one file.
 #include <ostream>
 
+#include "cli/common.h"
 #include "cli/stage_verb.h"
 #include "skelpipe/stages/resample.h"
 
@@ -22,8 +23,9 @@ VerbRun add_resample_verb(CLI::App& app) {
           auto after = find_figure(report, at + "keys_after");
           auto times = find_figure(report, at + "times");
           if (!before || !after) continue;
-          out << "animations[" << i << "] \"" << scene.animations[i].name << "\": " << *before
-              << " -> " << *after << " keys (" << (times ? *times : 0) << " times)\n";
+          out << "animations[" << i << "] \"" << scene.animations[i].name << "\": " << *before << " -> "
+              << counted(static_cast<std::size_t>(*after), "key") << " ("
+              << counted(static_cast<std::size_t>(times ? *times : 0), "time") << ")\n";
         }
       });
 }

@@ -24,9 +24,10 @@ struct Args {
 
 // Highest --fps: a sample every 10 us (float key times near 1 s are 6e-8 s apart).
 constexpr double kMaxSampleFps = 100000;
-// Most samples (times x joints) one animation may ask for: each takes about 500 bytes of
-// arrays and JSON text, so the output stays under about 1 GB.
-constexpr double kMaxSamples = 2e6;
+// Most samples (times x joints) one animation may ask for: each takes about 600 bytes of
+// arrays and JSON text while the output is built, so a run stays under about 600 MB (a
+// 60-joint rig for 4.6 minutes at 60 fps).
+constexpr double kMaxSamples = 1e6;
 
 // Refuses, before anything is allocated, a mode that would sample animation `index` more than
 // kMaxSamples times x joints (--fps on a long clip; --keys or --times on a huge file).

@@ -196,7 +196,7 @@ class Numbers(unittest.TestCase):
     def test_sample_fps_on_a_long_clip_is_refused_before_allocating(self):
         # The arm fixture with its last key moved to t = 1000 s: --fps 1000 asks for 1e6 times x
         # 3 joints, more than sample's bound; the refusal comes before any allocation (the run is
-        # fast and small: a 3e6-sample JSON would take about 1 GB).
+        # fast and small: 3e6 samples would take about 2 GB).
         doc = json.loads(ARM.read_text())
         uri = doc["buffers"][0]["uri"]
         data = bytearray(base64.b64decode(uri.split(",", 1)[1]))

@@ -9,7 +9,8 @@ Every case builds one broken file in a temporary folder from a valid base
     skelpipe copy F OUT.glb
 
 Each run must: exit 1 (a few cases also allow 0); print exactly one line on stderr, starting
-"error: ", naming F and the glTF path at fault (e.g. "animations[0].samplers[2].input"); not
+"error: ", naming F and the glTF path at fault (e.g. "animations[0].samplers[2].input") and
+no library text (LIBRARY_MARKERS: tinygltf's and nlohmann's own words are translated); not
 crash (no signal, no sanitizer report); finish within 20 s; stay within a memory bound; and, on
 error, leave no output file and no temporary file in the output folder.
 

@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
   };
   if (args.size() >= 2 && args[1] == "help") {
     if (args.size() > 3) return usage_error("help: takes at most one verb (skelpipe help VERB)");
+    if (args.size() == 3 && args[2].rfind("-", 0) == 0) args.pop_back();  // `help --help`
     if (args.size() == 3 && !is_verb(args[2])) return unknown_verb(args[2]);
     args.erase(args.begin() + 1);
     args.push_back("--help");

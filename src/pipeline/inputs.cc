@@ -1,8 +1,9 @@
 #include "skelpipe/pipeline/inputs.h"
 
 #include <algorithm>
-#include <charconv>
 #include <set>
+
+#include "skelpipe/stages/option_reader.h"
 
 namespace skelpipe {
 namespace {
@@ -94,9 +95,10 @@ std::vector<std::filesystem::path> shard(std::span<const std::filesystem::path> 
 Result<ShardSpec> parse_shard(std::string_view text) {
   ShardSpec s;
   std::size_t slash = text.find('/');
-  auto number = [](std::string_view t, int& v) {
-    auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-    return r.ec == std::errc() && r.ptr == t.data() + t.size();
+  auto number = [](std::string_view t, int& v) {  // read as every typed number is (option_reader.h)
+    auto r = read_number(t, true, {.doc = "", .min = 0});
+    if (r) v = static_cast<int>(*r);
+    return r.has_value();
   };
   if (slash == std::string_view::npos || !number(text.substr(0, slash), s.index) ||
       !number(text.substr(slash + 1), s.count) || s.count < 1 || s.index < 0 || s.index >= s.count)

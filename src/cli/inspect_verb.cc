@@ -31,11 +31,6 @@ double detected_rate(const Animation& a) {
   return std::round(1000.0 / *mid) / 1000.0;
 }
 
-// "1 channel", "2 channels".
-std::string count_of(std::size_t n, const char* what) {
-  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
-}
-
 // The animation's channels as the file has them (modeled and passed through), and its bytes:
 // every accessor its samplers use, counted once.
 json channel_list(const io::Asset& asset, const Animation& a, std::size_t& bytes) {
@@ -161,8 +156,8 @@ void print_text(const json& d) {
   std::printf("  accessors: %d float, %d normalized, %d integer, %d sparse\n", acc["float"].get<int>(),
               acc["normalized"].get<int>(), acc["integer"].get<int>(), acc["sparse"].get<int>());
   for (const json& skin : d["skins"]) {
-    std::printf("\nskin %zu \"%s\": %zu joints, depth %d, skeleton %s\n", skin["index"].get<std::size_t>(),
-                skin["name"].get<std::string>().c_str(), skin["joint_count"].get<std::size_t>(),
+    std::printf("\nskin %zu \"%s\": %s, depth %d, skeleton %s\n", skin["index"].get<std::size_t>(),
+                skin["name"].get<std::string>().c_str(), counted(skin["joint_count"].get<std::size_t>(), "joint").c_str(),
                 skin["max_depth"].get<int>(),
                 skin["skeleton"].is_null() ? "(none)" : std::to_string(skin["skeleton"].get<int>()).c_str());
     for (const json& j : skin["joints"])
@@ -173,15 +168,17 @@ void print_text(const json& d) {
     // Clips play from t = 0 (glTF timeline): the duration is the last key time.
     std::printf("\nanimation %zu \"%s\": %.4f s (keys from %.4f), %s", a["index"].get<std::size_t>(),
                 a["name"].get<std::string>().c_str(), a["duration"].get<double>(), a["start"].get<double>(),
-                count_of(a["channels"].get<std::size_t>(), "channel").c_str());
+                counted(a["channels"].get<std::size_t>(), "channel").c_str());
     if (a["passthrough_channels"].get<int>() > 0)
       std::printf(" + %d passed through", a["passthrough_channels"].get<int>());
     std::printf(", %zu bytes", a["bytes"].get<std::size_t>());
     if (a["key_rate_hz"].get<double>() > 0) std::printf(", key rate %.3f Hz", a["key_rate_hz"].get<double>());
     std::printf("\n");
-    for (auto& [path, keys] : a["keys_per_path"].items())
-      std::printf("  %-12s %5d channels %8d keys\n", path.c_str(), a["channels_per_path"][path].get<int>(),
-                  keys.get<int>());
+    for (auto& [path, keys] : a["keys_per_path"].items()) {
+      const int channels = a["channels_per_path"][path].get<int>();
+      std::printf("  %-12s %5d %-8s %8d %s\n", path.c_str(), channels, channels == 1 ? "channel" : "channels",
+                  keys.get<int>(), keys.get<int>() == 1 ? "key" : "keys");
+    }
     std::string interp;
     for (auto& [name, n] : a["interpolation"].items())
       interp += (interp.empty() ? "" : ", ") + name + " x" + std::to_string(n.get<int>());

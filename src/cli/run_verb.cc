@@ -1,4 +1,5 @@
 // skelpipe run / check / stages: pipelines from YAML files.
+#include <array>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -12,6 +13,7 @@
 #include <unistd.h>
 
 #include "cli/common.h"
+#include "cli/numbers.h"
 #include "cli/verbs.h"
 #include "skelpipe/io/atomic_file.h"
 #include "skelpipe/pipeline/runner.h"
@@ -188,7 +190,7 @@ struct RunArgs {
   int jobs = 0;
   std::string report;
   bool dry_run = false;
-  std::string shard;
+  ShardSpec shard;
   bool force = false, quiet = false, verbose = false;
 };
 
@@ -223,11 +225,20 @@ VerbRun add_run_verb(CLI::App& app) {
   cmd->add_option("--input", args->inputs, "replace the file's inputs (files, folders, globs; repeatable)");
   cmd->add_option("--output", args->output, "replace the output template ({stem} {name} {ext} {dir})");
   cmd->add_option("--set", args->sets, kSetHelp);
-  cmd->add_option("-j,--jobs", args->jobs, "files in parallel (default: the machine's cores)")->check(CLI::NonNegativeNumber);
+  add_number_option(*cmd, "-j,--jobs", args->jobs,
+                    {.doc = "files in parallel (0, the default: the machine's cores)", .min = 0, .max = kMaxJobs});
   cmd->add_option("--report", args->report, "write a JSON report of every file (status, stage times, figures)");
   cmd->add_flag("--dry-run", args->dry_run,
                 "check, list the files that would run and those up to date; write nothing (no report)");
-  cmd->add_option("--shard", args->shard, "run slice I of N (0 <= I < N) of the sorted inputs");
+  add_parsed_option(
+      *cmd, "--shard",
+      [args](const std::string& text) -> Status {
+        auto s = parse_shard(text);
+        if (!s) return s.error();
+        args->shard = *s;
+        return Status::ok();
+      },
+      "run slice I of N (0 <= I < N) of the sorted inputs", "I/N");
   cmd->add_flag("--force", args->force, "rerun files whose output is up to date");
   cmd->add_flag("-q,--quiet", args->quiet, "only errors and the summary line");
   cmd->add_flag("-v,--verbose", args->verbose, "a line per file with stage timings");
@@ -257,14 +268,7 @@ VerbRun add_run_verb(CLI::App& app) {
     options.version = SKELPIPE_VERSION;
     options.interrupted = &g_interrupted;
     options.report = args->report;  // checked by plan_run before the first file runs
-    if (!args->shard.empty()) {
-      auto s = parse_shard(args->shard);
-      if (!s) {
-        print_error(s.error());
-        return kExitUsageError;
-      }
-      options.shard = *s;
-    }
+    options.shard = args->shard;
     auto plan = plan_run(*pipeline, options);
     if (!plan) {
       print_error(plan.error());
@@ -305,10 +309,11 @@ VerbRun add_run_verb(CLI::App& app) {
     if (summary.not_started)
       not_started = ", " + std::to_string(summary.not_started) + " not started" +
                     (g_interrupted.load() ? " (interrupted)" : " (stopped after a failure)");
-    std::fprintf(stderr, "%zu file%s: %d ok, %d failed, %d skipped%s in %.2f s (%.1f files/s, %d jobs)\n",
-                 summary.files.size(), summary.files.size() == 1 ? "" : "s", summary.ok, summary.failed,
-                 summary.skipped, not_started.c_str(), summary.seconds,
-                 summary.seconds > 0 ? static_cast<double>(summary.ok) / summary.seconds : 0.0, summary.jobs);
+    std::fprintf(stderr, "%s: %d ok, %d failed, %d skipped%s in %.2f s (%.1f files/s, %s)\n",
+                 counted(summary.files.size(), "file").c_str(), summary.ok, summary.failed, summary.skipped,
+                 not_started.c_str(), summary.seconds,
+                 summary.seconds > 0 ? static_cast<double>(summary.ok) / summary.seconds : 0.0,
+                 counted(static_cast<std::size_t>(summary.jobs), "job").c_str());
     if (summary.failed) {
       std::fprintf(stderr, "failed:\n");
       for (const FileResult& r : summary.files)
@@ -331,7 +336,8 @@ VerbRun add_check_verb(CLI::App& app) {
     auto pipeline = load_checked(args->pipeline, args->sets);
     if (!pipeline) return kExitUsageError;
     if (pipeline->inputs.empty()) {  // they come from `run --input`
-      std::printf("%s: ok (%zu stages; inputs from --input)\n", args->pipeline.c_str(), pipeline->stages.size());
+      std::printf("%s: ok (%s; inputs from --input)\n", args->pipeline.c_str(),
+                  counted(pipeline->stages.size(), "stage").c_str());
       return kExitOk;
     }
     auto plan = plan_run(*pipeline, RunOptions{});
@@ -339,7 +345,8 @@ VerbRun add_check_verb(CLI::App& app) {
       print_error(plan.error());
       return kExitUsageError;
     }
-    std::printf("%s: ok (%zu stages, %zu inputs)\n", args->pipeline.c_str(), pipeline->stages.size(), plan->size());
+    std::printf("%s: ok (%s, %s)\n", args->pipeline.c_str(), counted(pipeline->stages.size(), "stage").c_str(),
+                counted(plan->size(), "input").c_str());
     return kExitOk;
   };
 }
@@ -368,14 +375,22 @@ VerbRun add_stages_verb(CLI::App& app) {
       std::printf("\n  (no options)\n");
       return kExitOk;
     }
-    std::printf("\n  %-16s %-16s %-12s %s\n", "option", "type", "default", "description");
+    // Columns as wide as their longest entry, so a long name, type or default never shifts the
+    // description of its row.
+    std::vector<std::array<std::string, 4>> rows{{"option", "type", "default", "description"}};
     for (const OptionDescription& d : reader.declared()) {
       std::string type(to_string(d.type));
       if (!d.unit.empty()) type += " (" + d.unit + ")";
-      std::string doc = d.doc + (d.range.empty() ? "" : " [" + d.range + "]");
-      std::printf("  %-16s %-16s %-12s %s\n", d.name.c_str(), type.c_str(),
-                  d.default_value.empty() ? "-" : d.default_value.c_str(), doc.c_str());
+      rows.push_back({d.name, type, d.default_value.empty() ? "-" : d.default_value,
+                      d.doc + (d.range.empty() ? "" : " [" + d.range + "]")});
     }
+    std::array<int, 3> width{};
+    for (const auto& row : rows)
+      for (std::size_t c = 0; c < width.size(); ++c) width[c] = std::max(width[c], static_cast<int>(row[c].size()));
+    std::printf("\n");
+    for (const auto& row : rows)
+      std::printf("  %-*s  %-*s  %-*s  %s\n", width[0], row[0].c_str(), width[1], row[1].c_str(), width[2],
+                  row[2].c_str(), row[3].c_str());
     return kExitOk;
   };
 }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli/common.h"
+#include "cli/numbers.h"
 #include "cli/verbs.h"
 #include "skelpipe/io/asset_files.h"
 #include "skelpipe/io/atomic_file.h"
@@ -17,11 +18,35 @@ struct Args {
   std::string file;
   std::string animation = "all";
   double fps = 0;
-  std::string times;
+  std::vector<double> times;  // --times
   bool keys = false;
   bool world_matrix = false;
   std::string out;
 };
+
+// Highest --fps: a sample every 10 us (float key times near 1 s are 6e-8 s apart).
+constexpr double kMaxSampleFps = 100000;
+// Most samples (times x nodes) one animation may ask for: each takes about 600 bytes of
+// arrays and JSON text while the output is built, so a run stays under about 600 MB (a
+// 60-joint rig for 4.6 minutes at 60 fps).
+constexpr double kMaxSamples = 1e6;
+
+// Refuses, before anything is allocated, a mode that would sample animation `index` more than
+// kMaxSamples times x nodes (--fps on a long clip; --keys or --times on a huge file). `end` is
+// the clip's duration, `keys` its key times (as sample_times() takes them).
+Status check_sample_count(const Animation& a, std::size_t index, double end, std::size_t keys,
+                          const Args& args, std::size_t nodes) {
+  // As sample_times(): floor(end * fps) + 1 grid times plus the end; 2k - 1 times for k keys.
+  const double times = args.keys ? 2.0 * static_cast<double>(keys)
+                       : args.fps > 0 ? std::floor(end * args.fps) + 2
+                                      : static_cast<double>(args.times.size());
+  const double samples = times * static_cast<double>(std::max<std::size_t>(nodes, 1));
+  if (samples <= kMaxSamples) return Status::ok();
+  const std::string flag = args.keys ? "--keys" : args.fps > 0 ? "--fps" : "--times";
+  return fail("sample: ", flag, ": animation ", index, " \"", a.name, "\" (last key ", end,
+              " s) would take ", times, " times x ", counted(nodes, "node"), " = ", samples,
+              " samples; the limit is ", kMaxSamples, " (lower --fps, or choose --animation)");
+}
 
 // The times to sample one animation at, per the chosen mode; `end` is the clip's duration.
 std::vector<double> sample_times(const io::Asset& asset, const Animation& a, double end,
@@ -103,9 +128,11 @@ VerbRun add_sample_verb(CLI::App& app) {
   cmd->add_option("FILE", args->file, "input .gltf or .glb")->required();
   cmd->add_option("--animation", args->animation, "animation index, name, or 'all'")
       ->capture_default_str();
-  auto* fps = cmd->add_option("--fps", args->fps, "sample i/N from 0 to the clip's last key, plus the exact end")
-                  ->check(CLI::PositiveNumber);
-  auto* times = cmd->add_option("--times", args->times, "comma-separated times in seconds (clamped to [0, end])");
+  auto* fps = add_number_option(*cmd, "--fps", args->fps,
+                                {.doc = "sample i/N from 0 to the clip's last key, plus the exact end",
+                                 .unit = "Hz", .min = 0, .max = kMaxSampleFps, .min_exclusive = true});
+  auto* times = add_numbers_option(*cmd, "--times", args->times,
+                                   {.doc = "comma-separated times, clamped to [0, end]", .unit = "s"});
   auto* keys = cmd->add_flag("--keys", args->keys,
                              "every key time of the animation (KHR_animation_pointer channels' "
                              "too) and the midpoints between");
@@ -132,24 +159,6 @@ VerbRun add_sample_verb(CLI::App& app) {
       print_error(fail("sample: choose one of --fps N, --times T1,T2,... or --keys"));
       return kExitUsageError;
     }
-    std::vector<double> list;
-    if (*times) {
-      std::stringstream ss(args->times);
-      std::string item;
-      while (std::getline(ss, item, ',')) {
-        double t = 0;
-        auto r = std::from_chars(item.data(), item.data() + item.size(), t);
-        if (r.ec != std::errc() || r.ptr != item.data() + item.size() || !std::isfinite(t)) {
-          print_error(fail("sample: --times: \"", item, "\" is not a number"));
-          return kExitUsageError;
-        }
-        list.push_back(t);
-      }
-      if (list.empty()) {
-        print_error(fail("sample: --times: no times given"));
-        return kExitUsageError;
-      }
-    }
     auto asset = load(args->file);
     if (!asset) return kExitDataError;
     if (!args->out.empty() && !may_write(args->out, "sample --out", io::asset_files(*asset))) return kExitUsageError;
@@ -173,8 +182,7 @@ VerbRun add_sample_verb(CLI::App& app) {
     const bool node_mode = scene.skins.empty();
     if (node_mode) {
       sampled = animated_nodes(scene, chosen);
-      std::cerr << "warning: " << args->file << ": no skins: sampling the " << sampled.size()
-                << (sampled.size() == 1 ? " node" : " nodes")
+      std::cerr << "warning: " << args->file << ": no skins: sampling the " << counted(sampled.size(), "node")
                 << " the animations target instead (\"nodes\" in the output)\n";
     }
 
@@ -206,7 +214,12 @@ VerbRun add_sample_verb(CLI::App& app) {
     for (std::size_t n = 0; n < chosen.size(); ++n) {
       const Animation& a = scene.animations[chosen[n]];
       const io::ClipTimes clip = io::clip_times(*asset, a);
-      std::vector<double> ts = sample_times(*asset, a, clip.duration(), *args, list);
+      const std::size_t keys = args->keys ? io::clip_key_times(*asset, a).size() : 0;
+      if (Status s = check_sample_count(a, chosen[n], clip.duration(), keys, *args, nodes); !s) {
+        print_error(s.error());
+        return kExitUsageError;
+      }
+      std::vector<double> ts = sample_times(*asset, a, clip.duration(), *args, args->times);
       // Sample every time once and keep what the output needs.
       std::vector<Vec3> wpos(ts.size() * nodes);
       std::vector<Quat> wrot(ts.size() * nodes), lrot(ts.size() * nodes);

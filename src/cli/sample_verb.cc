@@ -214,8 +214,8 @@ VerbRun add_sample_verb(CLI::App& app) {
     for (std::size_t n = 0; n < chosen.size(); ++n) {
       const Animation& a = scene.animations[chosen[n]];
       const io::ClipTimes clip = io::clip_times(*asset, a);
-      const std::size_t keys = args->keys ? io::clip_key_times(*asset, a).size() : 0;
-      if (Status s = check_sample_count(a, chosen[n], clip.duration(), keys, *args, nodes); !s) {
+      const std::size_t key_count = args->keys ? io::clip_key_times(*asset, a).size() : 0;
+      if (Status s = check_sample_count(a, chosen[n], clip.duration(), key_count, *args, nodes); !s) {
         print_error(s.error());
         return kExitUsageError;
       }

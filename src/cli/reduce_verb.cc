@@ -11,12 +11,15 @@ VerbRun add_reduce_verb(CLI::App& app) {
   return add_stage_verb(
       app, reduce_stage_info(),
       "Drop keyframes within a world-space tolerance (same options as the `reduce` stage)",
-      "The error is measured through the whole hierarchy at every key time and midpoint: each moved "
-      "node's position and three points --shell-m from it along its axes. After reducing, the stage "
-      "measures the real error and puts keys back until it is <= --tolerance-m; the figures printed are "
-      "that measurement.\n\n"
+      "The error is measured through the whole hierarchy over the whole clip (every key time, the "
+      "midpoints between them, 32 points across each CUBICSPLINE segment, and just before each STEP "
+      "jump): each moved node's position and three points --shell-m from it along its axes. After "
+      "reducing, the stage measures the real error and puts keys back until it is <= --tolerance-m "
+      "(or --tolerance-of-height times the rig's height, its +Y extent at rest); the figures printed "
+      "are that measurement.\n\n"
       "Examples:\n  skelpipe reduce walk.glb walk_small.glb --tolerance-m 1e-4\n"
-      "  skelpipe reduce mocap.glb mocap_small.glb --tolerance-m 5e-4 --drop-rest --max-gap-s 1",
+      "  skelpipe reduce mocap.glb mocap_small.glb --tolerance-m 5e-4 --drop-rest --max-gap-s 1\n"
+      "  skelpipe reduce fox_cm.glb fox_small.glb --tolerance-of-height 1e-4",
       [](const Scene& scene, const StageReport& report, std::ostream& out) {
         const double height = find_figure(report, "skeleton_height_m").value_or(1.0);
         for (std::size_t i = 0; i < scene.animations.size(); ++i) {
@@ -30,7 +33,7 @@ VerbRun add_reduce_verb(CLI::App& app) {
           const double worst_t = find_figure(report, at + "worst_time_s").value_or(0);
           char line[512];
           std::snprintf(line, sizeof line,
-                        "animations[%zu] \"%s\": %.0f -> %.0f keys (%.1f%%), max error %.3g m "
+                        "animations[%zu] \"%s\": %.0f -> %.0f keys (%.1f%%), max error %.4g m "
                         "(%.3g of height %.3g m), mean %.3g m",
                         i, scene.animations[i].name.c_str(), *before, *after,
                         *before > 0 ? 100.0 * *after / *before : 100.0, max_m, max_m / height, height,

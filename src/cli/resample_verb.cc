@@ -1,4 +1,5 @@
 // skelpipe resample IN OUT --fps 30: the `resample` stage on one file.
+#include <cstdio>
 #include <ostream>
 
 #include "cli/stage_verb.h"
@@ -12,7 +13,10 @@ VerbRun add_resample_verb(CLI::App& app) {
       "Resample animations onto a uniform time grid (same options as the `resample` stage)",
       "Values at the new times are the input's exact samples (STEP, LINEAR with slerp, CUBICSPLINE); "
       "the output is LINEAR, rotations share a hemisphere key to key, and the clip's last key time "
-      "is always kept. Everything that is not animation is written as it was read.\n\n"
+      "is always kept, so the duration (the last key time) never changes; the output starts at --start "
+      "(0, where players start a clip). --measure-error reports the world-space error against the "
+      "input over the whole clip, measured as `reduce` does. Everything that is not animation is "
+      "written as it was read.\n\n"
       "Examples:\n  skelpipe resample walk.glb walk_30fps.glb --fps 30\n"
       "  skelpipe resample walk.glb walk_keys.glb --times 0,0.5,1 --animations walk --interpolation keep",
       [](const Scene& scene, const StageReport& report, std::ostream& out) {
@@ -23,7 +27,15 @@ VerbRun add_resample_verb(CLI::App& app) {
           auto times = find_figure(report, at + "times");
           if (!before || !after) continue;
           out << "animations[" << i << "] \"" << scene.animations[i].name << "\": " << *before
-              << " -> " << *after << " keys (" << (times ? *times : 0) << " times)\n";
+              << " -> " << *after << " keys (" << (times ? *times : 0) << " times)";
+          if (auto max_m = find_figure(report, at + "max_error_m")) {
+            char line[160];
+            std::snprintf(line, sizeof line, ", max error %.4g m at t=%.4g s", *max_m,
+                          find_figure(report, at + "worst_time_s").value_or(0));
+            out << line;
+            if (auto w = find_figure(report, at + "max_weight_error")) out << ", weights " << *w;
+          }
+          out << "\n";
         }
       });
 }

@@ -86,7 +86,12 @@ double skeleton_height(const Scene& scene) {
       hi = glm::max(hi, p);
       any = true;
     }
-  double h = any ? glm::length(hi - lo) : 0.0;
+  if (!any) return 1.0;
+  // glTF is +Y up: the height is the Y extent. A rig lying flat (or exported Z-up) has next to
+  // none; its size is then the box's diagonal, not a sliver of it.
+  const double height = hi.y - lo.y;
+  const double diagonal = glm::length(hi - lo);
+  const double h = height >= kFlatRigFraction * diagonal ? height : diagonal;
   return h > 0 ? h : 1.0;
 }
 

@@ -31,6 +31,10 @@ constexpr std::size_t kGeometrySamples = 64;
 // Measured errors are compared against tolerance_m * (1 - kMargin): an independent
 // implementation of the same forward kinematics rounds differently in the last bits.
 constexpr double kMargin = 1e-6;
+// A flattened CUBICSPLINE track's points are dense enough that the chord between neighbours
+// is within this fraction of the track's tolerance (by the bound of cubic_bend()).
+constexpr double kFlattenShare = 0.25;
+constexpr std::size_t kMaxFlattenPoints = 1024;  // per segment
 // A track that deviates from constant by less than this fraction of its budget takes none of
 // the budget of its node (a translation channel that only repeats the rest offset).
 constexpr double kNegligibleShare = 1e-3;
@@ -61,6 +65,7 @@ struct Track {
   // (in-tangent, value, out-tangent), `midpoints` the curve halfway between neighbouring keys,
   // which a piece must fit too (a cubic can bulge between keys that agree).
   bool cubic = false;
+  bool flatten = false;               // a CUBICSPLINE sampler written as LINEAR points of its curve
   std::span<const double> cubic_keys;
   std::vector<double> midpoints;
   mutable std::vector<double> scratch;  // comps doubles: a piece's value
@@ -275,6 +280,103 @@ std::pair<double, double> split_piece(Track& t, std::size_t i) {
   return {t.times[a], t.times[b]};
 }
 
+// Bound on |second derivative| (per s^2, in the track's unit) of CUBICSPLINE segment k of `s`
+// (tangents m0 = out-tangent of k, m1 = in-tangent of k + 1). The Hermite basis' second
+// derivatives are linear in u, so each component's is largest at u = 0 or 1 (Appendix C).
+// Rotations: the angle is about twice the quaternion's change, and normalising the curve adds
+// the centripetal term |q'|^2; the bound is a guide for the density, the measurement decides.
+double cubic_bend(const Sampler& s, bool rotation, Path path, std::size_t k) {
+  const std::size_t c = static_cast<std::size_t>(s.components);
+  const double* k0 = s.values.data() + k * 3 * c;
+  const double* k1 = k0 + 3 * c;
+  const double h = s.times[k + 1] - s.times[k];
+  double a0 = 0, a1 = 0, speed = 0, len0 = 0, len1 = 0;
+  for (std::size_t i = 0; i < c; ++i) {
+    const double p0 = k0[c + i], m0 = k0[2 * c + i], p1 = k1[c + i], m1 = k1[i];
+    const double d0 = (-6 * p0 - 4 * h * m0 + 6 * p1 - 2 * h * m1) / (h * h);
+    const double d1 = (6 * p0 + 2 * h * m0 - 6 * p1 + 4 * h * m1) / (h * h);
+    // |d/du h00| <= 1.5, |d/du h10|, |d/du h11| <= 1 on [0, 1].
+    const double v = 1.5 * std::abs(p1 - p0) / h + std::abs(m0) + std::abs(m1);
+    if (path == Path::weights) {
+      a0 = std::max(a0, std::abs(d0));
+      a1 = std::max(a1, std::abs(d1));
+    } else {
+      a0 += d0 * d0;
+      a1 += d1 * d1;
+      speed += v * v;
+      len0 += p0 * p0;
+      len1 += p1 * p1;
+    }
+  }
+  if (path == Path::weights) return std::max(a0, a1);
+  const double bend = std::sqrt(std::max(a0, a1));
+  if (!rotation) return bend;
+  const double shortest = std::max(0.25, std::sqrt(std::min(len0, len1)));
+  return 2 * (bend + 2 * speed) / shortest;
+}
+
+// A flattened CUBICSPLINE track's candidates: per segment of length h, n points of the curve
+// (n = ceil(h sqrt(bend / (8 tol))), the chord error bound, at most kMaxFlattenPoints), at times
+// rounded to float32 as they will be stored, values rounded likewise, neighbouring rotations in
+// one hemisphere.
+void flatten_cubic(Track& t, const Sampler& s, double tol) {
+  t.own_times.clear();
+  std::vector<double> a(t.comps), b(t.comps), mid(t.comps), chord(t.comps);
+  // The largest distance of the chords between n points of segment k from the curve halfway
+  // between them (where a chord of a cubic is farthest from it, to first order).
+  auto chord_error = [&](std::size_t k, std::size_t n) {
+    const double h = s.times[k + 1] - s.times[k];
+    double worst = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double u0 = static_cast<double>(j) / static_cast<double>(n);
+      const double u1 = static_cast<double>(j + 1) / static_cast<double>(n);
+      cubic_segment(s.values.data() + k * 3 * t.comps, s.values.data() + (k + 1) * 3 * t.comps,
+                    t.comps, h, u0, t.rotation, a);
+      cubic_segment(s.values.data() + k * 3 * t.comps, s.values.data() + (k + 1) * 3 * t.comps,
+                    t.comps, h, u1, t.rotation, b);
+      cubic_segment(s.values.data() + k * 3 * t.comps, s.values.data() + (k + 1) * 3 * t.comps,
+                    t.comps, h, 0.5 * (u0 + u1), t.rotation, mid);
+      if (t.rotation) {
+        const Quat q = slerp(quat_at(a.data()), quat_at(b.data()), 0.5);
+        chord = {q.x, q.y, q.z, q.w};
+      } else {
+        for (std::size_t c = 0; c < t.comps; ++c) chord[c] = 0.5 * (a[c] + b[c]);
+      }
+      worst = std::max(worst, distance(t, chord.data(), mid.data()));
+    }
+    return worst;
+  };
+  for (std::size_t k = 0; k + 1 < s.key_count(); ++k) {
+    const double h = s.times[k + 1] - s.times[k];
+    const double bend = cubic_bend(s, t.rotation, t.path, k);
+    const double want = tol > 0 ? std::ceil(h * std::sqrt(bend / (8 * tol))) : 1.0;
+    auto n = static_cast<std::size_t>(std::clamp(std::isfinite(want) ? want : 1.0, 1.0,
+                                                 static_cast<double>(kMaxFlattenPoints)));
+    // The bound is a guide (a rotation's curve can pass near a zero quaternion, where it turns
+    // fast): check it, and double the points where it falls short.
+    while (n < kMaxFlattenPoints && chord_error(k, n) > tol) n = std::min(2 * n, kMaxFlattenPoints);
+    for (std::size_t j = 0; j < n; ++j) {
+      const double time = as_float(s.times[k] + h * static_cast<double>(j) / static_cast<double>(n));
+      if (t.own_times.empty() || time > t.own_times.back()) t.own_times.push_back(time);
+    }
+  }
+  if (s.times.back() > t.own_times.back()) t.own_times.push_back(s.times.back());
+  t.own_values.resize(t.own_times.size() * t.comps);
+  std::size_t hint = 0;
+  for (std::size_t i = 0; i < t.own_times.size(); ++i) {
+    double* v = t.own_values.data() + i * t.comps;
+    evaluate(s, t.rotation, t.own_times[i], std::span<double>(v, t.comps), &hint);
+    if (t.rotation && i > 0) {
+      const double* p = v - t.comps;
+      if (p[0] * v[0] + p[1] * v[1] + p[2] * v[2] + p[3] * v[3] < 0)
+        for (std::size_t j = 0; j < 4; ++j) v[j] = -v[j];
+    }
+    for (std::size_t j = 0; j < t.comps; ++j) v[j] = as_float(v[j]);
+  }
+  t.times = t.own_times;
+  t.values = t.own_values;
+}
+
 // Geometry behind the per-track tolerances, from the original clip at a few times.
 struct Geometry {
   std::vector<double> reach;         // farthest measured point the node moves (m), per node
@@ -366,20 +468,24 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
                                  const ReduceOptions& options) {
   ReduceResult result;
   result.keys_before = count_keys(clip);
+  const double tol = options.tolerance_of_height > 0
+                         ? options.tolerance_of_height * skeleton_height(scene)
+                         : options.tolerance_m;
+  result.tolerance_m = tol;
+
   // The output is built track by track (copying the clip first would copy every key once more).
   Animation& red = result.animation;
   red.name = clip.name;
   red.channels = clip.channels;
   red.source_index = clip.source_index;
   red.samplers.resize(clip.samplers.size());
-  const std::vector<double> eval = keys_and_midpoints(clip);
-  result.evaluation_times = eval.size();
-  if (clip.channels.empty() || eval.empty()) {
+  // Step 1 takes its geometry at the keys and midpoints; step 2 measures at error_times().
+  const std::vector<double> geo_times = keys_and_midpoints(clip);
+  if (clip.channels.empty() || geo_times.empty()) {
     red = clip;
     result.keys_after = result.keys_before;
     return result;
   }
-  const double tol = options.tolerance_m;
   const double tol_measured = tol * (1 - kMargin);
   const std::vector<NodeId> moved = moved_nodes(scene, clip);
 
@@ -412,23 +518,9 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
           evaluate(s, t.rotation, 0.5 * (s.times[i] + s.times[i + 1]),
                    std::span<double>(t.midpoints).subspan(i * t.comps, t.comps), &hint);
       } else if (s.interpolation == Interpolation::cubic_spline && s.key_count() > 1) {
-        // Flattened: the curve's values at the evaluation times inside its range. With every
-        // candidate kept the result equals the curve wherever the error is measured.
-        auto lo = std::lower_bound(eval.begin(), eval.end(), s.times.front());
-        auto hi = std::upper_bound(eval.begin(), eval.end(), s.times.back());
-        t.own_times.assign(lo, hi);
-        t.own_values.resize(t.own_times.size() * t.comps);
-        std::size_t hint = 0;
-        for (std::size_t i = 0; i < t.own_times.size(); ++i) {
-          double* v = t.own_values.data() + i * t.comps;
-          evaluate(s, t.rotation, t.own_times[i], std::span<double>(v, t.comps), &hint);
-          if (t.rotation && i > 0) {
-            const double* p = v - t.comps;
-            if (p[0] * v[0] + p[1] * v[1] + p[2] * v[2] + p[3] * v[3] < 0)
-              for (std::size_t j = 0; j < 4; ++j) v[j] = -v[j];
-          }
-          for (std::size_t j = 0; j < t.comps; ++j) v[j] = as_float(v[j]);
-        }
+        // Flattened: candidates are points of the curve, as dense as its bend needs for the
+        // track's tolerance (flatten_cubic(), once the tolerances are known).
+        t.flatten = true;
       } else if (s.interpolation == Interpolation::cubic_spline) {
         // One CUBICSPLINE key: its value (not its tangents), normalised for a rotation.
         t.own_times = s.times;
@@ -439,15 +531,16 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
         }
       }
       // LINEAR and STEP candidates are the input's own keys, viewed, not copied.
-      t.times = t.own_times.empty() ? std::span<const double>(s.times) : std::span<const double>(t.own_times);
-      t.values = t.own_values.empty() ? std::span<const double>(s.values) : std::span<const double>(t.own_values);
+      if (!t.flatten) t.times = t.own_times.empty() ? std::span<const double>(s.times) : std::span<const double>(t.own_times);
+      if (!t.flatten)
+        t.values = t.own_values.empty() ? std::span<const double>(s.values) : std::span<const double>(t.own_values);
       tracks.push_back(std::move(t));
     }
     tracks[static_cast<std::size_t>(track_of_sampler[k])].nodes.push_back(c.node);
   }
 
   // Step 1: per-track tolerances from the hierarchy, then each track on its own.
-  const Geometry geo = measure_geometry(scene, clip, moved, eval, options.shell_m);
+  const Geometry geo = measure_geometry(scene, clip, moved, geo_times, options.shell_m);
   const std::size_t node_count = scene.nodes.size();
   std::vector<int> animated(node_count, 0);  // TRS tracks per node
   for (const Track& t : tracks)
@@ -476,6 +569,25 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
   for (std::size_t i = 0; i < node_count; ++i)
     node_budget[i] = kBudgetScale * tol /
                      std::pow(static_cast<double>(std::max(1, longest[i])), kChainExponent);
+  // Flattened CUBICSPLINE tracks: points of the curve, for a tolerance that takes the node's
+  // whole share split between all its tracks (at most what decimate() gets below).
+  std::vector<double> flat_times;
+  for (Track& t : tracks) {
+    if (!t.flatten) continue;
+    double tol_flat = t.path == Path::weights ? options.weights_tolerance
+                                              : std::numeric_limits<double>::infinity();
+    if (t.path != Path::weights)
+      for (NodeId n : t.nodes) {
+        const auto i = static_cast<std::size_t>(n.value);
+        tol_flat = std::min(tol_flat, local_tolerance(t, i, geo, node_budget[i] / std::max(1, animated[i])));
+      }
+    flatten_cubic(t, clip.samplers[t.sampler], kFlattenShare * tol_flat);
+    flat_times.insert(flat_times.end(), t.own_times.begin(), t.own_times.end());
+  }
+  std::sort(flat_times.begin(), flat_times.end());
+  flat_times.erase(std::unique(flat_times.begin(), flat_times.end()), flat_times.end());
+  std::vector<double> eval = error_times(clip, flat_times);
+  result.evaluation_times = eval.size();
   std::vector<int> busy(node_count, 0);  // tracks per node that need a share
   std::vector<double> const_dev(tracks.size(), 0.0);
   for (std::size_t ti = 0; ti < tracks.size(); ++ti) {
@@ -557,6 +669,7 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
   std::vector<double> err(eval.size(), 0.0), sum(eval.size(), 0.0);
   std::vector<NodeId> worst(eval.size());
   std::vector<char> dirty(eval.size(), 1);
+  Peak peak;  // the largest error found between evaluation times
   auto mark_dirty = [&](std::pair<double, double> range) {
     auto lo = std::upper_bound(eval.begin(), eval.end(), range.first);
     auto hi = std::lower_bound(eval.begin(), eval.end(), range.second);
@@ -610,23 +723,56 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
       }
       return choice;
     };
+    auto settle = [&] {
+      for (bool again = true; again;) {
+        again = false;
+        ++result.passes;
+        for (std::size_t e = 0; e < eval.size(); ++e) {
+          if (!dirty[e]) continue;
+          dirty[e] = 0;
+          const WorldErrorMeter::Sample s = meter.at(eval[e]);
+          err[e] = s.max_m;
+          sum[e] = s.sum_m;
+          worst[e] = s.worst;
+          if (s.max_m <= tol_measured) continue;
+          auto fix = choose(s.worst, eval[e]);
+          if (!fix) continue;  // nothing left to put back: reported below
+          mark_dirty(restore(fix->first, fix->second));
+          dirty[e] = 1;
+          again = true;
+        }
+      }
+    };
+    settle();
+    // Between evaluation times: each local maximum near the largest is searched (find_peak()). A
+    // peak over the tolerance becomes an evaluation time and gets a key put back; the peaks of
+    // the final round count in the figures.
     for (bool again = true; again;) {
       again = false;
-      ++result.passes;
-      for (std::size_t e = 0; e < eval.size(); ++e) {
-        if (!dirty[e]) continue;
-        dirty[e] = 0;
-        const WorldErrorMeter::Sample s = meter.at(eval[e]);
-        err[e] = s.max_m;
-        sum[e] = s.sum_m;
-        worst[e] = s.worst;
-        if (s.max_m <= tol_measured) continue;
-        auto fix = choose(s.worst, eval[e]);
-        if (!fix) continue;  // nothing left to put back: reported below
-        mark_dirty(restore(fix->first, fix->second));
-        dirty[e] = 1;
-        again = true;
+      peak = Peak{};
+      const double sampled = *std::max_element(err.begin(), err.end());
+      for (std::size_t e = 1; e + 1 < eval.size() && !again; ++e) {
+        if (!(err[e] > 0 && err[e] >= kPeakFraction * sampled && err[e] >= err[e - 1] &&
+              err[e] >= err[e + 1]))
+          continue;
+        const Peak p = find_peak(meter, eval[e - 1], eval[e + 1]);
+        if (p.sample.max_m > tol_measured && p.time != eval[e]) {
+          if (auto fix = choose(p.sample.worst, p.time)) {
+            const std::size_t at = e + (p.time > eval[e] ? 1 : 0);
+            const auto pos = static_cast<std::ptrdiff_t>(at);
+            eval.insert(eval.begin() + pos, p.time);
+            err.insert(err.begin() + pos, p.sample.max_m);
+            sum.insert(sum.begin() + pos, p.sample.sum_m);
+            worst.insert(worst.begin() + pos, p.sample.worst);
+            dirty.insert(dirty.begin() + pos, 1);
+            mark_dirty(restore(fix->first, fix->second));
+            again = true;
+            break;
+          }
+        }
+        if (p.sample.worst.valid() && p.sample.max_m > peak.sample.max_m) peak = p;
       }
+      if (again) settle();
     }
   }
   // Morph weights: no world position; each track against weights_tolerance at every time.
@@ -654,13 +800,8 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
       }
       ++e;
     }
-    for (double time : eval) {  // the figure, over the final track
-      evaluate(original, false, time, a);
-      evaluate(red.samplers[t.sampler], false, time, b);
-      for (std::size_t c = 0; c < t.comps; ++c)
-        result.max_weight_error = std::max(result.max_weight_error, std::abs(a[c] - b[c]));
-    }
   }
+  result.max_weight_error = max_weight_error(clip, red, eval);  // the figure, over the final clip
 
   // Figures over the final clip.
   double total = 0;
@@ -671,6 +812,11 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
       result.worst_node = worst[e];
       result.worst_time_s = eval[e];
     }
+  }
+  if (peak.sample.max_m > result.max_error_m) {
+    result.max_error_m = peak.sample.max_m;
+    result.worst_node = peak.sample.worst;
+    result.worst_time_s = peak.time;
   }
   const std::size_t samples = eval.size() * moved.size();
   result.mean_error_m = samples ? total / static_cast<double>(samples) : 0.0;
@@ -736,6 +882,7 @@ class ReduceStage final : public Stage {
       }
       figure(at + "keys_before", static_cast<double>(r->keys_before.total()));
       figure(at + "keys_after", static_cast<double>(r->keys_after.total()));
+      figure(at + "tolerance_m", r->tolerance_m, "m");
       figure(at + "max_error_m", r->max_error_m, "m");
       figure(at + "mean_error_m", r->mean_error_m, "m");
       figure(at + "max_error_of_height", r->max_error_m / height);
@@ -785,6 +932,10 @@ StageInfo reduce_stage_info() {
             in.read("tolerance_m", o.tolerance_m,
                     {.doc = "largest world-space error of any joint or shell point",
                      .unit = "m", .min = 0, .min_exclusive = true});
+            in.read("tolerance_of_height", o.tolerance_of_height,
+                    {.doc = "the tolerance as a fraction of the rig's height (+Y extent of the "
+                            "joints at rest), instead of tolerance_m (rigs not in metres)",
+                     .min = 0, .min_exclusive = true});
             in.read("shell_m", o.shell_m,
                     {.doc = "distance of the virtual points along each joint's local axes "
                             "(catches rotation error on end joints)",
@@ -805,6 +956,9 @@ StageInfo reduce_stage_info() {
             in.read("animations", animations,
                     {.doc = "animations to reduce, by name or index (default: all)"});
             if (Status s = in.finish(); !s) return s.error();
+            if (in.given("tolerance_m") && in.given("tolerance_of_height"))
+              return in.error("tolerance_of_height",
+                              "give either tolerance_m or tolerance_of_height, not both");
             return std::unique_ptr<Stage>(std::make_unique<ReduceStage>(o, animations));
           }};
 }

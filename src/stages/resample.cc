@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 
+#include "skelpipe/sample/error_metric.h"
 #include "skelpipe/sample/sampler.h"
 
 namespace skelpipe {
@@ -79,6 +80,8 @@ std::vector<bool> joint_nodes(const Scene& scene) {
 }  // namespace
 
 Result<std::vector<double>> resample_times(const Animation& clip, const ResampleOptions& o) {
+  if (!std::isfinite(o.start_s)) return fail("start: must be a finite time, got ", o.start_s, " s");
+  if (std::isnan(o.end_s)) return fail("end: must be a time, got ", o.end_s);
   const double clip_end = clip.end_time();
   const double end = std::min(o.end_s, clip_end);
   // glTF key times are >= 0; a file with earlier keys (invalid, but readable) starts there.
@@ -91,8 +94,15 @@ Result<std::vector<double>> resample_times(const Animation& clip, const Resample
     // i / fps from `start`, computed from i (no accumulated rounding), then the exact end. A grid
     // time within a thousandth of a frame of the end is the end: float key times rarely land
     // exactly on i / fps, and a near-duplicate key would only cost space.
+    if (!std::isfinite(o.fps)) return fail("fps: must be a finite rate, got ", o.fps);
     const double span = end - start;
-    const auto frames = static_cast<std::size_t>(std::floor(span * o.fps));
+    // Bounded before anything is allocated: a rate far beyond any use on a long clip would ask
+    // for more memory than the machine has.
+    const double count = std::floor(span * o.fps) + 2;
+    if (!(count <= kMaxResampleTimes))
+      return fail("fps: ", o.fps, " Hz over ", span, " s would make ", count,
+                  " key times per channel; at most ", kMaxResampleTimes, " are allowed");
+    const auto frames = static_cast<std::size_t>(count - 2);
     times.reserve(frames + 2);
     for (std::size_t i = 0; i <= frames; ++i) times.push_back(start + static_cast<double>(i) / o.fps);
     const double on_grid = 1e-3 / o.fps;
@@ -120,6 +130,7 @@ namespace {
 Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
                                 const ResampleOptions& options, Animation* consume) {
   SKELPIPE_ASSERT(!consume || consume == &clip, "only the clip itself can be consumed");
+  if (options.measure_error) consume = nullptr;  // the measurement needs the input
   auto times = resample_times(clip, options);
   if (!times) return times.error();
   ResampleResult result;
@@ -143,6 +154,14 @@ Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
   }
 
   const std::size_t count = times->size();
+  double values = 0;
+  for (std::size_t k = 0; k < clip.samplers.size(); ++k)
+    if (wanted[k] && clip.samplers[k].key_count() > 1)
+      values += static_cast<double>(count) * clip.samplers[k].components;
+  if (values > kMaxResampleValues)
+    return fail(options.times.empty() ? "fps: " : "times: ", count, " key times x the clip's ",
+                "channels would make ", values, " values; at most ", kMaxResampleValues,
+                " are allowed");
   const double first = times->front(), last = times->back();
   const KeyTimes grid(std::move(*times));  // one array for every resampled sampler
   for (std::size_t k = 0; k < clip.samplers.size(); ++k) {
@@ -186,6 +205,12 @@ Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
     if (consume) consume->samplers[k] = Sampler{};
   }
   result.keys_after = count_keys(out);
+  if (options.measure_error) {
+    const std::vector<double>& grid_times = grid;
+    const std::vector<double> at = error_times(clip, grid_times);
+    result.error = measure_clip_error(scene, clip, out, at, options.shell_m);
+    result.max_weight_error = max_weight_error(clip, out, at);
+  }
   return result;
 }
 
@@ -225,6 +250,14 @@ class ResampleStage final : public Stage {
       ctx.report.figures.push_back({at + "keys_before", static_cast<double>(r->keys_before.total()), ""});
       ctx.report.figures.push_back({at + "keys_after", static_cast<double>(r->keys_after.total()), ""});
       ctx.report.figures.push_back({at + "times", static_cast<double>(r->times), ""});
+      if (r->error) {
+        ctx.report.figures.push_back({at + "max_error_m", r->error->max_m, "m"});
+        ctx.report.figures.push_back({at + "mean_error_m", r->error->mean_m, "m"});
+        ctx.report.figures.push_back({at + "worst_node", static_cast<double>(r->error->worst_node.value), ""});
+        ctx.report.figures.push_back({at + "worst_time_s", r->error->worst_time_s, "s"});
+        if (r->keys_before[Path::weights] > 0)
+          ctx.report.figures.push_back({at + "max_weight_error", r->max_weight_error, ""});
+      }
       a = std::move(r->animation);
       ++resampled;
     }
@@ -272,6 +305,12 @@ StageInfo resample_stage_info() {
             in.read("skins_only", o.skins_only,
                     {.doc = "leave channels on nodes that are no skin's joint (props, morph "
                             "weights) as they are"});
+            in.read("measure_error", o.measure_error,
+                    {.doc = "measure the output's world-space error against the input over the "
+                            "whole clip (as reduce does) and report it"});
+            in.read("shell_m", o.shell_m,
+                    {.doc = "with measure_error: distance of the virtual points along each "
+                            "joint's local axes", .unit = "m", .min = 0});
             if (Status s = in.finish(); !s) return s.error();
             if (in.given("fps") && in.given("times"))
               return in.error("times", "give either fps or times, not both");

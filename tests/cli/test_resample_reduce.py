@@ -11,6 +11,10 @@ For every corpus asset:
   reduce --tolerance-m 1e-4: the world-space error against the input, measured here at every
       key time and midpoint of the input (every node's position and three points 3 cm along its
       axes), is <= 1e-4 m; morph weights within 1e-4; no track gains keys (LINEAR input);
+  figures (issue 10, item 2): the max error `reduce` prints, and the one `resample
+      --measure-error` prints at 30 fps, equal an independent dense measurement of the whole clip
+      (>= 1 kHz and >= 16 points per segment, just before every STEP key too) within 1% or 1e-9 m,
+      and reduce's is <= the tolerance there (CUBICSPLINE and STEP included);
   every output: no Khronos validator error/warning code the input did not have
       (tests/tools/validate.mjs), and mesh, skin and image data decode identically.
 Plus: each option broken alone is a usage error (exit 2); `keep` leaves STEP channels STEP;
@@ -50,6 +54,15 @@ TOOLS = os.path.abspath(os.environ.get("SKELPIPE_TOOLS_DIR")
                         or os.path.join(SOURCE_DIR, "tests", "tools"))
 INVALID_ASSETS = {"UnassignedSkeleton"}  # broken on purpose: may be rejected (exit 1)
 RATES = ((30, "glb"), (7, "gltf"))
+MEASURED_RATE = 30  # resampled with --measure-error: its figures are checked (issue 10, item 2)
+# The dense independent measurement: per segment between neighbouring key times (of input and
+# output), at least DENSE_PER_SEGMENT points and at least DENSE_HZ per second, plus a point just
+# before each key when the input has STEP samplers.
+DENSE_PER_SEGMENT = 16
+DENSE_HZ = 1000
+DENSE_CHUNK = 2048  # times per reference pose call (memory: times x nodes x 4 x 4 doubles)
+FIGURE_REL = 0.01   # figures equal the dense measurement within 1% ...
+FIGURE_ABS = 1e-9   # ... or 1e-9 m
 TOLERANCE_M = 1e-4
 WEIGHTS_TOLERANCE = 1e-4
 SHELL_M = 0.03
@@ -123,7 +136,8 @@ class AssetRuns:
             d = os.path.join(work, f"fps{fps}")
             os.makedirs(d, exist_ok=True)
             out = os.path.join(d, f"{stem}.{fmt}")
-            self.resampled[fps] = (run([BIN, "resample", path, out, "--fps", str(fps)]), out)
+            extra = ["--measure-error"] if fps == MEASURED_RATE else []
+            self.resampled[fps] = (run([BIN, "resample", path, out, "--fps", str(fps)] + extra), out)
         out = os.path.join(work, f"{stem}_reduced.glb")
         self.reduced = (run([BIN, "reduce", path, out, "--tolerance-m", repr(TOLERANCE_M)]), out)
         # With CUBICSPLINE samplers, also reduced with --keep-cubic (they stay CUBICSPLINE).
@@ -244,6 +258,57 @@ def shell_error(pa, pb):
             return w[:, :3, 3] + np.where(n > 0, axis * (SHELL_M / np.where(n > 0, n, 1)), 0.0)
         err = np.maximum(err, np.linalg.norm(point(wa) - point(wb), axis=-1))
     return err
+
+
+def dense_times(gin, gout, ai):
+    """The independent dense measurement's times for animation ai of input and output."""
+    keys = np.unique(np.concatenate([gin.key_times(ai, "plain"), gout.key_times(ai, "plain")]))
+    if keys.shape[0] < 2:
+        return keys
+    step = any(s.get("interpolation") == "STEP" for s in gin.json["animations"][ai]["samplers"])
+    parts = [keys]
+    for a, b in zip(keys[:-1], keys[1:]):
+        n = max(DENSE_PER_SEGMENT, int(np.ceil((b - a) * DENSE_HZ)))
+        parts.append(a + (b - a) * np.arange(1, n) / n)
+        if step:
+            parts.append(np.array([b - 1e-6 * (b - a)]))
+    return np.unique(np.concatenate(parts))
+
+
+def dense_error(gin, gout, ai):
+    """(max world error over every node and dense time, its time) of output against input."""
+    times = dense_times(gin, gout, ai)
+    worst, at = 0.0, None
+    for i in range(0, times.shape[0], DENSE_CHUNK):
+        t = times[i:i + DENSE_CHUNK]
+        pin, pout = world(gin, ai, t), world(gout, ai, t)
+        for n in pin:
+            e = shell_error(pin[n], pout[n])
+            if e.max() > worst:
+                worst, at = float(e.max()), float(t[int(e.argmax())])
+    return worst, at, times
+
+
+def printed_errors(stdout):
+    """{animation index: max error} from a reduce or resample summary."""
+    return {int(m.group(1)): float(m.group(2))
+            for m in re.finditer(r"^animations\[(\d+)\] .*?max error ([0-9.e+-]+) m", stdout, re.M)}
+
+
+def figure_errors(gin, gout, printed, label):
+    """The printed figure of each animation against the dense measurement."""
+    errs = []
+    for ai in range(len(gin.animations)):
+        if not node_channels(gin, ai):
+            continue
+        truth, at, _ = dense_error(gin, gout, ai)
+        if ai not in printed:
+            errs.append(f"{label}: animation {ai}: no max error printed")
+            continue
+        if abs(printed[ai] - truth) > max(FIGURE_ABS, FIGURE_REL * truth):
+            errs.append(f"{label}: animation {ai}: printed max error {printed[ai]:.6g} m, the dense "
+                        f"measurement {truth:.6g} m (at t={at!r})")
+    return errs
 
 
 def compare_data(gin, gout):
@@ -373,6 +438,8 @@ class PerAsset(unittest.TestCase):
                         if d > WEIGHT_ABS:
                             errs.append(f"fps {fps}: animation {ai} node {n}: weights off by {d:.3g}")
             errs += [f"fps {fps}: {e}" for e in compare_data(gin, gout)]
+            if fps == MEASURED_RATE:
+                errs += figure_errors(gin, gout, printed_errors(r.stdout), f"fps {fps}")
         if errs:
             self.fail(f"\n{asset}:\n  " + "\n  ".join(errs[:20]))
 
@@ -383,6 +450,8 @@ class PerAsset(unittest.TestCase):
                 return
             flag = " (--keep-cubic)" if keep_cubic else ""
             errs += [e + flag for e in self.reduce_errors(path, out, keep_cubic)]
+            errs += figure_errors(R.Gltf(path), R.Gltf(out), printed_errors(r.stdout),
+                                  "reduce" + flag)
         if errs:
             self.fail(f"\n{asset}:\n  " + "\n  ".join(errs[:20]))
 
@@ -397,16 +466,10 @@ class PerAsset(unittest.TestCase):
             if not cin:
                 continue
             keys = gin.key_times(ai, "plain")
-            times = R.keys_with_midpoints(keys)
-            pin, pout = world(gin, ai, times), world(gout, ai, times)
-            worst = (0.0, None, None)
-            for n in pin:
-                e = shell_error(pin[n], pout[n])
-                if e.max() > worst[0]:
-                    worst = (float(e.max()), n, float(times[int(e.argmax())]))
-            if worst[0] > TOLERANCE_M * (1 + BOUND_SLACK):
-                errs.append(f"animation {ai}: world error {worst[0]:.6g} m > {TOLERANCE_M} at "
-                            f"node {worst[1]} t={worst[2]!r}")
+            worst, at, times = dense_error(gin, gout, ai)
+            if worst > TOLERANCE_M * (1 + BOUND_SLACK):
+                errs.append(f"animation {ai}: world error {worst:.6g} m > {TOLERANCE_M} at "
+                            f"t={at!r} (dense measurement)")
             if gout.key_times(ai, "plain").max() != keys.max():
                 errs.append(f"animation {ai}: last key {gout.key_times(ai, 'plain').max()!r}, "
                             f"input ends at {keys.max()!r}")

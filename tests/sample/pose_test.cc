@@ -309,18 +309,37 @@ TEST(AllocationCounter, SeesAHeapAllocation) {
   delete g_sink;
 }
 
-TEST(SkeletonHeight, IsTheDiagonalOfTheBoxAroundTheJointsAtRest) {
+TEST(SkeletonHeight, IsTheYExtentOfTheJointsAtRest) {
   ThreeJoints t = three_joints();
   // Joints at (0,1,0), (0,1.5,0), (-0.25,1.5,0); "prop" at (3,0,0) is not a joint. The box is
-  // 0.25 x 0.5 x 0: diagonal sqrt(0.3125). The animation does not matter: rest pose.
-  EXPECT_NEAR(skeleton_height(t.scene), std::sqrt(0.3125), 1e-12);
+  // 0.25 x 0.5 x 0, +Y up: height 0.5 (its diagonal would be sqrt(0.3125)). The animation does
+  // not matter: rest pose.
+  EXPECT_NEAR(skeleton_height(t.scene), 0.5, 1e-12);
 }
 
 TEST(SkeletonHeight, CoversEverySkin) {
   ThreeJoints t = three_joints();
   t.scene.skins.push_back(Skin{"prop_skin", {t.prop}, {Mat4(1.0)}, NodeId()});
   // Box now from (-0.25, 0, 0) to (3, 1.5, 0).
-  EXPECT_NEAR(skeleton_height(t.scene), std::sqrt(3.25 * 3.25 + 1.5 * 1.5), 1e-12);
+  EXPECT_NEAR(skeleton_height(t.scene), 1.5, 1e-12);
+}
+
+TEST(SkeletonHeight, IsTheDiagonalOfAFlatRig) {
+  // A chain lying in the XZ plane (a Z-up export): Y extent 0.05 < kFlatRigFraction x diagonal.
+  SceneBuilder b;
+  const NodeId root = b.node("root", NodeId(), trs(Vec3(0, 0, 0)));
+  const NodeId mid = b.node("mid", root, trs(Vec3(0, 0.05, 1.5)));
+  const NodeId tip = b.node("tip", mid, trs(Vec3(2, 0, 0)));
+  b.skin("flat", {root, mid, tip});
+  const double diagonal = std::sqrt(2.0 * 2.0 + 0.05 * 0.05 + 1.5 * 1.5);
+  ASSERT_LT(0.05, kFlatRigFraction * diagonal);
+  EXPECT_NEAR(skeleton_height(b.build()), diagonal, 1e-12);
+  // Just above the fraction, the Y extent is the height.
+  SceneBuilder c;
+  const NodeId r2 = c.node("root", NodeId(), trs(Vec3(0, 0, 0)));
+  const NodeId t2 = c.node("tip", r2, trs(Vec3(0, 0.3, 2)));
+  c.skin("upright", {r2, t2});
+  EXPECT_NEAR(skeleton_height(c.build()), 0.3, 1e-12);
 }
 
 TEST(SkeletonHeight, IsOneWhenDegenerate) {

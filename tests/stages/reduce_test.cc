@@ -14,12 +14,15 @@
 
 #include "skelpipe/sample/error_metric.h"
 #include "skelpipe/sample/sampler.h"
+#include "support/dense_error.h"
 #include "support/scene_builder.h"
 
 namespace skelpipe {
 namespace {
 
 using testing::cubic;
+using testing::dense;
+using testing::ease_in_out;
 using testing::linear;
 using testing::quat_about_x;
 using testing::quat_about_z;
@@ -271,6 +274,78 @@ TEST(ReduceClip, FlattensCubicSplineWithinTolerance) {
   EXPECT_TRUE(r->within_tolerance);
 }
 
+TEST(ReduceClip, TheBoundHoldsInsideAnEaseInOutCubicWhoseChordMatchesAtTheMidpoints) {
+  const Scene scene = ease_in_out();
+  const Animation& clip = scene.animations[0];
+  // What measuring at the keys and midpoints alone would not see: the chord there is exact.
+  Animation chord = clip;
+  for (Sampler& s : chord.samplers) {
+    Sampler lin;
+    lin.interpolation = Interpolation::linear;
+    lin.components = s.components;
+    lin.times = s.times;
+    for (std::size_t k = 0; k < s.key_count(); ++k) {
+      const std::span<const double> v = s.value(k);
+      lin.values.insert(lin.values.end(), v.begin(), v.end());
+    }
+    s = std::move(lin);
+  }
+  ASSERT_LT(measured(scene, clip, chord, 0.03), 1e-9);
+  ASSERT_GT(dense(scene, clip, chord, 0.03), 9e-3);
+  for (bool keep : {false, true}) {
+    ReduceOptions o = tolerance(1e-4);
+    o.keep_cubic = keep;
+    auto r = reduce_clip(scene, clip, o);
+    ASSERT_TRUE(r) << r.error().message();
+    const double truth = dense(scene, clip, r->animation, 0.03);
+    EXPECT_LE(truth, 1e-4) << "keep_cubic " << keep;
+    EXPECT_LE(r->max_error_m, 1e-4);
+    // The figure is the clip's maximum: within 1% (or 1e-9 m) of the dense measurement.
+    EXPECT_NEAR(r->max_error_m, truth, std::max(1e-9, 0.01 * truth)) << "keep_cubic " << keep;
+    EXPECT_TRUE(r->within_tolerance);
+    EXPECT_EQ(r->animation.samplers[0].interpolation,
+              keep ? Interpolation::cubic_spline : Interpolation::linear);
+  }
+}
+
+TEST(ReduceClip, TheBoundHoldsJustBeforeAStepJump) {
+  // A STEP rotation on the root and a LINEAR translation of the tip: the world error just before
+  // a jump combines the held value with the tip's motion, which no key time shows.
+  SceneBuilder b;
+  NodeId root = b.node("root");
+  NodeId tip = b.node("tip", root, trs(Vec3(0, 1, 0)));
+  b.skin("s", {root, tip});
+  Animation& a = b.animation("step");
+  std::vector<double> times, rv, tv;
+  for (int k = 0; k <= 40; ++k) {
+    times.push_back(f32(k / 10.0));
+    const Quat q = quat_about_z(f32(0.002 * k + 1e-5 * (k % 3)));
+    rv.insert(rv.end(), {q.x, q.y, q.z, q.w});
+    tv.insert(tv.end(), {f32(0.05 * std::sin(k)), 1, 0});
+  }
+  SceneBuilder::channel(a, root, Path::rotation, step(times, rv, 4));
+  SceneBuilder::channel(a, tip, Path::translation, linear(times, tv, 3));
+  const Scene scene = b.build();
+  auto r = reduce_clip(scene, scene.animations[0], tolerance(1e-3));
+  ASSERT_TRUE(r);
+  const double truth = dense(scene, scene.animations[0], r->animation, 0.03);
+  EXPECT_LE(truth, 1e-3);
+  EXPECT_NEAR(r->max_error_m, truth, std::max(1e-9, 0.01 * truth));
+}
+
+TEST(ReduceClip, ToleranceOfHeightIsAFractionOfTheRigsHeight) {
+  const Scene scene = wobbling_chain(8, 120, 2);  // joints from y = 1 to y = 2.4: height 1.4
+  ReduceOptions o;
+  o.tolerance_of_height = 1e-4;
+  auto r = reduce_clip(scene, scene.animations[0], o);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->tolerance_m, 1.4e-4, 1e-12);
+  EXPECT_LE(dense(scene, scene.animations[0], r->animation, 0.03), 1.4e-4);
+  auto metres = reduce_clip(scene, scene.animations[0], tolerance(1e-4));
+  ASSERT_TRUE(metres);
+  EXPECT_LT(r->keys_after.total(), metres->keys_after.total());  // it uses the looser bound
+}
+
 // A root whose translation and rotation are CUBICSPLINE curves with their exact derivatives as
 // tangents: x = 0.3 sin t, rotation by sin t about z, keys every 0.05 s for 3 s.
 Scene smooth_cubic_root() {
@@ -504,6 +579,13 @@ TEST(ReduceOptions, RejectsNegativeMaxGap) { expect_rejected({{"max_gap_s", "-1"
 TEST(ReduceOptions, RejectsZeroWeightsTolerance) {
   expect_rejected({{"weights_tolerance", "0"}}, "'weights_tolerance'");
 }
+TEST(ReduceOptions, RejectsZeroToleranceOfHeight) {
+  expect_rejected({{"tolerance_of_height", "0"}}, "'tolerance_of_height'");
+}
+TEST(ReduceOptions, RejectsBothToleranceForms) {
+  expect_rejected({{"tolerance_m", "1e-4"}, {"tolerance_of_height", "1e-4"}}, "not both");
+}
+TEST(ReduceOptions, AcceptsToleranceOfHeightAlone) { EXPECT_TRUE(make({{"tolerance_of_height", "1e-4"}})); }
 TEST(ReduceOptions, RejectsNonBooleanDropRest) { expect_rejected({{"drop_rest", "2"}}, "'drop_rest'"); }
 TEST(ReduceOptions, RejectsNonBooleanKeepCubic) {
   expect_rejected({{"keep_cubic", "sometimes"}}, "'keep_cubic'");

@@ -5,18 +5,22 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "skelpipe/sample/sampler.h"
+#include "support/dense_error.h"
 #include "support/scene_builder.h"
 
 namespace skelpipe {
 namespace {
 
 using testing::cubic;
+using testing::dense;
+using testing::ease_in_out;
 using testing::linear;
 using testing::quat_about_z;
 using testing::SceneBuilder;
@@ -192,6 +196,76 @@ TEST(ResampleClip, CubicSplineIsSampledAndBecomesLinear) {
     EXPECT_EQ(s.interpolation, Interpolation::linear);
     EXPECT_EQ(s.key_count(), 31u);
   }
+  expect_exact(scene.animations[0], r->animation, 1e-7);
+}
+
+TEST(ResampleClip, TheMeasuredErrorIsTheMaximumOverTheWholeClip) {
+  // Keys every 0.5 s resampled at 3 Hz: the grid misses the keys, and between them the source
+  // eases in and out where a chord would not.
+  const Scene scene = ease_in_out();
+  ResampleOptions o = at_fps(3);
+  EXPECT_FALSE(resample_clip(scene, scene.animations[0], o)->error);  // only when asked
+  o.measure_error = true;
+  auto r = resample_clip(scene, scene.animations[0], o);
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->error);
+  const double truth = dense(scene, scene.animations[0], r->animation, kDefaultShellM);
+  EXPECT_GT(truth, 1e-2);
+  EXPECT_NEAR(r->error->max_m, truth, 0.01 * truth);
+}
+
+TEST(ResampleClip, TheMeasuredErrorOfAStepSourceSeesTheJump) {
+  // STEP input made LINEAR: the output ramps where the input jumps, and the largest error is
+  // right before or at a jump, between grid times.
+  SceneBuilder b;
+  NodeId n = b.node("n");
+  Animation& a = b.animation("step");
+  SceneBuilder::channel(a, n, Path::translation,
+                        step({0, 0.35, 0.8, 1}, {0, 0, 0, 1, 0, 0, 0, 0, 0, 0.5, 0, 0}, 3));
+  Scene scene = b.build();
+  ResampleOptions o = at_fps(4);
+  o.measure_error = true;
+  auto r = resample_clip(scene, scene.animations[0], o);
+  ASSERT_TRUE(r);
+  const double truth = dense(scene, scene.animations[0], r->animation, kDefaultShellM);
+  EXPECT_NEAR(r->error->max_m, truth, 0.01 * truth);
+  EXPECT_GT(truth, 0.5);
+}
+
+TEST(ResampleTimes, ACountBeyondTheLimitIsRefusedBeforeAllocating) {
+  SceneBuilder b;
+  NodeId n = b.node("n");
+  Animation& a = b.animation("long");
+  SceneBuilder::channel(a, n, Path::translation, linear({0, 2000}, {0, 0, 0, 1, 0, 0}, 3));
+  Scene scene = b.build();
+  auto r = resample_times(scene.animations[0], at_fps(10000));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("fps: 10000 Hz over 2000 s would make 20000002 key times"),
+            std::string::npos)
+      << r.error().message();
+  EXPECT_TRUE(resample_times(scene.animations[0], at_fps(1000)));
+  ResampleOptions o;
+  o.start_s = std::nan("");
+  EXPECT_FALSE(resample_times(scene.animations[0], o));
+  o = at_fps(std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(resample_times(scene.animations[0], o));
+  o = ResampleOptions{};
+  o.end_s = std::nan("");
+  EXPECT_FALSE(resample_times(scene.animations[0], o));
+}
+
+TEST(ResampleClip, KeepsTheLastKeyTimeWhenTheFirstKeyIsLate) {
+  // Keys from 0.4 s to 1.3 s: glTF plays from 0, so the output starts at 0 (holding the first
+  // value) and ends at the same last key time: the duration is unchanged.
+  SceneBuilder b;
+  NodeId n = b.node("n");
+  Animation& a = b.animation("late");
+  SceneBuilder::channel(a, n, Path::translation, linear({f32(0.4), f32(1.3)}, {0, 0, 0, 1, 0, 0}, 3));
+  Scene scene = b.build();
+  auto r = resample_clip(scene, scene.animations[0], at_fps(10));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->animation.samplers[0].times.front(), 0.0);
+  EXPECT_EQ(r->animation.end_time(), scene.animations[0].end_time());
   expect_exact(scene.animations[0], r->animation, 1e-7);
 }
 

@@ -43,8 +43,12 @@ class PoseSampler {
   std::vector<std::size_t> hints_;       // per channel: last key found
 };
 
-// Height of the skeleton in its rest pose: the diagonal of the box around the joints' world
-// positions (all skins), used to express tolerances relative to the character. 1 when degenerate.
+// Height of the skeleton in its rest pose: the +Y extent (glTF is +Y up) of the joints' world
+// positions (all skins), used to express tolerances relative to the character. A flat rig, whose
+// Y extent is below kFlatRigFraction of the diagonal of the box around those positions (lying
+// down, or exported Z-up), gets that diagonal instead. 1 when there are no joints or the box is
+// a point.
+inline constexpr double kFlatRigFraction = 0.1;
 double skeleton_height(const Scene& scene);
 
 }  // namespace skelpipe

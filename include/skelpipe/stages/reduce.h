@@ -3,7 +3,7 @@
 // The error is what a viewer sees (sample/error_metric.h): for every node the animation moves,
 // the distance between the original and the reduced world position of the node and of three
 // virtual points `shell_m` from it along its local axes, through the whole hierarchy (a parent's
-// error moves its children), at every original key time and every midpoint between two.
+// error moves its children).
 //
 // How: (1) each track is decimated on its own against a local tolerance derived from the
 // hierarchy (rotation: the tolerance over the distance to the farthest point it moves;
@@ -12,15 +12,31 @@
 // (2) the real error of the whole clip is measured at every evaluation time, and wherever it
 // exceeds tolerance_m the key that best repairs it (the worst-approximated key of the segment of
 // the track that contributes most) is put back, until the measured maximum is <= tolerance_m.
-// The bound is a guarantee at the evaluation times: reduce_clip() returns the measured figures.
+//
+// How the bound holds at every time, not only where it is measured: the evaluation times are
+// error_times() of the original clip and the candidate keys (sample/error_metric.h): every key
+// time, the midpoint between neighbours, 2 x 16 points across every CUBICSPLINE segment of the
+// original, and a point just before every key of a clip with STEP tracks (the held value before
+// a jump). Between two neighbouring evaluation times every curve of both clips is one smooth
+// piece, so what is not measured is the curvature of a smooth error between three measured
+// points: for LINEAR and STEP sources it is of order (omega h)^2 of the error itself (omega the
+// angular speed, h the key spacing, well under 1% at mocap rates); inside a CUBICSPLINE segment
+// of length h it is (h / 32)^2 / 8 of the error's second derivative. The figures
+// (max_error_m) are the maximum over those times, and tests/cli/test_resample_reduce.py holds
+// them, on every corpus clip, against an independent glTF sampler at >= 1 kHz and >= 16 points
+// per segment: equal within 1%, never above the tolerance.
 //
 // Keys kept are original keys (no value is invented), so a LINEAR or STEP track's kept keys are
-// bit-identical to the input's. CUBICSPLINE tracks are flattened to LINEAR keys chosen among the
-// curve's values at the evaluation times; with keep_cubic they stay CUBICSPLINE, their kept keys
+// bit-identical to the input's. CUBICSPLINE tracks are flattened to LINEAR keys chosen among
+// points of the curve placed as densely as its bend needs: per segment, enough that the chord
+// between neighbours is within a quarter of the track's tolerance by the Hermite's second
+// derivative (largest at a segment's ends; at most 1024 points per segment), at times and values
+// rounded to float32 as they are stored. With keep_cubic they stay CUBICSPLINE, their kept keys
 // bit-identical to the input's with their tangents (glTF tangents are derivatives per second, so
-// over the longer segment left by dropped keys they still give the curve's slope at both ends),
-// and a track is checked at its keys and halfway between them. Morph weights are reduced against
-// `weights_tolerance` (absolute; weights have no position). Conventions: math/conventions.h.
+// over the longer segment left by dropped keys they still give the curve's slope at both ends).
+// Morph weights are reduced against `weights_tolerance` (absolute; weights have no position) at
+// the same times. `tolerance_of_height` gives the tolerance as a fraction of the rig's height
+// (sample/pose.h skeleton_height()) for rigs not in metres. Conventions: math/conventions.h.
 #pragma once
 
 #include <cstddef>
@@ -29,6 +45,7 @@
 
 #include "skelpipe/error.h"
 #include "skelpipe/model/scene.h"
+#include "skelpipe/sample/error_metric.h"
 #include "skelpipe/stages/resample.h"
 #include "skelpipe/stages/stage.h"
 
@@ -36,7 +53,10 @@ namespace skelpipe {
 
 struct ReduceOptions {
   double tolerance_m = 1e-4;        // max world-space error (m), > 0
-  double shell_m = 0.03;            // distance of the virtual points from each node (m), >= 0
+  // > 0: the tolerance is this fraction of the rig's height instead (skeleton_height(),
+  // sample/pose.h: the +Y extent of the joints at rest), for rigs not in metres; 0: tolerance_m.
+  double tolerance_of_height = 0;
+  double shell_m = kDefaultShellM;  // distance of the virtual points from each node (m), >= 0
   double max_gap_s = 0;             // longest time between two kept keys of a track (s); 0: no cap
   double weights_tolerance = 1e-4;  // max morph weight error (absolute), > 0
   bool drop_rest = false;           // remove tracks that are constant and equal to the rest pose
@@ -47,17 +67,20 @@ struct ReduceResult {
   Animation animation;                   // the reduced clip
   PathKeyCounts keys_before, keys_after;
   double max_error_m = 0;                // measured, over every evaluation time and moved node
+                                         // (error_times(): the whole clip, see above)
   double mean_error_m = 0;
   NodeId worst_node;                     // where max_error_m is (invalid if nothing moves)
   double worst_time_s = 0;
+  double tolerance_m = 0;                 // the tolerance used (tolerance_of_height resolved)
   double max_weight_error = 0;           // largest morph weight error
   std::size_t evaluation_times = 0;
   std::size_t constant_tracks = 0;       // tracks left with one key
   std::size_t rest_tracks_dropped = 0;   // with drop_rest: channels removed
   std::size_t keys_restored = 0;         // keys put back by the measurement (step 2)
   std::size_t passes = 0;                // measurement passes
-  // False only when the error cannot get below tolerance_m even with every key kept (a
-  // tolerance below float32 precision, or the flattening of a CUBICSPLINE track).
+  // False only when the error cannot get below the tolerance even with every key kept (a
+  // tolerance below float32 precision, or a CUBICSPLINE track that 1024 points per segment do
+  // not flatten closely enough).
   bool within_tolerance = true;
 };
 

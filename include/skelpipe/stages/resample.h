@@ -18,6 +18,7 @@
 
 #include "skelpipe/error.h"
 #include "skelpipe/model/scene.h"
+#include "skelpipe/sample/error_metric.h"
 #include "skelpipe/stages/stage.h"
 
 namespace skelpipe {
@@ -54,16 +55,30 @@ struct ResampleOptions {
   double end_s = kClipEnd;     // last output time (s); clamped to the clip's last key
   ResampleInterpolation interpolation = ResampleInterpolation::linear;
   bool skins_only = false;     // leave channels on nodes that are no skin's joint untouched
+  // Measure the world-space error of the output against the input (ResampleResult::error):
+  // over the whole clip, as `reduce` measures it (sample/error_metric.h, error_times()); costs
+  // about as much as the resampling of a LINEAR clip, ten times more for CUBICSPLINE.
+  bool measure_error = false;
+  double shell_m = kDefaultShellM;  // the measurement's virtual points (m), >= 0
   // "The clip's last key" (shown as `inf` by `skelpipe stages resample`).
   static constexpr double kClipEnd = std::numeric_limits<double>::infinity();
 };
+
+// Most output key times resample_times() makes, and most values (times x components of the
+// resampled samplers) resample_clip() allocates: a request beyond them is refused, naming the
+// option and the count, before anything is allocated.
+inline constexpr double kMaxResampleTimes = 1e7;
+inline constexpr double kMaxResampleValues = 2e8;
 
 // The output times for `clip`: with `times` empty, start + i / fps for i = 0, 1, ... up to the end
 // time, then the end time itself (a grid time within a thousandth of a frame of the end is
 // replaced by it, never doubled); with `times`, those within [start, end], then the end time.
 // The end time is min(end_s, clip's last key). Each time is rounded to float32 (how glTF stores
-// it) before use, so the values are exact at the times that are written. Errors: start after the
-// end time; no time left.
+// it) before use, so the values are exact at the times that are written. The first output time
+// is `start_s` (0 by default, where glTF players start a clip, whatever the first key's time);
+// the last is the clip's last key time unless `end_s` is earlier, so by default the output's
+// duration (its last key time) is the input's. Errors: start or end not a number, start infinite,
+// start after the end time, more than kMaxResampleTimes times.
 Result<std::vector<double>> resample_times(const Animation& clip, const ResampleOptions& options);
 
 struct ResampleResult {
@@ -72,6 +87,8 @@ struct ResampleResult {
   std::size_t samplers_resampled = 0;
   std::size_t samplers_kept = 0;    // one-key (constant) samplers, or skins_only leftovers
   std::size_t times = 0;            // output times
+  std::optional<ClipError> error;   // with measure_error: output against input, in world space
+  double max_weight_error = 0;      // with measure_error: largest morph weight error
 };
 
 // Resamples the samplers of `clip` (an animation of `scene`) onto resample_times(). A sampler

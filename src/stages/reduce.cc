@@ -34,7 +34,9 @@ constexpr double kMargin = 1e-6;
 // A flattened CUBICSPLINE track's points are dense enough that the chord between neighbours
 // is within this fraction of the track's tolerance (by the bound of cubic_bend()).
 constexpr double kFlattenShare = 0.25;
-constexpr std::size_t kMaxFlattenPoints = 1024;  // per segment
+constexpr std::size_t kMaxFlattenPoints = 1024;  // per segment, from the bound
+constexpr int kMaxFlattenDepth = 24;              // halvings of an interval that the check adds
+constexpr std::size_t kMaxFlattenSplits = 16384;  // halvings per segment
 // A track that deviates from constant by less than this fraction of its budget takes none of
 // the budget of its node (a translation channel that only repeats the rest offset).
 constexpr double kNegligibleShare = 1e-3;
@@ -239,6 +241,9 @@ void write_sampler(const Track& t, Sampler& s) {
   }
   s.times = std::move(times);
   if (t.dropped) std::copy(t.rest.begin(), t.rest.end(), s.values.begin());
+  // As the writer stores them (float32), so that what is measured is what is written: a key
+  // read from normalised integers, or a rotation the reader made unit, is not a float.
+  for (double& v : s.values) v = as_float(v);
 }
 
 // The kept piece (kept[i], kept[i + 1]) strictly holding `time` that drops some candidate, or
@@ -322,43 +327,52 @@ double cubic_bend(const Sampler& s, bool rotation, Path path, std::size_t k) {
 void flatten_cubic(Track& t, const Sampler& s, double tol) {
   t.own_times.clear();
   std::vector<double> a(t.comps), b(t.comps), mid(t.comps), chord(t.comps);
-  // The largest distance of the chords between n points of segment k from the curve halfway
-  // between them (where a chord of a cubic is farthest from it, to first order).
-  auto chord_error = [&](std::size_t k, std::size_t n) {
+  // The distance of the chord of segment k between u0 and u1 from the curve halfway between
+  // them (where a chord of a cubic is farthest from it, to first order).
+  auto chord_error = [&](std::size_t k, double u0, double u1) {
     const double h = s.times[k + 1] - s.times[k];
-    double worst = 0;
-    for (std::size_t j = 0; j < n; ++j) {
-      const double u0 = static_cast<double>(j) / static_cast<double>(n);
-      const double u1 = static_cast<double>(j + 1) / static_cast<double>(n);
-      cubic_segment(s.values.data() + k * 3 * t.comps, s.values.data() + (k + 1) * 3 * t.comps,
-                    t.comps, h, u0, t.rotation, a);
-      cubic_segment(s.values.data() + k * 3 * t.comps, s.values.data() + (k + 1) * 3 * t.comps,
-                    t.comps, h, u1, t.rotation, b);
-      cubic_segment(s.values.data() + k * 3 * t.comps, s.values.data() + (k + 1) * 3 * t.comps,
-                    t.comps, h, 0.5 * (u0 + u1), t.rotation, mid);
-      if (t.rotation) {
-        const Quat q = slerp(quat_at(a.data()), quat_at(b.data()), 0.5);
-        chord = {q.x, q.y, q.z, q.w};
-      } else {
-        for (std::size_t c = 0; c < t.comps; ++c) chord[c] = 0.5 * (a[c] + b[c]);
-      }
-      worst = std::max(worst, distance(t, chord.data(), mid.data()));
+    const double* k0 = s.values.data() + k * 3 * t.comps;
+    const double* k1 = k0 + 3 * t.comps;
+    cubic_segment(k0, k1, t.comps, h, u0, t.rotation, a);
+    cubic_segment(k0, k1, t.comps, h, u1, t.rotation, b);
+    cubic_segment(k0, k1, t.comps, h, 0.5 * (u0 + u1), t.rotation, mid);
+    if (t.rotation) {
+      const Quat q = slerp(quat_at(a.data()), quat_at(b.data()), 0.5);
+      chord = {q.x, q.y, q.z, q.w};
+    } else {
+      for (std::size_t c = 0; c < t.comps; ++c) chord[c] = 0.5 * (a[c] + b[c]);
     }
-    return worst;
+    return distance(t, chord.data(), mid.data());
+  };
+  auto push = [&](double time) {
+    time = as_float(time);
+    if (t.own_times.empty() || time > t.own_times.back()) t.own_times.push_back(time);
   };
   for (std::size_t k = 0; k + 1 < s.key_count(); ++k) {
     const double h = s.times[k + 1] - s.times[k];
     const double bend = cubic_bend(s, t.rotation, t.path, k);
     const double want = tol > 0 ? std::ceil(h * std::sqrt(bend / (8 * tol))) : 1.0;
-    auto n = static_cast<std::size_t>(std::clamp(std::isfinite(want) ? want : 1.0, 1.0,
-                                                 static_cast<double>(kMaxFlattenPoints)));
+    const auto n = static_cast<std::size_t>(std::clamp(std::isfinite(want) ? want : 1.0, 1.0,
+                                                       static_cast<double>(kMaxFlattenPoints)));
     // The bound is a guide (a rotation's curve can pass near a zero quaternion, where it turns
-    // fast): check it, and double the points where it falls short.
-    while (n < kMaxFlattenPoints && chord_error(k, n) > tol) n = std::min(2 * n, kMaxFlattenPoints);
-    for (std::size_t j = 0; j < n; ++j) {
-      const double time = as_float(s.times[k] + h * static_cast<double>(j) / static_cast<double>(n));
-      if (t.own_times.empty() || time > t.own_times.back()) t.own_times.push_back(time);
-    }
+    // fast): each interval is checked and halved where it falls short, down to what float32
+    // key times can tell apart.
+    std::size_t splits = kMaxFlattenSplits;  // per segment: a tolerance below float32 precision
+    auto refine = [&](auto& self, double u0, double u1, int depth) -> void {
+      const double um = 0.5 * (u0 + u1);
+      if (depth < kMaxFlattenDepth && splits > 0 &&
+          as_float(s.times[k] + h * um) > as_float(s.times[k] + h * u0) &&
+          chord_error(k, u0, u1) > tol) {
+        --splits;
+        self(self, u0, um, depth + 1);
+        self(self, um, u1, depth + 1);
+        return;
+      }
+      push(s.times[k] + h * u0);
+    };
+    for (std::size_t j = 0; j < n; ++j)
+      refine(refine, static_cast<double>(j) / static_cast<double>(n),
+             static_cast<double>(j + 1) / static_cast<double>(n), 0);
   }
   if (s.times.back() > t.own_times.back()) t.own_times.push_back(s.times.back());
   t.own_values.resize(t.own_times.size() * t.comps);

@@ -13,7 +13,8 @@ For every corpus asset:
       axes), is <= 1e-4 m; morph weights within 1e-4; no track gains keys (LINEAR input);
   figures (issue 10, item 2): the max error `reduce` prints, and the one `resample
       --measure-error` prints at 30 fps, equal an independent dense measurement of the whole clip
-      (>= 1 kHz and >= 16 points per segment, just before every STEP key too) within 1% or 1e-9 m,
+      (>= 1 kHz and >= 16 points per segment, just before every STEP key too) within 1% or 1e-9 m
+      (or 3e-8 of the rig's size: float32 noise),
       and reduce's is <= the tolerance there (CUBICSPLINE and STEP included);
   every output: no Khronos validator error/warning code the input did not have
       (tests/tools/validate.mjs), and mesh, skin and image data decode identically.
@@ -62,7 +63,8 @@ DENSE_PER_SEGMENT = 16
 DENSE_HZ = 1000
 DENSE_CHUNK = 2048  # times per reference pose call (memory: times x nodes x 4 x 4 doubles)
 FIGURE_REL = 0.01   # figures equal the dense measurement within 1% ...
-FIGURE_ABS = 1e-9   # ... or 1e-9 m
+FIGURE_ABS = 1e-9   # ... or 1e-9 m, or FIGURE_ABS_OF_SIZE x the rig's size: float32 storage
+FIGURE_ABS_OF_SIZE = 3e-8  # rounds world positions by up to ~6e-8 of their size (Fox: 121 units)
 TOLERANCE_M = 1e-4
 WEIGHTS_TOLERANCE = 1e-4
 SHELL_M = 0.03
@@ -305,7 +307,8 @@ def figure_errors(gin, gout, printed, label):
         if ai not in printed:
             errs.append(f"{label}: animation {ai}: no max error printed")
             continue
-        if abs(printed[ai] - truth) > max(FIGURE_ABS, FIGURE_REL * truth):
+        slack = max(FIGURE_ABS, FIGURE_ABS_OF_SIZE * height(gin), FIGURE_REL * truth)
+        if abs(printed[ai] - truth) > slack:
             errs.append(f"{label}: animation {ai}: printed max error {printed[ai]:.6g} m, the dense "
                         f"measurement {truth:.6g} m (at t={at!r})")
     return errs

@@ -95,6 +95,44 @@ TEST(KeysAndMidpoints, InterleavesMidpointsBetweenKeys) {
   EXPECT_EQ(keys_and_midpoints(one), (std::vector<double>{0.7}));
 }
 
+TEST(ErrorTimes, AddCandidateKeysPointsAcrossCubicSegmentsAndLeftLimitsOfSteps) {
+  Animation lin;
+  SceneBuilder::channel(lin, NodeId(0), Path::translation, linear({0, 1}, {0, 0, 0, 1, 0, 0}, 3));
+  EXPECT_EQ(error_times(lin, {}), (std::vector<double>{0, 0.5, 1}));
+  // A candidate key at 0.25 (resample's grid): its own segments and midpoints.
+  EXPECT_EQ(error_times(lin, std::vector<double>{0.25}),
+            (std::vector<double>{0, 0.125, 0.25, 0.625, 1}));
+  Animation cub;
+  SceneBuilder::channel(cub, NodeId(0), Path::translation,
+                        testing::cubic({0, 1}, std::vector<double>(18, 0.0), 3));
+  const std::vector<double> c = error_times(cub, {});
+  EXPECT_EQ(c.size(), 2 * kCubicSegmentPoints + 1);
+  for (std::size_t i = 0; i < c.size(); ++i)
+    EXPECT_DOUBLE_EQ(c[i], static_cast<double>(i) / (2.0 * kCubicSegmentPoints));
+  Animation stp;
+  SceneBuilder::channel(stp, NodeId(0), Path::translation, testing::step({0, 1}, {0, 0, 0, 1, 0, 0}, 3));
+  EXPECT_EQ(error_times(stp, {}), (std::vector<double>{0, 0.5, 1 - kLeftLimitFraction, 1}));
+  EXPECT_TRUE(error_times(Animation{}, {}).empty());
+}
+
+TEST(MeasureClipError, FindsTheMaximumBetweenTheTimesItIsGiven) {
+  // The candidate is off by sin(pi t) along x over [0, 1]: at 0, 0.4 and 1 the largest error
+  // sampled is sin(0.4 pi) = 0.951; the search around 0.4 finds 1 at t = 0.5.
+  ThreeJoints t = three_joints();
+  Animation ref, cand;
+  std::vector<double> times, rv, cv;
+  for (int k = 0; k <= 100; ++k) {
+    times.push_back(k / 100.0);
+    rv.insert(rv.end(), {0, 1, 0});
+    cv.insert(cv.end(), {std::sin(kPi * k / 100.0), 1, 0});
+  }
+  SceneBuilder::channel(ref, t.root, Path::translation, linear(times, rv, 3));
+  SceneBuilder::channel(cand, t.root, Path::translation, linear(times, cv, 3));
+  const ClipError e = measure_clip_error(t.scene, ref, cand, std::vector<double>{0, 0.4, 1}, 0.0);
+  EXPECT_NEAR(e.max_m, 1.0, 1e-6);
+  EXPECT_NEAR(e.worst_time_s, 0.5, 1e-2);
+}
+
 TEST(NodePoints, AreThePositionAndShellPointsAlongTheNormalisedAxes) {
   // T(1, 2, 3) Rz(90) S(2): axes x -> (0, 2, 0), y -> (-2, 0, 0), z -> (0, 0, 2).
   const Mat4 w = compose_trs(Vec3(1, 2, 3), quat_about_z(kPi / 2), Vec3(2.0));

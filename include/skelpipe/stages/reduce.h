@@ -21,8 +21,11 @@
 // piece, so what is not measured is the curvature of a smooth error between three measured
 // points: for LINEAR and STEP sources it is of order (omega h)^2 of the error itself (omega the
 // angular speed, h the key spacing, well under 1% at mocap rates); inside a CUBICSPLINE segment
-// of length h it is (h / 32)^2 / 8 of the error's second derivative. The figures
-// (max_error_m) are the maximum over those times, and tests/cli/test_resample_reduce.py holds
+// of length h it is (h / 32)^2 / 8 of the error's second derivative. Then each local maximum of
+// the sampled error within 10% of the largest is searched between its neighbours (find_peak(),
+// golden section); a peak over the tolerance becomes an evaluation time and gets a key back. The
+// figures (max_error_m) are the maximum over those times and peaks, and
+// tests/cli/test_resample_reduce.py holds
 // them, on every corpus clip, against an independent glTF sampler at >= 1 kHz and >= 16 points
 // per segment: equal within 1%, never above the tolerance.
 //
@@ -30,8 +33,12 @@
 // bit-identical to the input's. CUBICSPLINE tracks are flattened to LINEAR keys chosen among
 // points of the curve placed as densely as its bend needs: per segment, enough that the chord
 // between neighbours is within a quarter of the track's tolerance by the Hermite's second
-// derivative (largest at a segment's ends; at most 1024 points per segment), at times and values
-// rounded to float32 as they are stored. With keep_cubic they stay CUBICSPLINE, their kept keys
+// derivative (largest at a segment's ends; at most 1024 points per segment), then each interval
+// checked halfway and halved until its chord fits (a rotation curve passing near a zero
+// quaternion, as at PAB_Walk_CubicSpline's flips, turns within a fraction of a millisecond), at
+// times and values rounded to float32 as they are stored. Flattening a strongly eased curve can
+// need more LINEAR keys than the source had CUBICSPLINE keys (PAB_Walk_CubicSpline at 0.1 mm:
+// 8,118 -> 18,472; keep_cubic keeps fewer). With keep_cubic they stay CUBICSPLINE, their kept keys
 // bit-identical to the input's with their tangents (glTF tangents are derivatives per second, so
 // over the longer segment left by dropped keys they still give the curve's slope at both ends).
 // Morph weights are reduced against `weights_tolerance` (absolute; weights have no position) at
@@ -79,8 +86,8 @@ struct ReduceResult {
   std::size_t keys_restored = 0;         // keys put back by the measurement (step 2)
   std::size_t passes = 0;                // measurement passes
   // False only when the error cannot get below the tolerance even with every key kept (a
-  // tolerance below float32 precision, or a CUBICSPLINE track that 1024 points per segment do
-  // not flatten closely enough).
+  // tolerance below float32 precision, or a CUBICSPLINE curve that float32 key times cannot
+  // follow).
   bool within_tolerance = true;
 };
 

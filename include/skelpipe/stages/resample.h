@@ -5,7 +5,10 @@
 // what sampling the input there gives (up to float32 storage). The output is LINEAR (with
 // `keep`, STEP channels stay STEP); rotations are made to share a hemisphere key to key
 // (dot >= 0), so every engine's slerp takes the short arc. The clip's last key time is always an
-// output time, so its duration never changes. Conventions: math/conventions.h.
+// output time, so its duration never changes. With `measure_error` the output's world-space error
+// against the input is measured over the whole clip as `reduce` measures it (error_times() of the
+// input and the output's times, then find_peak(); sample/error_metric.h). Conventions:
+// math/conventions.h.
 #pragma once
 
 #include <array>

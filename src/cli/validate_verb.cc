@@ -81,7 +81,7 @@ int run_validate(const ValidateArgs& a) {
     auto rel = std::filesystem::relative(f, std::filesystem::current_path(), ec);
     if (!ec && !rel.empty() && rel.native().rfind("..", 0) != 0) f = rel;
   }
-  if (!a.output.empty() && !may_write(a.output, "validate report -o", io::files_read(*files)))
+  if (!a.output.empty() && !may_write(a.output, "validate report -o", io::files_read(files)))
     return kExitUsageError;
   const int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::vector<FileValidation> results = validate_all(files, rules, jobs);

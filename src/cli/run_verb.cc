@@ -243,8 +243,9 @@ VerbRun add_run_verb(CLI::App& app) {
   cmd->add_flag("-q,--quiet", args->quiet, "only errors and the summary line");
   cmd->add_flag("-v,--verbose", args->verbose, "a line per file with stage timings");
   cmd->footer(
-      "The whole file is checked before any input is read. Relative paths in the file resolve against "
-      "its folder; --input and --output against the working directory. Outputs are written atomically; "
+      "The whole file, and every output against every input (their JSON), is checked before any file "
+      "runs. Relative paths in the file resolve against its folder; --input and --output against the "
+      "working directory. Outputs are written atomically; "
       "an output is skipped as up to date (unless --force) when its input and the files it refers to, "
       "the pipeline file and the files it names, the option values after --set and skelpipe's version "
       "are all as they were when it was written (recorded in .skelpipe-state/ beside the outputs). "
@@ -294,12 +295,15 @@ VerbRun add_run_verb(CLI::App& app) {
       for (const FileResult& r : summary.files)
         std::printf("%s%s%s%s\n", r.input.string().c_str(), r.output.empty() ? "" : " -> ", r.output.string().c_str(),
                     r.status == FileStatus::skipped ? "  # up to date: would be skipped" : "");
-      std::fprintf(stderr, "dry run: %zu file%s: %d would run, %d up to date; nothing written\n",
-                   summary.files.size(), summary.files.size() == 1 ? "" : "s", summary.planned, summary.skipped);
+      std::fprintf(stderr, "dry run: %s: %d would run, %d up to date; nothing written\n",
+                   counted(summary.files.size(), "file").c_str(), summary.planned, summary.skipped);
       return g_interrupted.load() ? 130 : kExitOk;
     }
     if (!args->report.empty()) {
       std::string json = report_json(*pipeline, summary);
+      const std::filesystem::path folder = std::filesystem::path(args->report).parent_path();
+      std::error_code ec;
+      if (!folder.empty()) std::filesystem::create_directories(folder, ec);  // as the outputs' folders
       if (Status s = io::write_file_atomic(args->report, json); !s) {
         print_error(s.error());
         return kExitDataError;
@@ -326,7 +330,7 @@ VerbRun add_run_verb(CLI::App& app) {
 
 VerbRun add_check_verb(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
-  CLI::App* cmd = app.add_subcommand("check", "Check a pipeline file without reading any input");
+  CLI::App* cmd = app.add_subcommand("check", "Check a pipeline file without running it (of the inputs, only their JSON is read)");
   cmd->add_option("PIPELINE", args->pipeline, "the pipeline .yaml")->required();
   cmd->add_option("--set", args->sets, kSetHelp);
   cmd->footer("Catches unknown stages and options, wrong types, values out of range and inputs that match "

@@ -261,10 +261,17 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
     const std::filesystem::path report(options.report);
     written.push_back({report, "run report --report"});
     if (auto clash = find_write_clash(read, written)) return fail("--report: ", *clash);
-    const std::filesystem::path folder = report.has_parent_path() ? report.parent_path() : ".";
+    // Its folder is made when the report is written, as an output's is: what exists of it now must
+    // be folders.
     std::error_code ec;
-    if (!std::filesystem::is_directory(folder, ec))
-      return fail("--report: ", report.string(), ": folder ", folder.string(), " does not exist");
+    for (std::filesystem::path at = std::filesystem::absolute(report, ec).parent_path();; at = at.parent_path()) {
+      if (std::filesystem::exists(at, ec)) {
+        if (!std::filesystem::is_directory(at, ec))
+          return fail("--report: ", report.string(), ": cannot make its folder: ", at.string(), " is not a folder");
+        break;
+      }
+      if (at == at.parent_path()) break;
+    }
   }
   return shard(plan, options.shard.index, options.shard.count);
 }

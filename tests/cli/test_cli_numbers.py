@@ -102,6 +102,12 @@ FLAGS = {
     ("resample", "--end"): {
         "argv": lambda v: ["resample", ARM, out_path("r.glb"), "--end", v],
         "valid": {"0": "a clip cut to its first instant (end >= start holds)"}},
+    ("resample", "--shell-m"): {
+        "argv": lambda v: ["resample", ARM, out_path("r.glb"), "--fps", "30", "--measure-error", "--shell-m", v],
+        "valid": {"0": "no shell points, joint positions only"}},
+    ("reduce", "--tolerance-of-height"): {
+        "argv": lambda v: ["reduce", ARM, out_path("d.glb"), "--tolerance-of-height", v],
+        "valid": {}},
     ("reduce", "--tolerance-m"): {
         "argv": lambda v: ["reduce", ARM, out_path("d.glb"), "--tolerance-m", v],
         "valid": {}},

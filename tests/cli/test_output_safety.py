@@ -256,7 +256,8 @@ class OutputSafety(unittest.TestCase):
             "--report onto a buffer through a symlink": (["--report", "geom_link.json"], "geom_link.json",
                                                          "simpleMorphGeometry.bin"),
             "--report onto an output": (["--report", "out/arm.glb"], "arm.glb", "output out/arm.glb"),
-            "--report in a missing folder": (["--report", "nowhere/run.json"], "nowhere/run.json", "nowhere"),
+            "--report below a file": (["--report", "src/arm.gltf/run.json"], "src/arm.gltf/run.json",
+                                      "is not a folder"),
         }
         for name, (flags, written, replaced) in cases.items():
             with self.subTest(case=name):
@@ -265,6 +266,14 @@ class OutputSafety(unittest.TestCase):
         self.assertFalse((self.root / "out").exists(), "refused runs must write no output")
 
     # --- what must still work --------------------------------------------------------------------
+
+    def test_report_folder_is_made_as_the_outputs_are(self):
+        # README command 1 writes out/default-report.json into an out/ that does not exist yet.
+        yaml = self.pipeline("p.yaml", ["src/arm.gltf"], "out/{stem}.glb")
+        p = run(["run", yaml, "--report", "reports/today/run.json"], cwd=self.root)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        report = json.loads((self.root / "reports" / "today" / "run.json").read_text())
+        self.assertEqual(report["counts"]["ok"], 1)
 
     def test_gltf_output_carries_its_images_and_can_be_moved(self):
         (self.root / "ship").mkdir()

@@ -661,7 +661,7 @@ class Rules(Case):
                      "min_duration_s: 0.5\n"
                      "max_duration_s: 1.5\n"
                      "max_joints: 3\n"
-                     "min_rig_height_m: 0.1\n"
+                     "min_rig_height_m: 0.02\n"
                      "max_rig_height_m: 5\n"
                      "required_animations: [wave]\n"
                      'joint_name_pattern: "(shoulder|elbow|hand)"\n'
@@ -754,7 +754,8 @@ class Rules(Case):
 
     def test_rig_height_range(self):
         """The arm's joints (shoulder, elbow, hand) are well under a metre apart: inside LOOSE's
-        0.1..5 m; above TIGHT's 0.05 m; below a minimum of 10 m."""
+        0.02..5 m (its +Y extent at rest is 0.074 m: the arm is near horizontal); above TIGHT's 0.05 m;
+        below a minimum of 10 m."""
         self.assertEqual(self.with_code(self.check(self.base, self.LOOSE, codes=(0,)), "RIG_SIZE_IMPLAUSIBLE"), [])
         above = self.with_code(self.check(self.base, self.TIGHT), "RIG_SIZE_IMPLAUSIBLE")
         self.assertEqual([(f["severity"], f["path"]) for f in above], [("warning", "skins")])

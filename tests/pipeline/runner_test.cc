@@ -232,10 +232,14 @@ TEST_F(Batch, ChecksTheReportBeforeAnythingRuns) {
   r = plan_run(p, o);
   ASSERT_FALSE(r);
   EXPECT_CONTAINS(r.error().message(), "which the same run writes");
+  // A folder that does not exist yet is made when the report is written (as out/ by command 1);
+  // one that cannot be made, because a file stands in its way, is refused up front.
   o.report = (dir.path() / "missing" / "run.json").string();
+  EXPECT_TRUE(plan_run(p, o));
+  o.report = (clip(3) / "run.json").string();
   r = plan_run(p, o);
   ASSERT_FALSE(r);
-  EXPECT_CONTAINS(r.error().message(), "does not exist");
+  EXPECT_CONTAINS(r.error().message(), "is not a folder");
   o.report = (dir.path() / "run.json").string();
   EXPECT_TRUE(plan_run(p, o));
 }
@@ -419,8 +423,12 @@ TEST_F(Batch, RerunsAFileWhoseBufferChanged) {
   // c1.gltf with its buffer in c1.bin: a change to the .bin alone makes c1's output stale.
   auto asset = io::read_gltf(clip(1));
   ASSERT_TRUE(asset) << asset.error().message();
-  fs::remove(clip(1));
-  ASSERT_TRUE(io::write_gltf(*asset, clip(1)));
+  // The writer never writes onto a file the asset was read from: write beside, then move in.
+  const fs::path staged = dir.path() / "staged" / clip(1).filename();
+  fs::create_directories(staged.parent_path());
+  ASSERT_TRUE(io::write_gltf(*asset, staged));
+  fs::rename(staged, clip(1));
+  fs::rename(fs::path(staged).replace_extension(".bin"), fs::path(clip(1)).replace_extension(".bin"));
   std::vector<fs::path> parts = asset_files(clip(1));
   ASSERT_EQ(parts.size(), 2u);
   ASSERT_EQ(parts[1].extension(), ".bin");

@@ -28,7 +28,7 @@ skelpipe_module_tests(model)
 skelpipe_module_tests(io nlohmann_json::nlohmann_json)
 skelpipe_module_tests(sample)
 skelpipe_module_tests(stages)
-skelpipe_module_tests(pipeline)
+skelpipe_module_tests(pipeline nlohmann_json::nlohmann_json)
 
 # Tests that run the skelpipe executable against independent references (Python: numpy, scipy;
 # Node: the Khronos glTF-Validator). They find the binary and the corpus through the environment.

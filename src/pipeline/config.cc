@@ -223,12 +223,13 @@ void read_stage(const std::filesystem::path& file, const YAML::Node& node, const
   YamlOptionSource source(file, options, entry.where, std::move(stage_overrides), {"id"});
   OptionReader reader(&source, entry.name);
   auto stage = info->make(reader);
+  // Every error of the stage's options, not only the first; a stage's own check of its values
+  // (make's error) counts when the options themselves read cleanly.
+  const std::vector<Error> option_errors = reader.all_errors();
+  for (const Error& e : option_errors) errors.add(e, entry.mark);
+  if (!option_errors.empty()) return;
   if (!stage) {
     errors.add(stage.error(), entry.mark);
-    return;
-  }
-  if (Status s = reader.finish(); !s) {
-    errors.add(s.error(), entry.mark);
     return;
   }
   entry.stage = std::move(*stage);

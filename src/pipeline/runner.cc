@@ -340,10 +340,15 @@ std::string report_json(const Pipeline& pipeline, const RunSummary& summary) {
   for (const FileResult& r : summary.files) {
     json stages = json::array();
     for (const StageTiming& s : r.stages) {
-      json figures = json::object();
-      for (const Figure& f : s.report.figures) figures[f.name] = f.value;
-      stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"figures", figures},
-                        {"warnings", s.report.warnings}});
+      json figures = json::object(), labels = json::object();
+      for (const Figure& f : s.report.figures) {
+        figures[f.name] = f.value;
+        if (!f.label.empty()) labels[f.name] = f.label;
+      }
+      json stage = {{"stage", s.stage}, {"seconds", s.seconds}, {"figures", figures},
+                    {"warnings", s.report.warnings}};
+      if (!labels.empty()) stage["labels"] = labels;  // "worst_node": the node's name
+      stages.push_back(std::move(stage));
     }
     json keys = json::array();
     for (const AnimationKeys& k : r.keys)

@@ -174,16 +174,16 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
     const T& value;
     ~Effective() { out.push_back(std::string(name) + "=" + default_text(value)); }
   } effective{effective_, name, value};
-  if (!source_ || first_error_) return;
+  if (!source_) return;
   auto given = source_->get(name);
   if (!given) {
-    if (spec.required) first_error_ = error(name, "is required");
+    if (spec.required) errors_.push_back(error(name, "is required"));
     return;
   }
   const std::string at = given->where + ": " + subject(name) + ": ";
   auto bad_type = [&] {
-    first_error_ = fail(at, "expected ", type_phrase(type),
-                        given->kind == OptionSource::Value::Kind::scalar ? ", got \"" + given->text + "\"" : std::string());
+    errors_.push_back(fail(at, "expected ", type_phrase(type),
+                        given->kind == OptionSource::Value::Kind::scalar ? ", got \"" + given->text + "\"" : std::string()));
   };
   if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
     if (given->kind != OptionSource::Value::Kind::list) {
@@ -196,7 +196,7 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
       if constexpr (std::is_same_v<T, std::vector<double>>) {
         auto v = read_number(given->items[i], false, spec);
         if (!v) {
-          first_error_ = fail(at, "item ", i + 1, ": ", v.error().message());
+          errors_.push_back(fail(at, "item ", i + 1, ": ", v.error().message()));
           return;
         }
         parsed.push_back(*v);
@@ -212,7 +212,7 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
       if (v && std::is_same_v<T, int> && !(std::abs(*v) <= std::numeric_limits<int>::max()))
         v = fail("must be within +-", std::numeric_limits<int>::max(), ", got ", given->text);
       if (!v) {
-        first_error_ = fail(at, v.error().message());
+        errors_.push_back(fail(at, v.error().message()));
         return;
       }
       value = static_cast<T>(*v);
@@ -224,8 +224,8 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
             std::find(spec.choices.begin(), spec.choices.end(), *v) == spec.choices.end()) {
           std::vector<std::string> choices(spec.choices.begin(), spec.choices.end());
           std::string hint = did_you_mean(*v, choices);
-          first_error_ = fail(at, "\"", *v, "\" is not one of ", range_text(spec),
-                              hint.empty() ? "" : " (did you mean \"" + hint + "\"?)");
+          errors_.push_back(fail(at, "\"", *v, "\" is not one of ", range_text(spec),
+                              hint.empty() ? "" : " (did you mean \"" + hint + "\"?)"));
           return;
         }
       }
@@ -251,8 +251,14 @@ bool OptionReader::given(std::string_view name) const {
 }
 
 Status OptionReader::finish() {
-  if (first_error_) return *first_error_;
-  if (!source_) return Status::ok();
+  std::vector<Error> all = all_errors();
+  if (!all.empty()) return all.front();
+  return Status::ok();
+}
+
+std::vector<Error> OptionReader::all_errors() const {
+  std::vector<Error> all = errors_;
+  if (!source_) return all;
   std::vector<std::string> known;
   for (const OptionDescription& d : declared_) known.push_back(d.name);
   for (const std::string& name : source_->names()) {
@@ -262,11 +268,11 @@ Status OptionReader::finish() {
     std::string list;
     for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
     const std::string at = !where ? source_->where() : !where->key_where.empty() ? where->key_where : where->where;
-    return fail(at, ": stage '", stage_, "': unknown option '",
-                name, "'", hint.empty() ? "" : " (did you mean '" + hint + "'?)",
-                known.empty() ? std::string("; it takes no options") : "; options: " + list);
+    all.push_back(fail(at, ": stage '", stage_, "': unknown option '",
+                       name, "'", hint.empty() ? "" : " (did you mean '" + hint + "'?)",
+                       known.empty() ? std::string("; it takes no options") : "; options: " + list));
   }
-  return Status::ok();
+  return all;
 }
 
 std::filesystem::path OptionReader::resolve(const std::filesystem::path& path) const {

@@ -902,6 +902,7 @@ class ReduceStage final : public Stage {
       figure(at + "max_error_of_height", r->max_error_m / height);
       figure(at + "mean_error_of_height", r->mean_error_m / height);
       figure(at + "worst_node", r->worst_node.value);
+      ctx.report.figures.back().label = report_node_name(scene, r->worst_node);
       figure(at + "worst_time_s", r->worst_time_s, "s");
       if (r->keys_before[Path::weights] > 0) figure(at + "max_weight_error", r->max_weight_error);
       figure(at + "constant_tracks", static_cast<double>(r->constant_tracks));

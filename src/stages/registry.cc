@@ -2,6 +2,12 @@
 
 namespace skelpipe {
 
+std::string report_node_name(const Scene& scene, NodeId node) {
+  if (!node.valid() || static_cast<std::size_t>(node.value) >= scene.nodes.size()) return {};
+  const std::string& name = scene.nodes[static_cast<std::size_t>(node.value)].name;
+  return name.empty() ? "node " + std::to_string(node.value) : name;
+}
+
 void StageRegistry::add(StageInfo info) { stages_.push_back(std::move(info)); }
 
 const StageInfo* StageRegistry::find(std::string_view name) const {

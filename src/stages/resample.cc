@@ -253,7 +253,8 @@ class ResampleStage final : public Stage {
       if (r->error) {
         ctx.report.figures.push_back({at + "max_error_m", r->error->max_m, "m"});
         ctx.report.figures.push_back({at + "mean_error_m", r->error->mean_m, "m"});
-        ctx.report.figures.push_back({at + "worst_node", static_cast<double>(r->error->worst_node.value), ""});
+        ctx.report.figures.push_back({at + "worst_node", static_cast<double>(r->error->worst_node.value), "",
+                                      report_node_name(scene, r->error->worst_node)});
         ctx.report.figures.push_back({at + "worst_time_s", r->error->worst_time_s, "s"});
         if (r->keys_before[Path::weights] > 0)
           ctx.report.figures.push_back({at + "max_weight_error", r->max_weight_error, ""});

@@ -581,6 +581,19 @@ TEST_F(EveryError, ListsEveryErrorOfTheFileInFileOrder) {
   EXPECT_EQ(more_, 0u);
 }
 
+// Within one stage too: a bad value does not hide the next option's, nor an unknown option.
+TEST_F(EveryError, ListsEveryBadOptionOfOneStage) {
+  std::vector<std::string> e =
+      errors_of("version: 1\nstages:\n  - load: {}\n  - scale: { count: 0, factor: -2, factr: 1 }\n");
+  ASSERT_EQ(e.size(), 3u) << ::testing::PrintToString(e);
+  EXPECT_STARTS_WITH(e[0], at("0,") + ": ");
+  EXPECT_CONTAINS(e[0], "count");
+  EXPECT_STARTS_WITH(e[1], at("-2") + ": ");
+  EXPECT_CONTAINS(e[1], "factor");
+  EXPECT_STARTS_WITH(e[2], at("factr") + ": ");
+  EXPECT_CONTAINS(e[2], "unknown option 'factr'");
+}
+
 TEST_F(EveryError, LoadPipelineRefusesWithTheFirstOfThem) {
   write("version: 1\nstages:\n  - load: {}\n  - scale: { count: 0 }\n  - scale: { factor: 0 }\n");
   auto p = load_pipeline(file_, registry);

@@ -13,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "skelpipe/io/gltf_reader.h"
 #include "skelpipe/io/gltf_writer.h"
 
@@ -615,6 +617,25 @@ TEST_F(Batch, ReportsStatusErrorTimingsAndKeysAsJson) {
   EXPECT_CONTAINS(json, "\"bytes_written\": ");
   EXPECT_CONTAINS(json, "\"failed\": 1");
   EXPECT_CONTAINS(json, "\"total\": 4");
+}
+
+TEST(RunReport, NamesWhatAnIndexFigureIsAbout) {
+  // A figure that is a node index carries the node's name beside it ("labels"), for people.
+  Pipeline p;
+  p.file = "p.yaml";
+  RunSummary s;
+  FileResult& r = s.files.emplace_back();
+  r.input = "walk.glb";
+  r.status = FileStatus::ok;
+  StageTiming& t = r.stages.emplace_back();
+  t.stage = "reduce";
+  t.report.figures.push_back({"animations[0].worst_node", 17, "", "LeftFoot"});
+  t.report.figures.push_back({"animations[0].max_error_m", 4e-5, "m", ""});
+  auto doc = nlohmann::json::parse(report_json(p, s));
+  const auto& stage = doc["files"][0]["stages"][0];
+  EXPECT_EQ(stage["figures"]["animations[0].worst_node"], 17);
+  EXPECT_EQ(stage["labels"]["animations[0].worst_node"], "LeftFoot");
+  EXPECT_FALSE(stage["labels"].contains("animations[0].max_error_m"));
 }
 
 TEST(FileStatusNames, AreReadable) {

@@ -616,6 +616,13 @@ TEST(ReduceStage, ReducesTheJobAndReportsTheMeasuredError) {
   EXPECT_GT(figure("animations[0].rotation.keys_before"), figure("animations[0].rotation.keys_after"));
   EXPECT_LE(figure("animations[0].max_error_m"), 1e-3);
   EXPECT_GE(figure("animations[0].worst_node"), 0);
+  // The worst node is named for people, as the scene names it.
+  const auto worst = std::find_if(report.figures.begin(), report.figures.end(),
+                                  [](const Figure& f) { return f.name == "animations[0].worst_node"; });
+  ASSERT_NE(worst, report.figures.end());
+  const std::string& name = scene.nodes[static_cast<std::size_t>(worst->value)].name;
+  EXPECT_FALSE(name.empty());
+  EXPECT_EQ(worst->label, name);
   EXPECT_NEAR(figure("animations[0].max_error_of_height"),
               figure("animations[0].max_error_m") / figure("skeleton_height_m"), 1e-15);
   EXPECT_TRUE(report.warnings.empty());

@@ -13,8 +13,8 @@
 //     - write: {}
 //
 // Every error of the file is reported in one pass (check_pipeline), in file order: an error in
-// one stage's options does not hide the next stage's, nor a bad `output` an unknown key. A stage
-// reports the first error of its own options (OptionReader stops there). Errors that follow from
+// one stage's options does not hide the next stage's, nor a bad `output` an unknown key, nor one
+// bad option of a stage another (OptionReader::all_errors). Errors that follow from
 // another one are left out: a misspelled key (`ouptut`, "did you mean `output`?") is not also
 // reported as missing, a stage whose options are wrong still counts as given.
 #pragma once

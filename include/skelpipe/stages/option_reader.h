@@ -121,8 +121,11 @@ class OptionReader {
   bool given(std::string_view name) const;
   // `path` as given in an option, resolved against the source's base_dir().
   std::filesystem::path resolve(const std::filesystem::path& path) const;
-  // The first error met while reading, else unknown options (with a "did you mean").
+  // The first of all_errors(), or ok.
   Status finish();
+  // Every error met while reading (a bad option does not stop the others being read), then every
+  // unknown option (with a "did you mean"), so that `check` can list them all at once.
+  std::vector<Error> all_errors() const;
   // An error about one option, positioned where it was given (or at the stage).
   Error error(std::string_view name, std::string_view message) const;
 
@@ -143,7 +146,7 @@ class OptionReader {
   const OptionSource* source_;
   std::string stage_;
   std::vector<OptionDescription> declared_;
-  std::optional<Error> first_error_;
+  std::vector<Error> errors_;  // in read order
   std::vector<std::string> effective_;
   mutable std::vector<std::filesystem::path> named_files_;
 };

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "skelpipe/error.h"
@@ -25,10 +26,17 @@ struct Job {
 
 // Figures a stage reports for one file ("max_error_m": 4.2e-5), shown in the run report.
 struct Figure {
+  Figure(std::string name_, double value_, std::string unit_ = {}, std::string label_ = {})
+      : name(std::move(name_)), value(value_), unit(std::move(unit_)), label(std::move(label_)) {}
   std::string name;
   double value = 0;
   std::string unit;
+  std::string label;  // what an index names, for people: the node's name of "worst_node"
 };
+
+// The name a report shows for node `node` of `scene`: its glTF name, else "node N"; empty for an
+// invalid id (nothing measured).
+std::string report_node_name(const Scene& scene, NodeId node);
 
 struct StageReport {
   std::vector<Figure> figures;

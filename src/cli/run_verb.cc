@@ -375,8 +375,11 @@ VerbRun add_stages_verb(CLI::App& app) {
     OptionReader reader(nullptr, *name);
     (void)info->make(reader);
     std::printf("%s: %s\n", std::string(info->name).c_str(), std::string(info->summary).c_str());
+    // Every stage entry also takes `id:` (pipeline/config.h), which is no option of the stage.
+    const char* kIdNote = "\nIn a pipeline file every stage also takes `id: NAME`, so that "
+                          "`--set NAME.OPTION=VALUE` sets that one entry.\n";
     if (reader.declared().empty()) {
-      std::printf("\n  (no options)\n");
+      std::printf("\n  (no options)\n%s", kIdNote);
       return kExitOk;
     }
     // Columns as wide as their longest entry, so a long name, type or default never shifts the
@@ -395,6 +398,7 @@ VerbRun add_stages_verb(CLI::App& app) {
     for (const auto& row : rows)
       std::printf("  %-*s  %-*s  %-*s  %s\n", width[0], row[0].c_str(), width[1], row[1].c_str(), width[2],
                   row[2].c_str(), row[3].c_str());
+    std::printf("%s", kIdNote);
     return kExitOk;
   };
 }

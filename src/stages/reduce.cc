@@ -913,6 +913,16 @@ class ReduceStage final : public Stage {
             job.input.string() + ": " + where + ": measured error " + std::to_string(r->max_error_m) +
             " m (weights " + std::to_string(r->max_weight_error) +
             ") stays above the tolerance with every key kept (float32 precision)");
+      // Flattening a cubic curve into LINEAR keys within the tolerance can take more keys than the
+      // curve had: say so, and what keeps the curve instead.
+      const bool cubic = std::any_of(a.samplers.begin(), a.samplers.end(), [](const Sampler& s) {
+        return s.interpolation == Interpolation::cubic_spline;
+      });
+      if (cubic && !options_.keep_cubic && r->keys_after.total() > r->keys_before.total())
+        ctx.report.warnings.push_back(
+            job.input.string() + ": " + where + ": flattening CUBICSPLINE to LINEAR within the tolerance takes " +
+            std::to_string(r->keys_after.total()) + " keys, more than the " +
+            std::to_string(r->keys_before.total()) + " of the source; keep_cubic (--keep-cubic) keeps the curves");
       max_error = std::max(max_error, r->max_error_m);
       a = std::move(r->animation);
       ++reduced;

@@ -1021,6 +1021,7 @@ class StagesVerb(unittest.TestCase):
         self.assertIn("fps", rows)
         self.assertIn("30", rows["fps"].split())
         self.assertIn("Hz", rows["fps"])
+        self.assertIn("every stage also takes `id: NAME`", r.stdout, "the common key is documented too")
 
     def test_stages_of_an_unknown_name_suggests_one(self):
         r = run(["stages", "writ"])

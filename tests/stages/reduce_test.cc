@@ -629,6 +629,26 @@ TEST(ReduceStage, ReducesTheJobAndReportsTheMeasuredError) {
   EXPECT_LE(measured(scene, scene.animations[0], job.asset->scene.animations[0], 0.03), 1e-3);
 }
 
+TEST(ReduceStage, SaysWhenFlatteningACubicTakesMoreKeysThanItHad) {
+  // The ease-in/out cubic has 7 keys; LINEAR keys within 0.1 mm need many more of them.
+  for (bool keep : {false, true}) {
+    auto stage = make({{"tolerance_m", "1e-4"}, {"keep_cubic", keep ? "true" : "false"}});
+    ASSERT_TRUE(stage);
+    Job job;
+    job.input = "ease.glb";
+    job.asset.emplace();
+    job.asset->scene = testing::ease_in_out();
+    StageReport report;
+    RunContext ctx{report, "."};
+    ASSERT_TRUE((*stage)->run(job, ctx));
+    const bool warned = std::any_of(report.warnings.begin(), report.warnings.end(), [](const std::string& w) {
+      return w.find("flattening CUBICSPLINE to LINEAR") != std::string::npos &&
+             w.find("--keep-cubic") != std::string::npos;
+    });
+    EXPECT_EQ(warned, !keep) << ::testing::PrintToString(report.warnings);
+  }
+}
+
 TEST(ReduceStage, FailsWithoutAScene) {
   auto stage = make({});
   ASSERT_TRUE(stage);

@@ -1,5 +1,7 @@
 #include "cli/common.h"
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <iostream>
 
@@ -25,6 +27,14 @@ std::optional<io::Asset> load(const std::string& path) {
 }
 
 std::optional<io::Asset> load_input(const std::string& in, const std::string& out, int& exit_code) {
+  // A usage error, said before the input is read and a stage runs (as the writer would refuse it).
+  std::string ext = std::filesystem::path(out).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".glb" && ext != ".gltf") {
+    print_error(fail(out, ": OUT must end in .glb or .gltf"));
+    exit_code = kExitUsageError;
+    return std::nullopt;
+  }
   auto asset = load(in);
   if (!asset) {
     exit_code = kExitDataError;

@@ -11,6 +11,7 @@
 
 #include "skelpipe/error.h"
 #include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/util/counted.h"  // counted(): "1 file", "2 files"
 #include "skelpipe/util/file_identity.h"
 
 namespace skelpipe::cli {
@@ -46,11 +47,6 @@ inline void append_number(std::string& out, double v) {
   char buf[32];
   auto r = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, r.ptr);
-}
-
-// "1 channel", "2 channels": `n`, then `noun` with an s unless `n` is 1.
-inline std::string counted(std::size_t n, std::string_view noun) {
-  return std::to_string(n) + " " + std::string(noun) + (n == 1 ? "" : "s");
 }
 
 // Appends `s` as a JSON string literal.

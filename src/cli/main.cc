@@ -1,5 +1,7 @@
 // skelpipe: glTF 2.0 skeleton-animation pipeline. See README.md for every verb.
 #include <algorithm>
+#include <cstdio>
+#include <exception>
 #include <iostream>
 #include <map>
 #include <string>
@@ -93,6 +95,15 @@ int main(int argc, char** argv) {
     if (!verb) return usage_error(e.what());
     return usage_error(verb->get_name() + ": " + as_typed(*verb, e.what(), args));
   }
-  for (const CLI::App* chosen : app.get_subcommands()) return verbs.at(chosen)();
+  for (const CLI::App* chosen : app.get_subcommands()) {
+    // Library errors are values at every boundary; should one still throw, it is one line and
+    // exit 1, not std::terminate.
+    try {
+      return verbs.at(chosen)();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s: %s\n", chosen->get_name().c_str(), e.what());
+      return kExitDataError;
+    }
+  }
   return kExitUsageError;
 }

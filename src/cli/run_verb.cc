@@ -24,8 +24,11 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 std::atomic<int> g_parked{0};
 
-// A thread told to stop dead for an abort: it never returns, and touches nothing on the way.
-extern "C" void park_thread(int) {
+// A thread told to stop dead for an abort: it never returns, and touches nothing on the way. Only
+// this process's own tgkill parks a thread; a SIGUSR1 from elsewhere (Slurm's --signal=USR1@T
+// warning before a time limit) is ignored rather than parking a worker forever.
+extern "C" void park_thread(int, siginfo_t* info, void*) {
+  if (!info || info->si_code != SI_TKILL || info->si_pid != ::getpid()) return;
   g_parked.fetch_add(1);
   for (;;) ::pause();
 }
@@ -56,7 +59,8 @@ class Interrupts {
   explicit Interrupts(const std::vector<std::filesystem::path>& folders) : marker_(io::temporary_marker()) {
     for (const std::filesystem::path& f : folders) folders_.push_back(f.empty() ? "." : f.string());
     struct sigaction park {};
-    park.sa_handler = park_thread;
+    park.sa_sigaction = park_thread;
+    park.sa_flags = SA_SIGINFO;
     sigemptyset(&park.sa_mask);
     sigaction(SIGUSR1, &park, nullptr);
     sigset_t set;
@@ -299,14 +303,15 @@ VerbRun add_run_verb(CLI::App& app) {
                    counted(summary.files.size(), "file").c_str(), summary.planned, summary.skipped);
       return g_interrupted.load() ? 130 : kExitOk;
     }
+    bool report_failed = false;
     if (!args->report.empty()) {
       std::string json = report_json(*pipeline, summary);
       const std::filesystem::path folder = std::filesystem::path(args->report).parent_path();
       std::error_code ec;
       if (!folder.empty()) std::filesystem::create_directories(folder, ec);  // as the outputs' folders
       if (Status s = io::write_file_atomic(args->report, json); !s) {
-        print_error(s.error());
-        return kExitDataError;
+        print_error(s.error());  // the summary and the exit code still follow
+        report_failed = true;
       }
     }
     std::string not_started;
@@ -324,13 +329,14 @@ VerbRun add_run_verb(CLI::App& app) {
         if (r.status == FileStatus::failed) std::fprintf(stderr, "  %s\n", r.input.string().c_str());
     }
     if (g_interrupted.load()) return 130;
-    return summary.failed ? kExitDataError : kExitOk;
+    return summary.failed || report_failed ? kExitDataError : kExitOk;
   };
 }
 
 VerbRun add_check_verb(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
-  CLI::App* cmd = app.add_subcommand("check", "Check a pipeline file without running it (of the inputs, only their JSON is read)");
+  CLI::App* cmd =
+      app.add_subcommand("check", "Check a pipeline file without running it (of the inputs, only their JSON is read)");
   cmd->add_option("PIPELINE", args->pipeline, "the pipeline .yaml")->required();
   cmd->add_option("--set", args->sets, kSetHelp);
   cmd->footer("Catches unknown stages and options, wrong types, values out of range and inputs that match "

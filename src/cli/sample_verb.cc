@@ -26,26 +26,17 @@ struct Args {
 
 // Highest --fps: a sample every 10 us (float key times near 1 s are 6e-8 s apart).
 constexpr double kMaxSampleFps = 100000;
-// Most samples (times x nodes) one animation may ask for: each takes about 600 bytes of
-// arrays and JSON text while the output is built, so a run stays under about 600 MB (a
-// 60-joint rig for 4.6 minutes at 60 fps).
+// Most samples (times x nodes) one run may ask for, over all the animations it samples: each
+// takes about 600 bytes of arrays and JSON text while the output is built, so a run stays under
+// about 600 MB (a 60-joint rig for 4.6 minutes at 60 fps).
 constexpr double kMaxSamples = 1e6;
 
-// Refuses, before anything is allocated, a mode that would sample animation `index` more than
-// kMaxSamples times x nodes (--fps on a long clip; --keys or --times on a huge file). `end` is
-// the clip's duration, `keys` its key times (as sample_times() takes them).
-Status check_sample_count(const Animation& a, std::size_t index, double end, std::size_t keys,
-                          const Args& args, std::size_t nodes) {
-  // As sample_times(): floor(end * fps) + 1 grid times plus the end; 2k - 1 times for k keys.
-  const double times = args.keys ? 2.0 * static_cast<double>(keys)
-                       : args.fps > 0 ? std::floor(end * args.fps) + 2
-                                      : static_cast<double>(args.times.size());
-  const double samples = times * static_cast<double>(std::max<std::size_t>(nodes, 1));
-  if (samples <= kMaxSamples) return Status::ok();
-  const std::string flag = args.keys ? "--keys" : args.fps > 0 ? "--fps" : "--times";
-  return fail("sample: ", flag, ": animation ", index, " \"", a.name, "\" (last key ", end,
-              " s) would take ", times, " times x ", counted(nodes, "node"), " = ", samples,
-              " samples; the limit is ", kMaxSamples, " (lower --fps, or choose --animation)");
+// How many times sample_times() makes for a clip of duration `end` with `keys` key times:
+// floor(end * fps) + 1 grid times plus the end; 2k - 1 times for k keys.
+double sample_time_count(double end, std::size_t keys, const Args& args) {
+  return args.keys ? 2.0 * static_cast<double>(keys)
+         : args.fps > 0 ? std::floor(end * args.fps) + 2
+                        : static_cast<double>(args.times.size());
 }
 
 // The times to sample one animation at, per the chosen mode; `end` is the clip's duration.
@@ -186,6 +177,23 @@ VerbRun add_sample_verb(CLI::App& app) {
                 << " the animations target instead (\"nodes\" in the output)\n";
     }
 
+    // The whole request is bounded before anything is sampled (--fps on a long clip, --keys on
+    // a huge file, all of a file's animations at once).
+    double requested = 0;
+    for (std::size_t index : chosen) {
+      const Animation& a = scene.animations[index];
+      const std::size_t key_count = args->keys ? io::clip_key_times(*asset, a).size() : 0;
+      requested += sample_time_count(io::clip_times(*asset, a).duration(), key_count, *args) *
+                   static_cast<double>(std::max<std::size_t>(sampled.size(), 1));
+    }
+    if (requested > kMaxSamples) {
+      const std::string flag = args->keys ? "--keys" : args->fps > 0 ? "--fps" : "--times";
+      print_error(fail("sample: ", flag, ": ", counted(chosen.size(), "animation"), " x ",
+                       counted(sampled.size(), "node"), " would take ", requested,
+                       " samples; the limit is ", kMaxSamples, " (lower --fps, or choose --animation)"));
+      return kExitUsageError;
+    }
+
     std::string out = "{\"format\":\"skelpipe-samples/1\",\"source\":";
     append_json_string(out, args->file);
     out += ",\"skins\":[";
@@ -214,11 +222,6 @@ VerbRun add_sample_verb(CLI::App& app) {
     for (std::size_t n = 0; n < chosen.size(); ++n) {
       const Animation& a = scene.animations[chosen[n]];
       const io::ClipTimes clip = io::clip_times(*asset, a);
-      const std::size_t key_count = args->keys ? io::clip_key_times(*asset, a).size() : 0;
-      if (Status s = check_sample_count(a, chosen[n], clip.duration(), key_count, *args, nodes); !s) {
-        print_error(s.error());
-        return kExitUsageError;
-      }
       std::vector<double> ts = sample_times(*asset, a, clip.duration(), *args, args->times);
       // Sample every time once and keep what the output needs.
       std::vector<Vec3> wpos(ts.size() * nodes);

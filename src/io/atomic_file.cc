@@ -7,11 +7,24 @@
 #include <string>
 #include <vector>
 
+#include <pthread.h>
+#include <signal.h>
 #include <unistd.h>
 
 namespace skelpipe::io {
 
-std::string temporary_marker() { return ".skelpipe-tmp-" + std::to_string(::getpid()) + "-"; }
+std::string temporary_marker() {
+  // The host as well as the process: shards on several machines (or containers, where every
+  // process may be PID 1) share an output folder, and an abort removes only its own temporaries.
+  static const std::string marker = [] {
+    char host[65] = {};
+    if (::gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') std::strcpy(host, "host");
+    for (char* c = host; *c; ++c)
+      if (*c == '/' || *c == '-') *c = '_';
+    return ".skelpipe-tmp-" + std::string(host) + "-" + std::to_string(::getpid()) + "-";
+  }();
+  return marker;
+}
 
 std::filesystem::path temporary_path_for(const std::filesystem::path& destination) {
   static std::atomic<unsigned> counter{0};
@@ -45,6 +58,18 @@ Status write_files_atomic(std::span<const PendingFile> files) {
   // hard link: the destination never goes missing), so that a failed rename further on can put
   // it back: the previous output stays whole, the new one never appears in part.
   std::vector<std::filesystem::path> backups(files.size());
+  // The renames are one step for `run`'s abort (a second SIGINT parks every worker with SIGUSR1,
+  // then removes this process's temporaries, backups included): a worker is parked before the
+  // unit's first rename or after its last, never between, where the new .bin would stand beside
+  // the old .gltf.
+  sigset_t park, before;
+  sigemptyset(&park);
+  sigaddset(&park, SIGUSR1);
+  pthread_sigmask(SIG_BLOCK, &park, &before);
+  struct Restore {
+    const sigset_t& mask;
+    ~Restore() { pthread_sigmask(SIG_SETMASK, &mask, nullptr); }
+  } restore{before};
   auto drop_backups = [&backups] {
     std::error_code ignored;
     for (const auto& b : backups)

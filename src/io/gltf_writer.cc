@@ -74,6 +74,21 @@ class BinLayout {
   std::size_t size_ = 0;
 };
 
+// obj[key] when obj is an object that has it, else null: a look-up that neither throws on a value
+// of the wrong type nor inserts a null member into the document.
+json* member(json& obj, const char* key) {
+  if (!obj.is_object()) return nullptr;
+  auto it = obj.find(key);
+  return it == obj.end() ? nullptr : &*it;
+}
+
+// obj.extensions[name][key], likewise.
+json* extension_member(json& obj, const char* name, const char* key) {
+  json* extensions = member(obj, "extensions");
+  json* extension = extensions ? member(*extensions, name) : nullptr;
+  return extension ? member(*extension, key) : nullptr;
+}
+
 // Every place the core spec (and the extensions skelpipe knows) refers to an accessor.
 template <typename F>
 void for_each_accessor_ref(json& doc, F&& f) {
@@ -104,8 +119,7 @@ void for_each_accessor_ref(json& doc, F&& f) {
         }
   if (auto nodes = doc.find("nodes"); nodes != doc.end() && nodes->is_array())
     for (json& node : *nodes)
-      if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
-        each_value(node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]);
+      if (json* attributes = extension_member(node, "EXT_mesh_gpu_instancing", "attributes")) each_value(*attributes);
 }
 
 // Every place that refers to a bufferView.
@@ -126,8 +140,7 @@ void for_each_view_ref(json& doc, F&& f) {
     for (json& mesh : *meshes)
       if (auto prims = mesh.find("primitives"); prims != mesh.end() && prims->is_array())
         for (json& p : *prims)
-          if (p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression"))
-            f(p["extensions"]["KHR_draco_mesh_compression"]["bufferView"]);
+          if (json* view = extension_member(p, "KHR_draco_mesh_compression", "bufferView")) f(*view);
 }
 
 template <typename ForEach>

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -13,8 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "skelpipe/io/asset_files.h"
-#include "skelpipe/util/file_identity.h"
 #include "skelpipe/io/atomic_file.h"
+#include "skelpipe/stages/resample.h"  // count_keys
+#include "skelpipe/util/file_identity.h"
 
 namespace skelpipe {
 namespace io {
@@ -41,11 +43,12 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// Keys per animation, counted as the stages count them (stages/resample.h: samplers a channel
+// uses), so that the report's totals and the stages' figures agree.
 std::vector<AnimationKeys> count_keys(const Scene& scene) {
   std::vector<AnimationKeys> out;
   for (const Animation& a : scene.animations) {
-    std::size_t keys = 0;
-    for (const Sampler& s : a.samplers) keys += s.key_count();
+    const std::size_t keys = skelpipe::count_keys(a).total();
     out.push_back({a.name, keys, keys});
   }
   return out;
@@ -120,13 +123,28 @@ std::optional<nlohmann::json> output_stamp(const std::filesystem::path& file) {
                         {"mtime_ns", mtime_ns}, {"inode", static_cast<unsigned long long>(st.st_ino)}};
 }
 
-// What made an output, without the output's own stamps: nullopt when a file it needs is unreadable.
+// A file an asset refers to that does not exist (an image the writer warned about): recorded as
+// missing, so that the output is up to date while it stays missing, and reruns once it appears.
+nlohmann::json missing_stamp(const std::filesystem::path& file) {
+  return nlohmann::json{{"path", absolute_text(file)}, {"missing", true}};
+}
+
+// The text a record is stored as. Paths and option values are bytes, not always UTF-8 (a Latin-1
+// file name): they are stored with U+FFFD in place of a bad byte, never thrown over.
+std::string record_text(const nlohmann::json& record) {
+  return record.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+// What made an output, without the output's own stamps: nullopt when a file it needs is unreadable
+// (the input itself, or a part of it that exists but cannot be read).
 std::optional<nlohmann::json> inputs_record(const Pipeline& pipeline, const PlannedFile& file,
                                             const RunOptions& options) {
   using nlohmann::json;
   json inputs = json::array(), named = json::array(), stages = json::array();
-  for (const std::filesystem::path& f : asset_files(file.input)) {
-    auto stamp = content_stamp(f);
+  const std::vector<std::filesystem::path> parts = asset_files(file.input);
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    auto stamp = content_stamp(parts[i]);
+    if (!stamp && i > 0 && !std::filesystem::exists(parts[i])) stamp = missing_stamp(parts[i]);
     if (!stamp) return std::nullopt;
     inputs.push_back(*stamp);
   }
@@ -147,8 +165,10 @@ std::optional<nlohmann::json> inputs_record(const Pipeline& pipeline, const Plan
 // The output's stamps (the main file and its sidecars); nullopt when one is missing.
 std::optional<nlohmann::json> outputs_record(const std::filesystem::path& output) {
   nlohmann::json out = nlohmann::json::array();
-  for (const std::filesystem::path& f : asset_files(output)) {
-    auto stamp = output_stamp(f);
+  const std::vector<std::filesystem::path> parts = asset_files(output);
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    auto stamp = output_stamp(parts[i]);
+    if (!stamp && i > 0 && !std::filesystem::exists(parts[i])) stamp = missing_stamp(parts[i]);
     if (!stamp) return std::nullopt;
     out.push_back(*stamp);
   }
@@ -159,11 +179,11 @@ std::optional<nlohmann::json> outputs_record(const std::filesystem::path& output
 bool matches_stored(nlohmann::json record, const std::filesystem::path& output) {
   auto stored_text = read_bytes(state_path(output));
   if (!stored_text) return false;
-  nlohmann::json stored = nlohmann::json::parse(*stored_text, nullptr, false);
   auto outputs = outputs_record(output);
-  if (!stored.is_object() || !outputs) return false;
+  if (!outputs) return false;
   record["outputs"] = *outputs;
-  return stored == record;
+  // As text, written as write_record() writes it: equal text, equal record.
+  return *stored_text == record_text(record);
 }
 
 // Writes the record of a finished output; a failure only costs a rerun next time.
@@ -175,8 +195,7 @@ void write_record(nlohmann::json record, const std::filesystem::path& output) {
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);  // concurrent creation is fine
   if (ec) return;
-  const std::string text = record.dump() + "\n";
-  (void)io::write_file_atomic(path, text);
+  (void)io::write_file_atomic(path, record_text(record));
 }
 
 }  // namespace
@@ -254,13 +273,22 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
   // exist: what `overwrite` decides.
   const std::vector<NamedFile> read = io::files_read(input_paths);
   if (auto clash = find_write_clash(read, written)) return fail(output_where, ": ", *clash);
+  // Only this shard's own outputs: another shard may be writing its sidecars right now.
+  const auto shards = static_cast<std::size_t>(options.shard.count);
   for (std::size_t i = 0, first = 0; i < output_files.size(); first += output_files[i++])
-    if (Status s = io::check_sidecars(std::span(written).subspan(first, output_files[i]), pipeline.overwrite); !s)
-      return fail(output_where, ": ", s.error().message(), ", or set `overwrite: true`");
+    if (i % shards == static_cast<std::size_t>(options.shard.index))
+      if (Status s = io::check_sidecars(std::span(written).subspan(first, output_files[i]), pipeline.overwrite); !s)
+        return fail(output_where, ": ", s.error().message(), ", or set `overwrite: true`");
   if (!options.report.empty()) {
     const std::filesystem::path report(options.report);
     written.push_back({report, "run report --report"});
-    if (auto clash = find_write_clash(read, written)) return fail("--report: ", *clash);
+    // The report may not replace the pipeline file or a file a stage reads (a rules file) either.
+    std::vector<NamedFile> report_reads = read;
+    report_reads.push_back({pipeline.file, "pipeline file " + pipeline.file.string()});
+    for (const StageInstance& stage : pipeline.stages)
+      for (const std::filesystem::path& f : stage.files)
+        report_reads.push_back({f, "file " + f.string() + " of stage '" + stage.name + "'"});
+    if (auto clash = find_write_clash(report_reads, written)) return fail("--report: ", *clash);
     // Its folder is made when the report is written, as an output's is: what exists of it now must
     // be folders.
     std::error_code ec;
@@ -309,7 +337,13 @@ RunSummary run_pipeline(const Pipeline& pipeline, const std::vector<PlannedFile>
       } else if (options.dry_run) {
         r.status = FileStatus::planned;
       } else {
-        run_one(pipeline, r);
+        // A stage that throws (a bug) fails its file, not the whole -j N batch.
+        try {
+          run_one(pipeline, r);
+        } catch (const std::exception& e) {
+          r.status = FileStatus::failed;
+          r.error = r.input.string() + ": internal error: " + e.what();
+        }
         if (r.status == FileStatus::ok && record) write_record(std::move(*record), r.output);
         if (r.status == FileStatus::failed && pipeline.on_error == OnError::stop) stop = true;
       }

@@ -136,6 +136,31 @@ std::string default_text(const std::vector<std::string>& v) {
   return s + "]";
 }
 
+// A value exactly, for the runner's up-to-date record (OptionReader::effective): numbers in the
+// shortest form that reads back as the same double (29.97 and 29.97003 differ), strings quoted
+// with \" and \\ escaped (["a, b"] and ["a", "b"] differ).
+std::string exact_text(bool v) { return default_text(v); }
+std::string exact_text(int v) { return default_text(v); }
+std::string exact_text(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+std::string exact_text(const std::string& v) {
+  std::string s = "\"";
+  for (char c : v) {
+    if (c == '"' || c == '\\') s.push_back('\\');
+    s.push_back(c);
+  }
+  return s + "\"";
+}
+template <typename T>
+std::string exact_text(const std::vector<T>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + exact_text(v[i]);
+  return s + "]";
+}
+
 // Scalar conversions; nullopt when the text is not of the type.
 std::optional<bool> convert(const std::string& t, bool*) {
   if (t == "true" || t == "yes" || t == "on") return true;
@@ -172,7 +197,7 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
     std::vector<std::string>& out;
     std::string_view name;
     const T& value;
-    ~Effective() { out.push_back(std::string(name) + "=" + default_text(value)); }
+    ~Effective() { out.push_back(std::string(name) + "=" + exact_text(value)); }
   } effective{effective_, name, value};
   if (!source_) return;
   auto given = source_->get(name);

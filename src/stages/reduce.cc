@@ -37,6 +37,9 @@ constexpr double kFlattenShare = 0.25;
 constexpr std::size_t kMaxFlattenPoints = 1024;  // per segment, from the bound
 constexpr int kMaxFlattenDepth = 24;              // halvings of an interval that the check adds
 constexpr std::size_t kMaxFlattenSplits = 16384;  // halvings per segment
+// Points all flattened tracks of a clip may take together (times and values: about 0.8 GB at
+// 4 components): a tolerance far below what the clip can hold is refused, not allocated.
+constexpr std::size_t kMaxFlattenedPoints = 20'000'000;
 // A track that deviates from constant by less than this fraction of its budget takes none of
 // the budget of its node (a translation channel that only repeats the rest offset).
 constexpr double kNegligibleShare = 1e-3;
@@ -45,8 +48,8 @@ double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
 
 Quat quat_at(const double* v) { return Quat::xyzw(v[0], v[1], v[2], v[3]); }
 
-// One reducible sampler: candidate keys (the original keys, or for CUBICSPLINE the curve at the
-// evaluation times inside its range) and which of them are kept.
+// One reducible sampler: candidate keys (the original keys, or for a flattened CUBICSPLINE the
+// points of the curve flatten_cubic() chose, as dense as its bend needs) and which are kept.
 struct Track {
   std::size_t sampler = 0;
   Path path = Path::translation;
@@ -275,11 +278,15 @@ std::pair<double, double> split_piece(Track& t, std::size_t i) {
       worst = k;
     }
   }
+  const bool was_dropped = t.dropped;
   t.dropped = false;  // it is no longer the rest value
   if (constant) {
     t.kept = {0, worst, t.count() - 1};
     t.kept.erase(std::unique(t.kept.begin(), t.kept.end()), t.kept.end());
-    return {t.times.front(), std::numeric_limits<double>::infinity()};
+    // A track that stood for the rest value changes at every time, its first key's and those
+    // before it included; a constant one changes after its first key only.
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    return {was_dropped ? -kInf : t.times.front(), kInf};
   }
   t.kept.insert(t.kept.begin() + static_cast<std::ptrdiff_t>(i) + 1, worst);
   return {t.times[a], t.times[b]};
@@ -324,7 +331,9 @@ double cubic_bend(const Sampler& s, bool rotation, Path path, std::size_t k) {
 // (n = ceil(h sqrt(bend / (8 tol))), the chord error bound, at most kMaxFlattenPoints), at times
 // rounded to float32 as they will be stored, values rounded likewise, neighbouring rotations in
 // one hemisphere.
-void flatten_cubic(Track& t, const Sampler& s, double tol) {
+// `budget`: points still allowed over all the clip's flattened tracks; false when this track
+// would take more (its points are then incomplete and must not be used).
+bool flatten_cubic(Track& t, const Sampler& s, double tol, std::size_t& budget) {
   t.own_times.clear();
   std::vector<double> a(t.comps), b(t.comps), mid(t.comps), chord(t.comps);
   // The distance of the chord of segment k between u0 and u1 from the curve halfway between
@@ -344,9 +353,16 @@ void flatten_cubic(Track& t, const Sampler& s, double tol) {
     }
     return distance(t, chord.data(), mid.data());
   };
+  bool over = false;
   auto push = [&](double time) {
     time = as_float(time);
-    if (t.own_times.empty() || time > t.own_times.back()) t.own_times.push_back(time);
+    if (!t.own_times.empty() && time <= t.own_times.back()) return;
+    if (budget == 0) {
+      over = true;
+      return;
+    }
+    --budget;
+    t.own_times.push_back(time);
   };
   for (std::size_t k = 0; k + 1 < s.key_count(); ++k) {
     const double h = s.times[k + 1] - s.times[k];
@@ -360,6 +376,7 @@ void flatten_cubic(Track& t, const Sampler& s, double tol) {
     std::size_t splits = kMaxFlattenSplits;  // per segment: a tolerance below float32 precision
     auto refine = [&](auto& self, double u0, double u1, int depth) -> void {
       const double um = 0.5 * (u0 + u1);
+      if (over) return;
       if (depth < kMaxFlattenDepth && splits > 0 &&
           as_float(s.times[k] + h * um) > as_float(s.times[k] + h * u0) &&
           chord_error(k, u0, u1) > tol) {
@@ -374,6 +391,7 @@ void flatten_cubic(Track& t, const Sampler& s, double tol) {
       refine(refine, static_cast<double>(j) / static_cast<double>(n),
              static_cast<double>(j + 1) / static_cast<double>(n), 0);
   }
+  if (over) return false;
   if (s.times.back() > t.own_times.back()) t.own_times.push_back(s.times.back());
   t.own_values.resize(t.own_times.size() * t.comps);
   std::size_t hint = 0;
@@ -389,6 +407,7 @@ void flatten_cubic(Track& t, const Sampler& s, double tol) {
   }
   t.times = t.own_times;
   t.values = t.own_values;
+  return true;
 }
 
 // Geometry behind the per-track tolerances, from the original clip at a few times.
@@ -586,6 +605,7 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
   // Flattened CUBICSPLINE tracks: points of the curve, for a tolerance that takes the node's
   // whole share split between all its tracks (at most what decimate() gets below).
   std::vector<double> flat_times;
+  std::size_t flatten_budget = kMaxFlattenedPoints;
   for (Track& t : tracks) {
     if (!t.flatten) continue;
     double tol_flat = t.path == Path::weights ? options.weights_tolerance
@@ -595,7 +615,10 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
         const auto i = static_cast<std::size_t>(n.value);
         tol_flat = std::min(tol_flat, local_tolerance(t, i, geo, node_budget[i] / std::max(1, animated[i])));
       }
-    flatten_cubic(t, clip.samplers[t.sampler], kFlattenShare * tol_flat);
+    if (!flatten_cubic(t, clip.samplers[t.sampler], kFlattenShare * tol_flat, flatten_budget))
+      return fail("CUBICSPLINE sampler ", t.sampler, ": flattening it to LINEAR within a tolerance of ",
+                  tol, " m would take more than ", kMaxFlattenedPoints,
+                  " points over the clip; raise tolerance_m, or keep the curves with keep_cubic");
     flat_times.insert(flat_times.end(), t.own_times.begin(), t.own_times.end());
   }
   std::sort(flat_times.begin(), flat_times.end());
@@ -910,9 +933,10 @@ class ReduceStage final : public Stage {
       figure(at + "keys_restored", static_cast<double>(r->keys_restored));
       if (!r->within_tolerance)
         ctx.report.warnings.push_back(
-            job.input.string() + ": " + where + ": measured error " + std::to_string(r->max_error_m) +
-            " m (weights " + std::to_string(r->max_weight_error) +
-            ") stays above the tolerance with every key kept (float32 precision)");
+            fail(job.input.string(), ": ", where, ": measured error ", r->max_error_m, " m (weights ",
+                 r->max_weight_error, ") stays above the tolerance ", r->tolerance_m,
+                 " m with every key kept (float32 precision)")
+                .message());
       // Flattening a cubic curve into LINEAR keys within the tolerance can take more keys than the
       // curve had: say so, and what keeps the curve instead.
       const bool cubic = std::any_of(a.samplers.begin(), a.samplers.end(), [](const Sampler& s) {
@@ -949,14 +973,14 @@ class ReduceStage final : public Stage {
 
 StageInfo reduce_stage_info() {
   return {"reduce",
-          "Drop keyframes while every joint stays within tolerance_m in world space (measured, "
-          "guaranteed).",
+          "Drop keyframes while every joint stays within tolerance_m in world space (measured over "
+          "the whole clip).",
           [](OptionReader& in) -> Result<std::unique_ptr<Stage>> {
             ReduceOptions o;
             std::vector<std::string> animations;
             in.read("tolerance_m", o.tolerance_m,
                     {.doc = "largest world-space error of any joint or shell point",
-                     .unit = "m", .min = 0, .min_exclusive = true});
+                     .unit = "m", .min = 1e-9});
             in.read("tolerance_of_height", o.tolerance_of_height,
                     {.doc = "the tolerance as a fraction of the rig's height (+Y extent of the "
                             "joints at rest), instead of tolerance_m (rigs not in metres)",

@@ -295,7 +295,7 @@ StageInfo resample_stage_info() {
                                        .unit = "s", .min = 0});
             in.read("start", o.start_s, {.doc = "first output time; earlier keys are dropped",
                                          .unit = "s", .min = 0});
-            in.read("end", o.end_s, {.doc = "last output time (inf: the clip's last key); later "
+            in.read("end", o.end_s, {.doc = "last output time (by default the clip's last key); later "
                                             "keys are dropped",
                                      .unit = "s", .min = 0});
             in.read("interpolation", interpolation,
@@ -317,11 +317,10 @@ StageInfo resample_stage_info() {
               return in.error("times", "give either fps or times, not both");
             for (std::size_t i = 1; i < o.times.size(); ++i)
               if (!(o.times[i] > o.times[i - 1]))
-                return in.error("times", "must strictly increase; " + std::to_string(o.times[i]) +
-                                             " follows " + std::to_string(o.times[i - 1]));
+                return in.error("times", fail("must strictly increase; ", o.times[i], " follows ",
+                                              o.times[i - 1]).message());
             if (in.given("end") && !(o.end_s >= o.start_s))
-              return in.error("end", "must be >= start (" + std::to_string(o.start_s) + " s), got " +
-                                         std::to_string(o.end_s));
+              return in.error("end", fail("must be >= start (", o.start_s, " s), got ", o.end_s).message());
             o.interpolation = interpolation == "keep" ? ResampleInterpolation::keep
                                                       : ResampleInterpolation::linear;
             return std::unique_ptr<Stage>(std::make_unique<ResampleStage>(o, animations));

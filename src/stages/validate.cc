@@ -8,6 +8,7 @@
 #include <regex>
 
 #include "skelpipe/io/gltf_checks.h"
+#include "skelpipe/util/counted.h"
 #include "skelpipe/util/glob.h"
 #include "stages/yaml_options.h"
 
@@ -142,8 +143,14 @@ class ValidateStage final : public Stage {
     if (!fail_on_ || v.passed(*fail_on_)) return Status::ok();
     const auto first = std::find_if(v.findings.begin(), v.findings.end(),
                                     [&](const Finding& f) { return f.severity >= *fail_on_; });
-    return fail("validate: ", v.count(Severity::error), " errors, ", v.count(Severity::warning),
-                " warnings (fail_on: ", to_string(*fail_on_), "); first: ", first->code, " at ",
+    const std::string counts = counted(v.count(Severity::error), "error") + ", " +
+                               counted(v.count(Severity::warning), "warning") + " (fail_on: " +
+                               std::string(to_string(*fail_on_)) + ")";
+    // Every listed one may be ignored (by path) while findings past the per-code cap, which have
+    // no path to match, still count.
+    if (first == v.findings.end())
+      return fail("validate: ", counts, "; all of them past the per-code listing cap");
+    return fail("validate: ", counts, "; first: ", first->code, " at ",
                 first->path.empty() ? std::string("the file") : first->path, ": ", first->message);
   }
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "skelpipe/stages/validate.h"
+#include "skelpipe/util/counted.h"
 
 namespace skelpipe {
 namespace {
@@ -92,10 +93,7 @@ Totals totals(std::span<const FileValidation> files, Severity fail_on) {
 }
 
 std::string counts_text(std::size_t errors, std::size_t warnings, std::size_t infos) {
-  auto plural = [](std::size_t n, const char* word) {
-    return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
-  };
-  return plural(errors, "error") + ", " + plural(warnings, "warning") + ", " + plural(infos, "info");
+  return counted(errors, "error") + ", " + counted(warnings, "warning") + ", " + counted(infos, "info");
 }
 
 }  // namespace

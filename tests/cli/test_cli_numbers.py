@@ -223,6 +223,17 @@ class Numbers(unittest.TestCase):
         self.assertIn("--fps", lines[0], info)
         self.assertIn("limit", lines[0], info)
         self.assertFalse(Path(out_path("long.json")).exists(), info)
+        # The bound is the run's, over every animation sampled: two copies of the clip at 200 Hz
+        # are 2 x 200,002 times x 3 joints = 1.2e6 samples, although one alone is 6e5.
+        doc["animations"].append(json.loads(json.dumps(doc["animations"][0])))
+        doc["animations"][1]["name"] = "again"
+        two = Path(TMP) / "long_clip_twice.gltf"
+        two.write_text(json.dumps(doc))
+        p = run(["sample", two, "--fps", "200", "--out", out_path("two.json")])
+        info = describe(p)
+        self.assertEqual(p.returncode, 2, info)
+        self.assertIn("2 animations", p.stderr, info)
+        self.assertFalse(Path(out_path("two.json")).exists(), info)
         # Within the bound the same file samples fine.
         p = run(["sample", long_clip, "--fps", "0.5", "--out", out_path("long.json")])
         self.assertEqual(p.returncode, 0, describe(p))

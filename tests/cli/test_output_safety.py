@@ -256,6 +256,7 @@ class OutputSafety(unittest.TestCase):
             "--report onto a buffer through a symlink": (["--report", "geom_link.json"], "geom_link.json",
                                                          "simpleMorphGeometry.bin"),
             "--report onto an output": (["--report", "out/arm.glb"], "arm.glb", "output out/arm.glb"),
+            "--report onto the pipeline file": (["--report", "p.yaml"], "p.yaml", "pipeline file"),
             "--report below a file": (["--report", "src/arm.gltf/run.json"], "src/arm.gltf/run.json",
                                       "is not a folder"),
         }

@@ -25,6 +25,7 @@ import json
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -544,11 +545,14 @@ class Batch(unittest.TestCase):
         proc.send_signal(signal.SIGINT)
         head += self.wait_for_line(proc, "finishing the files in flight")
         # Temporaries as a write cut short would leave them: this process's (".NAME.skelpipe-tmp-
-        # PID-N", io/atomic_file.h) must go, another process's (a concurrent shard's) must stay.
-        ours = [d / "out" / f".big_1.glb.skelpipe-tmp-{proc.pid}-7",
-                d / "out" / ".skelpipe-state" / f".big_1.glb.json.skelpipe-tmp-{proc.pid}-8"]
-        theirs = d / "out" / f".big_9.glb.skelpipe-tmp-{proc.pid + 100000}-0"
-        for f in ours + [theirs]:
+        # HOST-PID-N", io/atomic_file.h) must go, another process's (a concurrent shard's, on this
+        # host or on another with the same PID) must stay.
+        host = socket.gethostname().replace("-", "_").replace("/", "_")
+        ours = [d / "out" / f".big_1.glb.skelpipe-tmp-{host}-{proc.pid}-7",
+                d / "out" / ".skelpipe-state" / f".big_1.glb.json.skelpipe-tmp-{host}-{proc.pid}-8"]
+        theirs = [d / "out" / f".big_9.glb.skelpipe-tmp-{host}-{proc.pid + 100000}-0",
+                  d / "out" / f".big_8.glb.skelpipe-tmp-{host}x-{proc.pid}-0"]
+        for f in ours + theirs:
             f.write_bytes(b"partial")
         proc.send_signal(signal.SIGINT)
         _out, rest = proc.communicate(timeout=60)
@@ -559,8 +563,10 @@ class Batch(unittest.TestCase):
         self.assertFalse(report.exists(), "an aborted run writes no report")
         self.assertIsNone(summary_line(stderr), stderr)
         self.assertEqual(outputs(d / "out"), ["big_0.glb"])
-        self.assertEqual(temporaries(d), [str(theirs)], "this run's temporaries removed, no other's")
-        theirs.unlink()
+        self.assertEqual(sorted(temporaries(d)), sorted(str(f) for f in theirs),
+                         "this run's temporaries removed, no other's")
+        for f in theirs:
+            f.unlink()
         self.assertEqual(out_entries(d / "out"), ["big_0.glb"])
         self.assertEqual(os.listdir(d / "out" / ".skelpipe-state"), ["big_0.glb.json"])
         ok, err = inspect_ok(d / "out" / "big_0.glb")

@@ -233,10 +233,38 @@ TEST(OptionReader, RejectsAnUnknownOptionOfAStageWithoutOptions) {
   EXPECT_NE(s.error().message().find("takes no options"), std::string::npos) << s.error().message();
 }
 
-TEST(OptionReader, ReportsTheFirstErrorOnly) {
-  Outcome r = read_all({{"fps", "-1"}, {"mode", "nope"}, {"unknown", "1"}});
-  ASSERT_FALSE(r.status);
-  EXPECT_NE(message(r.status).find("option 'fps'"), std::string::npos) << message(r.status);
+TEST(OptionReader, FinishReportsTheFirstErrorAndAllErrorsEveryOne) {
+  MapOptionSource source({{"fps", "-1"}, {"mode", "nope"}, {"unknown", "1"}}, "test.yaml:3:5");
+  OptionReader in(&source, "imaginary");
+  double fps = 30;
+  std::string mode = "fast";
+  in.read("fps", fps, {.doc = "rate", .min = 0, .min_exclusive = true});
+  in.read("mode", mode, {.doc = "how", .choices = {"fast", "slow"}});
+  Status s = in.finish();
+  ASSERT_FALSE(s);
+  EXPECT_NE(message(s).find("option 'fps'"), std::string::npos) << message(s);
+  const std::vector<Error> all = in.all_errors();
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_NE(all[0].message().find("option 'fps'"), std::string::npos) << all[0].message();
+  EXPECT_NE(all[1].message().find("\"nope\" is not one of"), std::string::npos) << all[1].message();
+  EXPECT_NE(all[2].message().find("unknown option 'unknown'"), std::string::npos) << all[2].message();
+}
+
+TEST(OptionReader, RecordsEffectiveValuesExactly) {
+  // The up-to-date record compares these: values that differ must read differently.
+  auto effective = [](std::vector<std::pair<std::string, std::string>> given) {
+    MapOptionSource source(std::move(given), "here");
+    OptionReader in(&source, "imaginary");
+    double fps = 30;
+    std::vector<std::string> names;
+    in.read("fps", fps, {.doc = "rate"});
+    in.read("names", names, {.doc = "list"});
+    return in.effective();
+  };
+  EXPECT_NE(effective({{"fps", "29.97"}}), effective({{"fps", "29.97003"}}));
+  EXPECT_EQ(effective({{"fps", "29.97"}})[0], "fps=29.97");
+  EXPECT_EQ(effective({})[0], "fps=30") << "defaults are recorded too";
+  EXPECT_EQ(effective({{"names", "a,b"}})[1], "names=[\"a\",\"b\"]");
 }
 
 TEST(OptionReader, RejectsAMissingRequiredOption) {

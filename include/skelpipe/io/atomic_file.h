@@ -12,10 +12,12 @@
 
 namespace skelpipe::io {
 
-// Temporary name used while writing `destination`: ".NAME.skelpipe-tmp-PID-N" in the same folder.
+// Temporary name used while writing `destination`: ".NAME.skelpipe-tmp-HOST-PID-N" in the same
+// folder.
 std::filesystem::path temporary_path_for(const std::filesystem::path& destination);
-// ".skelpipe-tmp-PID-": in the name of every temporary file this process makes (and of no other
-// process's), for a cleanup that cannot wait for the writer (run's abort on a second SIGINT).
+// ".skelpipe-tmp-HOST-PID-" (HOST: the host name, '-' and '/' made '_'): in the name of every
+// temporary file this process makes (and of no other process's, on this host or another sharing
+// the folder), for a cleanup that cannot wait for the writer (run's abort on a second SIGINT).
 std::string temporary_marker();
 
 // Writes `bytes` to `destination` atomically. On error nothing is left behind.

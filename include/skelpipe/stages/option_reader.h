@@ -130,8 +130,8 @@ class OptionReader {
   Error error(std::string_view name, std::string_view message) const;
 
   const std::vector<OptionDescription>& declared() const { return declared_; }
-  // Every option read, with the value it has after reading ("fps=30", defaults included), in
-  // read order; and every path resolve() gave (files an option names, e.g. a rules file). The
+  // Every option read, with the value it has after reading ("fps=30", defaults included; numbers
+  // exact, strings quoted: "fps=29.97003", "animations=[\"a, b\"]"), in read order; and every path resolve() gave (files an option names, e.g. a rules file). The
   // runner's up-to-date check fingerprints both (pipeline/runner.h).
   const std::vector<std::string>& effective() const { return effective_; }
   const std::vector<std::filesystem::path>& named_files() const { return named_files_; }

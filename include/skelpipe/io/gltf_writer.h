@@ -8,7 +8,9 @@
 // bufferViews nobody refers to any more are dropped, and all buffers are merged into one.
 // External images are embedded into a .glb and copied beside a .gltf (names and the rule for
 // replacing files: io/asset_files.h). Writing is atomic: the files of one output appear together
-// or not at all, and a failed write leaves no file behind. The writer refuses (error, nothing
+// or not at all, and a failed write leaves no file behind (a previous output it replaced comes
+// back where the file system has hard links; io/atomic_file.h). Nothing is fsynced: after a power
+// loss a renamed file may be empty. The writer refuses (error, nothing
 // written) an output whose main file, .bin or image copy would replace a file the asset was read
 // from; callers check the rest (other inputs, other outputs, sidecars) with check_write().
 #pragma once

@@ -29,7 +29,6 @@ import re
 import struct
 import subprocess
 import sys
-import tempfile
 import unittest
 from pathlib import Path
 
@@ -300,16 +299,11 @@ _add_probe_tests()
 
 
 def main():
-    global TMP
     if not os.access(BIN, os.X_OK):
         print(f"skelpipe binary not found or not executable: {BIN} (set SKELPIPE_BIN)")
         harness.print_summary(0, 1)
         return 1
-    TMP = tempfile.mkdtemp(prefix="skelpipe_numbers_")
-    try:
-        return harness.run_module(sys.modules[__name__], sys.argv)
-    finally:
-        harness.remove_tmp(TMP)
+    return harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_numbers_")
 
 
 if __name__ == "__main__":

@@ -26,7 +26,6 @@ import re
 import shutil
 import subprocess
 import sys
-import tempfile
 import unittest
 from pathlib import Path
 
@@ -297,12 +296,7 @@ class OutputSafety(unittest.TestCase):
 
 
 def main():
-    global TMP
-    TMP = Path(tempfile.mkdtemp(prefix="skelpipe_output_safety_"))
-    try:
-        return harness.run_module(sys.modules[__name__], sys.argv)
-    finally:
-        harness.remove_tmp(TMP)
+    return harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_output_safety_")
 
 
 if __name__ == "__main__":

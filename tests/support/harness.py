@@ -91,6 +91,17 @@ def run_module(module, argv, selected=None):
     return 0 if failed == 0 and passed > 0 else 1
 
 
+def run_module_in_tmp(module, argv, prefix):
+    """run_module() with `module.TMP` set to a new temporary folder for the run, removed after it
+    (kept with SKELPIPE_KEEP_TMP=1)."""
+    import tempfile
+    module.TMP = tempfile.mkdtemp(prefix=prefix)
+    try:
+        return run_module(module, argv)
+    finally:
+        remove_tmp(module.TMP)
+
+
 def run_validator(files, tools_dir, timeout=900):
     """The Khronos glTF-Validator (tests/tools/validate.mjs, one Node process) on `files`: a dict
     from each file's absolute path to its report (`codes`: code -> severity, `messages`, or

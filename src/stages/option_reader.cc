@@ -47,18 +47,24 @@ std::optional<OptionSource::Value> MapOptionSource::get(std::string_view name) c
     Value value;
     value.where = names_ == Names::flags ? where_ : where_ + " " + k;
     std::string_view text = v;
-    if (!text.empty() && text.front() == '[' && text.back() == ']') text = text.substr(1, text.size() - 2);
-    if (text.find(',') != std::string_view::npos || (!v.empty() && v.front() == '[')) {
-      value.kind = Value::Kind::list;
-      std::stringstream ss{std::string(text)};
+    const bool bracketed = text.size() >= 2 && text.front() == '[' && text.back() == ']';
+    if (bracketed) text = text.substr(1, text.size() - 2);
+    auto split = [&value](std::string_view list) {
+      std::stringstream ss{std::string(list)};
       std::string item;
       while (std::getline(ss, item, ',')) {
         item.erase(0, item.find_first_not_of(' '));
         item.erase(item.find_last_not_of(' ') + 1);
         if (!item.empty()) value.items.push_back(item);
       }
+    };
+    if (bracketed) {
+      value.kind = Value::Kind::list;  // "[a, b]": a list whatever the option
+      split(text);
     } else {
+      // "a,b" is a list for a list option and the text itself for any other (a regex `{1,3}`).
       value.text = v;
+      if (text.find(',') != std::string_view::npos) split(text);
     }
     return value;
   }
@@ -212,9 +218,9 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
   };
   if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
     if (given->kind != OptionSource::Value::Kind::list) {
-      // A single scalar is a one-element list.
+      // A single scalar is a one-element list, unless its source split it already ("a,b").
       if (given->kind != OptionSource::Value::Kind::scalar || given->null) return bad_type();
-      given->items = {given->text};
+      if (given->items.empty()) given->items = {given->text};
     }
     T parsed;
     for (std::size_t i = 0; i < given->items.size(); ++i) {

@@ -250,6 +250,22 @@ TEST(OptionReader, FinishReportsTheFirstErrorAndAllErrorsEveryOne) {
   EXPECT_NE(all[2].message().find("unknown option 'unknown'"), std::string::npos) << all[2].message();
 }
 
+TEST(OptionReader, ACommaIsAListSeparatorOnlyForAListOption) {
+  // --set validate.joint_name_pattern='^[A-Z]{1,3}$' and --animations walk,run, both flags text.
+  MapOptionSource source({{"pattern", "^[A-Z]{1,3}$"}, {"names", "walk, run"}, {"only", "[a,b]"}}, "here");
+  OptionReader in(&source, "imaginary");
+  std::string pattern, only;
+  std::vector<std::string> names;
+  in.read("pattern", pattern, {.doc = "a regex"});
+  in.read("names", names, {.doc = "a list"});
+  in.read("only", only, {.doc = "a string"});
+  EXPECT_EQ(pattern, "^[A-Z]{1,3}$");
+  EXPECT_EQ(names, (std::vector<std::string>{"walk", "run"}));
+  const std::vector<Error> errors = in.all_errors();
+  ASSERT_EQ(errors.size(), 1u) << "a bracketed list stays a list, which a string option refuses";
+  EXPECT_NE(errors[0].message().find("option 'only'"), std::string::npos) << errors[0].message();
+}
+
 TEST(OptionReader, RecordsEffectiveValuesExactly) {
   // The up-to-date record compares these: values that differ must read differently.
   auto effective = [](std::vector<std::pair<std::string, std::string>> given) {
@@ -442,7 +458,9 @@ TEST(MapOptionSource, SplitsBracketedAndCommaListsAndTrimsItems) {
   ASSERT_TRUE(a && b && c);
   EXPECT_EQ(a->kind, OptionSource::Value::Kind::list);
   EXPECT_EQ(a->items, (std::vector<std::string>{"x", "y", "z"}));
-  EXPECT_EQ(b->kind, OptionSource::Value::Kind::list);
+  // Unbracketed: the text, with its parts for an option that is a list.
+  EXPECT_EQ(b->kind, OptionSource::Value::Kind::scalar);
+  EXPECT_EQ(b->text, "p, q");
   EXPECT_EQ(b->items, (std::vector<std::string>{"p", "q"}));
   EXPECT_EQ(c->kind, OptionSource::Value::Kind::scalar);
   EXPECT_EQ(c->text, "plain");

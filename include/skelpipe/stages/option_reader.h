@@ -49,7 +49,7 @@ class OptionSource {
   struct Value {
     enum class Kind { scalar, list, other } kind = Kind::scalar;
     std::string text;                // scalar
-    std::vector<std::string> items;  // list of scalars
+    std::vector<std::string> items;  // list of scalars (a scalar's own comma-separated parts, if any)
     bool null = false;               // scalar given as null / ~
     std::string where;               // the value's position: "pipeline/x.yaml:12:7", "--set resample.fps"
     std::string key_where;           // the option name's position; `where` when there is none
@@ -66,7 +66,8 @@ class OptionSource {
   virtual std::filesystem::path base_dir() const { return {}; }
 };
 
-// An OptionSource over (name, value) pairs: tests and one-shot verbs. Lists are "[a, b]" or "a,b".
+// An OptionSource over (name, value) pairs: tests, one-shot verbs and --set. Lists are "[a, b]" or
+// "a,b"; "a,b" given to an option that is not a list is that text (a pattern such as `{1,3}`).
 // Every value is positioned at `where` followed by its name ("test.yaml:3:5 fps"); with
 // `Names::flags` the values are a verb's flags: positioned at `where` ("skelpipe reduce") and
 // named by flag_name() in errors ("skelpipe reduce: --tolerance-m: must be > 0, got 0").

@@ -27,7 +27,9 @@ Status write_file_atomic(const std::filesystem::path& destination, std::span<con
 // to temporary files first, then renamed in order, the last one (the .gltf) last. On error the
 // temporaries are removed, and files already renamed into place are taken back: the previous
 // versions are restored (kept under a second name, a hard link, until the last rename), or, where
-// there was none or the file system has no hard links, the new files are removed.
+// there was none or the file system has no hard links, the new files are removed. The renames
+// run with SIGUSR1 blocked in the calling thread: `run`'s abort parks its workers with it, so a
+// unit is never cut between its renames.
 struct PendingFile {
   std::filesystem::path destination;
   std::span<const char> bytes;

@@ -39,12 +39,12 @@ double sample_time_count(double end, std::size_t keys, const Args& args) {
                         : static_cast<double>(args.times.size());
 }
 
-// The times to sample one animation at, per the chosen mode; `end` is the clip's duration.
-std::vector<double> sample_times(const io::Asset& asset, const Animation& a, double end,
-                                 const Args& args, const std::vector<double>& list) {
+// The times to sample one animation at, per the chosen mode; `end` is the clip's duration, `keys`
+// its key times (io::clip_key_times, read for --keys only).
+std::vector<double> sample_times(const std::vector<double>& keys, double end, const Args& args,
+                                 const std::vector<double>& list) {
   std::vector<double> times;
   if (args.keys) {
-    std::vector<double> keys = io::clip_key_times(asset, a);
     for (std::size_t i = 0; i < keys.size(); ++i) {
       if (i > 0) times.push_back(0.5 * (keys[i - 1] + keys[i]));
       times.push_back(keys[i]);
@@ -179,11 +179,16 @@ VerbRun add_sample_verb(CLI::App& app) {
 
     // The whole request is bounded before anything is sampled (--fps on a long clip, --keys on
     // a huge file, all of a file's animations at once).
+    // Each clip's duration and (for --keys) key times are read once, here, for the bound and
+    // for sampling.
     double requested = 0;
-    for (std::size_t index : chosen) {
-      const Animation& a = scene.animations[index];
-      const std::size_t key_count = args->keys ? io::clip_key_times(*asset, a).size() : 0;
-      requested += sample_time_count(io::clip_times(*asset, a).duration(), key_count, *args) *
+    std::vector<io::ClipTimes> clips;
+    std::vector<std::vector<double>> key_times(chosen.size());
+    for (std::size_t n = 0; n < chosen.size(); ++n) {
+      const Animation& a = scene.animations[chosen[n]];
+      clips.push_back(io::clip_times(*asset, a));
+      if (args->keys) key_times[n] = io::clip_key_times(*asset, a);
+      requested += sample_time_count(clips[n].duration(), key_times[n].size(), *args) *
                    static_cast<double>(std::max<std::size_t>(sampled.size(), 1));
     }
     if (requested > kMaxSamples) {
@@ -221,8 +226,8 @@ VerbRun add_sample_verb(CLI::App& app) {
     const std::size_t nodes = sampled.size();
     for (std::size_t n = 0; n < chosen.size(); ++n) {
       const Animation& a = scene.animations[chosen[n]];
-      const io::ClipTimes clip = io::clip_times(*asset, a);
-      std::vector<double> ts = sample_times(*asset, a, clip.duration(), *args, args->times);
+      const io::ClipTimes& clip = clips[n];
+      std::vector<double> ts = sample_times(key_times[n], clip.duration(), *args, args->times);
       // Sample every time once and keep what the output needs.
       std::vector<Vec3> wpos(ts.size() * nodes);
       std::vector<Quat> wrot(ts.size() * nodes), lrot(ts.size() * nodes);

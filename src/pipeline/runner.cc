@@ -243,6 +243,7 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
   std::map<std::string, std::filesystem::path> claimed;  // file_identity(output) -> input
   std::vector<NamedFile> written;                        // every file of every output
   std::vector<std::size_t> output_files;                 // how many of `written` each output has
+  std::vector<NamedFile> records;                        // each output's .skelpipe-state record
   for (const InputFile& in : inputs) {
     const std::filesystem::path& input = in.path;
     input_paths.push_back(input);
@@ -265,6 +266,8 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
       const std::vector<NamedFile> files = io::planned_output_files(input, f.output);
       written.insert(written.end(), files.begin(), files.end());
       output_files.push_back(files.size());
+      // Its up-to-date record is a write of the run too (after the sidecar check's range).
+      records.push_back({state_path(f.output), "up-to-date record of output " + f.output.string()});
     }
     plan.push_back(std::move(f));
   }
@@ -272,6 +275,7 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
   // another output's file; `overwrite: true` does not change that. Only then the sidecars that
   // exist: what `overwrite` decides.
   const std::vector<NamedFile> read = io::files_read(input_paths);
+  written.insert(written.end(), records.begin(), records.end());
   if (auto clash = find_write_clash(read, written)) return fail(output_where, ": ", *clash);
   // Only this shard's own outputs: another shard may be writing its sidecars right now.
   const auto shards = static_cast<std::size_t>(options.shard.count);

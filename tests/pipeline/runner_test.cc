@@ -172,6 +172,22 @@ TEST_F(Batch, RejectsAnOutputThatIsItsOwnInputEvenWithOverwrite) {
   EXPECT_CONTAINS(r.error().message(), "skelpipe never replaces a file it reads");
 }
 
+TEST_F(Batch, RejectsAnUpToDateRecordThatWouldReplaceAnInput) {
+  // The record of output x.glb is .skelpipe-state/x.glb.json beside it: a file the run reads
+  // there (named directly, so any name) is never replaced by it.
+  const fs::path input = dir.path() / ".skelpipe-state" / "x.glb.json";
+  fs::create_directories(input.parent_path());
+  fs::copy_file(clip(1), input);
+  Pipeline p = pipeline();
+  RunOptions o;
+  o.inputs = {input.string()};
+  o.output = (dir.path() / "x.glb").string();
+  auto r = plan_run(p, o);
+  ASSERT_FALSE(r);
+  EXPECT_CONTAINS(r.error().message(), "up-to-date record of output");
+  EXPECT_CONTAINS(r.error().message(), "never replaces a file it reads");
+}
+
 TEST_F(Batch, RejectsAnOutputOntoItsInputThroughAHardLinkOrASymlinkedFolder) {
   fs::create_directories(dir.path() / "hard");
   fs::create_hard_link(clip(2), dir.path() / "hard" / "c2.gltf");

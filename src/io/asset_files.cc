@@ -7,6 +7,9 @@
 #include <map>
 
 #include "io/copied_images.h"
+#include "io/file_bytes.h"
+#include "io/glb_container.h"
+#include "io/json_text.h"
 #include "io/source_document.h"
 #include "io/uri.h"
 
@@ -15,30 +18,17 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::uint32_t kGlbMagic = 0x46546C67;  // "glTF"
-
-// The glTF JSON of the file at `path`: the whole file, or a .glb's first chunk. Reads no buffer.
+// The glTF JSON of the file at `path`: the whole file, or a .glb's JSON chunk, through the same
+// container and JSON checks as the reader (so a file is refused here for the reason the reader
+// gives). Reads no buffer; the file is mapped, not copied (io/file_bytes.h).
 Result<json> read_json_only(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(path.string(), ": cannot open");
-  std::error_code ec;
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) return fail(path.string(), ": cannot read its size: ", ec.message());
-  std::uint32_t header[5] = {};
-  std::string text;
-  if (size >= 20 && in.read(reinterpret_cast<char*>(header), sizeof header) && header[0] == kGlbMagic) {
-    if (header[3] > size - 20) return fail(path.string(), ": JSON chunk runs past the end of the file");
-    text.resize(header[3]);
-  } else {
-    in.clear();
-    in.seekg(0);
-    text.resize(static_cast<std::size_t>(size));
-  }
-  if (!in.read(text.data(), static_cast<std::streamsize>(text.size())))
-    return fail(path.string(), ": cannot read");
-  json doc = json::parse(text, nullptr, false);
-  if (doc.is_discarded() || !doc.is_object()) return fail(path.string(), ": not glTF JSON");
-  return doc;
+  auto bytes = read_file_bytes(path);
+  if (!bytes) return bytes.error().at(path.string());
+  auto container = parse_container((*bytes)->bytes(), is_glb_path(path));
+  if (!container) return container.error().at(path.string());
+  auto doc = parse_json(container->json_text);
+  if (!doc) return doc.error().at(path.string());
+  return std::move(*doc);
 }
 
 // The external (non-data:) URI of doc[array][i], if it has one.

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -13,11 +12,11 @@
 #include <span>
 #include <utility>
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include "io/accessor.h"
+#include "io/copied_images.h"
+#include "io/file_bytes.h"
+#include "io/glb_container.h"
+#include "io/json_text.h"
 #include "io/source_document.h"
 #include "io/uri.h"
 #include "skelpipe/math/approx.h"
@@ -100,181 +99,7 @@ namespace {
 
 using nlohmann::json;
 
-// tinygltf takes the size as unsigned int; larger files are refused up front.
-constexpr std::uint64_t kMaxFileBytes = std::uint64_t{2} << 30;
-constexpr std::uint32_t kGlbMagic = 0x46546C67;      // "glTF"
-constexpr std::uint32_t kChunkJson = 0x4E4F534A;     // "JSON"
-constexpr std::uint32_t kChunkBin = 0x004E4942;      // "BIN\0"
 constexpr double kMinQuatNorm = 1e-9;                 // below this a quaternion has no direction
-
-// The input file's bytes, mapped read-only and populated up front (MAP_POPULATE: one call maps
-// every page, none faults in later). The mapping shares the page cache, so reading touches no
-// fresh memory: on this project's VMs fresh memory is the cost of a run (a 4 KiB page fault costs
-// ~12 us, and memory the host has reclaimed costs ~1.5 ms/MB even on huge pages), and the 20 MB
-// stress clip used to be read into 20 MB of new memory, then copied by tinygltf into 20 MB more.
-// Now the GLB BIN chunk is decoded straight from the mapping (SourceDocument::buffers), which
-// lives as long as the document. Where a file cannot be mapped (a pipe, a special file system),
-// its bytes are read into memory instead. As with any mapped input (compilers map their sources),
-// a file truncated by another process while skelpipe reads it would end the run with SIGBUS.
-class FileBytes {
- public:
-  static Result<std::shared_ptr<FileBytes>> open(const std::filesystem::path& path,
-                                                 std::uint64_t size) {
-    auto bytes = std::shared_ptr<FileBytes>(new FileBytes);
-    if (size == 0) return bytes;
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return fail("cannot open for reading");
-    void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-    if (map != MAP_FAILED) {
-      ::close(fd);
-      bytes->mapped_ = true;
-      bytes->data_ = static_cast<const unsigned char*>(map);
-      bytes->size_ = size;
-      return bytes;
-    }
-    bytes->heap_.reset(new unsigned char[size]);  // default-initialised: not zeroed
-    std::size_t done = 0;
-    while (done < size) {
-      const ssize_t n =
-          ::pread(fd, bytes->heap_.get() + done, size - done, static_cast<off_t>(done));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) break;
-      done += static_cast<std::size_t>(n);
-    }
-    ::close(fd);
-    if (done != size) return fail("read error");
-    bytes->data_ = bytes->heap_.get();
-    bytes->size_ = size;
-    return bytes;
-  }
-  ~FileBytes() {
-    if (mapped_) ::munmap(const_cast<unsigned char*>(data_), size_);
-  }
-  FileBytes(const FileBytes&) = delete;
-  FileBytes& operator=(const FileBytes&) = delete;
-
-  const unsigned char* data() const { return data_; }
-  std::size_t size() const { return size_; }
-
- private:
-  FileBytes() = default;
-  const unsigned char* data_ = nullptr;
-  std::size_t size_ = 0;
-  bool mapped_ = false;
-  std::unique_ptr<unsigned char[]> heap_;  // when the file could not be mapped
-};
-
-std::uint32_t read_u32(const FileBytes& bytes, std::size_t at) {
-  std::uint32_t v;
-  std::memcpy(&v, bytes.data() + at, 4);
-  return v;  // glTF is little-endian, as is every machine skelpipe targets
-}
-
-Result<std::shared_ptr<FileBytes>> read_file_bytes(const std::filesystem::path& path) {
-  std::error_code ec;
-  auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) return fail("no such file");
-  if (std::filesystem::is_directory(status)) return fail("is a directory, not a glTF file");
-  std::uint64_t size = std::filesystem::file_size(path, ec);
-  if (ec) return fail("cannot read: ", ec.message());
-  if (size > kMaxFileBytes) return fail("file is ", size, " bytes; the limit is ", kMaxFileBytes);
-  return FileBytes::open(path, size);
-}
-
-struct Container {
-  bool binary = false;
-  std::string_view json_text;
-  std::uint64_t bin_size = 0;  // GLB BIN chunk length, 0 when there is none
-  const unsigned char* bin = nullptr;  // the BIN chunk's first byte, in the file's bytes
-  bool has_bin = false;
-};
-
-// GLB 2.0 container (glTF 2.0 section 4.4): 12-byte header, JSON chunk, optional BIN chunk.
-Result<Container> parse_container(const FileBytes& bytes) {
-  Container c;
-  if (bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic) {
-    c.binary = true;
-    if (bytes.size() < 20) return fail("GLB header: file is ", bytes.size(), " bytes, truncated");
-    std::uint32_t version = read_u32(bytes, 4), length = read_u32(bytes, 8);
-    if (version != 2) return fail("GLB header: version ", version, ", expected 2");
-    if (length > bytes.size())
-      return fail("GLB header: declares ", length, " bytes but the file has ", bytes.size(),
-                  " (truncated)");
-    std::uint32_t json_length = read_u32(bytes, 12), json_type = read_u32(bytes, 16);
-    if (json_type != kChunkJson) return fail("GLB chunk 0: type is not JSON");
-    if (std::uint64_t{20} + json_length > length)
-      return fail("GLB chunk 0 (JSON): length ", json_length, " runs past the end of the file (",
-                  length, " bytes)");
-    if (json_length == 0) return fail("GLB chunk 0 (JSON): empty");
-    c.json_text = std::string_view(reinterpret_cast<const char*>(bytes.data() + 20), json_length);
-    std::uint64_t next = (std::uint64_t{20} + json_length + 3u) & ~std::uint64_t{3};
-    // What follows the JSON chunk must be the BIN chunk, of 4 bytes or more, 4-byte aligned
-    // (glTF 2.0 section 4.4.3.3); tinygltf refuses anything else, in words that name no chunk.
-    if (next < length && next + 8 > length)
-      return fail("GLB: ", length - next, " bytes after the JSON chunk, too few for a chunk header (8 bytes)");
-    if (next + 8 <= length) {
-      std::uint32_t bin_length = read_u32(bytes, next), bin_type = read_u32(bytes, next + 4);
-      if (bin_type != kChunkBin)
-        return fail("GLB chunk 1: type 0x", std::hex, bin_type, std::dec, ", expected BIN (0x4e4942)");
-      if (next + 8 + bin_length > length)
-        return fail("GLB chunk 1 (BIN): length ", bin_length, " runs past the end of the file (",
-                    length, " bytes, truncated)");
-      if (bin_length < 4 || bin_length % 4 != 0)
-        return fail("GLB chunk 1 (BIN): length ", bin_length, " is not a multiple of 4 (at least 4)");
-      c.has_bin = true;
-      c.bin_size = bin_length;
-      c.bin = bytes.data() + next + 8;
-    }
-    return c;
-  }
-  c.json_text = std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  return c;
-}
-
-// nlohmann's message without its own prefixes: "[json.exception.parse_error.101] parse error at
-// line 3, column 7: syntax error ..." becomes "line 3, column 7: syntax error ...". The position
-// is counted here from `byte` (1-based, the last byte read; 0 when there is none), so it is the
-// same whatever nlohmann's version says.
-std::string json_error_text(std::string_view text, std::size_t byte, std::string_view what) {
-  if (what.rfind("[json.exception.", 0) == 0) what.remove_prefix(std::min(what.size(), what.find(']') + 1));
-  while (!what.empty() && what.front() == ' ') what.remove_prefix(1);
-  if (what.rfind("parse error", 0) == 0) {
-    const std::size_t colon = what.find(": ");
-    what.remove_prefix(colon == std::string_view::npos ? what.size() : colon + 2);
-  }
-  if (byte == 0) return std::string(what);
-  std::size_t line = 1, column = 1;
-  for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return "line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + std::string(what);
-}
-
-Result<json> parse_json(std::string_view text) {
-  if (text.empty()) return fail("empty file (expected glTF JSON or GLB)");
-  try {
-    json doc = json::parse(text.begin(), text.end());
-    if (!doc.is_object()) return fail("JSON: the top level is not an object");
-    return doc;
-  } catch (const json::parse_error& e) {
-    return fail("invalid JSON: ", json_error_text(text, e.byte, e.what()));
-  } catch (const json::exception& e) {
-    // Only parse errors carry a position; a number too large names its literal ("number overflow
-    // parsing '1e400'"), found in the text for the position.
-    std::string_view what = e.what();
-    std::size_t byte = 0;
-    if (auto open = what.find(" '"); open != std::string_view::npos && what.back() == '\'') {
-      const std::size_t at = text.find(what.substr(open + 2, what.size() - open - 3));
-      if (at != std::string_view::npos) byte = at + 1;
-    }
-    return fail("invalid JSON: ", json_error_text(text, byte, what));
-  }
-}
 
 // The top level as the glTF 2.0 schema has it, checked before anything reads it: tinygltf
 // silently skips a property of the wrong type ("nodes": 5 would read as a file without nodes).
@@ -1036,10 +861,14 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
                                                       std::vector<std::string>& warnings) {
   auto bytes = read_file_bytes(path);
   if (!bytes) return bytes.error().with_code("FILE_UNREADABLE");
-  auto container = parse_container(**bytes);
-  if (!container) return container.error().with_code("GLB_INVALID");
+  auto container = parse_container((*bytes)->bytes(), is_glb_path(path));
+  if (!container) return container.error();
+  if (container->extra_bytes > 0)
+    warnings.push_back("GLB: " + std::to_string(container->extra_bytes) +
+                       (container->extra_bytes == 1 ? " byte" : " bytes") +
+                       " after the length the header declares, ignored");
   auto doc = parse_json(container->json_text);
-  if (!doc) return doc.error().with_code("JSON_INVALID");
+  if (!doc) return doc.error();
   const std::filesystem::path base_dir = path.parent_path();
   if (Status s = check_document_shape(*doc); !s) return s.error().with_code("GLTF_INVALID");
   if (Status s = check_buffers(*doc, *container, base_dir); !s)

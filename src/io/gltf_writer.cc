@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "io/copied_images.h"
+#include "io/glb_container.h"
 #include "io/source_document.h"
 #include "io/uri.h"
 #include "skelpipe/io/asset_files.h"
@@ -23,7 +24,6 @@ using nlohmann::json;
 
 constexpr int kFloat = 5126;
 constexpr std::int64_t kPendingView = -2;  // marks new accessors until their bufferView exists
-constexpr std::uint32_t kGlbMagic = 0x46546C67, kChunkJson = 0x4E4F534A, kChunkBin = 0x004E4942;
 
 std::size_t align4(std::size_t n) { return (n + 3) & ~std::size_t{3}; }
 

@@ -13,8 +13,24 @@ using enum CheckGroup;
 constexpr CheckInfo kChecks[] = {
     // The file cannot be read at all; nothing else is checked.
     {"FILE_UNREADABLE", error, file, "the file is missing, a folder, unreadable or too large"},
-    {"GLB_INVALID", error, file, "the GLB container is malformed or truncated"},
-    {"JSON_INVALID", error, file, "the glTF JSON does not parse, or its top level is not an object"},
+    // The GLB container (glTF 2.0 section 4.4), the Khronos validator's codes; io/glb_container.h.
+    {"GLB_UNEXPECTED_END_OF_HEADER", error, file, "the file ends inside the 12-byte GLB header"},
+    {"GLB_INVALID_MAGIC", error, file, "a .glb does not start with the GLB magic \"glTF\""},
+    {"GLB_INVALID_VERSION", error, file, "the GLB header's version is not 2"},
+    {"GLB_LENGTH_TOO_SMALL", error, file, "the GLB header declares a length that leaves no room for a chunk"},
+    {"GLB_LENGTH_MISMATCH", error, file, "the file ends before the length the GLB header declares"},
+    {"GLB_UNEXPECTED_END_OF_CHUNK_HEADER", error, file, "the file ends inside a GLB chunk header"},
+    {"GLB_UNEXPECTED_END_OF_CHUNK_DATA", error, file, "the file ends inside a GLB chunk's data"},
+    {"GLB_CHUNK_LENGTH_UNALIGNED", error, file, "a GLB chunk's length is not a multiple of 4"},
+    {"GLB_CHUNK_TOO_BIG", error, file, "a GLB chunk runs past the length the header declares"},
+    {"GLB_EMPTY_CHUNK", error, file, "the GLB JSON chunk is empty"},
+    {"GLB_UNEXPECTED_FIRST_CHUNK", error, file, "the first GLB chunk is not the JSON chunk"},
+    {"GLB_DUPLICATE_CHUNK", error, file, "a GLB has a second JSON or BIN chunk"},
+    {"GLB_UNEXPECTED_BIN_CHUNK", error, file, "the GLB BIN chunk is not the second chunk"},
+    {"INVALID_JSON", error, file,
+     "the glTF JSON does not parse, is empty, starts with a byte order mark, or nests arrays and "
+     "objects more than 128 deep"},
+    {"TYPE_MISMATCH", error, file, "the top level of the glTF JSON is not an object"},
     {"GLTF_INVALID", error, file,
      "buffers, bufferViews or accessors break the glTF schema so the data cannot be read"},
     {"LOAD_FAILED", error, file, "the file breaks a rule no other check names; the message says which"},

@@ -751,7 +751,9 @@ def set_u32(offset_of, value):
     return lambda blob, j: struct.pack_into("<I", blob, offset_of(j), value)
 
 
-case("glb_bin_chunk_of_unknown_type", ["GLB chunk 1"])(glb_tail(b"", set_u32(lambda j: 24 + j, 0x12345678)))
+# A chunk of unknown type is skipped (glTF 2.0 section 4.4.3): buffers[0] then has no BIN chunk.
+case("glb_bin_chunk_of_unknown_type", ["buffers[0]", "BIN chunk"])(
+    glb_tail(b"", set_u32(lambda j: 24 + j, 0x12345678)))
 case("glb_bin_chunk_length_not_multiple_of_4", ["GLB chunk 1"])(
     glb_tail(b"\0" * 8, set_u32(lambda j: 20 + j, 6)))
 

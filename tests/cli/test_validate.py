@@ -25,8 +25,8 @@
     code of the catalogue reported (CesiumMan: ACCESSOR_WEIGHTS_NON_NORMALIZED; UnassignedSkeleton:
     ACCESSOR_INVALID_IBM and ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE).
   * Bad files (the cases of test_bad_input.py, imported, plus truncations, garbage, JSON that is not
-    glTF, huge declared sizes, 10,000-deep nesting, invalid UTF-8 and control characters in names and
-    file names): exit 1 (0 allowed where the file may be valid), never a signal or a sanitizer
+    glTF, huge declared sizes, 10,000-deep nesting (refused past 128 levels), invalid UTF-8 and
+    control characters in names and file names): exit 1 (0 allowed where the file may be valid), never a signal or a sanitizer
     report, an error finding with a catalogue code, within a 20 s hang guard; text reports are valid
     UTF-8 without control characters, JSON parses, JUnit parses.
   * The stage: load -> validate -> write; `fail_on: error` stops the bad file (finding in the
@@ -50,6 +50,7 @@ import math
 import os
 import random
 import re
+import struct
 import shutil
 import subprocess
 import sys
@@ -1567,20 +1568,20 @@ class Corpus(Case):
 # Bad files: no crash, no hang, a finding with a code, valid reports
 
 EXPECT_CODES = {  # cases of test_bad_input.py whose code the catalogue makes unambiguous
-    "invalid_json_truncated": {"JSON_INVALID"},
-    "invalid_json_garbage_bytes": {"JSON_INVALID"},
-    "json_array_at_top_level": {"JSON_INVALID"},
-    "node_translation_nan_literal_is_invalid_json": {"JSON_INVALID"},
-    "glb_truncated_inside_header": {"GLB_INVALID"},
-    "glb_truncated_inside_json_chunk_header": {"GLB_INVALID"},
-    "glb_truncated_inside_json_chunk": {"GLB_INVALID"},
-    "glb_truncated_inside_bin_chunk_header": {"GLB_INVALID"},
-    "glb_truncated_inside_bin_chunk": {"GLB_INVALID"},
-    "glb_truncated_last_byte": {"GLB_INVALID"},
-    "glb_json_chunk_length_past_end": {"GLB_INVALID"},
-    "glb_json_chunk_length_0xffffffff": {"GLB_INVALID"},
-    "glb_header_length_larger_than_file": {"GLB_INVALID"},
-    "glb_version_1": {"GLB_INVALID"},
+    "invalid_json_truncated": {"INVALID_JSON"},
+    "invalid_json_garbage_bytes": {"INVALID_JSON"},
+    "json_array_at_top_level": {"TYPE_MISMATCH"},
+    "node_translation_nan_literal_is_invalid_json": {"INVALID_JSON"},
+    "glb_truncated_inside_header": {"GLB_UNEXPECTED_END_OF_HEADER"},
+    "glb_truncated_inside_json_chunk_header": {"GLB_UNEXPECTED_END_OF_CHUNK_HEADER"},
+    "glb_truncated_inside_json_chunk": {"GLB_UNEXPECTED_END_OF_CHUNK_DATA"},
+    "glb_truncated_inside_bin_chunk_header": {"GLB_UNEXPECTED_END_OF_CHUNK_HEADER"},
+    "glb_truncated_inside_bin_chunk": {"GLB_UNEXPECTED_END_OF_CHUNK_DATA"},
+    "glb_truncated_last_byte": {"GLB_UNEXPECTED_END_OF_CHUNK_DATA"},
+    "glb_json_chunk_length_past_end": {"GLB_CHUNK_TOO_BIG"},
+    "glb_json_chunk_length_0xffffffff": {"GLB_CHUNK_LENGTH_UNALIGNED"},
+    "glb_header_length_larger_than_file": {"GLB_LENGTH_MISMATCH"},
+    "glb_version_1": {"GLB_INVALID_VERSION"},
     "node_cycle_detached": {"NODE_LOOP"},
     "node_cycle_through_scene_root": {"NODE_LOOP"},
     "node_is_its_own_child": {"NODE_LOOP"},
@@ -1603,7 +1604,7 @@ EXPECT_CODES = {  # cases of test_bad_input.py whose code the catalogue makes un
     "cubicspline_output_not_3x": {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT"},
     "rotation_output_is_vec3": {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT"},
     # Buffers, bufferViews and accessors whose data cannot be read.
-    "glb_buffer_bytelength_2GB_small_bin_chunk": {"GLTF_INVALID", "GLB_INVALID"},
+    "glb_buffer_bytelength_2GB_small_bin_chunk": {"GLTF_INVALID"},
     "missing_external_buffer_file": {"GLTF_INVALID"},
     "external_buffer_declared_2GB_small_file": {"GLTF_INVALID"},
     "data_uri_declared_2GB": {"GLTF_INVALID"},
@@ -1686,21 +1687,35 @@ def bad_file_cases():
 
     text_len = len(_arm_text())
     for n in (1, 2, 17, 100, text_len // 3, text_len // 2, text_len - 2, text_len - 1):
-        add(f"gltf_truncated_at_{n}", _text_case(lambda n=n: _arm_text()[:n]), expect={"JSON_INVALID"})
+        add(f"gltf_truncated_at_{n}", _text_case(lambda n=n: _arm_text()[:n]), expect={"INVALID_JSON"})
     glb_len = len(_arm_glb())
-    for n in (4, 11, 12, 13, 19, 20, 21, 28, glb_len // 4, glb_len // 2, glb_len * 3 // 4, glb_len - 4, glb_len - 1):
-        add(f"glb_truncated_at_{n}", _text_case(lambda n=n: _arm_glb()[:n], "arm.glb"), expect={"GLB_INVALID"})
+    bin_header = 20 + struct.unpack_from("<I", _arm_glb(), 12)[0]  # where the BIN chunk's header starts
+
+    def cut_code(n):
+        """The Khronos validator's code for the GLB cut after n bytes (read as a stream, section 4.4)."""
+        if n < 12:
+            return "GLB_UNEXPECTED_END_OF_HEADER"
+        if n in (12, bin_header):  # between chunks: short of the header's declared length
+            return "GLB_LENGTH_MISMATCH"
+        if n < 20 or bin_header < n < bin_header + 8:
+            return "GLB_UNEXPECTED_END_OF_CHUNK_HEADER"
+        return "GLB_UNEXPECTED_END_OF_CHUNK_DATA"
+    for n in (4, 11, 12, 13, 19, 20, 21, 28, glb_len // 4, glb_len // 2, glb_len * 3 // 4, bin_header,
+              bin_header + 4, glb_len - 4, glb_len - 1):
+        add(f"glb_truncated_at_{n}", _text_case(lambda n=n: _arm_glb()[:n], "arm.glb"), expect={cut_code(n)})
     rng = random.Random(20240611)
     garbage = rng.randbytes(4096)
-    add("garbage_gltf", _text_case(lambda: garbage), expect={"JSON_INVALID"})
-    add("garbage_glb", _text_case(lambda: garbage, "g.glb"), expect={"GLB_INVALID", "JSON_INVALID"})
-    add("glb_magic_then_garbage", _text_case(lambda: b"glTF" + garbage, "g.glb"), expect={"GLB_INVALID"})
-    add("png_named_gltf", _text_case(lambda: b"\x89PNG\r\n\x1a\n" + garbage[:200]), expect={"JSON_INVALID"})
-    add("utf8_bom_then_garbage", _text_case(lambda: b"\xef\xbb\xbf" + garbage[:500]), expect={"JSON_INVALID"})
-    add("nul_bytes", _text_case(lambda: bytes(1000)), expect={"JSON_INVALID"})
+    add("garbage_gltf", _text_case(lambda: garbage), expect={"INVALID_JSON"})
+    add("garbage_glb", _text_case(lambda: garbage, "g.glb"), expect={"GLB_INVALID_MAGIC"})
+    add("glb_magic_then_garbage", _text_case(lambda: b"glTF" + garbage, "g.glb"), expect={"GLB_INVALID_VERSION"})
+    add("json_named_glb", _text_case(lambda: _arm_text(), "arm.glb"), expect={"GLB_INVALID_MAGIC"})
+    add("png_named_gltf", _text_case(lambda: b"\x89PNG\r\n\x1a\n" + garbage[:200]), expect={"INVALID_JSON"})
+    add("utf8_bom_then_garbage", _text_case(lambda: b"\xef\xbb\xbf" + garbage[:500]), expect={"INVALID_JSON"})
+    add("utf8_bom_then_the_arm", _text_case(lambda: b"\xef\xbb\xbf" + _arm_text()), expect={"INVALID_JSON"})
+    add("nul_bytes", _text_case(lambda: bytes(1000)), expect={"INVALID_JSON"})
     # JSON that is not glTF.
     for i, text in enumerate([b"42", b'"a string"', b"null", b"[1, 2, 3]", b"true"]):
-        add(f"json_scalar_or_array_{i}", _text_case(lambda text=text: text), expect={"JSON_INVALID"})
+        add(f"json_scalar_or_array_{i}", _text_case(lambda text=text: text), expect={"TYPE_MISMATCH"})
     add("json_object_without_asset", _text_case(lambda: b'{"hello": "world"}'))
     add("json_asset_version_1", _text_case(lambda: b'{"asset": {"version": "1.0"}}'))
     add("json_nodes_not_a_list", _text_case(lambda: b'{"asset": {"version": "2.0"}, "nodes": 5}'))
@@ -1721,20 +1736,28 @@ def bad_file_cases():
     add("accessor_count_1e300", _doc_case(lambda doc, data: doc["accessors"][8].update(count=1e300)))
     add("skin_with_100000_joints_out_of_range",
         _doc_case(lambda doc, data: doc["skins"][0].update(joints=list(range(5, 100005)))))
-    # Deep nesting.
+    # Deep nesting: more than 128 levels is INVALID_JSON (io/json_text.h), valid JSON or not.
     head = b'{"asset": {"version": "2.0"}, '
-    add("deep_arrays_as_nodes", _text_case(lambda: head + b'"nodes": ' + b"[" * DEEP + b"]" * DEEP + b"}"))
-    add("deep_arrays_unterminated", _text_case(lambda: head + b'"extras": ' + b"[" * DEEP), expect={"JSON_INVALID"})
+    add("deep_arrays_as_nodes", _text_case(lambda: head + b'"nodes": ' + b"[" * DEEP + b"]" * DEEP + b"}"),
+        expect={"INVALID_JSON"})
+    add("deep_arrays_unterminated", _text_case(lambda: head + b'"extras": ' + b"[" * DEEP), expect={"INVALID_JSON"})
     add("deep_objects_unterminated", _text_case(lambda: head + b'"extras": ' + b'{"a": ' * DEEP),
-        expect={"JSON_INVALID"})
-    add("deep_arrays_in_extras_valid", _text_case(lambda: head + b'"extras": ' + b"[" * DEEP + b"]" * DEEP + b"}"),
-        codes=(0, 1))
-    add("deep_objects_in_node_extras_valid",
+        expect={"INVALID_JSON"})
+    add("deep_arrays_in_extras", _text_case(lambda: head + b'"extras": ' + b"[" * DEEP + b"]" * DEEP + b"}"),
+        expect={"INVALID_JSON"})
+    add("deep_objects_in_node_extras",
         _text_case(lambda: head + b'"nodes": [{"extras": ' + b'{"a": ' * DEEP + b"1" + b"}" * DEEP + b"}]}"),
-        codes=(0, 1))
+        expect={"INVALID_JSON"})
     add("deep_arrays_in_animation_extras_of_the_arm",
         _text_case(lambda: _arm_text().replace(b'"name": "wave"', b'"name": "wave", "extras": '
-                                               + b"[" * DEEP + b"]" * DEEP, 1)), codes=(0,))
+                                               + b"[" * DEEP + b"]" * DEEP, 1)), expect={"INVALID_JSON"})
+    # At the bound: the animation's extras start at level 4 (document, animations, animation), so 125
+    # levels of arrays reach exactly 128; one more is refused.
+    for levels, codes, expect in ((125, (0,), None), (126, (1,), {"INVALID_JSON"})):
+        add(f"arm_animation_extras_{levels}_levels_deep",
+            _text_case(lambda levels=levels: _arm_text().replace(
+                b'"name": "wave"', b'"name": "wave", "extras": ' + b"[" * levels + b"]" * levels, 1)),
+            codes=codes, expect=expect)
     # Names: invalid UTF-8 and control characters (exit 1 through the name rules).
     rules = ["--rules", "names.yaml"]
     add("name_invalid_utf8_joint", _text_case(_renamed("hand", b"ha\xff\xfend\xc0\xaf\xe2\x82")), extra=rules)
@@ -1747,9 +1770,9 @@ def bad_file_cases():
     add("name_very_long", _text_case(_renamed("hand", b"\xff" * 100000)), extra=rules)
     # File names that are not UTF-8 or hold control characters (the file itself is garbage).
     add("file_name_invalid_utf8", lambda folder: _write(folder, os.fsdecode(b"bad\xff\xfe.gltf"), garbage[:300]),
-        expect={"JSON_INVALID"})
+        expect={"INVALID_JSON"})
     add("file_name_escape_sequence", lambda folder: _write(folder, "bad\x1b[2J\x07.gltf", garbage[:300]),
-        expect={"JSON_INVALID"})
+        expect={"INVALID_JSON"})
     return cases
 
 

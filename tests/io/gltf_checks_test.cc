@@ -195,7 +195,7 @@ TEST(GltfChecks, ReportsAFileThatCannotBeReadWithoutAPath) {
   Findings json_error;
   EXPECT_FALSE(read_and_check(dir / "broken.gltf", json_error).has_value());
   ASSERT_EQ(json_error.all().size(), 1u) << dump(json_error);
-  EXPECT_EQ(json_error.all()[0].code, "JSON_INVALID");
+  EXPECT_EQ(json_error.all()[0].code, "INVALID_JSON");
   EXPECT_EQ(json_error.all()[0].path, "");
 
   Rig rig;
@@ -204,7 +204,7 @@ TEST(GltfChecks, ReportsAFileThatCannotBeReadWithoutAPath) {
   Findings truncated;
   EXPECT_FALSE(read_and_check(dir / "truncated.glb", truncated).has_value());
   ASSERT_EQ(truncated.all().size(), 1u) << dump(truncated);
-  EXPECT_EQ(truncated.all()[0].code, "GLB_INVALID");
+  EXPECT_EQ(truncated.all()[0].code, "GLB_UNEXPECTED_END_OF_CHUNK_DATA");  // inside the BIN chunk
 }
 
 TEST(GltfChecks, ReportsUnreadableAccessorsAsGltfInvalidAtTheirPath) {

@@ -22,9 +22,10 @@ struct StructureCheckOptions {
 };
 
 // Reads `path` and reports every structural problem it finds; a file that cannot be read at all
-// gives one FILE_UNREADABLE, GLB_INVALID, JSON_INVALID or GLTF_INVALID finding. Returns the
-// Asset when the Scene could be built (no structural error, and the reader accepted the file;
-// when the reader refuses a file no check named, that is one LOAD_FAILED finding), else nullopt.
+// gives one finding (FILE_UNREADABLE, a GLB_* container code, INVALID_JSON, TYPE_MISMATCH or
+// GLTF_INVALID). Returns the Asset when the Scene could be built (no structural error, and the
+// reader accepted the file; when the reader refuses a file no check named, that is one LOAD_FAILED
+// finding), else nullopt.
 // Never throws, never allocates beyond the file's real size.
 std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings& findings,
                                     const StructureCheckOptions& options = {});

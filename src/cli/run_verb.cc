@@ -15,6 +15,7 @@
 #include "cli/common.h"
 #include "cli/numbers.h"
 #include "cli/verbs.h"
+#include "skelpipe/io/asset_files.h"
 #include "skelpipe/io/atomic_file.h"
 #include "skelpipe/pipeline/runner.h"
 
@@ -341,7 +342,8 @@ VerbRun add_check_verb(CLI::App& app) {
   cmd->add_option("--set", args->sets, kSetHelp);
   cmd->footer("Catches unknown stages and options, wrong types, values out of range and inputs that match "
               "nothing, each with file:line:col: every error of the file in one pass, in file order "
-              "(the first 50, then how many more). Exit 0 when the file is good, 2 otherwise.");
+              "(the first 50, then how many more). Exit 0 when the file is good, 2 otherwise; 1 when the file "
+              "is good but an input's GLB container or JSON cannot be read.");
   return [args] {
     auto pipeline = load_checked(args->pipeline, args->sets);
     if (!pipeline) return kExitUsageError;
@@ -355,6 +357,15 @@ VerbRun add_check_verb(CLI::App& app) {
       print_error(plan.error());
       return kExitUsageError;
     }
+    // The file is good; an input whose container or JSON the reader refuses is a data error, as
+    // in `run` (exit 1). Only the JSON is read, through the reader's own checks.
+    bool unreadable = false;
+    for (const PlannedFile& f : *plan)
+      if (auto parts = io::referenced_files(f.input); !parts) {
+        print_error(parts.error());
+        unreadable = true;
+      }
+    if (unreadable) return kExitDataError;
     std::printf("%s: ok (%s, %s)\n", args->pipeline.c_str(), counted(pipeline->stages.size(), "stage").c_str(),
                 counted(plan->size(), "input").c_str());
     return kExitOk;

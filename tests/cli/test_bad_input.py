@@ -26,6 +26,7 @@ import base64
 import copy
 import json
 import os
+import resource
 import signal
 import struct
 import sys
@@ -93,7 +94,10 @@ class Run:
                 f"max RSS {self.max_rss_bytes / MB:.1f} MB\n  stderr: {err!r}")
 
 
-def run_skelpipe(args, workdir):
+def run_skelpipe(args, workdir, address_space_bytes=None):
+    """Runs skelpipe with `args` in `workdir`; with `address_space_bytes`, under that RLIMIT_AS (an
+    allocation past it fails: std::bad_alloc, not the machine's memory). Not for a sanitizer
+    build, which reserves terabytes of address space for its shadow memory."""
     out_path = Path(workdir) / ".stdout"
     err_path = Path(workdir) / ".stderr"
     argv = [str(BIN)] + [str(a) for a in args]
@@ -108,6 +112,8 @@ def run_skelpipe(args, workdir):
                 devnull = os.open(os.devnull, os.O_RDONLY)
                 os.dup2(devnull, 0)
                 os.chdir(workdir)
+                if address_space_bytes:
+                    resource.setrlimit(resource.RLIMIT_AS, (address_space_bytes, address_space_bytes))
                 os.execv(argv[0], argv)
             finally:
                 os._exit(127)

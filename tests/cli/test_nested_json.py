@@ -80,51 +80,56 @@ VERBS = {
 }
 
 
+def assert_refused(test, name, file, content, verb, code, tmp):
+    """Writes `content` as tmp/name/file (and a pipeline over it), runs `verb` on it and asserts the
+    refusal: exit 1, no signal, no sanitizer report, bounded memory, nothing written, one error
+    line naming the file (for validate: one error finding with `code`). Returns that line."""
+    folder = Path(tmp) / name
+    (folder / "out").mkdir(parents=True)
+    (folder / file).write_bytes(content)
+    (folder / "pipe.yaml").write_text(PIPELINE.format(input=file))
+    r = bad.run_skelpipe(VERBS[verb](name, file), tmp,
+                         address_space_bytes=None if bad.SANITIZED else ADDRESS_SPACE_BYTES)
+    info = "\n" + r.describe()
+    print(f"  {name}: exit {r.returncode}, signal {r.signaled}, max RSS {r.max_rss_bytes / MB:.1f} MB, "
+          f"{r.seconds:.2f} s", flush=True)
+
+    test.assertFalse(r.timed_out, "no hang" + info)
+    test.assertEqual(r.signaled, 0, "no crash (killed by a signal)" + info)
+    for marker in bad.SANITIZER_MARKERS:
+        test.assertNotIn(marker, r.stderr, "no sanitizer report" + info)
+    bound = SANITIZED_RSS_BYTES if bad.SANITIZED else PLAIN_RSS_BYTES
+    test.assertLessEqual(r.max_rss_bytes, bound, f"peak RSS within {bound / MB:.0f} MB" + info)
+    test.assertEqual(r.returncode, 1, "exit 1: a data error" + info)
+    test.assertEqual(sorted(p.name for p in (folder / "out").iterdir()), [], "nothing written" + info)
+
+    path = f"{name}/{file}"
+    if verb == "validate":  # findings on stdout, one per line; nothing on stderr
+        test.assertEqual(r.stderr, "", info)
+        lines = [l for l in r.stdout.splitlines() if ": error: " in l]
+        test.assertEqual(len(lines), 1, "one error finding" + info)
+        test.assertTrue(lines[0].startswith(path + ": error: "), "it names the file" + info)
+        test.assertTrue(lines[0].endswith(f"[{code}]"), f"code {code}" + info)
+        return lines[0]
+    lines = harness.error_lines(r.stderr)
+    test.assertEqual(len(lines), 1, "one error line" + info)
+    test.assertTrue(lines[0].startswith(f"error: {path}: "), "the error names the file" + info)
+    if verb == "run":  # then the run's summary
+        test.assertIn("1 file: 0 ok, 1 failed", r.stderr, info)
+    else:
+        test.assertEqual(r.stderr.splitlines(), lines, "stderr is that one line" + info)
+    return lines[0]
+
+
 class NestedJson(unittest.TestCase):
     maxDiff = None
 
     def check_verb(self, depth, ext, verb):
-        name = f"{depth}_{ext}_{verb}"
-        folder = Path(TMP) / name
-        (folder / "out").mkdir(parents=True)
         text = nested_text(depth)
-        file = f"deep.{ext}"
-        (folder / file).write_bytes(text if ext == "gltf" else glb_of(text))
-        (folder / "pipe.yaml").write_text(PIPELINE.format(input=file))
-        r = bad.run_skelpipe(VERBS[verb](name, file), TMP,
-                             address_space_bytes=None if bad.SANITIZED else ADDRESS_SPACE_BYTES)
-        info = "\n" + r.describe()
-        print(f"  {name}: exit {r.returncode}, signal {r.signaled}, max RSS {r.max_rss_bytes / MB:.1f} MB, "
-              f"{r.seconds:.2f} s", flush=True)
-
-        self.assertFalse(r.timed_out, "no hang" + info)
-        self.assertEqual(r.signaled, 0, "no crash (killed by a signal)" + info)
-        for marker in bad.SANITIZER_MARKERS:
-            self.assertNotIn(marker, r.stderr, "no sanitizer report" + info)
-        bound = SANITIZED_RSS_BYTES if bad.SANITIZED else PLAIN_RSS_BYTES
-        self.assertLessEqual(r.max_rss_bytes, bound, f"peak RSS within {bound / MB:.0f} MB" + info)
-        self.assertEqual(r.returncode, 1, "exit 1: a data error" + info)
-        self.assertEqual(sorted(p.name for p in (folder / "out").iterdir()), [], "nothing written" + info)
-
-        path = f"{name}/{file}"
-        if verb == "validate":  # findings on stdout, one per line; nothing on stderr
-            self.assertEqual(r.stderr, "", info)
-            lines = [l for l in r.stdout.splitlines() if ": error: " in l]
-            self.assertEqual(len(lines), 1, "one error finding" + info)
-            self.assertTrue(lines[0].startswith(path + ": error: "), "it names the file" + info)
-            self.assertTrue(lines[0].endswith("[INVALID_JSON]"), "code INVALID_JSON" + info)
-            line = lines[0]
-        else:
-            lines = harness.error_lines(r.stderr)
-            self.assertEqual(len(lines), 1, "one error line" + info)
-            line = lines[0]
-            self.assertTrue(line.startswith(f"error: {path}: "), "the error names the file" + info)
-            if verb == "run":  # then the run's summary
-                self.assertIn("1 file: 0 ok, 1 failed", r.stderr, info)
-            else:
-                self.assertEqual(r.stderr.splitlines(), lines, "stderr is that one line" + info)
+        line = assert_refused(self, f"{depth}_{ext}_{verb}", f"deep.{ext}", text if ext == "gltf" else glb_of(text),
+                              verb, "INVALID_JSON", TMP)
         self.assertIn(f"invalid JSON: line 1, column {BOUND_COLUMN}: arrays and objects nested {depth + 1} deep; "
-                      f"skelpipe reads at most {MAX_DEPTH} levels", line, "the depth found and where" + info)
+                      f"skelpipe reads at most {MAX_DEPTH} levels", line, "the depth found and where")
 
 
 def make_test(depth, ext, verb):

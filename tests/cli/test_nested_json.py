@@ -13,7 +13,7 @@ check (which reads the inputs' JSON only). `rotation` reads no file. Every run m
   * stay within a memory bound. Plain build: the child runs under RLIMIT_AS (ADDRESS_SPACE_BYTES),
     and its peak RSS (os.wait4) must stay under PLAIN_RSS_BYTES. A sanitizer build reserves
     terabytes of address space for its shadow memory, so there only the peak RSS is bounded
-    (SANITIZED_RSS_BYTES): a DOM of 10^6 nested arrays alone would take far more.
+    (SANITIZED_RSS_BYTES, twice what a run takes): a DOM of 10^6 nested arrays would take far more.
 
     SKELPIPE_BIN=build/src/skelpipe /usr/bin/python3 tests/cli/test_nested_json.py [-k PATTERN]
 
@@ -38,7 +38,7 @@ MAX_DEPTH = 128                       # io/json_text.h kMaxJsonDepth
 DEPTHS = (100_000, 1_000_000)
 ADDRESS_SPACE_BYTES = 512 * MB        # plain build: RLIMIT_AS of the child
 PLAIN_RSS_BYTES = 64 * MB             # plain build: the text is at most 2 MB; nothing is built from it
-SANITIZED_RSS_BYTES = 300 * MB        # ASan: shadow memory and quarantine, but no DOM of the text
+SANITIZED_RSS_BYTES = 160 * MB        # ASan: ~80 MB of shadow memory and runtime; no DOM of the text
 
 HEAD = b'{"asset": {"version": "2.0"}, "extras": '
 # The first bracket past the bound: HEAD's `{` is level 1, so the extras' bracket k is level k + 1.

@@ -13,7 +13,6 @@ unknown type after the BIN chunk, bytes past the declared length) must still rea
 The last line printed is "N passed, M failed".
 """
 
-import os
 import struct
 import sys
 import unittest
@@ -22,11 +21,10 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "support"))
 sys.path.insert(0, str(HERE))
-import harness  # noqa: E402
 import test_bad_input as bad  # noqa: E402
 import test_nested_json as nested  # noqa: E402
 
-TMP = None  # set in main()
+TMP = None  # set by test_nested_json.run_program()
 JSON, BIN, UNKNOWN = 0x4E4F534A, 0x004E4942, 0x4B4E5500
 
 
@@ -115,14 +113,5 @@ for _case in cases():
         setattr(GlbEveryVerb, f"test_{_case}__{_verb}", make_test(_case, _verb))
 
 
-def main():
-    if not os.access(bad.BIN, os.X_OK):
-        print(f"skelpipe binary not found or not executable: {bad.BIN} (set SKELPIPE_BIN)")
-        harness.print_summary(0, 1)
-        return 1
-    print(f"binary {bad.BIN} ({'sanitized' if bad.SANITIZED else 'plain'} build)", flush=True)
-    return harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_glb_every_verb_")
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(nested.run_program(sys.modules[__name__], "skelpipe_glb_every_verb_"))

@@ -44,7 +44,7 @@ HEAD = b'{"asset": {"version": "2.0"}, "extras": '
 # The first bracket past the bound: HEAD's `{` is level 1, so the extras' bracket k is level k + 1.
 BOUND_COLUMN = len(HEAD) + MAX_DEPTH
 
-TMP = None  # set in main()
+TMP = None  # set by run_program()
 
 
 def nested_text(depth):
@@ -145,15 +145,16 @@ for _depth in DEPTHS:
             setattr(NestedJson, f"test_{_verb}_{_ext}_{_depth}", make_test(_depth, _ext, _verb))
 
 
-def main():
-    global TMP
+def run_program(module, prefix):
+    """The main() of this program and of test_glb_every_verb.py: runs `module`'s tests with
+    module.TMP a fresh temporary folder; returns the exit code."""
     if not os.access(bad.BIN, os.X_OK):
         print(f"skelpipe binary not found or not executable: {bad.BIN} (set SKELPIPE_BIN)")
         harness.print_summary(0, 1)
         return 1
     print(f"binary {bad.BIN} ({'sanitized' if bad.SANITIZED else 'plain'} build)", flush=True)
-    return harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_nested_json_")
+    return harness.run_module_in_tmp(module, sys.argv, prefix)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_program(sys.modules[__name__], "skelpipe_nested_json_"))

@@ -26,6 +26,7 @@ import base64
 import copy
 import json
 import os
+import resource
 import signal
 import struct
 import sys
@@ -93,7 +94,10 @@ class Run:
                 f"max RSS {self.max_rss_bytes / MB:.1f} MB\n  stderr: {err!r}")
 
 
-def run_skelpipe(args, workdir):
+def run_skelpipe(args, workdir, address_space_bytes=None):
+    """Runs skelpipe with `args` in `workdir`; with `address_space_bytes`, under that RLIMIT_AS (an
+    allocation past it fails: std::bad_alloc, not the machine's memory). Not for a sanitizer
+    build, which reserves terabytes of address space for its shadow memory."""
     out_path = Path(workdir) / ".stdout"
     err_path = Path(workdir) / ".stderr"
     argv = [str(BIN)] + [str(a) for a in args]
@@ -108,6 +112,8 @@ def run_skelpipe(args, workdir):
                 devnull = os.open(os.devnull, os.O_RDONLY)
                 os.dup2(devnull, 0)
                 os.chdir(workdir)
+                if address_space_bytes:
+                    resource.setrlimit(resource.RLIMIT_AS, (address_space_bytes, address_space_bytes))
                 os.execv(argv[0], argv)
             finally:
                 os._exit(127)
@@ -751,7 +757,9 @@ def set_u32(offset_of, value):
     return lambda blob, j: struct.pack_into("<I", blob, offset_of(j), value)
 
 
-case("glb_bin_chunk_of_unknown_type", ["GLB chunk 1"])(glb_tail(b"", set_u32(lambda j: 24 + j, 0x12345678)))
+# A chunk of unknown type is skipped (glTF 2.0 section 4.4.3): buffers[0] then has no BIN chunk.
+case("glb_bin_chunk_of_unknown_type", ["buffers[0]", "BIN chunk"])(
+    glb_tail(b"", set_u32(lambda j: 24 + j, 0x12345678)))
 case("glb_bin_chunk_length_not_multiple_of_4", ["GLB chunk 1"])(
     glb_tail(b"\0" * 8, set_u32(lambda j: 20 + j, 6)))
 

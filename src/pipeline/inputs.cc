@@ -70,7 +70,9 @@ Result<std::vector<InputFile>> expand_inputs(std::span<const std::string> entrie
         if (ec) return fail("\"", entry, "\": cannot list ", path.string(), ": ", ec.message());
         if (matches == 0) return fail("\"", entry, "\": folder holds no .gltf or .glb file");
       } else if (std::filesystem::is_regular_file(path, ec)) {
-        found.add(path, path.parent_path());
+        // A bare name ("walk.glb", from a pipeline in the working directory) has the folder "."
+        // as its base, not the empty path, which std::filesystem::absolute() refuses.
+        found.add(path, path.has_parent_path() ? path.parent_path() : std::filesystem::path("."));
       } else {
         return fail("\"", entry, "\": no such file or folder (", path.string(), ")");
       }

@@ -136,6 +136,23 @@ TEST_F(InputTree, ExpandsAFolderToEveryGltfBelowItSorted) {
 
 TEST_F(InputTree, ExpandsAFile) { EXPECT_EQ(expand({"top.glb"}), (std::vector<fs::path>{at("top.glb")})); }
 
+// A pipeline in the working directory names its inputs bare: their base is ".", which an output
+// template can resolve ({dir} is "."), not the empty path (std::filesystem::absolute throws on it).
+TEST_F(InputTree, ABareNameInTheWorkingDirectoryHasTheBaseDot) {
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir.path());
+  auto r = expand_inputs(std::vector<std::string>{"top.glb"}, ".");
+  fs::current_path(cwd);
+  ASSERT_TRUE(r) << r.error().message();
+  ASSERT_EQ(r->size(), 1u);
+  EXPECT_EQ((*r)[0].path, fs::path("top.glb"));
+  EXPECT_EQ((*r)[0].base, fs::path("."));
+  auto out = output_path("out/{dir}/{stem}.gltf", fs::absolute(dir.path() / (*r)[0].path),
+                         fs::absolute(dir.path() / (*r)[0].base));
+  ASSERT_TRUE(out) << out.error().message();
+  EXPECT_EQ(out->lexically_normal(), fs::path("out/top.gltf"));
+}
+
 TEST_F(InputTree, ExpandsAnAbsoluteFile) {
   EXPECT_EQ(expand({at("other/f.glb").string()}), (std::vector<fs::path>{at("other/f.glb")}));
 }

@@ -294,7 +294,7 @@ PipelineCheck check_pipeline(const std::filesystem::path& file, const StageRegis
   try {
     root = YAML::Load(text.str());
   } catch (const YAML::Exception& e) {
-    return failed(fail(position(file, e.mark), ": invalid YAML: ", e.msg));
+    return failed(fail(position(file, e.mark), ": invalid YAML: ", yaml_error_text(e)));
   }
   if (!root.IsMap())
     return failed(fail(position(file, root.Mark()), ": a pipeline file is a YAML mapping (version, inputs, output, stages)"));

@@ -206,7 +206,7 @@ Result<ValidateRules> load_rules(const std::filesystem::path& file) {
   } catch (const YAML::BadFile&) {
     return fail(file.string(), ": cannot open the rules file");
   } catch (const YAML::Exception& e) {
-    return fail(yaml_position(file, e.mark), ": invalid YAML: ", e.msg);
+    return fail(yaml_position(file, e.mark), ": invalid YAML: ", yaml_error_text(e));
   }
   ValidateRules rules;
   try {

@@ -1,5 +1,7 @@
 #include "stages/yaml_options.h"
 
+#include <yaml-cpp/depthguard.h>
+
 #include <algorithm>
 #include <set>
 
@@ -8,6 +10,13 @@ namespace skelpipe {
 std::string yaml_position(const std::filesystem::path& file, const YAML::Mark& mark) {
   if (mark.is_null()) return file.string();
   return file.string() + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+std::string yaml_error_text(const YAML::Exception& e) {
+  if (const auto* deep = dynamic_cast<const YAML::DeepRecursion*>(&e))
+    return "nested at least " + std::to_string(deep->depth()) +
+           " levels deep, past the YAML reader's limit (no skelpipe file needs more than a few)";
+  return e.msg;
 }
 
 std::vector<Error> duplicate_keys(const std::filesystem::path& file, const YAML::Node& map) {

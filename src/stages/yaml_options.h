@@ -18,6 +18,11 @@ namespace skelpipe {
 // "file:line:col" for a node of `file` (just the file when yaml-cpp has no mark).
 std::string yaml_position(const std::filesystem::path& file, const YAML::Mark& mark);
 
+// What a yaml-cpp exception says, for "FILE:LINE:COL: invalid YAML: <this>". yaml-cpp stops a
+// document nested deeper than its depth limit with the text "bad file" (the message it passes to
+// its depth guard); that one is named for what it is.
+std::string yaml_error_text(const YAML::Exception& e);
+
 // yaml-cpp keeps one of two equal keys without a word; a file with both is a mistake worth
 // naming at the second one. duplicate_keys: one error per repeated key (empty for a non-map);
 // check_unique_keys: the first of them.

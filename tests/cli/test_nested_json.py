@@ -15,6 +15,10 @@ check (which reads the inputs' JSON only). `rotation` reads no file. Every run m
     terabytes of address space for its shadow memory, so there only the peak RSS is bounded
     (SANITIZED_RSS_BYTES, twice what a run takes): a DOM of 10^6 nested arrays would take far more.
 
+The YAML side too: a pipeline file (check, run) or a rules file (validate --rules) nested 10^5 deep
+is a configuration error, exit 2, in one line that says it is nested too deep (yaml-cpp's own
+text for it is "bad file").
+
     SKELPIPE_BIN=build/src/skelpipe /usr/bin/python3 tests/cli/test_nested_json.py [-k PATTERN]
 
 Environment as tests/cli/test_bad_input.py (SKELPIPE_BIN, SKELPIPE_SANITIZED, SKELPIPE_KEEP_TMP).
@@ -143,6 +147,37 @@ for _depth in DEPTHS:
     for _ext in ("gltf", "glb"):
         for _verb in VERBS:
             setattr(NestedJson, f"test_{_verb}_{_ext}_{_depth}", make_test(_depth, _ext, _verb))
+
+
+class NestedYaml(unittest.TestCase):
+    """A pipeline or rules file nested 10^5 levels deep: yaml-cpp stops at its own depth limit
+    (a guard against this very input) with the text "bad file"; skelpipe says what it is. A
+    configuration error: exit 2, one line naming the file and position."""
+
+    def run_deep(self, name, verb_args, file_text):
+        folder = Path(TMP) / name
+        folder.mkdir(parents=True)
+        (folder / "arm.gltf").write_bytes(bad.BASE_FIXTURE.read_bytes())
+        (folder / "deep.yaml").write_text(file_text)
+        r = bad.run_skelpipe([a.replace("{d}", name) for a in verb_args], TMP,
+                             address_space_bytes=None if bad.SANITIZED else ADDRESS_SPACE_BYTES)
+        info = "\n" + r.describe()
+        self.assertEqual(r.signaled, 0, "no crash" + info)
+        self.assertEqual(r.returncode, 2, "exit 2: a configuration error" + info)
+        lines = harness.error_lines(r.stderr)
+        self.assertEqual(len(lines), 1, info)
+        self.assertRegex(lines[0], rf"^error: {name}/deep\.yaml:\d+:\d+: invalid YAML: nested at least \d+ "
+                                   r"levels deep, past the YAML reader's limit", info)
+
+    def test_pipeline_file(self):
+        text = "version: 1\ninputs: [arm.gltf]\nstages:\n  - load: " + "[" * 100_000 + "]" * 100_000 + "\n"
+        for verb in ("check", "run"):
+            with self.subTest(verb=verb):
+                self.run_deep(f"yaml_pipeline_{verb}", [verb, "{d}/deep.yaml"], text)
+
+    def test_rules_file(self):
+        text = "thresholds: " + "[" * 100_000 + "]" * 100_000 + "\n"
+        self.run_deep("yaml_rules", ["validate", "--rules", "{d}/deep.yaml", "{d}/arm.gltf"], text)
 
 
 def run_program(module, prefix):

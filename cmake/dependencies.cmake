@@ -2,6 +2,7 @@
 find_package(TinyGLTF REQUIRED)            # TinyGLTF::TinyGLTF, io/ only
 find_package(nlohmann_json 3 REQUIRED)     # nlohmann_json::nlohmann_json, io/ and JSON output
 find_package(glm REQUIRED)                 # glm::glm
+find_package(Eigen3 3.4 REQUIRED NO_MODULE) # Eigen3::Eigen: dense Jacobians, 6x6 adjoints (math/eigen.h)
 find_package(yaml-cpp REQUIRED)            # yaml-cpp, pipeline/ only
 find_package(CLI11 REQUIRED)               # CLI11::CLI11, cli/ only
 find_package(OpenMesh QUIET)               # mesh/ only (later stages)

@@ -1,8 +1,9 @@
-# skelpipe_math: value types and free functions of KINEMATICS.md; depends on GLM only.
+# skelpipe_math: value types and free functions of KINEMATICS.md; depends on GLM (the fixed-size
+# types) and Eigen (6x6 and dense matrices, converted in one place: math/eigen.h).
 file(GLOB skelpipe_math_sources CONFIGURE_DEPENDS math/*.cc)
 add_library(skelpipe_math STATIC ${skelpipe_math_sources})
 target_include_directories(skelpipe_math PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(skelpipe_math PUBLIC glm::glm PRIVATE skelpipe_warnings)
+target_link_libraries(skelpipe_math PUBLIC glm::glm Eigen3::Eigen PRIVATE skelpipe_warnings)
 target_compile_features(skelpipe_math PUBLIC cxx_std_20)
 set_target_properties(skelpipe_math PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -33,18 +33,8 @@ Twist revolute_twist(const Vec3& omega, const Vec3& q) { return {-glm::cross(ome
 Se3 Se3::identity() { return Se3(); }
 
 Se3 Se3::exp(const Twist& xi) {
-  const double t = std::hypot(xi.w.x, xi.w.y, xi.w.z);
-  double c1;  // (1 - cos t) / t^2
-  double c2;  // (t - sin t) / t^3
-  if (t < kSeriesBelow) {
-    const double t2 = t * t;
-    c1 = 0.5 - t2 / 24.0 + t2 * t2 / 720.0 - t2 * t2 * t2 / 40320.0;
-    c2 = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0 - t2 * t2 * t2 / 362880.0;
-  } else {
-    const double h = std::sin(0.5 * t) / t;
-    c1 = 2.0 * h * h;  // 2 sin^2(t/2) / t^2: no cancellation in 1 - cos t
-    c2 = (t - std::sin(t)) / (t * t * t);
-  }
+  // V = J_l(w), applied with cross products.
+  const auto [c1, c2] = so3_left_jacobian_coefficients(std::hypot(xi.w.x, xi.w.y, xi.w.z));
   const Vec3 wv = glm::cross(xi.w, xi.v);
   const Vec3 p = xi.v + c1 * wv + c2 * glm::cross(xi.w, wv);
   return Se3(So3::exp(xi.w), p);
@@ -63,21 +53,24 @@ Se3 Se3::exp(const Twist& unit_axis_xi, double theta) {
   return Se3(r, p);
 }
 
-Se3 Se3::from_matrix(const Mat4& m) {
-  return Se3(So3::from_matrix(Mat3(m)), Vec3(m[3][0], m[3][1], m[3][2]));
+std::optional<ScaledSe3> split_scale(const Mat4& m, double tolerance) {
+  const auto trs = decompose_trs(m, tolerance);
+  if (!trs) return std::nullopt;
+  return ScaledSe3{Se3(So3::from_quat(trs->rotation), trs->translation), trs->scale};
+}
+
+std::optional<Se3> Se3::from_rigid_matrix(const Mat4& m, double tolerance) {
+  const auto split = split_scale(m, tolerance);
+  if (!split) return std::nullopt;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(split->scale[i] - 1.0) > tolerance) return std::nullopt;  // a mirror too
+  return split->motion;
 }
 
 Twist Se3::log() const {
   const Vec3 w = rotation.log();
-  const double t = std::hypot(w.x, w.y, w.z);
-  double c;  // (1 - (t/2) cot(t/2)) / t^2
-  if (t < kSeriesBelow) {
-    const double t2 = t * t;
-    c = 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0 + t2 * t2 * t2 / 1209600.0;
-  } else {
-    const double h = 0.5 * t;
-    c = (1.0 - h * std::cos(h) / std::sin(h)) / (t * t);  // sin(h) > 0 for t in (0, pi]
-  }
+  // V^-1 = J_l(w)^-1, applied with cross products; |w| <= pi.
+  const double c = so3_left_jacobian_inverse_coefficient(std::hypot(w.x, w.y, w.z));
   const Vec3 wp = glm::cross(w, translation);
   return {translation - 0.5 * wp + c * glm::cross(w, wp), w};
 }

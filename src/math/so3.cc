@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <glm/matrix.hpp>
 
@@ -148,5 +149,41 @@ std::optional<Mat3> nearest_rotation(const Mat3& m) {
   // Round trip through the quaternion: the result is orthonormal to rounding.
   return to_matrix(quat_from_matrix(x));
 }
+
+LeftJacobianCoefficients so3_left_jacobian_coefficients(double t) {
+  if (t < kJacobianSeriesBelow) {
+    const double t2 = t * t;
+    return {0.5 - t2 / 24.0 + t2 * t2 / 720.0 - t2 * t2 * t2 / 40320.0,
+            1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0 - t2 * t2 * t2 / 362880.0};
+  }
+  const double h = std::sin(0.5 * t) / t;
+  return {2.0 * h * h,  // 2 sin^2(t/2) / t^2: no cancellation in 1 - cos t
+          (t - std::sin(t)) / (t * t * t)};
+}
+
+double so3_left_jacobian_inverse_coefficient(double t) {
+  SKELPIPE_ASSERT(t < 2.0 * std::numbers::pi, "J_l(r)^-1: |r| must be below 2 pi (singular there)");
+  if (t < kJacobianSeriesBelow) {
+    const double t2 = t * t;
+    return 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0 + t2 * t2 * t2 / 1209600.0;
+  }
+  const double h = 0.5 * t;
+  return (1.0 - h * std::cos(h) / std::sin(h)) / (t * t);  // sin(h) > 0 for t in (0, 2 pi)
+}
+
+Mat3 so3_left_jacobian(const Vec3& r) {
+  const auto [a, b] = so3_left_jacobian_coefficients(std::hypot(r.x, r.y, r.z));
+  const Mat3 k = hat(r);
+  return Mat3(1.0) + a * k + b * (k * k);
+}
+
+Mat3 so3_left_jacobian_inverse(const Vec3& r) {
+  const double c = so3_left_jacobian_inverse_coefficient(std::hypot(r.x, r.y, r.z));
+  const Mat3 k = hat(r);
+  return Mat3(1.0) - 0.5 * k + c * (k * k);
+}
+
+Mat3 so3_right_jacobian(const Vec3& r) { return so3_left_jacobian(-r); }
+Mat3 so3_right_jacobian_inverse(const Vec3& r) { return so3_left_jacobian_inverse(-r); }
 
 }  // namespace skelpipe

@@ -160,13 +160,38 @@ TEST(Se3, CompositionAndActionMatchTheMatrices) {
   }
 }
 
-TEST(Se3, FromMatrixRoundTrips) {
+TEST(Se3, FromRigidMatrixRoundTrips) {
   for (const auto& [label, g] : samples::rigid_motions()) {
     SCOPED_TRACE(label);
-    const Se3 back = Se3::from_matrix(g.matrix());
-    EXPECT_ROT_NEAR(back.rotation, g.rotation, 2e-15);
-    EXPECT_VEC3_NEAR(back.translation, g.translation, 0.0);
+    const auto back = Se3::from_rigid_matrix(g.matrix());
+    ASSERT_TRUE(back.has_value());
+    EXPECT_ROT_NEAR(back->rotation, g.rotation, 2e-15);
+    EXPECT_VEC3_NEAR(back->translation, g.translation, 0.0);
   }
+}
+
+// Scale is split off explicitly or the matrix is refused; it is never dropped.
+TEST(Se3, MatrixWithScaleIsSplitOrRefused) {
+  const Se3 g(So3::exp(Vec3(0.3, -1.1, 0.4)), Vec3(1, 2, -3));
+  for (const Vec3& scale : {Vec3(2, 2, 2), Vec3(1, 1, 1.001), Vec3(-1, 1, 1), Vec3(0.5, 3, 1)}) {
+    SCOPED_TRACE(test::describe(scale));
+    Mat4 s(1.0);
+    s[0][0] = scale.x;
+    s[1][1] = scale.y;
+    s[2][2] = scale.z;
+    const Mat4 m = g.matrix() * s;
+    EXPECT_FALSE(Se3::from_rigid_matrix(m).has_value());
+    const auto split = split_scale(m);
+    ASSERT_TRUE(split.has_value());
+    EXPECT_VEC3_NEAR(split->scale, scale, 1e-14);
+    EXPECT_ROT_NEAR(split->motion.rotation, g.rotation, 1e-14);
+    EXPECT_VEC3_NEAR(split->motion.translation, g.translation, 0.0);
+    EXPECT_MAT4_NEAR(split->motion.matrix() * s, m, 1e-14);
+  }
+  Mat4 shear = g.matrix();
+  shear[1][0] += 0.3;  // column 1 leans towards x: not T R S
+  EXPECT_FALSE(split_scale(shear).has_value());
+  EXPECT_FALSE(Se3::from_rigid_matrix(shear).has_value());
 }
 
 TEST(Se3, AdjointMatchesConjugation) {

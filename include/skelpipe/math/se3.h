@@ -3,7 +3,11 @@
 // Introduction to Robotic Manipulation", 1994, chapter 2.3).
 #pragma once
 
+#include <optional>
+
+#include "skelpipe/math/approx.h"
 #include "skelpipe/math/so3.h"
+#include "skelpipe/math/transform.h"
 #include "skelpipe/math/types.h"
 
 namespace skelpipe {
@@ -50,9 +54,10 @@ class Se3 {
   //   w = 0:   [[I, v theta], [0, 1]]  (prismatic)
   // Precondition: |w| = 1 or w = 0 (asserted to 1e-6).
   static Se3 exp(const Twist& unit_axis_xi, double theta);
-  // Precondition: the upper-left 3x3 has det > 0; it is re-orthonormalised (So3::from_matrix).
-  // The last row is assumed to be (0, 0, 0, 1) and ignored.
-  static Se3 from_matrix(const Mat4& m);
+  // The rigid motion m is, or nullopt when m is not one to `tolerance`: a scale other than 1, a
+  // shear, a mirror or a projective last row (decompose_trs() decides; transform.h). Scale is
+  // never dropped silently: a matrix with scale goes through split_scale() below, or is refused.
+  static std::optional<Se3> from_rigid_matrix(const Mat4& m, double tolerance = kTrsTolerance);
 
   // Logarithm: the twist xi with exp(xi) == *this and |xi.w| = rotation.angle() in [0, pi];
   // v = V^-1 t with V^-1 = I - hat(w)/2 + (1 - (t/2) cot(t/2))/t^2 hat(w)^2 (series below
@@ -70,9 +75,17 @@ class Se3 {
   Twist adjoint(const Twist& xi) const;
 
   // Below this rotation angle (radians) exp() and log() use Taylor series for the V
-  // coefficients; the direct formulas lose ~eps/t^2 relative there. The first omitted series
-  // terms are < 1e-22 relative at the threshold.
-  static constexpr double kSeriesBelow = 1e-2;
+  // coefficients (V = J_l(w), the SO(3) left Jacobian: so3.h).
+  static constexpr double kSeriesBelow = kJacobianSeriesBelow;
 };
+
+// A matrix of the form T R S as a rigid motion and the scale it applies first:
+// m == motion.matrix() * diag(scale.x, scale.y, scale.z, 1). A mirror is a negative scale.x (as
+// decompose_trs). nullopt when m is not T R S (shear, zero scale, projective).
+struct ScaledSe3 {
+  Se3 motion;
+  Vec3 scale{1.0};
+};
+std::optional<ScaledSe3> split_scale(const Mat4& m, double tolerance = kTrsTolerance);
 
 }  // namespace skelpipe

@@ -70,6 +70,36 @@ struct AngleAxis {
 };
 AngleAxis angle_axis(const So3& r);
 
+// The Jacobians of the exponential map (J. Sola, J. Deray, D. Atchuthan, "A micro Lie theory for
+// state estimation in robotics", 2018, eq. 143-146; Barfoot, "State Estimation for Robotics",
+// 2017, 7.1.5). With t = |r|:
+//   J_l(r)    = I + (1 - cos t)/t^2 hat(r) + (t - sin t)/t^3 hat(r)^2
+//   J_l(r)^-1 = I - hat(r)/2 + (1 - (t/2) cot(t/2))/t^2 hat(r)^2
+//   J_r(r)    = J_l(-r) = J_l(r)^T
+// They say how exponential coordinates and rotations move together, to first order in d:
+//   exp(r + d) = exp(J_l(r) d) exp(r) = exp(r) exp(J_r(r) d)
+// and so the derivative of exponential coordinates: a rotation R = exp(r) turning at spatial
+// (world) angular velocity w_s, or body velocity w_b, has dr/dt = J_l(r)^-1 w_s = J_r(r)^-1 w_b.
+// J_l is defined for every r; its inverse is singular at t = 2 pi k, k >= 1 (the map from r to R
+// folds there), so the inverses assert t < 2 pi: exponential coordinates made continuous over
+// time may pass pi (math/conventions.h), and stay well inside 2 pi.
+Mat3 so3_left_jacobian(const Vec3& r);
+Mat3 so3_left_jacobian_inverse(const Vec3& r);
+Mat3 so3_right_jacobian(const Vec3& r);
+Mat3 so3_right_jacobian_inverse(const Vec3& r);
+
+// The scalar coefficients above, for callers that apply J_l to a vector with cross products
+// (Se3::exp's V = J_l(w) and Se3::log's V^-1 = J_l(w)^-1 are these): J_l = I + a hat + b hat^2,
+// J_l^-1 = I - hat/2 + c hat^2. Below kJacobianSeriesBelow they are Taylor series (the direct
+// forms lose ~eps/t^2 relative there; the first omitted terms are < 1e-22 relative).
+struct LeftJacobianCoefficients {
+  double a;  // (1 - cos t) / t^2
+  double b;  // (t - sin t) / t^3
+};
+LeftJacobianCoefficients so3_left_jacobian_coefficients(double t);
+double so3_left_jacobian_inverse_coefficient(double t);  // (1 - (t/2) cot(t/2)) / t^2
+inline constexpr double kJacobianSeriesBelow = 1e-2;
+
 // max_ij |(m^T m - I)_ij|: 0 for a rotation (or a reflection).
 double orthonormality_error(const Mat3& m);
 

@@ -9,7 +9,7 @@ set_target_properties(skelpipe_math PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # skelpipe_core: scene model, glTF io, sampling. tinygltf and nlohmann_json stay private: no public
 # header may include them (io/ is the only layer that sees tinygltf).
-file(GLOB skelpipe_core_sources CONFIGURE_DEPENDS util/*.cc model/*.cc io/*.cc sample/*.cc stages/*.cc
+file(GLOB skelpipe_core_sources CONFIGURE_DEPENDS util/*.cc model/*.cc io/*.cc sample/*.cc kin/*.cc stages/*.cc
      pipeline/*.cc)
 add_library(skelpipe_core STATIC ${skelpipe_core_sources})
 add_library(skelpipe::core ALIAS skelpipe_core)

@@ -9,7 +9,8 @@
 #include "cli/verbs.h"
 #include "skelpipe/io/asset_files.h"
 #include "skelpipe/io/atomic_file.h"
-#include "skelpipe/sample/pose.h"
+#include "skelpipe/model/hierarchy.h"
+#include "skelpipe/sample/clip_frames.h"
 
 namespace skelpipe::cli {
 namespace {
@@ -164,12 +165,10 @@ VerbRun add_sample_verb(CLI::App& app) {
     // the nodes the animations target. slot[node] numbers them; values are stored [time][slot].
     std::vector<int> slot(scene.nodes.size(), -1);
     std::vector<std::size_t> sampled;
-    for (const Skin& skin : scene.skins)
-      for (NodeId j : skin.joints)
-        if (slot[static_cast<std::size_t>(j.value)] < 0) {
-          slot[static_cast<std::size_t>(j.value)] = static_cast<int>(sampled.size());
-          sampled.push_back(static_cast<std::size_t>(j.value));
-        }
+    for (NodeId j : joint_nodes(scene)) {
+      slot[static_cast<std::size_t>(j.value)] = static_cast<int>(sampled.size());
+      sampled.push_back(static_cast<std::size_t>(j.value));
+    }
     const bool node_mode = scene.skins.empty();
     if (node_mode) {
       sampled = animated_nodes(scene, chosen);
@@ -220,61 +219,42 @@ VerbRun add_sample_verb(CLI::App& app) {
       out += "]";
     }
     out += ",\"animations\":[";
-    Pose pose;
-    std::vector<Mat4> world;
-    std::vector<Quat> world_rot;
+    std::vector<NodeId> sampled_ids;
+    for (std::size_t node : sampled) sampled_ids.push_back(NodeId(static_cast<std::int32_t>(node)));
     const std::size_t nodes = sampled.size();
+    ClipFrames frames;  // every time sampled once, kept for the output
     for (std::size_t n = 0; n < chosen.size(); ++n) {
       const Animation& a = scene.animations[chosen[n]];
       const io::ClipTimes& clip = clips[n];
       std::vector<double> ts = sample_times(key_times[n], clip.duration(), *args, args->times);
-      // Sample every time once and keep what the output needs.
-      std::vector<Vec3> wpos(ts.size() * nodes);
-      std::vector<Quat> wrot(ts.size() * nodes), lrot(ts.size() * nodes);
-      std::vector<Vec3> ltra(ts.size() * nodes), lsca(ts.size() * nodes);
-      std::vector<Mat4> wmat(args->world_matrix ? ts.size() * nodes : 0);
-      PoseSampler sampler(scene, &a);
-      for (std::size_t i = 0; i < ts.size(); ++i) {
-        sampler.sample(ts[i], pose);
-        sampler.world_transforms(pose, world);
-        sampler.world_rotations(pose, world_rot);
-        for (std::size_t k = 0; k < nodes; ++k) {
-          const std::size_t node = sampled[k];
-          wpos[i * nodes + k] = Vec3(world[node][3]);
-          wrot[i * nodes + k] = world_rot[node];
-          lrot[i * nodes + k] = pose.rotation[node];
-          ltra[i * nodes + k] = pose.translation[node];
-          lsca[i * nodes + k] = pose.scale[node];
-          if (!wmat.empty()) wmat[i * nodes + k] = world[node];
-        }
-      }
+      sample_clip(scene, &a, ts, sampled_ids, frames, ClipFrameParts{.world_matrices = args->world_matrix});
       // The series of slot k, as members of one JSON object.
       auto append_slot = [&](std::size_t k) {
         auto vec3 = [&](const std::vector<Vec3>& v) {
-          return [&v, k, nodes](std::size_t i, double* o) {
-            const Vec3& p = v[i * nodes + k];
+          return [&v, &frames, k](std::size_t i, double* o) {
+            const Vec3& p = v[frames.at(i, k)];
             o[0] = p.x, o[1] = p.y, o[2] = p.z;
           };
         };
         auto quat = [&](const std::vector<Quat>& v) {
-          return [&v, k, nodes](std::size_t i, double* o) {
-            const Quat& q = v[i * nodes + k];
+          return [&v, &frames, k](std::size_t i, double* o) {
+            const Quat& q = v[frames.at(i, k)];
             o[0] = q.x, o[1] = q.y, o[2] = q.z, o[3] = q.w;
           };
         };
-        append_series(out, "world_position", ts.size(), 3, vec3(wpos));
+        append_series(out, "world_position", ts.size(), 3, vec3(frames.world_position));
         out += ",";
-        append_series(out, "world_rotation", ts.size(), 4, quat(wrot));
+        append_series(out, "world_rotation", ts.size(), 4, quat(frames.world_rotation));
         out += ",";
-        append_series(out, "local_rotation", ts.size(), 4, quat(lrot));
+        append_series(out, "local_rotation", ts.size(), 4, quat(frames.rotation));
         out += ",";
-        append_series(out, "local_translation", ts.size(), 3, vec3(ltra));
+        append_series(out, "local_translation", ts.size(), 3, vec3(frames.translation));
         out += ",";
-        append_series(out, "local_scale", ts.size(), 3, vec3(lsca));
-        if (!wmat.empty()) {
+        append_series(out, "local_scale", ts.size(), 3, vec3(frames.scale));
+        if (args->world_matrix) {
           out += ",";
           append_series(out, "world_matrix", ts.size(), 16, [&](std::size_t i, double* o) {
-            const Mat4& m = wmat[i * nodes + k];  // GLM is column-major: m[column][row]
+            const Mat4& m = frames.model_T_node[frames.at(i, k)];  // GLM is column-major: m[column][row]
             for (int c = 0; c < 4; ++c)
               for (int r = 0; r < 4; ++r) o[4 * c + r] = m[c][r];
           });

@@ -36,4 +36,17 @@ bool is_ancestor_or_self(const Scene& scene, NodeId ancestor, NodeId node) {
   return false;
 }
 
+std::vector<NodeId> joint_nodes(const Scene& scene) {
+  std::vector<NodeId> out;
+  std::vector<bool> seen(scene.nodes.size(), false);
+  for (const Skin& skin : scene.skins)
+    for (NodeId j : skin.joints)
+      if (j.valid() && static_cast<std::size_t>(j.value) < seen.size() &&
+          !seen[static_cast<std::size_t>(j.value)]) {
+        seen[static_cast<std::size_t>(j.value)] = true;
+        out.push_back(j);
+      }
+  return out;
+}
+
 }  // namespace skelpipe

@@ -79,13 +79,12 @@ double skeleton_height(const Scene& scene) {
   rest.world_transforms(pose, world);
   Vec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
   bool any = false;
-  for (const Skin& skin : scene.skins)
-    for (NodeId j : skin.joints) {
-      Vec3 p(world[static_cast<std::size_t>(j.value)][3]);
-      lo = glm::min(lo, p);
-      hi = glm::max(hi, p);
-      any = true;
-    }
+  for (NodeId j : joint_nodes(scene)) {
+    const Vec3 p(world[static_cast<std::size_t>(j.value)][3]);
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+    any = true;
+  }
   if (!any) return 1.0;
   // glTF is +Y up: the height is the Y extent. A rig lying flat (or exported Z-up) has next to
   // none; its size is then the box's diagonal, not a sliver of it.

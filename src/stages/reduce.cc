@@ -9,6 +9,7 @@
 
 #include "skelpipe/math/slerp.h"
 #include "skelpipe/model/hierarchy.h"
+#include "skelpipe/sample/clip_frames.h"
 #include "skelpipe/sample/error_metric.h"
 #include "skelpipe/sample/pose.h"
 #include "skelpipe/sample/sampler.h"
@@ -423,14 +424,15 @@ Geometry measure_geometry(const Scene& scene, const Animation& clip,
   const std::size_t n = scene.nodes.size();
   Geometry g{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0),
              std::vector<double>(n, std::numeric_limits<double>::infinity())};
-  PoseSampler sampler(scene, &clip);
-  Pose pose;
-  std::vector<Mat4> world;
   const std::size_t count = std::min(times.size(), kGeometrySamples);
+  std::vector<double> at(count);
+  for (std::size_t s = 0; s < count; ++s) at[s] = times[count > 1 ? s * (times.size() - 1) / (count - 1) : 0];
+  std::vector<NodeId> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = NodeId(static_cast<std::int32_t>(i));
+  ClipFrames frames;
+  sample_clip(scene, &clip, at, all, frames, ClipFrameParts{.world_rotations = false});
   for (std::size_t s = 0; s < count; ++s) {
-    const std::size_t e = count > 1 ? s * (times.size() - 1) / (count - 1) : 0;
-    sampler.sample(times[e], pose);
-    sampler.world_transforms(pose, world);
+    const Mat4* world = &frames.model_T_node[frames.at(s, 0)];
     for (NodeId m : moved) {
       Vec3 pts[4];
       node_points(world[static_cast<std::size_t>(m.value)], shell_m, pts);
@@ -448,7 +450,7 @@ Geometry measure_geometry(const Scene& scene, const Animation& clip,
         ps = std::max({glm::length(Vec3(w[0])), glm::length(Vec3(w[1])), glm::length(Vec3(w[2]))});
       }
       g.parent_scale[i] = std::max(g.parent_scale[i], ps);
-      const Vec3 sc = glm::abs(pose.scale[i]);
+      const Vec3 sc = glm::abs(frames.scale[frames.at(s, i)]);
       g.min_scale[i] = std::min({g.min_scale[i], sc.x, sc.y, sc.z});
     }
   }

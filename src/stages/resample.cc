@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 
+#include "skelpipe/model/hierarchy.h"
 #include "skelpipe/sample/error_metric.h"
 #include "skelpipe/sample/sampler.h"
 
@@ -66,16 +67,6 @@ namespace {
 // glTF stores key times and values as float32; a value computed in double is rounded the way the
 // writer will round it, so the scene in memory is the scene on disk.
 double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
-
-// Marks the nodes that are some skin's joint.
-std::vector<bool> joint_nodes(const Scene& scene) {
-  std::vector<bool> joint(scene.nodes.size(), false);
-  for (const Skin& skin : scene.skins)
-    for (NodeId j : skin.joints)
-      if (j.valid() && static_cast<std::size_t>(j.value) < joint.size())
-        joint[static_cast<std::size_t>(j.value)] = true;
-  return joint;
-}
 
 }  // namespace
 
@@ -145,7 +136,8 @@ Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
   out.samplers.resize(clip.samplers.size());
 
   std::vector<bool> rotation(clip.samplers.size(), false), wanted(clip.samplers.size(), false);
-  const std::vector<bool> joint = joint_nodes(scene);
+  std::vector<bool> joint(scene.nodes.size(), false);
+  for (NodeId j : joint_nodes(scene)) joint[static_cast<std::size_t>(j.value)] = true;
   for (const Channel& c : clip.channels) {
     const auto k = static_cast<std::size_t>(c.sampler);
     if (c.path == Path::rotation) rotation[k] = true;

@@ -734,17 +734,11 @@ void check_policy(const Scene& scene, const io::Asset& asset, const ValidateRule
 
   const std::optional<std::regex> joint_re = compile(rules.joint_name_pattern);
   if (!joint_re) return;
-  std::vector<bool> seen(scene.nodes.size(), false);
-  for (const Skin& skin : scene.skins)
-    for (NodeId j : skin.joints) {
-      if (!j.valid() || static_cast<std::size_t>(j.value) >= seen.size()) continue;
-      if (seen[static_cast<std::size_t>(j.value)]) continue;
-      seen[static_cast<std::size_t>(j.value)] = true;
-      if (!matches(*joint_re, scene.node(j).name))
-        findings.add("JOINT_NAME_MISMATCH", index_path("nodes", static_cast<std::size_t>(j.value)),
-                     "joint " + node_label(scene, j) + " does not match joint_name_pattern \"" +
-                         rules.joint_name_pattern + "\"");
-    }
+  for (NodeId j : joint_nodes(scene))
+    if (!matches(*joint_re, scene.node(j).name))
+      findings.add("JOINT_NAME_MISMATCH", index_path("nodes", static_cast<std::size_t>(j.value)),
+                   "joint " + node_label(scene, j) + " does not match joint_name_pattern \"" +
+                       rules.joint_name_pattern + "\"");
 }
 
 // RIG_SIZE_IMPLAUSIBLE (see the top of the file).

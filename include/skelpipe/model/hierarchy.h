@@ -18,4 +18,8 @@ std::vector<int> node_depths(const Scene& scene);
 // Whether `ancestor` is `node` or lies on its path to the root.
 bool is_ancestor_or_self(const Scene& scene, NodeId ancestor, NodeId node);
 
+// Every node that is a joint of some skin, once, in the order the skins and their joint lists
+// first name it. Joints that are not nodes of the scene are left out (io/ refuses them anyway).
+std::vector<NodeId> joint_nodes(const Scene& scene);
+
 }  // namespace skelpipe

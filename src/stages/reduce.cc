@@ -9,6 +9,7 @@
 
 #include "skelpipe/math/slerp.h"
 #include "skelpipe/model/hierarchy.h"
+#include "skelpipe/model/written_keys.h"
 #include "skelpipe/sample/clip_frames.h"
 #include "skelpipe/sample/error_metric.h"
 #include "skelpipe/sample/pose.h"
@@ -44,8 +45,6 @@ constexpr std::size_t kMaxFlattenedPoints = 20'000'000;
 // A track that deviates from constant by less than this fraction of its budget takes none of
 // the budget of its node (a translation channel that only repeats the rest offset).
 constexpr double kNegligibleShare = 1e-3;
-
-double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
 
 Quat quat_at(const double* v) { return Quat::xyzw(v[0], v[1], v[2], v[3]); }
 
@@ -399,13 +398,8 @@ bool flatten_cubic(Track& t, const Sampler& s, double tol, std::size_t& budget) 
   for (std::size_t i = 0; i < t.own_times.size(); ++i) {
     double* v = t.own_values.data() + i * t.comps;
     evaluate(s, t.rotation, t.own_times[i], std::span<double>(v, t.comps), &hint);
-    if (t.rotation && i > 0) {
-      const double* p = v - t.comps;
-      if (p[0] * v[0] + p[1] * v[1] + p[2] * v[2] + p[3] * v[3] < 0)
-        for (std::size_t j = 0; j < 4; ++j) v[j] = -v[j];
-    }
-    for (std::size_t j = 0; j < t.comps; ++j) v[j] = as_float(v[j]);
   }
+  finish_keys(t.own_values, t.comps, t.rotation);
   t.times = t.own_times;
   t.values = t.own_values;
   return true;

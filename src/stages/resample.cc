@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "skelpipe/model/hierarchy.h"
+#include "skelpipe/model/written_keys.h"
 #include "skelpipe/sample/error_metric.h"
 #include "skelpipe/sample/sampler.h"
 
@@ -63,10 +64,6 @@ Result<std::vector<std::size_t>> select_animations(const Scene& scene,
 }
 
 namespace {
-
-// glTF stores key times and values as float32; a value computed in double is rounded the way the
-// writer will round it, so the scene in memory is the scene on disk.
-double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
 
 }  // namespace
 
@@ -184,15 +181,10 @@ Result<ResampleResult> resample(const Scene& scene, const Animation& clip,
       // bisecting (downsampling skips several keys per output key).
       while (hint + 1 < in.key_count() && in.times[hint + 1] <= s.times[i]) ++hint;
       evaluate(in, rotation[k], s.times[i], std::span<double>(v, c), &hint);
-      if (rotation[k] && i > 0) {
-        // glTF does not make neighbouring keys share a hemisphere; flip so that slerp between
-        // them (here and in every engine) takes the short arc, which is the arc evaluate() took.
-        const double* p = v - c;
-        if (p[0] * v[0] + p[1] * v[1] + p[2] * v[2] + p[3] * v[3] < 0)
-          for (std::size_t j = 0; j < 4; ++j) v[j] = -v[j];
-      }
     }
-    for (double& x : s.values) x = as_float(x);
+    // Neighbouring rotation keys in one hemisphere, so that slerp between them (here and in every
+    // engine) takes the short arc, which is the arc evaluate() took; float32 as written.
+    finish_keys(s.values, c, rotation[k]);
     out.samplers[k] = std::move(s);
     if (consume) consume->samplers[k] = Sampler{};
   }

@@ -27,7 +27,7 @@ skelpipe_module_tests(util)
 skelpipe_module_tests(model)
 skelpipe_module_tests(io nlohmann_json::nlohmann_json)
 skelpipe_module_tests(sample)
-skelpipe_module_tests(kin)
+skelpipe_module_tests(kin nlohmann_json::nlohmann_json)
 skelpipe_module_tests(stages)
 skelpipe_module_tests(pipeline nlohmann_json::nlohmann_json)
 

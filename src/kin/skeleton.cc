@@ -55,8 +55,15 @@ Result<Skeleton> make_skeleton(const Scene& scene, int skin) {
   rest.sample(0.0, pose);
   std::vector<Mat4> world;
   rest.world_transforms(pose, world);
+  std::vector<Quat> world_rotation;
+  rest.world_rotations(pose, world_rotation);
   k.rest_world.resize(joints);
-  for (std::size_t j = 0; j < joints; ++j) k.rest_world[j] = world[static_cast<std::size_t>(k.nodes[j].value)];
+  k.rest_world_rotation.resize(joints);
+  for (std::size_t j = 0; j < joints; ++j) {
+    const auto node = static_cast<std::size_t>(k.nodes[j].value);
+    k.rest_world[j] = world[node];
+    k.rest_world_rotation[j] = world_rotation[node];
+  }
   return k;
 }
 

@@ -32,6 +32,9 @@ struct Skeleton {
   std::vector<int> order;           // every joint once, each after its parent
   std::vector<Trs> rest_local;      // the node's own rest TRS (parent_T_node, of its node parent)
   std::vector<Mat4> rest_world;     // model_T_joint in the rest pose (no animation)
+  // The rest world rotation: the product of the rest local rotations from the root node down
+  // (PoseSampler::world_rotations; the rotation part of rest_world when scales are uniform).
+  std::vector<Quat> rest_world_rotation;
 
   std::size_t size() const { return nodes.size(); }
 };

@@ -1,0 +1,133 @@
+#include "skelpipe/kin/pose_coords.h"
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "skelpipe/error.h"
+#include "skelpipe/kin/exp_coords.h"
+
+namespace skelpipe {
+namespace {
+
+So3 rest_rotation(const Skeleton& k, int joint) {
+  return joint < 0 ? So3() : So3::from_quat(k.rest_world_rotation[static_cast<std::size_t>(joint)]);
+}
+Vec3 rest_centre(const Skeleton& k, std::size_t joint) { return Vec3(k.rest_world[joint][3]); }
+
+// R_rest_j: the rest rotation of joint j in its parent joint's frame.
+So3 rest_local_rotation(const Skeleton& k, std::size_t joint) {
+  return rest_rotation(k, k.parent[joint]).inverse() * rest_rotation(k, static_cast<int>(joint));
+}
+
+// Q_j of the header from R_j.
+So3 to_reference(const Skeleton& k, PoseReference ref, std::size_t j, const So3& local) {
+  switch (ref) {
+    case PoseReference::identity: return local;
+    case PoseReference::rest: return rest_local_rotation(k, j).inverse() * local;
+    case PoseReference::world_aligned: {
+      const So3 ap = rest_rotation(k, k.parent[j]);
+      return ap * local * rest_local_rotation(k, j).inverse() * ap.inverse();
+    }
+  }
+  return local;
+}
+
+}  // namespace
+
+std::string_view to_string(PoseReference r) {
+  switch (r) {
+    case PoseReference::identity: return "identity";
+    case PoseReference::rest: return "rest";
+    case PoseReference::world_aligned: return "world_aligned";
+  }
+  return "?";
+}
+
+std::optional<PoseReference> parse_pose_reference(std::string_view text) {
+  for (PoseReference r : {PoseReference::identity, PoseReference::rest, PoseReference::world_aligned})
+    if (text == to_string(r)) return r;
+  return std::nullopt;
+}
+
+So3 local_rotation_from(const Skeleton& k, PoseReference ref, std::size_t j, const Vec3& rotvec) {
+  const So3 q = So3::exp(rotvec);
+  switch (ref) {
+    case PoseReference::identity: return q;
+    case PoseReference::rest: return rest_local_rotation(k, j) * q;
+    case PoseReference::world_aligned: {
+      const So3 ap = rest_rotation(k, k.parent[j]);
+      return ap.inverse() * q * ap * rest_local_rotation(k, j);
+    }
+  }
+  return q;
+}
+
+void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference reference, double height,
+                      PoseCoordinates& out) {
+  SKELPIPE_ASSERT(f.node_ids == k.nodes, "pose_coordinates: frames sampled for other nodes");
+  SKELPIPE_ASSERT(f.world_rotation.size() == f.translation.size(), "pose_coordinates: no world rotations");
+  const std::size_t frames = f.frames(), joints = k.size();
+  out.reference = reference;
+  out.frames = frames;
+  out.joints = joints;
+  out.rotvec.resize(frames * joints);
+  out.offset.resize(frames * joints);
+  out.local_twist.resize(frames * joints);
+  out.spatial_twist.resize(frames * joints);
+  out.translated.clear();
+  out.scaled.clear();
+  std::vector<char> translated(joints, 0), scaled(joints, 0);
+  const double offset_tol = kRestOffsetTolerance * height;
+  std::vector<Vec3> previous(joints, Vec3(0.0)), previous_identity(joints, Vec3(0.0));
+  std::vector<Se3> motion(joints);  // M_j at this frame
+  for (std::size_t t = 0; t < frames; ++t) {
+    for (int jj : k.order) {
+      const auto j = static_cast<std::size_t>(jj);
+      const int p = k.parent[j];
+      const std::size_t e = f.at(t, j);
+      const So3 a = So3::from_quat(f.world_rotation[e].normalized());
+      const Vec3 c = f.world_position[e];
+      So3 local = a;
+      Vec3 offset = c;
+      if (p >= 0) {
+        const std::size_t pe = f.at(t, static_cast<std::size_t>(p));
+        const So3 ap_inv = So3::from_quat(f.world_rotation[pe].normalized()).inverse();
+        local = ap_inv * a;
+        offset = ap_inv * (c - f.world_position[pe]);
+        const Vec3 rest_offset = rest_rotation(k, p).inverse() *
+                                 (rest_centre(k, j) - rest_centre(k, static_cast<std::size_t>(p)));
+        if (glm::length(offset - rest_offset) > offset_tol) translated[j] = 1;
+      }
+      const Vec3 s = f.scale[e];
+      if (std::abs(s.x - 1) > kRestOffsetTolerance || std::abs(s.y - 1) > kRestOffsetTolerance ||
+          std::abs(s.z - 1) > kRestOffsetTolerance)
+        scaled[j] = 1;
+      const std::size_t o = out.at(t, j);
+      out.offset[o] = offset;
+      out.rotvec[o] = previous[j] = nearest_rotation_vector(to_reference(k, reference, j, local), previous[j]);
+      const Vec3 w = previous_identity[j] = nearest_rotation_vector(local, previous_identity[j]);
+      out.local_twist[o] = Twist{-glm::cross(w, offset), w};
+      // M_j = W_j W_rest_j^-1, rigid: rotation A_j A_rest_j^-1, taking c_rest_j to c_j.
+      const So3 m_rot = a * rest_rotation(k, jj).inverse();
+      motion[j] = Se3(m_rot, c - m_rot * rest_centre(k, j));
+      out.spatial_twist[o] = (p < 0 ? motion[j] : motion[static_cast<std::size_t>(p)].inverse() * motion[j]).log();
+    }
+  }
+  for (std::size_t j = 0; j < joints; ++j) {
+    if (translated[j]) out.translated.push_back(static_cast<int>(j));
+    if (scaled[j]) out.scaled.push_back(static_cast<int>(j));
+  }
+}
+
+void poe_motions(const Skeleton& k, const PoseCoordinates& coords, std::size_t frame,
+                 std::vector<Se3>& motion) {
+  motion.resize(k.size());
+  for (int jj : k.order) {
+    const auto j = static_cast<std::size_t>(jj);
+    const Se3 step = Se3::exp(coords.spatial_twist[coords.at(frame, j)]);
+    motion[j] = k.parent[j] < 0 ? step : motion[static_cast<std::size_t>(k.parent[j])] * step;
+  }
+}
+
+}  // namespace skelpipe

@@ -9,6 +9,8 @@
 
 #include "skelpipe/math/slerp.h"
 #include "skelpipe/model/hierarchy.h"
+#include "skelpipe/model/written_keys.h"
+#include "skelpipe/sample/clip_frames.h"
 #include "skelpipe/sample/error_metric.h"
 #include "skelpipe/sample/pose.h"
 #include "skelpipe/sample/sampler.h"
@@ -43,8 +45,6 @@ constexpr std::size_t kMaxFlattenedPoints = 20'000'000;
 // A track that deviates from constant by less than this fraction of its budget takes none of
 // the budget of its node (a translation channel that only repeats the rest offset).
 constexpr double kNegligibleShare = 1e-3;
-
-double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
 
 Quat quat_at(const double* v) { return Quat::xyzw(v[0], v[1], v[2], v[3]); }
 
@@ -398,13 +398,8 @@ bool flatten_cubic(Track& t, const Sampler& s, double tol, std::size_t& budget) 
   for (std::size_t i = 0; i < t.own_times.size(); ++i) {
     double* v = t.own_values.data() + i * t.comps;
     evaluate(s, t.rotation, t.own_times[i], std::span<double>(v, t.comps), &hint);
-    if (t.rotation && i > 0) {
-      const double* p = v - t.comps;
-      if (p[0] * v[0] + p[1] * v[1] + p[2] * v[2] + p[3] * v[3] < 0)
-        for (std::size_t j = 0; j < 4; ++j) v[j] = -v[j];
-    }
-    for (std::size_t j = 0; j < t.comps; ++j) v[j] = as_float(v[j]);
   }
+  finish_keys(t.own_values, t.comps, t.rotation);
   t.times = t.own_times;
   t.values = t.own_values;
   return true;
@@ -423,14 +418,15 @@ Geometry measure_geometry(const Scene& scene, const Animation& clip,
   const std::size_t n = scene.nodes.size();
   Geometry g{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0),
              std::vector<double>(n, std::numeric_limits<double>::infinity())};
-  PoseSampler sampler(scene, &clip);
-  Pose pose;
-  std::vector<Mat4> world;
   const std::size_t count = std::min(times.size(), kGeometrySamples);
+  std::vector<double> at(count);
+  for (std::size_t s = 0; s < count; ++s) at[s] = times[count > 1 ? s * (times.size() - 1) / (count - 1) : 0];
+  std::vector<NodeId> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = NodeId(static_cast<std::int32_t>(i));
+  ClipFrames frames;
+  sample_clip(scene, &clip, at, all, frames, ClipFrameParts{.world_rotations = false});
   for (std::size_t s = 0; s < count; ++s) {
-    const std::size_t e = count > 1 ? s * (times.size() - 1) / (count - 1) : 0;
-    sampler.sample(times[e], pose);
-    sampler.world_transforms(pose, world);
+    const Mat4* world = &frames.model_T_node[frames.at(s, 0)];
     for (NodeId m : moved) {
       Vec3 pts[4];
       node_points(world[static_cast<std::size_t>(m.value)], shell_m, pts);
@@ -448,7 +444,7 @@ Geometry measure_geometry(const Scene& scene, const Animation& clip,
         ps = std::max({glm::length(Vec3(w[0])), glm::length(Vec3(w[1])), glm::length(Vec3(w[2]))});
       }
       g.parent_scale[i] = std::max(g.parent_scale[i], ps);
-      const Vec3 sc = glm::abs(pose.scale[i]);
+      const Vec3 sc = glm::abs(frames.scale[frames.at(s, i)]);
       g.min_scale[i] = std::min({g.min_scale[i], sc.x, sc.y, sc.z});
     }
   }

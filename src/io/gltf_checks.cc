@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -17,6 +18,7 @@
 
 #include "io/accessor.h"
 #include "io/source_document.h"
+#include "skelpipe/math/transform.h"
 
 // The checks follow the Khronos glTF-Validator (2.0.0-dev.3.10, tests/tools/node_modules/
 // gltf-validator) wherever a code is shared, so that a file gets the same codes from both tools:
@@ -122,6 +124,34 @@ std::string leading_gltf_path(const std::string& message) {
   return std::string(head);
 }
 
+// A reader message as a finding: its leading glTF path becomes the finding's path, and the message
+// keeps the rest, so that `error: PATH: TEXT [CODE]` does not say the path twice.
+Finding as_finding(std::string code, const std::string& message) {
+  Finding f;
+  f.code = std::move(code);
+  f.path = leading_gltf_path(message);
+  std::string_view rest = std::string_view(message).substr(f.path.size());
+  if (!f.path.empty()) {
+    if (rest.rfind(": ", 0) == 0)
+      rest.remove_prefix(2);
+    else if (rest.rfind(' ', 0) == 0)
+      rest.remove_prefix(1);
+  }
+  f.message = rest.empty() ? message : std::string(rest);
+  return f;
+}
+
+// The n of an attribute name "JOINTS_n" / "WEIGHTS_n", or -1.
+int set_index(const std::string& name, std::string_view prefix) {
+  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return -1;
+  int n = 0;
+  for (std::size_t i = prefix.size(); i < name.size(); ++i) {
+    if (name[i] < '0' || name[i] > '9' || n > 1000) return -1;
+    n = n * 10 + (name[i] - '0');
+  }
+  return n;
+}
+
 // ---------------------------------------------------------------------------------------------
 // The check pass
 
@@ -161,9 +191,12 @@ class CheckPass {
 
   // Runs every check; true when one of them found an error.
   bool run() {
-    check_scenes();
+    check_schema();
+    check_extensions();
     check_nodes();
+    check_scenes();
     check_skins();
+    check_skinned_node_scenes();
     check_meshes();
     check_animations();
     return errors_;
@@ -239,9 +272,15 @@ class CheckPass {
     return primitives.empty() ? 0 : static_cast<int>(primitives[0].targets.size());
   }
 
+  void check_schema();
+  void check_distinct(const json& array, const std::string& at, const char* what);
+  void check_extensions();
+  void check_extension_objects(const std::vector<std::string>& used);
   void check_scenes();
   void check_nodes();
+  void check_node_properties(std::size_t i);
   void check_skins();
+  void check_skinned_node_scenes();
   void check_skin_roots(std::size_t s);
   void check_inverse_bind_matrices(std::size_t s);
   void check_meshes();
@@ -249,6 +288,7 @@ class CheckPass {
   void check_animations();
   void check_channels(std::size_t a, const json& channels, std::size_t sampler_count,
                       std::vector<SamplerUse>& uses);
+  void check_pointer_target(const std::string& at, const json& target);
   void check_sampler(std::size_t a, std::size_t s, const json& sampler, const SamplerUse& use);
   AccessorJob& job(int accessor);
   void run_job(AccessorJob& job);
@@ -267,6 +307,7 @@ class CheckPass {
   // Scratch marks for check_skin_roots, stamped with the skin index + 1 so they never need clearing.
   std::vector<std::size_t> on_chain_, visited_;
   std::vector<int> chain_depth_;
+  std::vector<int> skin_root_;  // per skin: the root of its joints' tree, -1 without a common root
 
   DecodedAccessor scratch_;
   std::vector<DecodedAccessor> joints_scratch_, weights_scratch_;
@@ -278,15 +319,279 @@ class CheckPass {
   std::vector<AccessorJob> jobs_;     // in the order of the first sampler asking for each
 };
 
+// ---------------------------------------------------------------------------------------------
+// The schema's rules on arrays, and extensions. Read from the JSON: tinygltf does not say whether
+// an array was empty or absent.
+
+// glTF 2.0 schema: every top-level array, and these arrays of its objects, have minItems 1.
+constexpr const char* kTopLevelArrays[] = {
+    "accessors", "animations", "buffers", "bufferViews", "cameras",  "extensionsUsed",
+    "extensionsRequired", "images", "materials", "meshes", "nodes", "samplers",
+    "scenes", "skins", "textures"};
+struct NestedArray {
+  const char* array;  // top-level array
+  const char* key;    // array property of its objects
+};
+constexpr NestedArray kNestedArrays[] = {
+    {"nodes", "children"},     {"nodes", "weights"},        {"scenes", "nodes"},
+    {"skins", "joints"},       {"meshes", "primitives"},    {"meshes", "weights"},
+    {"animations", "channels"}, {"animations", "samplers"}};
+
+void CheckPass::check_schema() {
+  const json& d = doc_.json;
+  auto empty = [this](const json& obj, const char* key, const std::string& at) {
+    auto it = obj.find(key);
+    if (it != obj.end() && it->is_array() && it->empty())
+      report("EMPTY_ENTITY", at, std::string("`") + key + "` is empty; the schema asks for one item at least");
+  };
+  for (const char* key : kTopLevelArrays) empty(d, key, key);
+  auto each = [&d](const char* array, auto&& f) {
+    auto it = d.find(array);
+    if (it == d.end() || !it->is_array()) return;
+    for (std::size_t i = 0; i < it->size(); ++i)
+      if ((*it)[i].is_object()) f((*it)[i], indexed(array, i));
+  };
+  for (const NestedArray& n : kNestedArrays)
+    each(n.array, [&](const json& obj, const std::string& at) { empty(obj, n.key, at + "." + n.key); });
+  each("meshes", [&](const json& mesh, const std::string& at) {
+    auto primitives = mesh.find("primitives");
+    if (primitives == mesh.end() || !primitives->is_array()) return;
+    for (std::size_t p = 0; p < primitives->size(); ++p)
+      if ((*primitives)[p].is_object())
+        empty((*primitives)[p], "targets", at + ".primitives" + brackets(p) + ".targets");
+  });
+
+  // uniqueItems: node indices of children, scene roots and joints; extension names.
+  each("nodes", [&](const json& node, const std::string& at) {
+    if (auto c = node.find("children"); c != node.end()) check_distinct(*c, at + ".children", "node");
+  });
+  each("scenes", [&](const json& scene, const std::string& at) {
+    if (auto r = scene.find("nodes"); r != scene.end()) check_distinct(*r, at + ".nodes", "node");
+  });
+  each("skins", [&](const json& skin, const std::string& at) {
+    if (auto j = skin.find("joints"); j != skin.end()) check_distinct(*j, at + ".joints", "node");
+  });
+  for (const char* key : {"extensionsUsed", "extensionsRequired"})
+    if (auto it = d.find(key); it != d.end()) check_distinct(*it, key, "extension");
+}
+
+// DUPLICATE_ELEMENTS at each repeat, as the validator reports it ("skins[0].joints[2]").
+void CheckPass::check_distinct(const json& array, const std::string& at, const char* what) {
+  if (!array.is_array() || array.size() < 2) return;
+  std::map<json, std::size_t> first;  // value -> its first index
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    auto [it, inserted] = first.emplace(array[k], k);
+    if (!inserted)
+      report("DUPLICATE_ELEMENTS", at + brackets(k),
+             std::string(what) + " " + array[k].dump() + " is listed twice (as [" +
+                 std::to_string(it->second) + "] too)");
+  }
+}
+
+// Where each extension that skelpipe knows puts its objects (by the glTF path of the object, its
+// indices left out). An extension of this list found elsewhere is UNEXPECTED_EXTENSION_OBJECT;
+// one not in the list is not checked (the validator skips those it does not support, too).
+struct ExtensionPlaces {
+  std::string_view name;
+  std::vector<std::string_view> places;
+  bool must_be_required = false;  // NON_REQUIRED_EXTENSION when only in extensionsUsed
+};
+const std::vector<ExtensionPlaces>& known_extensions() {
+  static const std::vector<ExtensionPlaces> kKnown = {
+      {"KHR_animation_pointer", {"animations[].channels[].target"}},
+      // Only declares that accessors may use more component types; it has no objects.
+      {"KHR_mesh_quantization", {}, true},
+      {"KHR_lights_punctual", {"", "nodes[]"}},
+      {"KHR_materials_variants", {"", "meshes[].primitives[]"}},
+      {"KHR_draco_mesh_compression", {"meshes[].primitives[]"}},
+      {"EXT_mesh_gpu_instancing", {"nodes[]"}},
+      {"KHR_texture_basisu", {"textures[]"}},
+      {"EXT_texture_webp", {"textures[]"}},
+      {"KHR_materials_unlit", {"materials[]"}},
+      {"KHR_materials_emissive_strength", {"materials[]"}},
+      {"KHR_materials_clearcoat", {"materials[]"}},
+      {"KHR_materials_ior", {"materials[]"}},
+      {"KHR_materials_sheen", {"materials[]"}},
+      {"KHR_materials_specular", {"materials[]"}},
+      {"KHR_materials_transmission", {"materials[]"}},
+      {"KHR_materials_volume", {"materials[]"}},
+      {"KHR_materials_iridescence", {"materials[]"}},
+      {"KHR_materials_anisotropy", {"materials[]"}},
+      {"KHR_materials_dispersion", {"materials[]"}},
+  };
+  return kKnown;
+}
+const ExtensionPlaces* find_extension(std::string_view name) {
+  for (const ExtensionPlaces& e : known_extensions())
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+std::vector<std::string> extension_names(const json& doc, const char* key) {
+  std::vector<std::string> names;
+  if (auto it = doc.find(key); it != doc.end() && it->is_array())
+    for (const json& name : *it)
+      if (name.is_string()) names.push_back(name.get<std::string>());
+  return names;
+}
+
+bool contains_name(const std::vector<std::string>& names, std::string_view name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+void CheckPass::check_extensions() {
+  const std::vector<std::string> used = extension_names(doc_.json, "extensionsUsed");
+  const std::vector<std::string> required = extension_names(doc_.json, "extensionsRequired");
+  for (std::size_t n = 0; n < required.size(); ++n)
+    if (!contains_name(used, required[n]))
+      report("UNUSED_EXTENSION_REQUIRED", indexed("extensionsRequired", n),
+             "unused extension '" + required[n] + "' cannot be required: it is not in extensionsUsed");
+  for (std::size_t n = 0; n < used.size(); ++n) {
+    const ExtensionPlaces* known = find_extension(used[n]);
+    if (known && known->must_be_required && !contains_name(required, used[n]))
+      report("NON_REQUIRED_EXTENSION", indexed("extensionsUsed", n),
+             "extension '" + used[n] + "' cannot be optional: it must be in extensionsRequired too");
+  }
+  check_extension_objects(used);
+}
+
+// Every `extensions` object of the document's objects (not inside `extras`, nor inside another
+// extension's object, which the validator reads only for the extensions it supports). An explicit
+// stack, not recursion: the document's depth is the file's to choose.
+void CheckPass::check_extension_objects(const std::vector<std::string>& used) {
+  struct Item {
+    const json* value;
+    std::string path;   // "animations[0].channels[1].target"
+    std::string place;  // "animations[].channels[].target"
+  };
+  std::vector<Item> stack;
+  stack.push_back({&doc_.json, "", ""});
+  auto join = [](const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  };
+  while (!stack.empty()) {
+    Item item = std::move(stack.back());
+    stack.pop_back();
+    if (!item.value->is_object()) continue;
+    for (const auto& [key, value] : item.value->items()) {
+      if (key == "extras") continue;
+      if (key == "extensions") {
+        if (!value.is_object()) continue;
+        for (const auto& [name, object] : value.items()) {
+          const std::string at = join(item.path, "extensions." + name);
+          if (!contains_name(used, name)) {
+            report("UNDECLARED_EXTENSION", at, "extension '" + name + "' is not declared in extensionsUsed");
+            continue;
+          }
+          const ExtensionPlaces* known = find_extension(name);
+          if (known && std::find(known->places.begin(), known->places.end(), item.place) ==
+                           known->places.end())
+            report("UNEXPECTED_EXTENSION_OBJECT", at,
+                   "unexpected location for this extension: " + name +
+                       (known->places.empty() ? " has no extension objects"
+                                              : " belongs in " + std::string(known->places[0]) +
+                                                    (known->places.size() > 1 ? ", or " + std::string(known->places[1]) : "")));
+        }
+        continue;
+      }
+      if (value.is_object()) {
+        stack.push_back({&value, join(item.path, key), join(item.place, key)});
+      } else if (value.is_array()) {
+        for (std::size_t i = 0; i < value.size(); ++i)
+          if (value[i].is_object())
+            stack.push_back({&value[i], join(item.path, key) + brackets(i), join(item.place, key) + "[]"});
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Nodes and scenes
+
+// After check_nodes(): a scene's nodes must be roots (glTF 2.0 3.5.2).
 void CheckPass::check_scenes() {
   resolve(model_.defaultScene, model_.scenes, "scene", "scene");
   for (std::size_t s = 0; s < model_.scenes.size(); ++s) {
     const auto& roots = model_.scenes[s].nodes;
-    for (std::size_t k = 0; k < roots.size(); ++k)
+    for (std::size_t k = 0; k < roots.size(); ++k) {
+      const std::string at = indexed("scenes", s) + ".nodes" + brackets(k);
       if (!in_range(roots[k], model_.nodes))
-        unresolved(indexed("scenes", s) + ".nodes" + brackets(k), "node", roots[k],
-                   model_.nodes.size());
+        unresolved(at, "node", roots[k], model_.nodes.size());
+      else if (const int parent = parent_[static_cast<std::size_t>(roots[k])]; parent >= 0)
+        report("SCENE_NON_ROOT_NODE", at,
+               node_label(roots[k]) + " is not a root node: it is a child of " + node_label(parent));
+    }
   }
+}
+
+// What the validator checks on one node by itself: its references, which properties need which,
+// its matrix and rotation, its weights against its mesh, its skin against its mesh.
+void CheckPass::check_node_properties(std::size_t i) {
+  const tinygltf::Node& node = model_.nodes[i];
+  const json& source = doc_.json["nodes"][i];
+  const std::string at = indexed("nodes", i);
+  const bool has_mesh = resolve(node.mesh, model_.meshes, "mesh", at + ".mesh") && node.mesh != kNoIndex;
+  const bool has_skin = resolve(node.skin, model_.skins, "skin", at + ".skin") && node.skin != kNoIndex;
+  resolve(node.camera, model_.cameras, "camera", at + ".camera");
+  // glTF 2.0 schema, node.json "dependencies": skin and weights apply to a mesh.
+  if (node.mesh == kNoIndex) {
+    if (node.skin != kNoIndex)
+      report("UNSATISFIED_DEPENDENCY", at + ".skin", "'mesh' must be defined: a skin deforms a mesh");
+    if (source.contains("weights"))
+      report("UNSATISFIED_DEPENDENCY", at + ".weights",
+             "'mesh' must be defined: weights are a mesh's morph target weights");
+  }
+  if (node.matrix.size() == 16) {
+    // glTF 2.0 3.5.3: matrix or TRS, not both; and a matrix must be decomposable to TRS.
+    if (source.contains("translation") || source.contains("rotation") || source.contains("scale"))
+      report("NODE_MATRIX_TRS", at + ".matrix",
+             "a node can have either a matrix or any combination of translation/rotation/scale, "
+             "not both");
+    const Mat4 m = node_matrix(node);
+    // The validator's test: last row exactly (0, 0, 0, 1), and T * R * S gives the matrix back.
+    const bool affine = m[0][3] == 0 && m[1][3] == 0 && m[2][3] == 0 && m[3][3] == 1;
+    if (m != Mat4(1.0) && (!affine || !decompose_trs(m)))
+      report("NODE_MATRIX_NON_TRS", at + ".matrix", "the matrix must be decomposable to TRS");
+  }
+  if (node.rotation.size() == 4) {
+    const auto& q = node.rotation;
+    bool components_in_range = true;
+    for (std::size_t c = 0; c < 4; ++c)
+      if (!(std::abs(q[c]) <= 1)) {
+        report("VALUE_NOT_IN_RANGE", at + ".rotation" + brackets(c),
+               "value " + num(q[c]) + " is out of range [-1, 1]");
+        components_in_range = false;
+      }
+    const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (components_in_range && std::abs(norm - 1.0) > options_.unit_length_tolerance)
+      report("ROTATION_NON_UNIT", at + ".rotation",
+             "quaternion (" + num(q[0]) + ", " + num(q[1]) + ", " + num(q[2]) + ", " + num(q[3]) +
+                 ") has norm " + num(norm) + ", expected 1 +/- " + num(options_.unit_length_tolerance));
+  }
+  if (!has_mesh) return;
+  const auto& primitives = model_.meshes[static_cast<std::size_t>(node.mesh)].primitives;
+  if (primitives.empty()) return;  // EMPTY_ENTITY, or the schema's UNDEFINED_PROPERTY
+  if (auto w = source.find("weights"); w != source.end() && w->is_array() && !w->empty() &&
+                                       w->size() != primitives[0].targets.size())
+    report("NODE_WEIGHTS_INVALID", at + ".weights",
+           "the length of weights array (" + std::to_string(w->size()) +
+               ") does not match the number of morph targets (" +
+               std::to_string(primitives[0].targets.size()) + ") of mesh " +
+               std::to_string(node.mesh));
+  // A primitive is skinned when it has JOINTS_n, each with its WEIGHTS_n (the validator counts a
+  // primitive whose sets do not pair, MESH_PRIMITIVE_JOINTS_WEIGHTS_MISMATCH, as not skinned).
+  const bool skinned = std::any_of(primitives.begin(), primitives.end(), [](const auto& p) {
+    int joints = 0, weights = 0;
+    for (const auto& [name, accessor] : p.attributes) {
+      joints += set_index(name, "JOINTS_") >= 0;
+      weights += set_index(name, "WEIGHTS_") >= 0;
+    }
+    return joints > 0 && joints == weights;
+  });
+  if (has_skin && !skinned)
+    report("NODE_SKIN_WITH_NON_SKINNED_MESH", at,
+           node_label(static_cast<int>(i)) + " has " + skin_label(node.skin) + ", but no primitive of mesh " +
+               std::to_string(node.mesh) + " has JOINTS_n data");
 }
 
 void CheckPass::check_nodes() {
@@ -295,8 +600,7 @@ void CheckPass::check_nodes() {
   for (std::size_t i = 0; i < n; ++i) {
     const tinygltf::Node& node = model_.nodes[i];
     const std::string at = indexed("nodes", i);
-    resolve(node.mesh, model_.meshes, "mesh", at + ".mesh");
-    resolve(node.skin, model_.skins, "skin", at + ".skin");
+    check_node_properties(i);
     for (std::size_t k = 0; k < node.children.size(); ++k) {
       const int child = node.children[k];
       const std::string ck = at + ".children" + brackets(k);
@@ -359,6 +663,7 @@ void CheckPass::check_skins() {
   on_chain_.assign(model_.nodes.size(), 0);
   visited_.assign(model_.nodes.size(), 0);
   chain_depth_.assign(model_.nodes.size(), 0);
+  skin_root_.assign(model_.skins.size(), -1);
   for (std::size_t s = 0; s < model_.skins.size(); ++s) {
     check_skin_roots(s);
     check_inverse_bind_matrices(s);
@@ -373,26 +678,33 @@ void CheckPass::check_skin_roots(std::size_t s) {
   const tinygltf::Skin& skin = model_.skins[s];
   const std::string at = indexed("skins", s);
   bool usable = true;
+  std::size_t resolved = 0;
   for (std::size_t j = 0; j < skin.joints.size(); ++j) {
     const int joint = skin.joints[j];
     if (!in_range(joint, model_.nodes)) {
       unresolved(at + ".joints" + brackets(j), "node", joint, model_.nodes.size());
       usable = false;
-    } else if (!reaches_root_[static_cast<std::size_t>(joint)]) {
-      usable = false;  // inside or below a node loop, reported as NODE_LOOP
+    } else {
+      ++resolved;
+      if (!reaches_root_[static_cast<std::size_t>(joint)])
+        usable = false;  // inside or below a node loop, reported as NODE_LOOP
     }
   }
   const bool skeleton_resolves = resolve(skin.skeleton, model_.nodes, "node", at + ".skeleton");
-  if (!usable) return;
   const bool has_skeleton = skin.skeleton != kNoIndex && skeleton_resolves;
-  if (skin.joints.empty()) {
-    // The validator's reading too: no joints, no common root (the schema asks for one at least).
-    report("SKIN_NO_COMMON_ROOT", at + ".joints", skin_label(static_cast<int>(s)) + " has no joints");
+  if (skin.joints.empty() || resolved == 0) {
+    // Empty joints are EMPTY_ENTITY; joints none of which exists have no common root either (the
+    // validator's reading: the common roots are those of the joints it can resolve).
+    if (!skin.joints.empty())
+      report("SKIN_NO_COMMON_ROOT", at + ".joints",
+             "joints do not have a common root: none of the joints of " +
+                 skin_label(static_cast<int>(s)) + " exists");
     if (has_skeleton)
       report("SKIN_SKELETON_INVALID", at + ".skeleton",
              node_label(skin.skeleton) + " is not a common root: the skin has no joints");
     return;
   }
+  if (!usable) return;
 
   const std::size_t stamp = s + 1;
   std::vector<int> chain;  // joint 0 up to its root
@@ -429,6 +741,7 @@ void CheckPass::check_skin_roots(std::size_t s) {
       lca_joint = j;
     }
   }
+  skin_root_[s] = chain.back();
   if (!has_skeleton) return;
   const auto skeleton = static_cast<std::size_t>(skin.skeleton);
   if (on_chain_[skeleton] == stamp && chain_depth_[skeleton] <= lca_depth) return;
@@ -444,6 +757,15 @@ void CheckPass::check_inverse_bind_matrices(std::size_t s) {
   const int index = skin.inverseBindMatrices;
   if (index == kNoIndex || !resolve(index, model_.accessors, "accessor", at)) return;
   const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
+  // glTF 2.0 3.7.3.1: matrices are tightly packed. The reader reads a strided view all the same.
+  if (in_range(a.bufferView, model_.bufferViews) &&
+      model_.bufferViews[static_cast<std::size_t>(a.bufferView)].byteStride != 0)
+    report("SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE", at,
+           indexed("accessors", static_cast<std::size_t>(index)) + " lies in " +
+               indexed("bufferViews", static_cast<std::size_t>(a.bufferView)) +
+               ", which has byteStride " +
+               std::to_string(model_.bufferViews[static_cast<std::size_t>(a.bufferView)].byteStride) +
+               "; inverse bind matrices must be tightly packed");
   if (a.type != TINYGLTF_TYPE_MAT4 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
       a.normalized) {
     report("SKIN_IBM_INVALID_FORMAT", at,
@@ -487,15 +809,43 @@ void CheckPass::check_inverse_bind_matrices(std::size_t s) {
   }
 }
 
-// The n of an attribute name "JOINTS_n" / "WEIGHTS_n", or -1.
-int set_index(const std::string& name, std::string_view prefix) {
-  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return -1;
-  int n = 0;
-  for (std::size_t i = prefix.size(); i < name.size(); ++i) {
-    if (name[i] < '0' || name[i] > '9' || n > 1000) return -1;
-    n = n * 10 + (name[i] - '0');
+// A skinned node in a scene must find its skin's joints in that scene too: the validator asks,
+// for each scene the node is in, that the scene holds the root of the joints' tree.
+void CheckPass::check_skinned_node_scenes() {
+  const std::size_t n = model_.nodes.size();
+  std::vector<std::size_t> skinned;  // nodes whose skin has a common root
+  for (std::size_t i = 0; i < n; ++i) {
+    const int skin = model_.nodes[i].skin;
+    if (in_range(skin, model_.skins) && in_range(model_.nodes[i].mesh, model_.meshes) &&
+        skin_root_[static_cast<std::size_t>(skin)] >= 0)
+      skinned.push_back(i);
   }
-  return n;
+  if (skinned.empty()) return;
+  std::vector<std::size_t> in_scene(n, 0);  // stamped with the scene index + 1
+  std::vector<char> reported(n, 0);
+  std::vector<int> stack;
+  for (std::size_t s = 0; s < model_.scenes.size(); ++s) {
+    const std::size_t stamp = s + 1;
+    for (int root : model_.scenes[s].nodes)
+      if (in_range(root, model_.nodes)) stack.push_back(root);
+    while (!stack.empty()) {  // each node once per scene, loops or not
+      const auto u = static_cast<std::size_t>(stack.back());
+      stack.pop_back();
+      if (in_scene[u] == stamp) continue;
+      in_scene[u] = stamp;
+      for (int child : model_.nodes[u].children)
+        if (in_range(child, model_.nodes)) stack.push_back(child);
+    }
+    for (std::size_t i : skinned) {
+      const int skin = model_.nodes[i].skin;
+      const auto root = static_cast<std::size_t>(skin_root_[static_cast<std::size_t>(skin)]);
+      if (in_scene[i] != stamp || in_scene[root] == stamp || std::exchange(reported[i], 1)) continue;
+      report("NODE_SKIN_NO_SCENE", indexed("nodes", i),
+             node_label(static_cast<int>(i)) + " (" + skin_label(skin) + ") is in " +
+                 indexed("scenes", s) + ", which does not hold its joints (their root is " +
+                 node_label(static_cast<int>(root)) + ")");
+    }
+  }
 }
 
 void CheckPass::check_meshes() {
@@ -668,6 +1018,44 @@ void CheckPass::check_animations() {
   for (AccessorJob& j : jobs_) run_job(j);
 }
 
+// KHR_animation_pointer (when extensionsUsed declares it): a channel target with its object has
+// path "pointer", no node, and a `pointer` that is a JSON pointer (RFC 6901, the extension's
+// schema pattern ^(?:/(?:[^/~]|~0|~1)*)*$). What it points at is not checked (neither does the
+// validator, which says its support of the extension is incomplete).
+bool is_json_pointer(std::string_view p) {
+  if (!p.empty() && p[0] != '/') return false;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p[i] == '~' && (i + 1 == p.size() || (p[i + 1] != '0' && p[i + 1] != '1'))) return false;
+  return true;
+}
+
+void CheckPass::check_pointer_target(const std::string& at, const json& target) {
+  auto ext = target.find("extensions");
+  if (ext == target.end() || !ext->is_object()) return;
+  auto object = ext->find("KHR_animation_pointer");
+  if (object == ext->end() || !object->is_object() ||
+      !contains_name(extension_names(doc_.json, "extensionsUsed"), "KHR_animation_pointer"))
+    return;  // UNDECLARED_EXTENSION, or not an object (tinygltf drops it)
+  const std::string ext_at = at + ".extensions.KHR_animation_pointer";
+  if (target.contains("node"))
+    report("KHR_ANIMATION_POINTER_ANIMATION_CHANNEL_TARGET_NODE", ext_at,
+           "this extension requires the animation channel target node to be undefined");
+  if (auto path = target.find("path");
+      path != target.end() && path->is_string() && path->get_ref<const std::string&>() != "pointer")
+    report("KHR_ANIMATION_POINTER_ANIMATION_CHANNEL_TARGET_PATH", ext_at,
+           "this extension requires the animation channel target path to be 'pointer', found '" +
+               path->get<std::string>() + "'");
+  auto pointer = object->find("pointer");
+  if (pointer == object->end())
+    report("UNDEFINED_PROPERTY", ext_at, "property 'pointer' must be defined");
+  else if (!pointer->is_string())
+    report("TYPE_MISMATCH", ext_at + ".pointer", std::string(pointer->type_name()) + ", expected a string");
+  else if (!is_json_pointer(pointer->get_ref<const std::string&>()))
+    report("PATTERN_MISMATCH", ext_at + ".pointer",
+           "value '" + pointer->get<std::string>() +
+               "' does not match regexp pattern '^(?:\\/(?:[^/~]|~0|~1)*)*$' (a JSON pointer)");
+}
+
 void CheckPass::check_channels(std::size_t a, const json& channels, std::size_t sampler_count,
                                std::vector<SamplerUse>& uses) {
   for (std::size_t c = 0; c < channels.size(); ++c) {
@@ -675,9 +1063,18 @@ void CheckPass::check_channels(std::size_t a, const json& channels, std::size_t 
     const std::string at = indexed("animations", a) + ".channels" + brackets(c);
     if (!channel.is_object()) continue;
     auto target = channel.find("target");
-    if (target == channel.end() || !target->is_object()) continue;
+    if (target == channel.end()) {
+      report("UNDEFINED_PROPERTY", at, "property 'target' must be defined");
+      continue;
+    }
+    if (!target->is_object()) {
+      report("TYPE_MISMATCH", at + ".target", std::string(target->type_name()) + ", expected an object");
+      continue;
+    }
     auto path_it = target->find("path");
     auto node_it = target->find("node");
+    if (path_it == target->end()) report("UNDEFINED_PROPERTY", at + ".target", "property 'path' must be defined");
+    check_pointer_target(at + ".target", *target);
     // No node, or an extension's path (KHR_animation_pointer): not a node channel.
     if (path_it == target->end() || !path_it->is_string() || node_it == target->end()) continue;
     const int path = path_index(path_it->get_ref<const std::string&>());
@@ -807,6 +1204,12 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
         j.times_at = in_at;
       }
     }
+    // glTF 2.0 3.11.2: the input accessor's min and max are the animation's time range (the
+    // validator asks for them whatever the accessor's format).
+    if (in.minValues.empty() || in.maxValues.empty())
+      report("ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS", in_at,
+             describe(model_, input) + ": accessor.min and accessor.max must be defined for "
+                                       "animation input accessors");
     if (cubic && in.count < 2)
       report("ANIMATION_SAMPLER_INPUT_ACCESSOR_TOO_FEW_ELEMENTS", in_at,
              describe(model_, input) + " has " + std::to_string(in.count) +
@@ -965,8 +1368,8 @@ std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings&
   auto doc = open_document(path, warnings);
   if (!doc) {
     const Error& e = doc.error();
-    findings.add(e.code().empty() ? "LOAD_FAILED" : e.code(), leading_gltf_path(e.message()),
-                 e.message());
+    Finding f = as_finding(e.code().empty() ? "LOAD_FAILED" : e.code(), e.message());
+    findings.add(f.code, std::move(f.path), std::move(f.message));
     return std::nullopt;
   }
   if (check_document(**doc, findings, options)) return std::nullopt;
@@ -974,8 +1377,8 @@ std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings&
   // its own (a zero node rotation, an unknown interpolation...), reported as they come.
   auto asset = build_asset(std::move(*doc), std::move(warnings));
   if (!asset) {
-    findings.add("LOAD_FAILED", leading_gltf_path(asset.error().message()),
-                 asset.error().message());
+    Finding f = as_finding("LOAD_FAILED", asset.error().message());
+    findings.add(f.code, std::move(f.path), std::move(f.message));
     return std::nullopt;
   }
   return std::move(*asset);

@@ -258,9 +258,7 @@ std::string json_error_text(std::string_view text, std::size_t byte, std::string
 Result<json> parse_json(std::string_view text) {
   if (text.empty()) return fail("empty file (expected glTF JSON or GLB)");
   try {
-    json doc = json::parse(text.begin(), text.end());
-    if (!doc.is_object()) return fail("JSON: the top level is not an object");
-    return doc;
+    return json::parse(text.begin(), text.end());  // an object? check_document_shape() says
   } catch (const json::parse_error& e) {
     return fail("invalid JSON: ", json_error_text(text, e.byte, e.what()));
   } catch (const json::exception& e) {
@@ -278,33 +276,47 @@ Result<json> parse_json(std::string_view text) {
 
 // The top level as the glTF 2.0 schema has it, checked before anything reads it: tinygltf
 // silently skips a property of the wrong type ("nodes": 5 would read as a file without nodes).
+// Each error carries the Khronos validator's code, and its message starts with the validator's
+// JSON path ("" for the top level, "animations[0]" for a property it lacks): validate files it there.
 Status check_document_shape(const json& doc) {
+  if (!doc.is_object())
+    return fail("the JSON top level is of type ", doc.type_name(), ", expected an object")
+        .with_code("TYPE_MISMATCH");
   auto asset = doc.find("asset");
-  if (asset == doc.end() || !asset->is_object()) return fail("asset: missing (every glTF has one)");
+  if (asset == doc.end())
+    return fail("property 'asset' must be defined (every glTF has one)").with_code("UNDEFINED_PROPERTY");
+  if (!asset->is_object())
+    return fail("asset: ", asset->type_name(), ", expected an object").with_code("TYPE_MISMATCH");
   auto version = asset->find("version");
-  if (version == asset->end() || !version->is_string())
-    return fail("asset.version: missing or not a string");
+  if (version == asset->end())
+    return fail("asset: property 'version' must be defined").with_code("UNDEFINED_PROPERTY");
+  if (!version->is_string())
+    return fail("asset.version: ", version->type_name(), ", expected a string").with_code("TYPE_MISMATCH");
   const std::string& v = version->get_ref<const std::string&>();
   if (v.rfind("2.", 0) != 0)
-    return fail("asset.version: \"", v, "\" is not glTF 2.x");
+    return fail("asset.version: \"", v, "\" is not glTF 2.x").with_code("UNKNOWN_ASSET_MAJOR_VERSION");
   for (const char* key : {"accessors", "animations", "buffers", "bufferViews", "cameras", "images",
                           "materials", "meshes", "nodes", "samplers", "scenes", "skins",
                           "textures"}) {
     auto it = doc.find(key);
     if (it == doc.end()) continue;
-    if (!it->is_array()) return fail(key, ": ", it->type_name(), ", expected an array");
+    if (!it->is_array())
+      return fail(key, ": ", it->type_name(), ", expected an array").with_code("TYPE_MISMATCH");
     for (std::size_t i = 0; i < it->size(); ++i)
       if (!(*it)[i].is_object())
-        return fail(key, "[", i, "]: ", (*it)[i].type_name(), ", expected an object");
+        return fail(key, ": element ", i, " is ", (*it)[i].type_name(), ", expected an object")
+            .with_code("ARRAY_TYPE_MISMATCH");
   }
   if (auto it = doc.find("animations"); it != doc.end()) {
     for (std::size_t i = 0; i < it->size(); ++i)
       for (const char* part : {"channels", "samplers"}) {
         auto p = (*it)[i].find(part);
-        if (p == (*it)[i].end() || !p->is_array())
-          return fail("animations[", i, "].", part, ": ",
-                      p == (*it)[i].end() ? std::string("missing") : std::string(p->type_name()),
-                      ", expected an array");
+        if (p == (*it)[i].end())
+          return fail("animations[", i, "]: property '", part, "' must be defined")
+              .with_code("UNDEFINED_PROPERTY");
+        if (!p->is_array())
+          return fail("animations[", i, "].", part, ": ", p->type_name(), ", expected an array")
+              .with_code("TYPE_MISMATCH");
       }
   }
   return Status::ok();
@@ -469,7 +481,8 @@ Status check_tinygltf_requirements(const json& doc) {
     if (!v) return Status::ok();
     if (!v->is_array() || v->size() != n ||
         !std::all_of(v->begin(), v->end(), [](const json& x) { return x.is_number(); }))
-      return fail(at, ".", key, ": ", v->dump(), " is not an array of ", n, " numbers");
+      return fail(at, ".", key, ": ", v->dump(), " is not an array of ", n, " numbers")
+          .with_code(v->is_array() ? "ARRAY_LENGTH_NOT_IN_LIST" : "TYPE_MISMATCH");
     return Status::ok();
   };
   const std::size_t accessors = size_of("accessors"), views = size_of("bufferViews");
@@ -478,23 +491,30 @@ Status check_tinygltf_requirements(const json& doc) {
       const std::string at = index_path("meshes", i);
       const json* prims = member((*it)[i], "primitives");
       if (!prims) continue;
-      if (!prims->is_array()) return fail(at, ".primitives: ", prims->type_name(), ", expected an array");
+      if (!prims->is_array())
+        return fail(at, ".primitives: ", prims->type_name(), ", expected an array").with_code("TYPE_MISMATCH");
       for (std::size_t j = 0; j < prims->size(); ++j) {
         const json& p = (*prims)[j];
         const std::string pat = at + "." + index_path("primitives", j);
-        if (!p.is_object()) return fail(pat, ": ", p.type_name(), ", expected an object");
+        if (!p.is_object())
+          return fail(at, ".primitives: element ", j, " is ", p.type_name(), ", expected an object")
+              .with_code("ARRAY_TYPE_MISMATCH");
         const json* attributes = member(p, "attributes");
-        if (!attributes || !attributes->is_object())
-          return fail(pat, ".attributes: ", attributes ? attributes->type_name() : "missing", ", expected an object");
+        if (!attributes) return fail(pat, ": property 'attributes' must be defined").with_code("UNDEFINED_PROPERTY");
+        if (!attributes->is_object())
+          return fail(pat, ".attributes: ", attributes->type_name(), ", expected an object").with_code("TYPE_MISMATCH");
         for (const auto& [name, index] : attributes->items())
           if (!index.is_number_integer())
-            return fail(pat, ".attributes.", name, ": ", index.dump(), " is not an accessor index");
+            return fail(pat, ".attributes.", name, ": ", index.dump(), " is not an accessor index")
+                .with_code("TYPE_MISMATCH");
         if (const json* indices = member(p, "indices")) {
           if (!is_index_below(indices, accessors))
-            return fail(pat, ".indices: ", indices->dump(), " is not an accessor index (", accessors, " accessors)");
+            return fail(pat, ".indices: ", indices->dump(), " is not an accessor index (", accessors, " accessors)")
+                .with_code(is_index(*indices) ? "UNRESOLVED_REFERENCE" : "TYPE_MISMATCH");
           const json& a = doc["accessors"][indices->get<std::size_t>()];
           if (!is_index_below(member(a, "bufferView"), views))
-            return fail(pat, ".indices: accessors[", indices->dump(), "] has no bufferView");
+            return fail(pat, ".indices: accessors[", indices->dump(), "] has no bufferView")
+                .with_code("GLTF_INVALID");  // tinygltf's rule; the validator reads zeros
         }
       }
     }
@@ -512,16 +532,23 @@ Status check_tinygltf_requirements(const json& doc) {
       const std::string at = index_path("cameras", i);
       const json* type = member((*it)[i], "type");
       const std::string kind = type && type->is_string() ? type->get<std::string>() : "";
+      if (!type) return fail(at, ": property 'type' must be defined").with_code("UNDEFINED_PROPERTY");
       if (kind != "perspective" && kind != "orthographic")
-        return fail(at, ".type: ", type ? type->dump() : "missing", ", expected \"perspective\" or \"orthographic\"");
+        return fail(at, ".type: ", type->dump(), ", expected \"perspective\" or \"orthographic\"")
+            // The validator's VALUE_NOT_IN_LIST is a warning; tinygltf refuses the file.
+            .with_code(type->is_string() ? "GLTF_INVALID" : "TYPE_MISMATCH");
       const json* params = member((*it)[i], kind.c_str());
-      if (!params || !params->is_object()) return fail(at, ".", kind, ": missing or not an object");
+      if (!params) return fail(at, ": property '", kind, "' must be defined").with_code("UNDEFINED_PROPERTY");
+      if (!params->is_object())
+        return fail(at, ".", kind, ": ", params->type_name(), ", expected an object").with_code("TYPE_MISMATCH");
       const std::vector<const char*> required = kind == "perspective" ? std::vector<const char*>{"yfov", "znear"}
                                                                     : std::vector<const char*>{"xmag", "ymag", "zfar", "znear"};
       for (const char* key : required) {
         const json* v = member(*params, key);
-        if (!v || !v->is_number())
-          return fail(at, ".", kind, ".", key, ": ", v ? v->dump() : "missing", ", expected a number");
+        if (!v)
+          return fail(at, ".", kind, ": property '", key, "' must be defined").with_code("UNDEFINED_PROPERTY");
+        if (!v->is_number())
+          return fail(at, ".", kind, ".", key, ": ", v->dump(), ", expected a number").with_code("TYPE_MISMATCH");
       }
     }
   }
@@ -530,19 +557,25 @@ Status check_tinygltf_requirements(const json& doc) {
       const std::string at = index_path("images", i);
       const json* uri = member((*it)[i], "uri");
       const json* view = member((*it)[i], "bufferView");
-      if (!uri == !view) return fail(at, ": needs exactly one of uri and bufferView");
-      if (uri && !uri->is_string()) return fail(at, ".uri: not a string");
+      if (!uri == !view)
+        return fail(at, ": needs exactly one of uri and bufferView").with_code("ONE_OF_MISMATCH");
+      if (uri && !uri->is_string()) return fail(at, ".uri: not a string").with_code("TYPE_MISMATCH");
       if (view && !is_index_below(view, views))
-        return fail(at, ".bufferView: ", view->dump(), " is not a bufferView index (", views, " bufferViews)");
+        return fail(at, ".bufferView: ", view->dump(), " is not a bufferView index (", views, " bufferViews)")
+            .with_code(is_index(*view) ? "UNRESOLVED_REFERENCE" : "TYPE_MISMATCH");
     }
   }
   if (auto it = doc.find("skins"); it != doc.end()) {
     for (std::size_t i = 0; i < it->size(); ++i) {
       const json* joints = member((*it)[i], "joints");
-      if (!joints || !joints->is_array() ||
-          !std::all_of(joints->begin(), joints->end(), [](const json& j) { return j.is_number_integer(); }))
-        return fail(index_path("skins", i), ".joints: ", joints ? joints->dump() : "missing",
-                    ", expected an array of node indices");
+      if (!joints)
+        return fail(index_path("skins", i), ": property 'joints' must be defined").with_code("UNDEFINED_PROPERTY");
+      if (!joints->is_array())
+        return fail(index_path("skins", i), ".joints: ", joints->dump(), ", expected an array of node indices")
+            .with_code("TYPE_MISMATCH");
+      if (!std::all_of(joints->begin(), joints->end(), [](const json& j) { return j.is_number_integer(); }))
+        return fail(index_path("skins", i), ".joints: ", joints->dump(), ", expected an array of node indices")
+            .with_code("ARRAY_TYPE_MISMATCH");
     }
   }
   if (auto ext = doc.find("extensions"); ext != doc.end() && ext->is_object()) {
@@ -553,9 +586,10 @@ Status check_tinygltf_requirements(const json& doc) {
       const json& light = (*list)[i];
       const json* type = light.is_object() ? member(light, "type") : nullptr;
       if (!type || !type->is_string())
-        return fail(at, ".type: ", type ? type->dump() : "missing", ", expected \"directional\", \"point\" or \"spot\"");
+        return fail(at, ".type: ", type ? type->dump() : "missing", ", expected \"directional\", \"point\" or \"spot\"")
+            .with_code(type ? "TYPE_MISMATCH" : "UNDEFINED_PROPERTY");
       if (type->get<std::string>() == "spot" && !(member(light, "spot") && member(light, "spot")->is_object()))
-        return fail(at, ".spot: missing (a spot light needs one)");
+        return fail(at, ".spot: missing (a spot light needs one)").with_code("UNDEFINED_PROPERTY");
     }
   }
   if (auto it = doc.find("animations"); it != doc.end()) {
@@ -564,17 +598,23 @@ Status check_tinygltf_requirements(const json& doc) {
       const json& channels = (*it)[i]["channels"];
       for (std::size_t j = 0; j < channels.size(); ++j) {
         const json* sampler = channels[j].is_object() ? member(channels[j], "sampler") : nullptr;
-        if (!sampler || !is_index(*sampler))
-          return fail(at, ".", index_path("channels", j), ".sampler: ", sampler ? sampler->dump() : "missing",
-                      ", expected a sampler index");
+        if (!sampler)
+          return fail(at, ".", index_path("channels", j), ": property 'sampler' must be defined")
+              .with_code("UNDEFINED_PROPERTY");
+        if (!is_index(*sampler))
+          return fail(at, ".", index_path("channels", j), ".sampler: ", sampler->dump(), ", expected a sampler index")
+              .with_code(sampler->is_number_integer() ? "INVALID_INDEX" : "TYPE_MISMATCH");
       }
       const json& samplers = (*it)[i]["samplers"];
       for (std::size_t j = 0; j < samplers.size(); ++j)
         for (const char* key : {"input", "output"}) {
           const json* v = samplers[j].is_object() ? member(samplers[j], key) : nullptr;
-          if (!v || !is_index(*v))
-            return fail(at, ".", index_path("samplers", j), ".", key, ": ", v ? v->dump() : "missing",
-                        ", expected an accessor index");
+          if (!v)
+            return fail(at, ".", index_path("samplers", j), ": property '", key, "' must be defined")
+                .with_code("UNDEFINED_PROPERTY");
+          if (!is_index(*v))
+            return fail(at, ".", index_path("samplers", j), ".", key, ": ", v->dump(), ", expected an accessor index")
+                .with_code(v->is_number_integer() ? "INVALID_INDEX" : "TYPE_MISMATCH");
         }
     }
   }
@@ -684,11 +724,10 @@ Status read_nodes(const tinygltf::Model& model, Scene& scene, std::vector<std::s
     if (src.rotation.size() == 4)
       node.rotation = Quat::xyzw(src.rotation[0], src.rotation[1], src.rotation[2], src.rotation[3]);
     if (src.matrix.size() == 16) {
-      Mat4 m;
-      for (int col = 0; col < 4; ++col)
-        for (int row = 0; row < 4; ++row)
-          m[col][row] = src.matrix[static_cast<std::size_t>(col * 4 + row)];  // column-major
+      const Mat4 m = node_matrix(src);
       node.matrix = m;
+      // A matrix that is not T * R * S is kept as it is (the Scene holds the matrix); validate
+      // calls it NODE_MATRIX_NON_TRS, as the validator does, since no TRS channel can animate it.
       if (auto trs = decompose_trs(m)) {
         node.translation = trs->translation;
         node.rotation = trs->rotation;
@@ -701,6 +740,9 @@ Status read_nodes(const tinygltf::Model& model, Scene& scene, std::vector<std::s
       if (!std::isfinite(c)) return fail(at, ": transform has a non-finite value");
     const double norm = node.rotation.norm();
     if (!(norm > kMinQuatNorm)) return fail(at, ".rotation: quaternion norm ", norm, ", expected 1");
+    // Validate is stricter (ROTATION_NON_UNIT, an error, as the Khronos validator has it): a file
+    // that says its rotation is unit and is not is broken; but a reader can use its direction, so
+    // the other verbs normalise it and say so.
     if (std::abs(norm - 1.0) > kUnitNormTolerance)
       warnings.push_back(at + ".rotation: quaternion norm " + std::to_string(norm) +
                          ", normalised (expected 1 +/- " + std::to_string(kUnitNormTolerance) + ")");
@@ -1018,6 +1060,15 @@ Status read_animations(const json& doc, const SourceDocument& source, Scene& sce
 
 std::uint64_t shape_fingerprint(const Animation& animation) { return shape_of(animation); }
 
+Mat4 node_matrix(const tinygltf::Node& node) {
+  Mat4 m(1.0);
+  if (node.matrix.size() != 16) return m;
+  for (int col = 0; col < 4; ++col)
+    for (int row = 0; row < 4; ++row)
+      m[col][row] = node.matrix[static_cast<std::size_t>(col * 4 + row)];  // column-major
+  return m;
+}
+
 bool is_as_read(const SourceDocument& source, const Animation& animation) {
   const int ai = animation.source_index;
   if (ai < 0 || static_cast<std::size_t>(ai) >= source.animations.size()) return false;
@@ -1041,11 +1092,11 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   auto doc = parse_json(container->json_text);
   if (!doc) return doc.error().with_code("JSON_INVALID");
   const std::filesystem::path base_dir = path.parent_path();
-  if (Status s = check_document_shape(*doc); !s) return s.error().with_code("GLTF_INVALID");
+  if (Status s = check_document_shape(*doc); !s) return s.error();  // its own codes
   if (Status s = check_buffers(*doc, *container, base_dir); !s)
     return s.error().with_code("GLTF_INVALID");
   if (Status s = check_accessor_fields(*doc); !s) return s.error().with_code("GLTF_INVALID");
-  if (Status s = check_tinygltf_requirements(*doc); !s) return s.error().with_code("GLTF_INVALID");
+  if (Status s = check_tinygltf_requirements(*doc); !s) return s.error();  // its own codes
 
   auto source = std::make_shared<SourceDocument>();
   source->path = path;

@@ -57,6 +57,10 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
 // name). read_gltf() is both phases.
 Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<std::string> warnings);
 
+// A node's `matrix` (16 numbers, column-major, as tinygltf holds it) as a Mat4; identity when the
+// node has none.
+Mat4 node_matrix(const tinygltf::Node& node);
+
 // A 64-bit fingerprint of the structure of `animation` only: name, samplers' interpolation,
 // components and sizes, channels; no times or values.
 std::uint64_t shape_fingerprint(const Animation& animation);

@@ -19,10 +19,50 @@ constexpr CheckInfo kChecks[] = {
      "buffers, bufferViews or accessors break the glTF schema so the data cannot be read"},
     {"LOAD_FAILED", error, file, "the file breaks a rule no other check names; the message says which"},
 
+    // The glTF schema, as the Khronos validator checks it (codes of its own).
+    {"UNDEFINED_PROPERTY", error, schema, "a property the schema requires is missing"},
+    {"TYPE_MISMATCH", error, schema, "a property is not of the type the schema gives it"},
+    {"ARRAY_TYPE_MISMATCH", error, schema, "an array element is not of the type the schema gives it"},
+    {"ARRAY_LENGTH_NOT_IN_LIST", error, schema, "an array has a length the schema does not allow"},
+    {"INVALID_INDEX", error, schema, "an index is not a non-negative integer"},
+    {"ONE_OF_MISMATCH", error, schema, "not exactly one of two exclusive properties is given (image uri, bufferView)"},
+    {"EMPTY_ENTITY", error, schema, "an array the schema requires to have items is empty"},
+    {"DUPLICATE_ELEMENTS", error, schema,
+     "an array that must hold distinct values (joints, children, scene nodes, extensions) repeats one"},
+    {"PATTERN_MISMATCH", error, schema, "a string does not match the pattern the schema gives it"},
+    {"VALUE_NOT_IN_RANGE", error, schema, "a number is outside the range the schema allows"},
+    {"UNSATISFIED_DEPENDENCY", error, schema,
+     "a property is given without the property it depends on (a node's skin or weights without mesh)"},
+    {"UNKNOWN_ASSET_MAJOR_VERSION", error, schema, "asset.version is not glTF 2.x"},
+
+    // Extensions.
+    {"UNDECLARED_EXTENSION", error, extension, "an extension object's extension is not in extensionsUsed"},
+    {"UNUSED_EXTENSION_REQUIRED", error, extension,
+     "extensionsRequired names an extension that extensionsUsed does not"},
+    {"NON_REQUIRED_EXTENSION", error, extension,
+     "an extension that cannot be optional (KHR_mesh_quantization) is not in extensionsRequired"},
+    {"UNEXPECTED_EXTENSION_OBJECT", error, extension,
+     "an extension object where its extension defines none (KHR_animation_pointer outside a channel "
+     "target, KHR_mesh_quantization anywhere)"},
+    {"KHR_ANIMATION_POINTER_ANIMATION_CHANNEL_TARGET_NODE", error, extension,
+     "a KHR_animation_pointer channel target also defines `node`"},
+    {"KHR_ANIMATION_POINTER_ANIMATION_CHANNEL_TARGET_PATH", error, extension,
+     "a KHR_animation_pointer channel target's path is not \"pointer\""},
+
     // Structure of the nodes, meshes and skins that skins and animations use.
     {"UNRESOLVED_REFERENCE", error, structure, "an index refers to an object that does not exist"},
     {"NODE_LOOP", error, structure, "nodes form a cycle through `children`"},
     {"NODE_PARENT_OVERRIDE", error, structure, "a node is the child of two nodes"},
+    {"SCENE_NON_ROOT_NODE", error, structure, "a scene lists a node that has a parent"},
+    {"NODE_MATRIX_TRS", error, structure, "a node has both `matrix` and translation, rotation or scale"},
+    {"NODE_MATRIX_NON_TRS", error, structure, "a node's matrix cannot be decomposed into T * R * S"},
+    {"ROTATION_NON_UNIT", error, structure, "a node's rotation is not a unit quaternion"},
+    {"NODE_WEIGHTS_INVALID", error, structure,
+     "a node's weights do not match its mesh's number of morph targets"},
+    {"NODE_SKIN_WITH_NON_SKINNED_MESH", error, structure,
+     "a node has a skin but no primitive of its mesh has JOINTS_n"},
+    {"NODE_SKIN_NO_SCENE", error, structure,
+     "a skinned node is in a scene that does not hold its skin's joints"},
     {"MESH_PRIMITIVE_JOINTS_WEIGHTS_MISMATCH", error, structure,
      "a primitive has a different number of JOINTS_n and WEIGHTS_n attributes"},
     {"ACCESSOR_JOINTS_INDEX_OOB", error, structure,
@@ -35,6 +75,8 @@ constexpr CheckInfo kChecks[] = {
     {"SKIN_NO_COMMON_ROOT", error, skin, "a skin's joints do not have a common root"},
     {"SKIN_SKELETON_INVALID", error, skin, "a skin's `skeleton` is not a common root of its joints"},
     {"SKIN_IBM_INVALID_FORMAT", error, skin, "inverseBindMatrices is not a MAT4 FLOAT accessor"},
+    {"SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE", error, skin,
+     "inverseBindMatrices lies in a bufferView that defines byteStride"},
     {"INVALID_IBM_ACCESSOR_COUNT", error, skin,
      "inverseBindMatrices has fewer matrices than the skin has joints"},
     {"ACCESSOR_INVALID_IBM", error, skin,
@@ -43,6 +85,8 @@ constexpr CheckInfo kChecks[] = {
     // Animation data, as the Khronos validator checks it.
     {"ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT", error, animation,
      "a sampler's input is not a SCALAR FLOAT accessor"},
+    {"ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS", error, animation,
+     "a sampler's input accessor has no min or no max"},
     {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT", error, animation,
      "a sampler's output type or component type does not fit the channel's path"},
     {"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", error, animation,
@@ -109,6 +153,8 @@ std::string_view to_string(Severity severity) {
 std::string_view to_string(CheckGroup group) {
   switch (group) {
     case file: return "file";
+    case schema: return "schema";
+    case extension: return "extension";
     case structure: return "structure";
     case skin: return "skin";
     case animation: return "animation";

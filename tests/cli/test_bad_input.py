@@ -682,7 +682,8 @@ def _(folder):
               f"has {len(data) + 116} bytes")])
 
 
-@gltf_case("mesh_primitive_without_attributes", ["meshes[0].primitives[0].attributes"])
+@gltf_case("mesh_primitive_without_attributes", ["meshes[0].primitives[0].attributes",
+                                                 ("meshes[0].primitives[0]:", "property 'attributes'")])
 def _(doc, data):
     doc["meshes"] = [{"primitives": [{}]}]
 
@@ -692,12 +693,13 @@ def _(doc, data):
     doc["meshes"] = [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 99}]}]
 
 
-@gltf_case("camera_without_type", ["cameras[0].type"])
+@gltf_case("camera_without_type", ["cameras[0].type", ("cameras[0]:", "property 'type'")])
 def _(doc, data):
     doc["cameras"] = [{}]
 
 
-@gltf_case("perspective_camera_without_yfov", ["cameras[0].perspective.yfov"])
+@gltf_case("perspective_camera_without_yfov", ["cameras[0].perspective.yfov",
+                                               ("cameras[0].perspective:", "property 'yfov'")])
 def _(doc, data):
     doc["cameras"] = [{"type": "perspective", "perspective": {"znear": 0.1}}]
 
@@ -712,17 +714,19 @@ def _(doc, data):
     doc["materials"] = [{"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1]}}]
 
 
-@gltf_case("skin_without_joints", ["skins[0].joints"])
+@gltf_case("skin_without_joints", ["skins[0].joints", ("skins[0]:", "property 'joints'")])
 def _(doc, data):
     del doc["skins"][0]["joints"]
 
 
-@gltf_case("channel_without_sampler", ["animations[0].channels[1].sampler"])
+@gltf_case("channel_without_sampler", ["animations[0].channels[1].sampler",
+                                       ("animations[0].channels[1]:", "property 'sampler'")])
 def _(doc, data):
     del doc["animations"][0]["channels"][1]["sampler"]
 
 
-@gltf_case("sampler_without_output", ["animations[0].samplers[2].output"])
+@gltf_case("sampler_without_output", ["animations[0].samplers[2].output",
+                                      ("animations[0].samplers[2]:", "property 'output'")])
 def _(doc, data):
     del sampler(doc, 2)["output"]
 

@@ -100,7 +100,7 @@ RULE_KEYS = {
     "joint_name_pattern": (None, None),
     "animation_name_pattern": (None, None),
 }
-GROUP_ORDER = ["file", "structure", "skin", "animation", "quality", "policy"]
+GROUP_ORDER = ["file", "schema", "extension", "structure", "skin", "animation", "quality", "policy"]
 
 
 # ------------------------------------------------------------------------------------------------
@@ -999,6 +999,19 @@ class Reports(Case):
         r = run(["validate", "--warnings-as-errors", "weights.gltf"], cwd=self.dir)
         self.assert_clean_exit(r, (1,))
 
+    def test_a_reader_refusal_says_its_path_once(self):
+        # The reader's message begins with the glTF path; the finding takes it as its path, and
+        # neither the text nor the JSON report says it twice.
+        (self.dir / "joints.gltf").write_text('{"asset": {"version": "2.0"}, "skins": [{"joints": "x"}]}')
+        r = run(["validate", "joints.gltf"], cwd=self.dir)
+        self.assert_clean_exit(r, (1,))
+        self.assertEqual(r.text.splitlines()[0],
+                         'joints.gltf: error: skins[0].joints: "x", expected an array of node indices '
+                         '[TYPE_MISMATCH]')
+        f = self.validate_json(["joints.gltf"], (1,), cwd=self.dir)["files"][0]["findings"]
+        self.assertEqual([(x["code"], x["path"], x["message"]) for x in f],
+                         [("TYPE_MISMATCH", "skins[0].joints", '"x", expected an array of node indices')])
+
     def test_text_report_lines(self):
         for verbose in (False, True):
             with self.subTest(verbose=verbose):
@@ -1569,7 +1582,7 @@ class Corpus(Case):
 EXPECT_CODES = {  # cases of test_bad_input.py whose code the catalogue makes unambiguous
     "invalid_json_truncated": {"JSON_INVALID"},
     "invalid_json_garbage_bytes": {"JSON_INVALID"},
-    "json_array_at_top_level": {"JSON_INVALID"},
+    "json_array_at_top_level": {"TYPE_MISMATCH"},  # JSON, but not a glTF object (the validator's code)
     "node_translation_nan_literal_is_invalid_json": {"JSON_INVALID"},
     "glb_truncated_inside_header": {"GLB_INVALID"},
     "glb_truncated_inside_json_chunk_header": {"GLB_INVALID"},
@@ -1700,7 +1713,7 @@ def bad_file_cases():
     add("nul_bytes", _text_case(lambda: bytes(1000)), expect={"JSON_INVALID"})
     # JSON that is not glTF.
     for i, text in enumerate([b"42", b'"a string"', b"null", b"[1, 2, 3]", b"true"]):
-        add(f"json_scalar_or_array_{i}", _text_case(lambda text=text: text), expect={"JSON_INVALID"})
+        add(f"json_scalar_or_array_{i}", _text_case(lambda text=text: text), expect={"TYPE_MISMATCH"})
     add("json_object_without_asset", _text_case(lambda: b'{"hello": "world"}'))
     add("json_asset_version_1", _text_case(lambda: b'{"asset": {"version": "1.0"}}'))
     add("json_nodes_not_a_list", _text_case(lambda: b'{"asset": {"version": "2.0"}, "nodes": 5}'))

@@ -159,6 +159,14 @@ void expect_only(const Checked& c, std::string_view code, const std::string& pat
   EXPECT_FALSE(c.asset.has_value()) << "a structural error must stop the read";
 }
 
+// Every (code, path) found, in order.
+std::vector<std::pair<std::string, std::string>> code_paths(const Checked& c) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const Finding& f : c.findings.all()) out.emplace_back(f.code, f.path);
+  return out;
+}
+using CodePaths = std::vector<std::pair<std::string, std::string>>;
+
 void expect_valid(const Checked& c) {
   EXPECT_TRUE(c.findings.empty()) << dump(c.findings);
   EXPECT_TRUE(c.asset.has_value());
@@ -217,13 +225,17 @@ TEST(GltfChecks, ReportsUnreadableAccessorsAsGltfInvalidAtTheirPath) {
   EXPECT_EQ(f.severity, Severity::error);
   EXPECT_EQ(f.path, "accessors[" + std::to_string(rig.translations) + "]");
   EXPECT_TRUE(contains(f.message, "bufferViews[")) << f.message;
+  // The reader's message began with the path; the finding has it as its path, not twice.
+  EXPECT_FALSE(contains(f.message, f.path)) << f.message;
   EXPECT_FALSE(c.asset.has_value());
 }
 
 TEST(GltfChecks, ReportsWhatOnlyTheReaderRefusesAsLoadFailed) {
   Rig rig;
-  rig.node(1)["rotation"] = {0, 0, 0, 0};  // no check of these groups; the Scene build refuses it
-  expect_only(check(rig.g), "LOAD_FAILED", "nodes[1].rotation", {"quaternion"});
+  // No check names an unknown interpolation (the validator's VALUE_NOT_IN_LIST is a warning); the
+  // Scene build refuses it. (A zero node rotation used to be this example: it is ROTATION_NON_UNIT.)
+  rig.sampler(0)["interpolation"] = "SMOOTH";
+  expect_only(check(rig.g), "LOAD_FAILED", "animations[0].samplers[0].interpolation", {"SMOOTH"});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -305,8 +317,15 @@ TEST(GltfChecks, FindsANodeWithTwoParents) {
 TEST(GltfChecks, FindsJointsWithoutWeights) {
   Rig rig;
   rig.attributes()["JOINTS_1"] = rig.g.add_integers(std::vector<std::int64_t>(12, 0), 5121, "VEC4");
-  expect_only(check(rig.g), "MESH_PRIMITIVE_JOINTS_WEIGHTS_MISMATCH",
-              "meshes[0].primitives[0].attributes", {"2 JOINTS_n", "1 WEIGHTS_n"});
+  Checked c = check(rig.g);
+  // A primitive whose sets do not pair is not skinned, as the live validator reports it: the
+  // skinned body node then has NODE_SKIN_WITH_NON_SKINNED_MESH too.
+  EXPECT_EQ(code_paths(c), (CodePaths{{"NODE_SKIN_WITH_NON_SKINNED_MESH", "nodes[3]"},
+                                      {"MESH_PRIMITIVE_JOINTS_WEIGHTS_MISMATCH",
+                                       "meshes[0].primitives[0].attributes"}}))
+      << dump(c.findings);
+  EXPECT_TRUE(contains(c.findings.all()[1].message, "2 JOINTS_n")) << c.findings.all()[1].message;
+  EXPECT_TRUE(contains(c.findings.all()[1].message, "1 WEIGHTS_n")) << c.findings.all()[1].message;
 }
 
 TEST(GltfChecks, FindsAJointIndexPastTheSkin) {
@@ -444,6 +463,8 @@ TEST(GltfChecks, FindsAnInverseBindMatrixThatIsNotAffine) {
 TEST(GltfChecks, FindsKeyTimesThatAreNotScalarFloat) {
   Rig rig;
   rig.sampler(2)["input"] = rig.g.add_integers({0, 1, 2}, 5123, "SCALAR");
+  rig.accessor(rig.sampler(2)["input"].get<int>())["min"] = {0};  // only the format is wrong
+  rig.accessor(rig.sampler(2)["input"].get<int>())["max"] = {2};
   expect_only(check(rig.g), "ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT",
               "animations[0].samplers[2].input", {"SCALAR UNSIGNED_SHORT", "SCALAR FLOAT"});
 }
@@ -669,6 +690,332 @@ TEST(GltfChecks, ReportsEveryProblemNotOnlyTheFirst) {
   EXPECT_EQ(c.findings.all().size(), 7u) << dump(c.findings);
   EXPECT_EQ(c.findings.count("LOAD_FAILED"), 0u);
   EXPECT_FALSE(c.asset.has_value());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The schema's rules (phase-1 refusals get the validator's codes too), extensions, and the
+// validator's checks of one node by itself. Each test breaks one rule; the Rig, or the nearby
+// variant each test names, passes.
+
+TEST(GltfChecks, FindsEmptyArraysTheSchemaAsksItemsOf) {
+  struct Case {
+    std::function<void(Rig&)> brk;
+    std::string path;
+  };
+  const std::vector<Case> cases = {
+      {[](Rig& r) { r.g.doc["cameras"] = json::array(); }, "cameras"},
+      {[](Rig& r) { r.g.doc["extensionsUsed"] = json::array(); }, "extensionsUsed"},
+      {[](Rig& r) { r.node(2)["children"] = json::array(); }, "nodes[2].children"},
+      {[](Rig& r) { r.g.doc["scenes"].push_back({{"nodes", json::array()}}); }, "scenes[1].nodes"},
+      {[](Rig& r) { r.g.doc["meshes"][0]["weights"] = json::array(); }, "meshes[0].weights"},
+      {[](Rig& r) { r.g.doc["animations"].push_back({{"channels", json::array()}, {"samplers", {r.sampler(0)}}}); },
+       "animations[1].channels"},
+  };
+  for (const Case& k : cases) {
+    SCOPED_TRACE(k.path);
+    Rig rig;
+    k.brk(rig);
+    expect_only(check(rig.g), "EMPTY_ENTITY", k.path, {"empty"});
+  }
+  Rig rig;  // the same arrays with an item
+  rig.g.doc["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.1}}}}};
+  rig.g.doc["extensionsUsed"] = {"EXT_unknown_to_skelpipe"};
+  rig.node(2)["children"] = json::array();
+  rig.node(2).erase("children");
+  expect_valid(check(rig.g));
+}
+
+TEST(GltfChecks, EmptyJointsAreAnEmptyEntityNotAMissingCommonRoot) {
+  Rig rig;
+  rig.skin()["joints"] = json::array();
+  rig.skin().erase("skeleton");
+  // The mesh's JOINTS_0 then index no joint at all: the validator skips them, as skelpipe does.
+  expect_only(check(rig.g), "EMPTY_ENTITY", "skins[0].joints", {"`joints` is empty"});
+}
+
+TEST(GltfChecks, FindsRepeatedJointsChildrenSceneNodesAndExtensions) {
+  Rig rig;
+  rig.g.doc["scenes"][0]["nodes"] = {0, 3, 0};
+  expect_only(check(rig.g), "DUPLICATE_ELEMENTS", "scenes[0].nodes[2]", {"node 0", "[0]"});
+
+  Rig joints;
+  joints.skin()["joints"] = {1, 2, 1};
+  Checked c = check(joints.g);
+  EXPECT_EQ(code_paths(c), (CodePaths{{"DUPLICATE_ELEMENTS", "skins[0].joints[2]"},
+                                      {"INVALID_IBM_ACCESSOR_COUNT", "skins[0].inverseBindMatrices"}}))
+      << dump(c.findings);
+
+  Rig names;
+  names.g.doc["extensionsUsed"] = {"EXT_a", "EXT_b", "EXT_a"};
+  expect_only(check(names.g), "DUPLICATE_ELEMENTS", "extensionsUsed[2]", {"\"EXT_a\""});
+  names.g.doc["extensionsUsed"] = {"EXT_a", "EXT_b"};
+  expect_valid(check(names.g));
+}
+
+TEST(GltfChecks, FindsExtensionObjectsOfUndeclaredExtensions) {
+  Rig rig;
+  rig.node(0)["extensions"] = {{"EXT_unknown_to_skelpipe", json::object()}};
+  expect_only(check(rig.g), "UNDECLARED_EXTENSION", "nodes[0].extensions.EXT_unknown_to_skelpipe",
+              {"extensionsUsed"});
+  // Inside `extras` is not the glTF's: not checked.
+  rig.node(0).erase("extensions");
+  rig.node(0)["extras"] = {{"extensions", {{"EXT_unknown_to_skelpipe", json::object()}}}};
+  expect_valid(check(rig.g));
+  rig.node(0).erase("extras");
+  rig.node(0)["extensions"] = {{"EXT_unknown_to_skelpipe", json::object()}};
+  rig.g.doc["extensionsUsed"] = {"EXT_unknown_to_skelpipe"};
+  expect_valid(check(rig.g));
+}
+
+TEST(GltfChecks, FindsRequiredExtensionsThatAreNotUsedAndUsedOnesThatMustBeRequired) {
+  Rig rig;
+  rig.g.doc["extensionsUsed"] = {"EXT_a"};
+  rig.g.doc["extensionsRequired"] = {"EXT_a", "EXT_b"};
+  expect_only(check(rig.g), "UNUSED_EXTENSION_REQUIRED", "extensionsRequired[1]", {"'EXT_b'"});
+
+  Rig quantized;
+  quantized.g.doc["extensionsUsed"] = {"EXT_a", "KHR_mesh_quantization"};
+  expect_only(check(quantized.g), "NON_REQUIRED_EXTENSION", "extensionsUsed[1]",
+              {"'KHR_mesh_quantization' cannot be optional"});
+  quantized.g.doc["extensionsRequired"] = {"KHR_mesh_quantization"};
+  Checked c = check(quantized.g);
+  EXPECT_EQ(c.findings.count("NON_REQUIRED_EXTENSION"), 0u) << dump(c.findings);
+  EXPECT_EQ(c.findings.count("UNUSED_EXTENSION_REQUIRED"), 0u) << dump(c.findings);
+}
+
+TEST(GltfChecks, FindsAnExtensionObjectWhereItsExtensionDefinesNone) {
+  Rig rig;
+  rig.g.doc["extensionsUsed"] = {"KHR_mesh_quantization", "KHR_animation_pointer"};
+  rig.g.doc["extensionsRequired"] = {"KHR_mesh_quantization"};
+  rig.accessor(rig.positions)["extensions"] = {{"KHR_mesh_quantization", json::object()}};
+  expect_only(check(rig.g), "UNEXPECTED_EXTENSION_OBJECT",
+              "accessors[" + std::to_string(rig.positions) + "].extensions.KHR_mesh_quantization",
+              {"no extension objects"});
+  rig.accessor(rig.positions).erase("extensions");
+  // KHR_animation_pointer's object belongs in the channel's target, not the channel.
+  rig.channels().push_back({{"sampler", 0},
+                            {"target", {{"path", "pointer"}}},
+                            {"extensions", {{"KHR_animation_pointer", {{"pointer", "/nodes/1/translation"}}}}}});
+  expect_only(check(rig.g), "UNEXPECTED_EXTENSION_OBJECT",
+              "animations[0].channels[4].extensions.KHR_animation_pointer",
+              {"animations[].channels[].target"});
+}
+
+// A KHR_animation_pointer channel on sampler 0 (translations), as channels[4].
+json pointer_channel(json pointer_object) {
+  return {{"sampler", 0},
+          {"target", {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", std::move(pointer_object)}}}}}};
+}
+
+TEST(GltfChecks, ChecksKhrAnimationPointerTargets) {
+  Rig rig;
+  rig.g.doc["extensionsUsed"] = {"KHR_animation_pointer"};
+  rig.channels().push_back(pointer_channel({{"pointer", "/nodes/1/translation"}}));
+  expect_valid(check(rig.g));
+  const std::string at = "animations[0].channels[4].target.extensions.KHR_animation_pointer";
+
+  rig.channel(4)["target"]["node"] = 1;
+  expect_only(check(rig.g), "KHR_ANIMATION_POINTER_ANIMATION_CHANNEL_TARGET_NODE", at, {"node"});
+  rig.channel(4)["target"].erase("node");
+
+  rig.channel(4)["target"]["path"] = "translation";
+  expect_only(check(rig.g), "KHR_ANIMATION_POINTER_ANIMATION_CHANNEL_TARGET_PATH", at,
+              {"'pointer'", "'translation'"});
+  rig.channel(4)["target"]["path"] = "pointer";
+
+  for (const char* bad : {"nodes/1/translation", "/nodes/1/~2", "/a~"}) {
+    SCOPED_TRACE(bad);
+    rig.channels()[4] = pointer_channel({{"pointer", bad}});
+    expect_only(check(rig.g), "PATTERN_MISMATCH", at + ".pointer", {bad});
+  }
+  rig.channels()[4] = pointer_channel({{"pointer", "/materials/0/name~1x~0y"}});
+  expect_valid(check(rig.g));
+
+  rig.channels()[4] = pointer_channel(json::object());
+  expect_only(check(rig.g), "UNDEFINED_PROPERTY", at, {"'pointer'"});
+}
+
+TEST(GltfChecks, FindsAChannelWithoutTargetOrPath) {
+  Rig rig;
+  rig.channel(3).erase("target");
+  expect_only(check(rig.g), "UNDEFINED_PROPERTY", "animations[0].channels[3]", {"'target'"});
+  Rig path;
+  path.channel(3)["target"].erase("path");
+  expect_only(check(path.g), "UNDEFINED_PROPERTY", "animations[0].channels[3].target", {"'path'"});
+}
+
+TEST(GltfChecks, FindsKeyTimesWithoutMinOrMax) {
+  Rig rig;
+  rig.accessor(rig.times).erase("max");
+  Checked c = check(rig.g);
+  // Every sampler uses the times: each is reported, as the validator does.
+  EXPECT_EQ(code_paths(c),
+            (CodePaths{{"ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS", "animations[0].samplers[0].input"},
+                       {"ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS", "animations[0].samplers[1].input"},
+                       {"ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS", "animations[0].samplers[2].input"},
+                       {"ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS", "animations[0].samplers[3].input"}}))
+      << dump(c.findings);
+  EXPECT_TRUE(contains(c.findings.all()[0].message, "accessor.min and accessor.max"));
+}
+
+TEST(GltfChecks, FindsANodeWithBothMatrixAndTrs) {
+  Rig rig;
+  rig.node(0)["matrix"] = {2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  expect_valid(check(rig.g));
+  rig.node(0)["translation"] = {2, 1, 0};
+  expect_only(check(rig.g), "NODE_MATRIX_TRS", "nodes[0].matrix", {"translation/rotation/scale"});
+}
+
+TEST(GltfChecks, FindsAMatrixThatIsNotTrs) {
+  Rig rig;
+  // T * R * S: translation (1, 2, 3), 90 degrees about z, scale (2, 3, 4).
+  rig.node(0)["matrix"] = {0, 2, 0, 0, -3, 0, 0, 0, 0, 0, 4, 0, 1, 2, 3, 1};
+  expect_valid(check(rig.g));
+  for (const json& m : {json{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1},
+                        json{1, 0, 0, 0, 0.5, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1},     // shear
+                        json{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1}}) {  // projective
+    SCOPED_TRACE(m.dump());
+    rig.node(0)["matrix"] = m;
+    expect_only(check(rig.g), "NODE_MATRIX_NON_TRS", "nodes[0].matrix", {"decomposable"});
+  }
+}
+
+TEST(GltfChecks, FindsANodeRotationThatIsNotUnitLength) {
+  Rig rig;
+  rig.node(0)["rotation"] = {0, 0, 0.70710678, 0.70710678};
+  expect_valid(check(rig.g));
+  rig.node(0)["rotation"] = {0.1, 0, 0, 1};  // norm 1.005, within the validator's 0.00769
+  expect_valid(check(rig.g));
+  rig.node(0)["rotation"] = {1, 1, 1, 1};
+  expect_only(check(rig.g), "ROTATION_NON_UNIT", "nodes[0].rotation", {"(1, 1, 1, 1)", "norm 2"});
+  // A zero rotation too: the reader refuses it as well, but validate names the rule.
+  rig.node(0)["rotation"] = {0, 0, 0, 0};
+  expect_only(check(rig.g), "ROTATION_NON_UNIT", "nodes[0].rotation", {"norm 0"});
+  rig.node(0)["rotation"] = {0, 0, 0, 1.5};
+  expect_only(check(rig.g), "VALUE_NOT_IN_RANGE", "nodes[0].rotation[3]", {"1.5"});
+}
+
+TEST(GltfChecks, FindsSkinOrWeightsOnANodeWithoutMesh) {
+  Rig rig;
+  rig.node(0)["skin"] = 0;
+  rig.node(2)["weights"] = {0.5};
+  Checked c = check(rig.g);
+  EXPECT_EQ(code_paths(c), (CodePaths{{"UNSATISFIED_DEPENDENCY", "nodes[0].skin"},
+                                      {"UNSATISFIED_DEPENDENCY", "nodes[2].weights"}}))
+      << dump(c.findings);
+  EXPECT_TRUE(contains(c.findings.all()[0].message, "'mesh' must be defined"));
+
+  Rig unresolved;  // an unresolved skin is both, as the validator has it
+  unresolved.node(0)["skin"] = 5;
+  Checked u = check(unresolved.g);
+  EXPECT_EQ(code_paths(u), (CodePaths{{"UNRESOLVED_REFERENCE", "nodes[0].skin"},
+                                      {"UNSATISFIED_DEPENDENCY", "nodes[0].skin"}}))
+      << dump(u.findings);
+}
+
+TEST(GltfChecks, FindsNodeWeightsThatDoNotMatchTheMorphTargets) {
+  Rig rig;
+  rig.node(4)["weights"] = {0.5};  // mesh 1 has one morph target
+  expect_valid(check(rig.g));
+  rig.node(4)["weights"] = {0.5, 0.5};
+  expect_only(check(rig.g), "NODE_WEIGHTS_INVALID", "nodes[4].weights",
+              {"weights array (2)", "morph targets (1)"});
+}
+
+TEST(GltfChecks, FindsASkinOnANodeWhoseMeshHasNoJoints) {
+  Rig rig;
+  rig.node(4)["skin"] = 0;  // mesh 1 (face) has no JOINTS_n
+  expect_only(check(rig.g), "NODE_SKIN_WITH_NON_SKINNED_MESH", "nodes[4]",
+              {"node 4 \"face\"", "skin 0 \"rig\"", "JOINTS_n"});
+}
+
+TEST(GltfChecks, FindsAnUnresolvedCamera) {
+  Rig rig;
+  rig.node(0)["camera"] = 0;
+  expect_only(check(rig.g), "UNRESOLVED_REFERENCE", "nodes[0].camera", {"camera 0"});
+  rig.g.doc["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.1}}}}};
+  expect_valid(check(rig.g));
+}
+
+TEST(GltfChecks, FindsASceneNodeThatIsNotARoot) {
+  Rig rig;
+  rig.g.doc["scenes"][0]["nodes"] = {0, 3, 2};
+  expect_only(check(rig.g), "SCENE_NON_ROOT_NODE", "scenes[0].nodes[2]",
+              {"node 2 \"knee\"", "child of node 1 \"hip\""});
+}
+
+TEST(GltfChecks, FindsASkinnedNodeInASceneWithoutItsJoints) {
+  Rig rig;
+  rig.g.doc["scenes"].push_back({{"nodes", {3}}});  // the body, without the armature
+  expect_only(check(rig.g), "NODE_SKIN_NO_SCENE", "nodes[3]",
+              {"node 3 \"body\"", "scenes[1]", "node 0 \"armature\""});
+  // In no scene at all, the body asks nothing of any scene.
+  rig.g.doc["scenes"] = {{{"nodes", {0}}}};
+  expect_valid(check(rig.g));
+}
+
+TEST(GltfChecks, FindsInverseBindMatricesWithAByteStride) {
+  Rig rig;
+  const std::size_t view = rig.accessor(rig.ibm)["bufferView"].get<std::size_t>();
+  rig.g.doc["bufferViews"][view]["byteStride"] = 64;  // exactly packed, but declared
+  expect_only(check(rig.g), "SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE", "skins[0].inverseBindMatrices",
+              {"byteStride 64"});
+}
+
+TEST(GltfChecks, FindsSkinJointsNoneOfWhichExists) {
+  Rig rig;
+  rig.skin()["joints"] = {7};
+  rig.skin().erase("skeleton");
+  rig.g.doc["meshes"][0]["primitives"][0]["attributes"].erase("JOINTS_0");
+  rig.g.doc["meshes"][0]["primitives"][0]["attributes"].erase("WEIGHTS_0");
+  Checked c = check(rig.g);
+  EXPECT_EQ(code_paths(c), (CodePaths{{"NODE_SKIN_WITH_NON_SKINNED_MESH", "nodes[3]"},
+                                      {"UNRESOLVED_REFERENCE", "skins[0].joints[0]"},
+                                      {"SKIN_NO_COMMON_ROOT", "skins[0].joints"}}))
+      << dump(c.findings);
+}
+
+// What the reader refuses before any check runs gets the validator's code, at the validator's path,
+// and the finding does not say the path twice.
+TEST(GltfChecks, ReportsSchemaRefusalsUnderTheValidatorsCodes) {
+  struct Case {
+    std::string text;
+    std::string code, path, message;
+  };
+  const std::vector<Case> cases = {
+      {"[]", "TYPE_MISMATCH", "", "the JSON top level is of type array, expected an object"},
+      {R"({"asset": {"version": "2.0"}, "nodes": 5})", "TYPE_MISMATCH", "nodes", "number, expected an array"},
+      {R"({"asset": {"version": "2.0"}, "nodes": ["n"]})", "ARRAY_TYPE_MISMATCH", "nodes",
+       "element 0 is string, expected an object"},
+      {R"({"nodes": []})", "UNDEFINED_PROPERTY", "", "property 'asset' must be defined"},
+      {R"({"asset": {}})", "UNDEFINED_PROPERTY", "asset", "property 'version' must be defined"},
+      {R"({"asset": {"version": "1.0"}})", "UNKNOWN_ASSET_MAJOR_VERSION", "asset.version", "\"1.0\""},
+      {R"({"asset": {"version": "2.0"}, "animations": [{"samplers": []}]})", "UNDEFINED_PROPERTY",
+       "animations[0]", "property 'channels' must be defined"},
+      {R"({"asset": {"version": "2.0"}, "skins": [{}]})", "UNDEFINED_PROPERTY", "skins[0]",
+       "property 'joints' must be defined"},
+      {R"({"asset": {"version": "2.0"}, "skins": [{"joints": "x"}]})", "TYPE_MISMATCH",
+       "skins[0].joints", "\"x\", expected an array of node indices"},
+      {R"({"asset": {"version": "2.0"}, "skins": [{"joints": [0.5]}]})", "ARRAY_TYPE_MISMATCH",
+       "skins[0].joints", "[0.5], expected an array of node indices"},
+      {R"({"asset": {"version": "2.0"}, "materials": [{"emissiveFactor": [1, 1]}]})",
+       "ARRAY_LENGTH_NOT_IN_LIST", "materials[0].emissiveFactor", "[1,1] is not an array of 3 numbers"},
+      {R"({"asset": {"version": "2.0"}, "images": [{}]})", "ONE_OF_MISMATCH", "images[0]",
+       "needs exactly one of uri and bufferView"},
+      {R"({"asset": {"version": "2.0"}, "animations": [{"channels": [{"sampler": -1}], "samplers": []}]})",
+       "INVALID_INDEX", "animations[0].channels[0].sampler", "-1, expected a sampler index"},
+  };
+  TempDir dir;
+  for (const Case& k : cases) {
+    SCOPED_TRACE(k.text);
+    write_bytes(dir / "schema.gltf", k.text);
+    Findings f;
+    EXPECT_FALSE(read_and_check(dir / "schema.gltf", f).has_value());
+    ASSERT_EQ(f.all().size(), 1u) << dump(f);
+    EXPECT_EQ(f.all()[0].code, k.code);
+    EXPECT_EQ(f.all()[0].path, k.path);
+    EXPECT_TRUE(f.all()[0].message.rfind(k.message, 0) == 0) << f.all()[0].message;
+  }
 }
 
 TEST(GltfChecks, ChecksTheSourceOfAnAssetReadEarlier) {

@@ -19,7 +19,7 @@ enum class Severity { info, warning, error };
 std::string_view to_string(Severity severity);  // "info", "warning", "error"
 
 // The group a check belongs to; `skelpipe validate --list-checks` prints them by group.
-enum class CheckGroup { file, structure, skin, animation, quality, policy };
+enum class CheckGroup { file, schema, extension, structure, skin, animation, quality, policy };
 std::string_view to_string(CheckGroup group);
 
 struct CheckInfo {

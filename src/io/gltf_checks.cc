@@ -1096,21 +1096,24 @@ void CheckPass::check_channels(std::size_t a, const json& channels, std::size_t 
       const tinygltf::Node& target_node = model_.nodes[static_cast<std::size_t>(node)];
       // glTF 2.0 3.11.1: TRS channels need TRS nodes; weights channels need morph targets.
       if (path != kWeights && !target_node.matrix.empty())
-        report("ANIMATION_CHANNEL_TARGET_NODE_MATRIX", at,
+        report("ANIMATION_CHANNEL_TARGET_NODE_MATRIX", at + ".target",
                std::string("animates ") + path_name(path) + " of " + node_label(node) +
                    ", which is given by `matrix`");
       if (path == kWeights && morph_targets(node) == 0)
-        report("ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS", at,
+        report("ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS", at + ".target",
                "animates the weights of " + node_label(node) +
                    (in_range(target_node.mesh, model_.meshes) ? ", whose mesh has no morph targets"
                                                               : ", which has no mesh"));
       // Stamped with the animation, so the table is allocated once for all of them.
       auto& [stamp, earlier] =
           first_target_[static_cast<std::size_t>(node) * 4 + static_cast<std::size_t>(path)];
+      // At the first channel's target, naming the later one, as the validator reports it.
       if (stamp == a + 1)
-        report("ANIMATION_DUPLICATE_TARGETS", at,
+        report("ANIMATION_DUPLICATE_TARGETS",
+               indexed("animations", a) + ".channels" + brackets(static_cast<std::size_t>(earlier)) +
+                   ".target",
                std::string("animates ") + path_name(path) + " of " + node_label(node) +
-                   ", as channels[" + std::to_string(earlier) + "] does");
+                   ", as channels[" + std::to_string(c) + "] does");
       else
         stamp = a + 1, earlier = static_cast<int>(c);
     }
@@ -1230,8 +1233,12 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
     const std::string who = "channels[" + std::to_string(channel) + "] animates " +
                             path_name(path) + " of " +
                             (node >= 0 ? node_label(node) : std::string("a missing node"));
+    // The validator checks the output per channel, at the channel's `sampler`: so does skelpipe,
+    // for the first channel of each path that uses the sampler.
+    const std::string channel_at =
+        indexed("animations", a) + ".channels" + brackets(static_cast<std::size_t>(channel)) + ".sampler";
     if (!output_format_fits(out, path)) {
-      report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT", out_at,
+      report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT", channel_at,
              who + ": the output must be " + output_formats(path) + ", " +
                  describe(model_, output) + " is not");
     } else if (path == kRotation) {
@@ -1246,7 +1253,7 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
       std::string why = std::to_string(keys) + " keys";
       if (path == kWeights) why += " x " + std::to_string(use.morph_targets) + " morph targets";
       if (cubic) why += " x 3 for CUBICSPLINE: in-tangent, value, out-tangent";
-      report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT", out_at,
+      report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT", channel_at,
              who + ": " + describe(model_, output) + " has " + std::to_string(out.count) +
                  " elements, expected " + std::to_string(keys * per_key) + " (" + why + ")");
     }

@@ -490,8 +490,9 @@ TEST(GltfChecks, FindsOutputsOfTheWrongFormatForThePath) {
     SCOPED_TRACE(k.message);
     Rig rig;
     rig.sampler(k.sampler)["output"] = k.output(rig);
+    // At the channel's `sampler`, as the validator reports it (channel k uses sampler k).
     expect_only(check(rig.g), "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT",
-                "animations[0].samplers[" + std::to_string(k.sampler) + "].output", {k.message});
+                "animations[0].channels[" + std::to_string(k.sampler) + "].sampler", {k.message});
   }
 }
 
@@ -532,13 +533,13 @@ TEST(GltfChecks, FindsAnOutputCountThatDoesNotMatchTheKeys) {
     Rig rig;
     rig.sampler(0)["output"] = rig.g.add_floats({0, 1, 0, 0, 1, 0}, "VEC3");
     expect_only(check(rig.g), "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT",
-                "animations[0].samplers[0].output", {"2 elements, expected 3"});
+                "animations[0].channels[0].sampler", {"2 elements, expected 3"});
   }
   {
     Rig rig;
     rig.sampler(0)["interpolation"] = "CUBICSPLINE";  // needs 9: in-tangent, value, out-tangent
     expect_only(check(rig.g), "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT",
-                "animations[0].samplers[0].output", {"3 elements, expected 9", "CUBICSPLINE"});
+                "animations[0].channels[0].sampler", {"3 elements, expected 9", "CUBICSPLINE"});
   }
   {
     Rig rig;  // a second morph target doubles the weights per key
@@ -546,7 +547,7 @@ TEST(GltfChecks, FindsAnOutputCountThatDoesNotMatchTheKeys) {
     rig.g.doc["meshes"][1]["primitives"][0]["targets"].push_back(target);
     rig.g.doc["meshes"][1]["weights"] = {0, 0};
     expect_only(check(rig.g), "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT",
-                "animations[0].samplers[3].output", {"3 elements, expected 6", "2 morph targets"});
+                "animations[0].channels[3].sampler", {"3 elements, expected 6", "2 morph targets"});
   }
 }
 
@@ -631,25 +632,26 @@ TEST(GltfChecks, FindsAChannelOnANodeGivenByMatrix) {
   Rig rig;
   rig.node(2).erase("translation");
   rig.node(2)["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -0.5, 0, 1};
-  expect_only(check(rig.g), "ANIMATION_CHANNEL_TARGET_NODE_MATRIX", "animations[0].channels[2]",
+  expect_only(check(rig.g), "ANIMATION_CHANNEL_TARGET_NODE_MATRIX", "animations[0].channels[2].target",
               {"scale", "node 2 \"knee\"", "matrix"});
 }
 
 TEST(GltfChecks, FindsTwoChannelsWithTheSameTarget) {
   Rig rig;
   rig.channels().push_back({{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}});
-  expect_only(check(rig.g), "ANIMATION_DUPLICATE_TARGETS", "animations[0].channels[4]",
-              {"translation", "node 1 \"hip\"", "channels[0]"});
+  // At the first channel's target, naming the later one, as the validator reports it.
+  expect_only(check(rig.g), "ANIMATION_DUPLICATE_TARGETS", "animations[0].channels[0].target",
+              {"translation", "node 1 \"hip\"", "channels[4]"});
 }
 
 TEST(GltfChecks, FindsAWeightsChannelWithoutMorphTargets) {
   Rig rig;
   rig.channel(3)["target"]["node"] = 2;
   expect_only(check(rig.g), "ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS",
-              "animations[0].channels[3]", {"node 2 \"knee\"", "no mesh"});
+              "animations[0].channels[3].target", {"node 2 \"knee\"", "no mesh"});
   rig.channel(3)["target"]["node"] = 3;
   expect_only(check(rig.g), "ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS",
-              "animations[0].channels[3]", {"node 3 \"body\"", "no morph targets"});
+              "animations[0].channels[3].target", {"node 3 \"body\"", "no morph targets"});
 }
 
 TEST(GltfChecks, SkipsChannelsThatTargetNoNode) {

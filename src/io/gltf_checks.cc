@@ -18,7 +18,6 @@
 
 #include "io/accessor.h"
 #include "io/source_document.h"
-#include "skelpipe/math/transform.h"
 
 // The checks follow the Khronos glTF-Validator (2.0.0-dev.3.10, tests/tools/node_modules/
 // gltf-validator) wherever a code is shared, so that a file gets the same codes from both tools:
@@ -508,6 +507,78 @@ void CheckPass::check_extension_objects(const std::vector<std::string>& used) {
 // ---------------------------------------------------------------------------------------------
 // Nodes and scenes
 
+// The validator's test of a node matrix (its isTrsDecomposable, in float32 as its Float32Arrays
+// hold the numbers): the last row is exactly (0, 0, 0, 1), the determinant is not 0, and T * R * S
+// rebuilt from the matrix's columns (scale = column lengths, rotation from the trace) has the same
+// largest column sum of absolute values as the matrix, within 5e-5. That last comparison is weak:
+// a sheared matrix passes it. skelpipe's own decompose_trs() is stricter, but the code means what
+// the validator decides, so a file both tools read gets the same verdict.
+bool validator_decomposable(const std::vector<double>& values) {
+  std::array<float, 16> m{};
+  for (std::size_t i = 0; i < 16; ++i) m[i] = static_cast<float>(values[i]);
+  if (m[3] != 0 || m[7] != 0 || m[11] != 0 || m[15] != 1) return false;
+  // The determinant by 2x2 minors of the first two columns, in the validator's order.
+  const double a0 = m[0], a1 = m[1], a2 = m[2], a3 = m[3], b0 = m[4], b1 = m[5], b2 = m[6], b3 = m[7];
+  const double d01 = a0 * b1 - a1 * b0, d02 = a0 * b2 - a2 * b0, d03 = a0 * b3 - a3 * b0;
+  const double d12 = a1 * b2 - a2 * b1, d13 = a1 * b3 - a3 * b1, d23 = a2 * b3 - a3 * b2;
+  const double c0 = m[8], c1 = m[9], c2 = m[10], c3 = m[11];
+  const double det = -(c1 * d23 - c2 * d13 + c3 * d12) * m[12] + (c0 * d23 - c2 * d03 + c3 * d02) * m[13] -
+                     (c0 * d13 - c1 * d03 + c3 * d01) * m[14] + (c0 * d12 - c1 * d02 + c2 * d01) * m[15];
+  if (det == 0) return false;
+  auto length = [&](std::size_t c) {
+    const double x = m[4 * c], y = m[4 * c + 1], z = m[4 * c + 2];
+    return std::sqrt(x * x + y * y + z * z);
+  };
+  double sx = length(0), sy = length(1), sz = length(2);
+  if (det < 0) sx = -sx;
+  std::array<float, 9> f{};  // the rotation part, columns divided by the scales
+  const double inv[3] = {1 / sx, 1 / sy, 1 / sz};
+  for (std::size_t c = 0; c < 3; ++c)
+    for (std::size_t k = 0; k < 3; ++k)
+      f[3 * c + k] = static_cast<float>(static_cast<float>(m[4 * c + k] * inv[c]));
+  std::array<float, 4> q{};  // x, y, z, w, from the rotation matrix's trace (Shepperd)
+  const double trace = 0.0 + f[0] + f[4] + f[8];
+  if (trace > 0) {
+    double root = std::sqrt(trace + 1);
+    q[3] = static_cast<float>(root * 0.5);
+    root = 0.5 / root;
+    q[0] = static_cast<float>((f[5] - static_cast<double>(f[7])) * root);
+    q[1] = static_cast<float>((f[6] - static_cast<double>(f[2])) * root);
+    q[2] = static_cast<float>((f[1] - static_cast<double>(f[3])) * root);
+  } else {
+    const std::size_t i = f[0] < f[4] ? (f[4] < f[8] ? 2 : 1) : (f[0] < f[8] ? 2 : 0);
+    const std::size_t j = (i + 1) % 3, k = (i + 2) % 3;
+    double root = std::sqrt(f[3 * i + i] - static_cast<double>(f[3 * j + j]) - f[3 * k + k] + 1);
+    q[i] = static_cast<float>(root * 0.5);
+    root = 0.5 / root;
+    q[3] = static_cast<float>((f[3 * j + k] - static_cast<double>(f[3 * k + j])) * root);
+    q[j] = static_cast<float>((f[3 * i + j] + static_cast<double>(f[3 * j + i])) * root);
+    q[k] = static_cast<float>((f[3 * i + k] + static_cast<double>(f[3 * k + i])) * root);
+  }
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const double x2 = x + x, y2 = y + y, z2 = z + z;
+  const double xx = x * x2, xy = x * y2, xz = x * z2, yy = y * y2, yz = y * z2, zz = z * z2;
+  const double wx = w * x2, wy = w * y2, wz = w * z2;
+  std::array<float, 16> r = {static_cast<float>(1 - (yy + zz)), static_cast<float>(xy + wz),
+                             static_cast<float>(xz - wy),       0,
+                             static_cast<float>(xy - wz),       static_cast<float>(1 - (xx + zz)),
+                             static_cast<float>(yz + wx),       0,
+                             static_cast<float>(xz + wy),       static_cast<float>(yz - wx),
+                             static_cast<float>(1 - (xx + yy)), 0,
+                             m[12], m[13], m[14], 1};
+  const double scale[3] = {sx, sy, sz};
+  for (std::size_t c = 0; c < 3; ++c)
+    for (std::size_t k = 0; k < 4; ++k) r[4 * c + k] = static_cast<float>(r[4 * c + k] * scale[c]);
+  auto largest_column_sum = [](const std::array<float, 16>& a) {
+    double best = 0;
+    for (std::size_t c = 0; c < 4; ++c)
+      best = std::max(best, 0.0 + std::abs(a[4 * c]) + std::abs(a[4 * c + 1]) + std::abs(a[4 * c + 2]) +
+                                std::abs(a[4 * c + 3]));
+    return best;
+  };
+  return std::abs(largest_column_sum(r) - largest_column_sum(m)) < 0.00005;
+}
+
 // After check_nodes(): a scene's nodes must be roots (glTF 2.0 3.5.2).
 void CheckPass::check_scenes() {
   resolve(model_.defaultScene, model_.scenes, "scene", "scene");
@@ -547,10 +618,7 @@ void CheckPass::check_node_properties(std::size_t i) {
       report("NODE_MATRIX_TRS", at + ".matrix",
              "a node can have either a matrix or any combination of translation/rotation/scale, "
              "not both");
-    const Mat4 m = node_matrix(node);
-    // The validator's test: last row exactly (0, 0, 0, 1), and T * R * S gives the matrix back.
-    const bool affine = m[0][3] == 0 && m[1][3] == 0 && m[2][3] == 0 && m[3][3] == 1;
-    if (m != Mat4(1.0) && (!affine || !decompose_trs(m)))
+    if (node_matrix(node) != Mat4(1.0) && !validator_decomposable(node.matrix))
       report("NODE_MATRIX_NON_TRS", at + ".matrix", "the matrix must be decomposable to TRS");
   }
   if (node.rotation.size() == 4) {
@@ -613,9 +681,9 @@ void CheckPass::check_nodes() {
         report("NODE_PARENT_OVERRIDE", ck,
                node_label(child) + " is already a child of " + node_label(parent) +
                    "; a node has at most one parent");
-        // A node listed as its own child is a loop whoever else lists it: keep the
-        // self-reference so the walk below finds it (as the Khronos validator does).
-        if (static_cast<std::size_t>(child) == i) parent = child;
+        // The later parent overrides the earlier one, as in the Khronos validator, whose loop
+        // test then follows it (nodes 3 -> 4 -> 5 -> 4: 4 and 5 form a loop).
+        parent = static_cast<int>(i);
         continue;
       }
       parent = static_cast<int>(i);

@@ -1371,6 +1371,16 @@ def _m_skin_no_common_root(doc, data):
     del doc["skins"][0]["skeleton"]
 
 
+def _m_node_matrix_zero_scale(doc, data):
+    doc["nodes"][4].pop("translation")
+    doc["nodes"][4]["matrix"] = [0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.45, 1.75, 0.1, 1]
+
+
+def _m_skin_on_unskinned_mesh(doc, data):
+    doc["meshes"].append({"primitives": [{"attributes": {"POSITION": 1}}]})
+    doc["nodes"][4].update(mesh=len(doc["meshes"]) - 1, skin=0)
+
+
 def _set(path, value):
     def mutate(doc, data):
         target = doc
@@ -1417,6 +1427,20 @@ MUTATIONS = [
     ("channel_on_matrix_node", "ANIMATION_CHANNEL_TARGET_NODE_MATRIX", _m_target_matrix),
     ("duplicate_targets", "ANIMATION_DUPLICATE_TARGETS", lambda doc, data: add_channel(doc, 2, 1, "rotation")),
     ("weights_channel_without_morphs", "ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS", _m_weights_channel),
+    # The validator's checks of one node, its scenes, and its skin's data layout.
+    ("node_matrix_and_trs", "NODE_MATRIX_TRS",
+     _set(["nodes", 4, "matrix"], [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.45, 1.75, 0.1, 1])),
+    ("node_matrix_zero_scale", "NODE_MATRIX_NON_TRS", _m_node_matrix_zero_scale),
+    ("node_rotation_non_unit", "ROTATION_NON_UNIT", _set(["nodes", 4, "rotation"], [0, 0, 0.5, 0.5])),
+    ("node_weights_without_targets", "NODE_WEIGHTS_INVALID", _set(["nodes", 3, "weights"], [0.5])),
+    ("node_skin_unskinned_mesh", "NODE_SKIN_WITH_NON_SKINNED_MESH", _m_skin_on_unskinned_mesh),
+    ("node_skin_without_mesh", "UNSATISFIED_DEPENDENCY", _set(["nodes", 4, "skin"], 0)),
+    ("scene_lists_a_child", "SCENE_NON_ROOT_NODE", _set(["scenes", 0, "nodes"], [0, 3, 4, 2])),
+    ("skinned_node_scene_without_joints", "NODE_SKIN_NO_SCENE",
+     lambda doc, data: doc["scenes"].append({"nodes": [3]})),
+    ("ibm_view_with_stride", "SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE", _set(["bufferViews", 0, "byteStride"], 64)),
+    ("times_without_max", "ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS",
+     lambda doc, data: doc["accessors"][TIMES].pop("max")),
 ]
 
 

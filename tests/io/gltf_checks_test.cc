@@ -306,9 +306,21 @@ TEST(GltfChecks, FindsEveryNodeOfALoop) {
 
 TEST(GltfChecks, FindsANodeWithTwoParents) {
   Rig rig;
-  rig.g.doc["nodes"].push_back({{"name", "second_parent"}, {"children", {2}}});
+  rig.g.doc["nodes"].push_back({{"name", "second_parent"}, {"children", {4}}});
   expect_only(check(rig.g), "NODE_PARENT_OVERRIDE", "nodes[5].children[0]",
-              {"node 2 \"knee\"", "node 1 \"hip\""});
+              {"node 4 \"face\"", "node 0 \"armature\""});
+}
+
+TEST(GltfChecks, TheLaterParentOverridesTheEarlierOne) {
+  // As in the Khronos validator (checked on its live build): the knee's parent is then the
+  // second parent, a root of its own, and the skin's joints have no common root.
+  Rig rig;
+  rig.g.doc["nodes"].push_back({{"name", "second_parent"}, {"children", {2}}});
+  rig.skin().erase("skeleton");
+  Checked c = check(rig.g);
+  EXPECT_EQ(code_paths(c), (CodePaths{{"NODE_PARENT_OVERRIDE", "nodes[5].children[0]"},
+                                      {"SKIN_NO_COMMON_ROOT", "skins[0].joints"}}))
+      << dump(c.findings);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -675,7 +687,7 @@ TEST(GltfChecks, SkipsChannelsThatTargetNoNode) {
 
 TEST(GltfChecks, ReportsEveryProblemNotOnlyTheFirst) {
   Rig rig;
-  rig.g.doc["nodes"].push_back({{"name", "second_parent"}, {"children", {2}}});
+  rig.g.doc["nodes"].push_back({{"name", "second_parent"}, {"children", {4}}});
   rig.skin()["skeleton"] = 2;
   rig.set_weights(1, {0.5, 0.25, 0, 0});
   rig.g.set(rig.times, 2, 0.25);
@@ -874,12 +886,21 @@ TEST(GltfChecks, FindsAMatrixThatIsNotTrs) {
   rig.node(0)["matrix"] = {0, 2, 0, 0, -3, 0, 0, 0, 0, 0, 4, 0, 1, 2, 3, 1};
   expect_valid(check(rig.g));
   for (const json& m : {json{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1},
-                        json{1, 0, 0, 0, 0.5, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1},     // shear
-                        json{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1}}) {  // projective
+                        json{0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1},       // zero scale
+                        json{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1},     // projective
+                        json{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 2}}) {    // w = 2
     SCOPED_TRACE(m.dump());
     rig.node(0)["matrix"] = m;
     expect_only(check(rig.g), "NODE_MATRIX_NON_TRS", "nodes[0].matrix", {"decomposable"});
   }
+  // Rotated columns that are not scaled alike fail the rebuild (its largest column sum differs).
+  rig.node(0)["matrix"] = {0.8, 0.6, 0, 0, 0.6, 0.8, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  expect_only(check(rig.g), "NODE_MATRIX_NON_TRS", "nodes[0].matrix", {"decomposable"});
+  // The validator's test only compares the largest column sums: a shear whose translation column
+  // has the largest sum passes it (the live validator passes this one), and so it passes here
+  // (the reader keeps such a matrix as a matrix).
+  rig.node(0)["matrix"] = {1, 0, 0, 0, 0.5, 1, 0, 0, 0, 0, 1, 0, 0.45, 1.75, 0.1, 1};
+  expect_valid(check(rig.g));
 }
 
 TEST(GltfChecks, FindsANodeRotationThatIsNotUnitLength) {

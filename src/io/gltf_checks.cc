@@ -389,7 +389,9 @@ void CheckPass::check_distinct(const json& array, const std::string& at, const c
 
 // Where each extension that skelpipe knows puts its objects (by the glTF path of the object, its
 // indices left out). An extension of this list found elsewhere is UNEXPECTED_EXTENSION_OBJECT;
-// one not in the list is not checked (the validator skips those it does not support, too).
+// one not in the list is not checked. The list holds only extensions the Khronos validator
+// supports (it skips the others too), except KHR_texture_transform, whose objects go in every
+// kind of texture reference.
 struct ExtensionPlaces {
   std::string_view name;
   std::vector<std::string_view> places;
@@ -402,9 +404,6 @@ const std::vector<ExtensionPlaces>& known_extensions() {
       {"KHR_mesh_quantization", {}, true},
       {"KHR_lights_punctual", {"", "nodes[]"}},
       {"KHR_materials_variants", {"", "meshes[].primitives[]"}},
-      {"KHR_draco_mesh_compression", {"meshes[].primitives[]"}},
-      {"EXT_mesh_gpu_instancing", {"nodes[]"}},
-      {"KHR_texture_basisu", {"textures[]"}},
       {"EXT_texture_webp", {"textures[]"}},
       {"KHR_materials_unlit", {"materials[]"}},
       {"KHR_materials_emissive_strength", {"materials[]"}},
@@ -1276,7 +1275,8 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
       }
     }
     // glTF 2.0 3.11.2: the input accessor's min and max are the animation's time range (the
-    // validator asks for them whatever the accessor's format).
+    // validator asks for them whatever the accessor's format). Stricter than the reader, which
+    // takes the range from the keys themselves and needs neither.
     if (in.minValues.empty() || in.maxValues.empty())
       report("ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS", in_at,
              describe(model_, input) + ": accessor.min and accessor.max must be defined for "

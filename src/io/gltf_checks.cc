@@ -360,6 +360,12 @@ void CheckPass::check_schema() {
         empty((*primitives)[p], "targets", at + ".primitives" + brackets(p) + ".targets");
   });
 
+  // Required properties that tinygltf lets go missing (the others, the reader's pre-checks refuse
+  // under the same code; a channel's target is check_channels()' business).
+  each("meshes", [&](const json& mesh, const std::string& at) {
+    if (!mesh.contains("primitives")) report("UNDEFINED_PROPERTY", at, "property 'primitives' must be defined");
+  });
+
   // uniqueItems: node indices of children, scene roots and joints; extension names.
   each("nodes", [&](const json& node, const std::string& at) {
     if (auto c = node.find("children"); c != node.end()) check_distinct(*c, at + ".children", "node");

@@ -50,7 +50,8 @@ class SourceDocument {
 // Reading happens in two phases, so that `validate` can check a document the Scene cannot be
 // built from. Phase 1: the file's bytes, GLB container, JSON, buffers, bufferViews and accessors
 // (every byte range bounds-checked), parsed by tinygltf. Errors carry a file-level code
-// (FILE_UNREADABLE, GLB_INVALID, JSON_INVALID, GLTF_INVALID) and no file name.
+// (FILE_UNREADABLE, GLB_INVALID, JSON_INVALID, GLTF_INVALID), or the Khronos validator's code
+// for a schema rule the document breaks (TYPE_MISMATCH, UNDEFINED_PROPERTY, ...), and no file name.
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
                                                       std::vector<std::string>& warnings);
 // Phase 2: the Scene (nodes, skins, animations), strict: the first problem is an error (no file

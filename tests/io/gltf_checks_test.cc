@@ -858,6 +858,12 @@ TEST(GltfChecks, FindsAChannelWithoutTargetOrPath) {
   expect_only(check(path.g), "UNDEFINED_PROPERTY", "animations[0].channels[3].target", {"'path'"});
 }
 
+TEST(GltfChecks, FindsAMeshWithoutPrimitives) {
+  Rig rig;
+  rig.g.doc["meshes"].push_back({{"name", "nothing"}});
+  expect_only(check(rig.g), "UNDEFINED_PROPERTY", "meshes[2]", {"'primitives'"});
+}
+
 TEST(GltfChecks, FindsKeyTimesWithoutMinOrMax) {
   Rig rig;
   rig.accessor(rig.times).erase("max");

@@ -22,7 +22,9 @@ struct StructureCheckOptions {
 };
 
 // Reads `path` and reports every structural problem it finds; a file that cannot be read at all
-// gives one FILE_UNREADABLE, GLB_INVALID, JSON_INVALID or GLTF_INVALID finding. Returns the
+// gives one finding: FILE_UNREADABLE, GLB_INVALID, JSON_INVALID, GLTF_INVALID, or the Khronos
+// validator's schema code where the reader's refusal has one (TYPE_MISMATCH, UNDEFINED_PROPERTY,
+// ...), at the glTF path the reader's message starts with (not repeated in the message). Returns the
 // Asset when the Scene could be built (no structural error, and the reader accepted the file;
 // when the reader refuses a file no check named, that is one LOAD_FAILED finding), else nullopt.
 // Never throws, never allocates beyond the file's real size.

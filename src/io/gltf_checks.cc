@@ -341,7 +341,8 @@ void CheckPass::check_schema() {
   auto empty = [this](const json& obj, const char* key, const std::string& at) {
     auto it = obj.find(key);
     if (it != obj.end() && it->is_array() && it->empty())
-      report("EMPTY_ENTITY", at, std::string("`") + key + "` is empty; the schema asks for one item at least");
+      report("EMPTY_ENTITY", at,
+             std::string("`") + key + "` is empty; the schema asks for one item at least");
   };
   for (const char* key : kTopLevelArrays) empty(d, key, key);
   auto each = [&d](const char* array, auto&& f) {
@@ -363,7 +364,8 @@ void CheckPass::check_schema() {
   // Required properties that tinygltf lets go missing (the others, the reader's pre-checks refuse
   // under the same code; a channel's target is check_channels()' business).
   each("meshes", [&](const json& mesh, const std::string& at) {
-    if (!mesh.contains("primitives")) report("UNDEFINED_PROPERTY", at, "property 'primitives' must be defined");
+    if (!mesh.contains("primitives"))
+      report("UNDEFINED_PROPERTY", at, "property 'primitives' must be defined");
   });
 
   // uniqueItems: node indices of children, scene roots and joints; extension names.
@@ -488,13 +490,15 @@ void CheckPass::check_extension_objects(const std::vector<std::string>& used) {
             continue;
           }
           const ExtensionPlaces* known = find_extension(name);
-          if (known && std::find(known->places.begin(), known->places.end(), item.place) ==
-                           known->places.end())
-            report("UNEXPECTED_EXTENSION_OBJECT", at,
-                   "unexpected location for this extension: " + name +
-                       (known->places.empty() ? " has no extension objects"
-                                              : " belongs in " + std::string(known->places[0]) +
-                                                    (known->places.size() > 1 ? ", or " + std::string(known->places[1]) : "")));
+          if (!known || std::find(known->places.begin(), known->places.end(), item.place) !=
+                            known->places.end())
+            continue;
+          std::string where = " has no extension objects";
+          for (std::size_t k = 0; k < known->places.size(); ++k)
+            where = (k == 0 ? " belongs in " : where + ", or ") +
+                    (known->places[k].empty() ? std::string("the top level") : std::string(known->places[k]));
+          report("UNEXPECTED_EXTENSION_OBJECT", at,
+                 "unexpected location for this extension: " + name + where);
         }
         continue;
       }
@@ -1146,7 +1150,8 @@ void CheckPass::check_channels(std::size_t a, const json& channels, std::size_t 
     }
     auto path_it = target->find("path");
     auto node_it = target->find("node");
-    if (path_it == target->end()) report("UNDEFINED_PROPERTY", at + ".target", "property 'path' must be defined");
+    if (path_it == target->end())
+      report("UNDEFINED_PROPERTY", at + ".target", "property 'path' must be defined");
     check_pointer_target(at + ".target", *target);
     // No node, or an extension's path (KHR_animation_pointer): not a node channel.
     if (path_it == target->end() || !path_it->is_string() || node_it == target->end()) continue;

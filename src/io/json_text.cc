@@ -64,7 +64,8 @@ Result<json> parse_json(std::string_view text) {
         .with_code("INVALID_JSON");
   try {
     json doc = json::parse(text.begin(), text.end());
-    if (!doc.is_object()) return fail("JSON: the top level is not an object").with_code("TYPE_MISMATCH");
+    if (!doc.is_object())
+      return fail("the JSON top level is of type ", doc.type_name(), ", expected an object").with_code("TYPE_MISMATCH");
     return doc;
   } catch (const json::parse_error& e) {
     return fail("invalid JSON: ", json_error_text(text, e.byte, e.what())).with_code("INVALID_JSON");

@@ -50,13 +50,18 @@ class SourceDocument {
 // Reading happens in two phases, so that `validate` can check a document the Scene cannot be
 // built from. Phase 1: the file's bytes, GLB container, JSON, buffers, bufferViews and accessors
 // (every byte range bounds-checked), parsed by tinygltf. Errors carry a file-level code
-// (FILE_UNREADABLE, the GLB_* codes of io/glb_container.h, INVALID_JSON and TYPE_MISMATCH of
-// io/json_text.h, GLTF_INVALID) and no file name.
+// (FILE_UNREADABLE, the GLB_* codes of io/glb_container.h, INVALID_JSON of io/json_text.h,
+// GLTF_INVALID), or the Khronos validator's code for a schema rule the document breaks
+// (TYPE_MISMATCH, UNDEFINED_PROPERTY, ...), and no file name.
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
                                                       std::vector<std::string>& warnings);
 // Phase 2: the Scene (nodes, skins, animations), strict: the first problem is an error (no file
 // name). read_gltf() is both phases.
 Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<std::string> warnings);
+
+// A node's `matrix` (16 numbers, column-major, as tinygltf holds it) as a Mat4; identity when the
+// node has none.
+Mat4 node_matrix(const tinygltf::Node& node);
 
 // A 64-bit fingerprint of the structure of `animation` only: name, samplers' interpolation,
 // components and sizes, channels; no times or values.

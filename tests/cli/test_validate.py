@@ -101,7 +101,7 @@ RULE_KEYS = {
     "joint_name_pattern": (None, None),
     "animation_name_pattern": (None, None),
 }
-GROUP_ORDER = ["file", "structure", "skin", "animation", "quality", "policy"]
+GROUP_ORDER = ["file", "schema", "extension", "structure", "skin", "animation", "quality", "policy"]
 
 
 # ------------------------------------------------------------------------------------------------
@@ -1000,6 +1000,19 @@ class Reports(Case):
         r = run(["validate", "--warnings-as-errors", "weights.gltf"], cwd=self.dir)
         self.assert_clean_exit(r, (1,))
 
+    def test_a_reader_refusal_says_its_path_once(self):
+        # The reader's message begins with the glTF path; the finding takes it as its path, and
+        # neither the text nor the JSON report says it twice.
+        (self.dir / "joints.gltf").write_text('{"asset": {"version": "2.0"}, "skins": [{"joints": "x"}]}')
+        r = run(["validate", "joints.gltf"], cwd=self.dir)
+        self.assert_clean_exit(r, (1,))
+        self.assertEqual(r.text.splitlines()[0],
+                         'joints.gltf: error: skins[0].joints: "x", expected an array of node indices '
+                         '[TYPE_MISMATCH]')
+        f = self.validate_json(["joints.gltf"], (1,), cwd=self.dir)["files"][0]["findings"]
+        self.assertEqual([(x["code"], x["path"], x["message"]) for x in f],
+                         [("TYPE_MISMATCH", "skins[0].joints", '"x", expected an array of node indices')])
+
     def test_text_report_lines(self):
         for verbose in (False, True):
             with self.subTest(verbose=verbose):
@@ -1359,6 +1372,16 @@ def _m_skin_no_common_root(doc, data):
     del doc["skins"][0]["skeleton"]
 
 
+def _m_node_matrix_zero_scale(doc, data):
+    doc["nodes"][4].pop("translation")
+    doc["nodes"][4]["matrix"] = [0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.45, 1.75, 0.1, 1]
+
+
+def _m_skin_on_unskinned_mesh(doc, data):
+    doc["meshes"].append({"primitives": [{"attributes": {"POSITION": 1}}]})
+    doc["nodes"][4].update(mesh=len(doc["meshes"]) - 1, skin=0)
+
+
 def _set(path, value):
     def mutate(doc, data):
         target = doc
@@ -1405,6 +1428,20 @@ MUTATIONS = [
     ("channel_on_matrix_node", "ANIMATION_CHANNEL_TARGET_NODE_MATRIX", _m_target_matrix),
     ("duplicate_targets", "ANIMATION_DUPLICATE_TARGETS", lambda doc, data: add_channel(doc, 2, 1, "rotation")),
     ("weights_channel_without_morphs", "ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS", _m_weights_channel),
+    # The validator's checks of one node, its scenes, and its skin's data layout.
+    ("node_matrix_and_trs", "NODE_MATRIX_TRS",
+     _set(["nodes", 4, "matrix"], [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.45, 1.75, 0.1, 1])),
+    ("node_matrix_zero_scale", "NODE_MATRIX_NON_TRS", _m_node_matrix_zero_scale),
+    ("node_rotation_non_unit", "ROTATION_NON_UNIT", _set(["nodes", 4, "rotation"], [0, 0, 0.5, 0.5])),
+    ("node_weights_without_targets", "NODE_WEIGHTS_INVALID", _set(["nodes", 3, "weights"], [0.5])),
+    ("node_skin_unskinned_mesh", "NODE_SKIN_WITH_NON_SKINNED_MESH", _m_skin_on_unskinned_mesh),
+    ("node_skin_without_mesh", "UNSATISFIED_DEPENDENCY", _set(["nodes", 4, "skin"], 0)),
+    ("scene_lists_a_child", "SCENE_NON_ROOT_NODE", _set(["scenes", 0, "nodes"], [0, 3, 4, 2])),
+    ("skinned_node_scene_without_joints", "NODE_SKIN_NO_SCENE",
+     lambda doc, data: doc["scenes"].append({"nodes": [3]})),
+    ("ibm_view_with_stride", "SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE", _set(["bufferViews", 0, "byteStride"], 64)),
+    ("times_without_max", "ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS",
+     lambda doc, data: doc["accessors"][TIMES].pop("max")),
 ]
 
 
@@ -1570,7 +1607,7 @@ class Corpus(Case):
 EXPECT_CODES = {  # cases of test_bad_input.py whose code the catalogue makes unambiguous
     "invalid_json_truncated": {"INVALID_JSON"},
     "invalid_json_garbage_bytes": {"INVALID_JSON"},
-    "json_array_at_top_level": {"TYPE_MISMATCH"},
+    "json_array_at_top_level": {"TYPE_MISMATCH"},  # JSON, but not a glTF object (the validator's code)
     "node_translation_nan_literal_is_invalid_json": {"INVALID_JSON"},
     "glb_truncated_inside_header": {"GLB_UNEXPECTED_END_OF_HEADER"},
     "glb_truncated_inside_json_chunk_header": {"GLB_UNEXPECTED_END_OF_CHUNK_HEADER"},

@@ -15,6 +15,8 @@
 
 namespace skelpipe::io {
 
+const char* const kDataUnknown = "DATA_UNKNOWN";
+
 int components_of_type(int type) {
   switch (type) {
     case TINYGLTF_TYPE_SCALAR: return 1;
@@ -26,6 +28,41 @@ int components_of_type(int type) {
     case TINYGLTF_TYPE_MAT4: return 16;
     default: return 0;
   }
+}
+
+int columns_of_type(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_MAT2: return 2;
+    case TINYGLTF_TYPE_MAT3: return 3;
+    case TINYGLTF_TYPE_MAT4: return 4;
+    default: return 1;
+  }
+}
+
+namespace {
+
+// Bytes of one column of `rows` components, padded to 4 for a matrix (glTF 2.0 3.6.2.4).
+std::uint64_t column_bytes(int rows, int columns, int component_type) {
+  const auto bytes = static_cast<std::uint64_t>(component_size(component_type)) * static_cast<std::uint64_t>(rows);
+  return columns == 1 ? bytes : (bytes + 3u) & ~std::uint64_t{3};
+}
+
+std::uint64_t element_bytes(int components, int columns, int component_type) {
+  const int rows = components / columns;
+  return column_bytes(rows, columns, component_type) * static_cast<std::uint64_t>(columns - 1) +
+         static_cast<std::uint64_t>(component_size(component_type)) * static_cast<std::uint64_t>(rows);
+}
+
+}  // namespace
+
+std::uint64_t element_size(int type, int component_type) {
+  return element_bytes(components_of_type(type), columns_of_type(type), component_type);
+}
+
+std::uint64_t packed_stride(int type, int component_type) {
+  const int columns = columns_of_type(type);
+  return column_bytes(components_of_type(type) / columns, columns, component_type) *
+         static_cast<std::uint64_t>(columns);
 }
 
 int component_size(int component_type) {
@@ -78,7 +115,10 @@ struct ByteRange {
   std::uint64_t length = 0;
 };
 
-Result<ByteRange> view_range(const SourceDocument& doc, int view_index, const std::string& what) {
+// With `need_data`, a buffer without data (SourceDocument::buffer_known) is an error naming it;
+// without, only the declared lengths are checked and `data` is null for such a buffer.
+Result<ByteRange> view_range(const SourceDocument& doc, int view_index, const std::string& what,
+                             bool need_data) {
   const tinygltf::Model& model = doc.model;
   if (view_index < 0 || static_cast<std::size_t>(view_index) >= model.bufferViews.size())
     return fail(what, ": bufferView ", view_index, " does not exist (", model.bufferViews.size(),
@@ -86,12 +126,19 @@ Result<ByteRange> view_range(const SourceDocument& doc, int view_index, const st
   const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(view_index)];
   if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= doc.buffers.size())
     return fail("bufferViews[", view_index, "].buffer: buffer ", view.buffer, " does not exist");
-  const std::span<const unsigned char> buffer = doc.buffers[static_cast<std::size_t>(view.buffer)];
+  const auto b = static_cast<std::size_t>(view.buffer);
+  const bool known = b >= doc.buffer_known.size() || doc.buffer_known[b];
+  const std::uint64_t size = b < doc.buffer_lengths.size() ? doc.buffer_lengths[b] : doc.buffers[b].size();
   std::uint64_t end = std::uint64_t{view.byteOffset} + view.byteLength;
-  if (view.byteOffset > buffer.size() || end > buffer.size())
+  if (view.byteOffset > size || end > size)
     return fail("bufferViews[", view_index, "]: bytes [", view.byteOffset, ", ", end,
-                ") run past buffers[", view.buffer, "] (", buffer.size(), " bytes)");
-  return ByteRange{buffer.data() + view.byteOffset, view.byteLength};
+                ") run past buffers[", view.buffer, "] (", size, " bytes)");
+  if (!known && need_data)
+    return fail(what, ": its data is in buffers[", view.buffer,
+                "], which has none (no uri, and not the GLB BIN chunk)")
+        .with_code(kDataUnknown);
+  if (!known) return ByteRange{nullptr, view.byteLength};
+  return ByteRange{doc.buffers[b].data() + view.byteOffset, view.byteLength};
 }
 
 // Where `count` elements of an accessor (or of its sparse part) lie, after checking that every byte
@@ -106,33 +153,35 @@ struct ElementLayout {
 
 Result<ElementLayout> check_layout(const SourceDocument& doc, int view_index,
                                    std::uint64_t byte_offset, std::uint64_t count, int components,
-                                   int columns, int component_type, const std::string& what) {
-  auto range = view_range(doc, view_index, what);
+                                   int columns, int component_type, const std::string& what,
+                                   bool need_data) {
+  auto range = view_range(doc, view_index, what, need_data);
   if (!range) return range.error();
   const tinygltf::BufferView& view = doc.model.bufferViews[static_cast<std::size_t>(view_index)];
   const auto csize = static_cast<std::uint64_t>(component_size(component_type));
   ElementLayout layout;
   layout.columns = columns;
   layout.rows = components / columns;
-  // glTF 2.0 3.6.2.4: matrix columns start on 4-byte boundaries (matters for byte/short MAT2/3).
-  layout.column_stride = (csize * static_cast<std::uint64_t>(layout.rows) + 3u) & ~std::uint64_t{3};
-  const std::uint64_t element_size =
-      columns == 1 ? csize * static_cast<std::uint64_t>(components)
-                   : layout.column_stride * static_cast<std::uint64_t>(columns);
-  layout.stride = view.byteStride != 0 ? view.byteStride : element_size;
-  if (view.byteStride != 0 && view.byteStride < element_size)
+  // glTF 2.0 3.6.2.4: matrix columns start on 4-byte boundaries (matters for byte MAT2/3 and short
+  // MAT3). An element spans its padded columns but the last one's padding: a MAT2 of bytes is 6
+  // bytes (2 + 2 padding + 2), its tightly packed stride 8, so 2 elements need 8 + 6 = 14 bytes.
+  layout.column_stride = column_bytes(layout.rows, columns, component_type);
+  const std::uint64_t element = element_bytes(components, columns, component_type);
+  layout.stride = view.byteStride != 0 ? view.byteStride
+                                       : layout.column_stride * static_cast<std::uint64_t>(columns);
+  if (view.byteStride != 0 && view.byteStride < element)
     return fail(what, ": bufferViews[", view_index, "].byteStride ", view.byteStride,
-                " is smaller than one element (", element_size, " bytes)");
+                " is smaller than one element (", element, " bytes)");
   if ((byte_offset + view.byteOffset) % csize != 0)
     return fail(what, ": byteOffset ", byte_offset, " + bufferViews[", view_index, "].byteOffset ",
                 view.byteOffset, " is not a multiple of the component size ", csize);
   // count <= 2^32 and stride <= 2^32 here in practice; the division form cannot overflow anyway.
-  if (count > 0 && (byte_offset > range->length || element_size > range->length - byte_offset ||
-                    (count - 1) > (range->length - byte_offset - element_size) / layout.stride))
-    return fail(what, ": ", count, " elements of ", element_size, " bytes (stride ", layout.stride,
+  if (count > 0 && (byte_offset > range->length || element > range->length - byte_offset ||
+                    (count - 1) > (range->length - byte_offset - element) / layout.stride))
+    return fail(what, ": ", count, " elements of ", element, " bytes (stride ", layout.stride,
                 ") from byte ", byte_offset, " run past bufferViews[", view_index, "], which has ",
                 range->length, " bytes");
-  layout.base = range->data + byte_offset;
+  if (range->data) layout.base = range->data + byte_offset;
   return layout;
 }
 
@@ -233,11 +282,10 @@ Status check_accessor_bounds(const SourceDocument& doc, int index) {
   if (components == 0) return fail(what, ".type: unknown accessor type ", a.type);
   if (component_size(a.componentType) == 0)
     return fail(what, ".componentType: unknown component type ", a.componentType);
-  const int columns = a.type == TINYGLTF_TYPE_MAT2 ? 2 : a.type == TINYGLTF_TYPE_MAT3 ? 3
-                      : a.type == TINYGLTF_TYPE_MAT4 ? 4 : 1;
+  const int columns = columns_of_type(a.type);
   if (a.bufferView >= 0) {
     auto layout = check_layout(doc, a.bufferView, a.byteOffset, a.count, components, columns,
-                               a.componentType, what);
+                               a.componentType, what, false);
     if (!layout) return layout.error();
   }
   if (a.sparse.isSparse && a.sparse.count > 0) {
@@ -246,14 +294,29 @@ Status check_accessor_bounds(const SourceDocument& doc, int index) {
       return fail(what, ".sparse.indices.componentType: unknown component type");
     auto indices = check_layout(doc, a.sparse.indices.bufferView,
                                 static_cast<std::uint64_t>(a.sparse.indices.byteOffset), n, 1, 1,
-                                a.sparse.indices.componentType, what + ".sparse.indices");
+                                a.sparse.indices.componentType, what + ".sparse.indices", false);
     if (!indices) return indices.error();
     auto values = check_layout(doc, a.sparse.values.bufferView,
                                static_cast<std::uint64_t>(a.sparse.values.byteOffset), n, components,
-                               columns, a.componentType, what + ".sparse.values");
+                               columns, a.componentType, what + ".sparse.values", false);
     if (!values) return values.error();
   }
   return Status::ok();
+}
+
+bool has_stored_data(const SourceDocument& doc, int index) {
+  const tinygltf::Model& model = doc.model;
+  if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size()) return false;
+  const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
+  auto known = [&](int view) {
+    if (view < 0 || static_cast<std::size_t>(view) >= model.bufferViews.size()) return false;
+    const int b = model.bufferViews[static_cast<std::size_t>(view)].buffer;
+    return b >= 0 && static_cast<std::size_t>(b) < doc.buffers.size() &&
+           (static_cast<std::size_t>(b) >= doc.buffer_known.size() || doc.buffer_known[static_cast<std::size_t>(b)]);
+  };
+  if (a.bufferView < 0 && !a.sparse.isSparse) return false;
+  if (a.bufferView >= 0 && !known(a.bufferView)) return false;
+  return !a.sparse.isSparse || (known(a.sparse.indices.bufferView) && known(a.sparse.values.bufferView));
 }
 
 Status read_accessor(const SourceDocument& doc, int index, const std::string& where,
@@ -276,8 +339,7 @@ Status read_accessor(const SourceDocument& doc, int index, const std::string& wh
   if (a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
                        a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
     return fail(what, ": normalized is not allowed with ", component_type_name(a.componentType));
-  const int columns = a.type == TINYGLTF_TYPE_MAT2 ? 2 : a.type == TINYGLTF_TYPE_MAT3 ? 3
-                      : a.type == TINYGLTF_TYPE_MAT4 ? 4 : 1;
+  const int columns = columns_of_type(a.type);
 
   // Check every byte range before allocating, so a lying count costs nothing. An accessor without a
   // bufferView (zeros, then sparse values if any) is the one case where count is not backed by
@@ -287,7 +349,7 @@ Status read_accessor(const SourceDocument& doc, int index, const std::string& wh
   std::optional<ElementLayout> dense;
   if (a.bufferView >= 0) {
     auto layout = check_layout(doc, a.bufferView, a.byteOffset, elements, out.components, columns,
-                               a.componentType, what);
+                               a.componentType, what, true);
     if (!layout) return layout.error();
     dense = *layout;
   } else {
@@ -315,11 +377,11 @@ Status read_accessor(const SourceDocument& doc, int index, const std::string& wh
       return fail(sp, ".indices.componentType: ", itype, " is not an unsigned integer type");
     auto index_layout = check_layout(doc, a.sparse.indices.bufferView,
                                      static_cast<std::uint64_t>(a.sparse.indices.byteOffset), n, 1,
-                                     1, itype, sp + ".indices");
+                                     1, itype, sp + ".indices", true);
     if (!index_layout) return index_layout.error();
     auto value_layout = check_layout(doc, a.sparse.values.bufferView,
                                      static_cast<std::uint64_t>(a.sparse.values.byteOffset), n,
-                                     out.components, columns, a.componentType, sp + ".values");
+                                     out.components, columns, a.componentType, sp + ".values", true);
     if (!value_layout) return value_layout.error();
     std::vector<double> indices;
     indices.reserve(n);

@@ -154,6 +154,16 @@ struct AccessorJob {
   std::array<int, 2> rotations_input{{-1, -1}};
 };
 
+// What one accessor's data is checked for beside what every accessor's gets (finite floats,
+// declared min/max): its uses as mesh data (the Khronos validator's usage rules), gathered from
+// every primitive before any data is decoded, so that each accessor is decoded once.
+struct AccessorUse {
+  std::string normal_at, tangent_at, color_at;  // unit NORMAL, unit signed TANGENT, COLOR_0 in [0, 1]
+  std::string indices_at;                        // primitive indices: below the vertex count
+  std::uint64_t vertices = 0;                    // the smallest vertex count of those primitives
+  bool checked = false;                          // its data has been checked (or cannot be)
+};
+
 class CheckPass {
  public:
   CheckPass(const SourceDocument& doc, Findings& findings, const StructureCheckOptions& options)
@@ -161,11 +171,17 @@ class CheckPass {
 
   // Runs every check; true when one of them found an error.
   bool run() {
+    accessor_use_.assign(model_.accessors.size(), AccessorUse{});
+    gather_mesh_uses();  // before anything decodes an accessor
     check_scenes();
     check_nodes();
     check_skins();
     check_meshes();
     check_animations();
+    // Every other accessor with data: decoded once, for the checks every accessor gets.
+    for (std::size_t i = 0; i < model_.accessors.size(); ++i)
+      if (!accessor_use_[i].checked && decode(static_cast<int>(i), indexed("accessors", i), scratch_))
+        check_values(static_cast<int>(i), scratch_, false);
     return errors_;
   }
 
@@ -223,7 +239,10 @@ class CheckPass {
   // 20 MB clip then allocates (and first-touches) its memory once, not once per accessor. A failure
   // is an accessor the schema checks let through (a normalized FLOAT, say), reported as such
   // rather than left for the reader.
+  // An accessor without stored data (all zeros, or in a buffer without data) is not decoded: false,
+  // and nothing reported (the Khronos validator checks such files for structure only).
   bool decode(int index, const std::string& where, DecodedAccessor& out) {
+    if (!has_stored_data(doc_, index)) return false;
     if (Status s = read_accessor(doc_, index, where, out); !s) {
       report("GLTF_INVALID", where, s.error().message());
       return false;
@@ -239,11 +258,13 @@ class CheckPass {
     return primitives.empty() ? 0 : static_cast<int>(primitives[0].targets.size());
   }
 
+  void check_values(int index, const DecodedAccessor& data, bool finiteness_checked);
   void check_scenes();
   void check_nodes();
   void check_skins();
   void check_skin_roots(std::size_t s);
   void check_inverse_bind_matrices(std::size_t s);
+  void gather_mesh_uses();
   void check_meshes();
   void check_vertex_weights(std::size_t m, std::size_t p, int sets, int max_joint, int skin);
   void check_animations();
@@ -268,6 +289,7 @@ class CheckPass {
   std::vector<std::size_t> on_chain_, visited_;
   std::vector<int> chain_depth_;
 
+  std::vector<AccessorUse> accessor_use_;  // per accessor
   DecodedAccessor scratch_;
   std::vector<DecodedAccessor> joints_scratch_, weights_scratch_;
   std::vector<char> ibm_checked_;
@@ -277,6 +299,116 @@ class CheckPass {
   std::vector<int> job_of_accessor_;  // index into jobs_, -1 for none
   std::vector<AccessorJob> jobs_;     // in the order of the first sampler asking for each
 };
+
+// The data checks of the Khronos validator that follow from the accessor itself and from its uses
+// as mesh data, on values decoded once by whichever check decoded them (`finiteness_checked`: that
+// check reported non-finite values in its own words already). Marks the accessor checked.
+void CheckPass::check_values(int index, const DecodedAccessor& data, bool finiteness_checked) {
+  AccessorUse& use = accessor_use_[static_cast<std::size_t>(index)];
+  if (std::exchange(use.checked, true)) return;
+  const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
+  const std::string at = indexed("accessors", static_cast<std::size_t>(index));
+  const std::vector<double>& v = data.values;
+  const auto n = static_cast<std::size_t>(data.components);
+  const bool is_float = data.component_type == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  if (n == 0 || v.size() != data.count * n) return;
+  if (is_float && !finiteness_checked) {
+    for (std::size_t i = first_non_finite(v); i < v.size(); ++i) {
+      if (std::isfinite(v[i])) continue;
+      report_each("ACCESSOR_INVALID_FLOAT", [&] {
+        return std::pair(at, "element " + std::to_string(i / n) + ", component " +
+                                 std::to_string(i % n) + " is " + num(v[i]));
+      });
+      i = (i / n + 1) * n - 1;  // one finding per element
+    }
+  }
+  // accessor.min / max (glTF 2.0 3.6.2.5) must be the data's own, compared as the validator does:
+  // as float32 for FLOAT, exactly for integers. Values are compared as decoded (normalized integers
+  // as normalized, the declared bounds mapped the same way).
+  auto bound = [&](double declared) {
+    if (is_float) return static_cast<double>(static_cast<float>(declared));
+    if (!data.normalized) return declared;
+    const int size = component_size(data.component_type);
+    const bool is_signed = data.component_type == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                           data.component_type == TINYGLTF_COMPONENT_TYPE_SHORT;
+    const double max = is_signed ? std::ldexp(1.0, 8 * size - 1) - 1 : std::ldexp(1.0, 8 * size) - 1;
+    return is_signed ? std::max(declared / max, -1.0) : declared / max;
+  };
+  for (const bool is_min : {true, false}) {
+    const std::vector<double>& declared = is_min ? a.minValues : a.maxValues;
+    if (declared.size() != n || data.count == 0) continue;
+    for (std::size_t c = 0; c < n; ++c) {
+      const double limit = bound(declared[c]);
+      double actual = v[c];
+      std::size_t outside = 0;
+      for (std::size_t i = c; i < v.size(); i += n) {
+        const double x = v[i];
+        if (is_min ? x < actual : x > actual) actual = x;
+        if (is_min ? x < limit : x > limit) ++outside;
+      }
+      if (actual == limit || std::isnan(actual)) continue;
+      const std::string where = at + (is_min ? ".min" : ".max") + brackets(c);
+      report(is_min ? "ACCESSOR_MIN_MISMATCH" : "ACCESSOR_MAX_MISMATCH", where,
+             std::string("declared ") + (is_min ? "minimum " : "maximum ") + num(limit) +
+                 " of component " + std::to_string(c) + " is not the data's (" + num(actual) + ")");
+      if (outside > 0)
+        report(is_min ? "ACCESSOR_ELEMENT_OUT_OF_MIN_BOUND" : "ACCESSOR_ELEMENT_OUT_OF_MAX_BOUND", where,
+               std::to_string(outside) + (outside == 1 ? " element is " : " elements are ") +
+                   (is_min ? "below" : "above") + " the declared " + (is_min ? "minimum " : "maximum ") +
+                   num(limit));
+    }
+  }
+  // glTF 2.0 3.7.2.1: NORMAL and TANGENT xyz unit length, TANGENT w exactly 1 or -1, COLOR_0 in
+  // [0, 1]; the validator's tolerance for unit length.
+  constexpr double kUnitLengthVec3 = 0.00674;
+  auto unit_vectors = [&](const std::string& where, bool signed_w) {
+    if (n != (signed_w ? 4u : 3u)) return;
+    for (std::size_t e = 0; e < data.count; ++e) {
+      const double* x = v.data() + e * n;
+      if (signed_w && x[3] != 1.0 && x[3] != -1.0)
+        report_each("ACCESSOR_INVALID_SIGN", [&] {
+          return std::pair(where, "element " + std::to_string(e) + ": w is " + num(x[3]) +
+                                      ", expected 1 or -1");
+        });
+      const double length = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+      if (std::abs(length - 1.0) > kUnitLengthVec3)
+        report_each("ACCESSOR_VECTOR3_NON_UNIT", [&] {
+          return std::pair(where, "element " + std::to_string(e) + ": (" + num(x[0]) + ", " +
+                                      num(x[1]) + ", " + num(x[2]) + ") has length " + num(length) +
+                                      ", expected 1 +/- " + num(kUnitLengthVec3));
+        });
+    }
+  };
+  if (!use.normal_at.empty()) unit_vectors(use.normal_at, false);
+  if (!use.tangent_at.empty()) unit_vectors(use.tangent_at, true);
+  if (!use.color_at.empty())
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (v[i] < 0.0 || v[i] > 1.0)
+        report_each("ACCESSOR_NON_CLAMPED", [&] {
+          return std::pair(use.color_at, "element " + std::to_string(i / n) + ", component " +
+                                             std::to_string(i % n) + " is " + num(v[i]) +
+                                             ", outside [0, 1]");
+        });
+  if (!use.indices_at.empty() && n == 1) {
+    // The largest value of the index type is primitive restart, which glTF does not allow.
+    const double restart = std::ldexp(1.0, 8 * component_size(data.component_type)) - 1;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i] >= static_cast<double>(use.vertices))
+        report_each("ACCESSOR_INDEX_OOB", [&] {
+          return std::pair(use.indices_at, "index " + std::to_string(i) + " is vertex " +
+                                               std::to_string(static_cast<std::uint64_t>(v[i])) +
+                                               ", but the primitive has " +
+                                               std::to_string(use.vertices) + " vertices");
+        });
+      if (v[i] == restart)
+        report_each("ACCESSOR_INDEX_PRIMITIVE_RESTART", [&] {
+          return std::pair(use.indices_at, "index " + std::to_string(i) + " is " +
+                                               std::to_string(static_cast<std::uint64_t>(v[i])) +
+                                               ", the primitive restart value");
+        });
+    }
+  }
+}
 
 void CheckPass::check_scenes() {
   resolve(model_.defaultScene, model_.scenes, "scene", "scene");
@@ -459,6 +591,7 @@ void CheckPass::check_inverse_bind_matrices(std::size_t s) {
   if (ibm_checked_.empty()) ibm_checked_.assign(model_.accessors.size(), 0);
   if (std::exchange(ibm_checked_[static_cast<std::size_t>(index)], 1)) return;
   if (!decode(index, at, scratch_)) return;
+  check_values(index, scratch_, true);  // non-finite elements are ACCESSOR_INVALID_IBM below
   const DecodedAccessor& ibm = scratch_;
   // Column-major: the last row is elements 3, 7, 11, 15, and must be exactly (0, 0, 0, 1) for an
   // affine matrix (the validator compares exactly, too). One finding per matrix; the validator
@@ -496,6 +629,57 @@ int set_index(const std::string& name, std::string_view prefix) {
     n = n * 10 + (name[i] - '0');
   }
   return n;
+}
+
+// What primitives ask of their accessors' data (AccessorUse), and their attribute counts, which
+// must agree (the vertex count).
+void CheckPass::gather_mesh_uses() {
+  auto is_normalized_int = [](const tinygltf::Accessor& a) {
+    return a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                            a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT);
+  };
+  for (std::size_t m = 0; m < model_.meshes.size(); ++m) {
+    const auto& primitives = model_.meshes[m].primitives;
+    for (std::size_t p = 0; p < primitives.size(); ++p) {
+      const std::string at = indexed("meshes", m) + ".primitives" + brackets(p);
+      std::optional<std::uint64_t> vertices;
+      for (const auto& [name, index] : primitives[p].attributes) {
+        if (!in_range(index, model_.accessors)) continue;  // UNRESOLVED_REFERENCE, see check_meshes
+        const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
+        AccessorUse& use = accessor_use_[static_cast<std::size_t>(index)];
+        const std::string where = at + ".attributes." + name;
+        if (!vertices) {
+          vertices = a.count;
+        } else if (*vertices != a.count) {
+          report("MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT", where,
+                 describe(model_, index) + " has " + std::to_string(a.count) +
+                     " elements, the primitive's other attributes " + std::to_string(*vertices));
+        }
+        // The formats these checks apply to (glTF 2.0 3.7.2.1, and KHR_mesh_quantization's).
+        const bool float_or_quantized = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT || is_normalized_int(a);
+        if (name == "NORMAL" && a.type == TINYGLTF_TYPE_VEC3 && float_or_quantized && use.normal_at.empty())
+          use.normal_at = where;
+        if (name == "TANGENT" && a.type == TINYGLTF_TYPE_VEC4 && float_or_quantized && use.tangent_at.empty())
+          use.tangent_at = where;
+        if (name == "COLOR_0" && a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT &&
+            (a.type == TINYGLTF_TYPE_VEC3 || a.type == TINYGLTF_TYPE_VEC4) && use.color_at.empty())
+          use.color_at = where;
+      }
+      const int indices = primitives[p].indices;
+      if (!vertices || !in_range(indices, model_.accessors)) continue;
+      const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(indices)];
+      if (a.type != TINYGLTF_TYPE_SCALAR || a.normalized ||
+          (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+           a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+           a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+        continue;
+      AccessorUse& use = accessor_use_[static_cast<std::size_t>(indices)];
+      if (use.indices_at.empty() || *vertices < use.vertices) {
+        use.indices_at = at + ".indices";
+        use.vertices = *vertices;
+      }
+    }
+  }
 }
 
 void CheckPass::check_meshes() {
@@ -553,7 +737,7 @@ void CheckPass::check_meshes() {
 
 // The validator's per-vertex test, in its order: for each component slot, for each set: a joint
 // index past the skin is reported and its weight ignored; a zero weight is ignored; a joint listed
-// twice counts once; a negative weight is reported and not summed; the rest is summed in float32,
+// twice is reported and counts once; a negative weight is reported and not summed; the rest is summed in float32,
 // and the vertex fails when |sum - 1| exceeds the tolerance times the number of weights summed.
 void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int max_joint,
                                      int skin) {
@@ -567,9 +751,10 @@ void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int
   }
   for (std::size_t k = 0; k < static_cast<std::size_t>(sets); ++k) {
     const std::string j_name = "JOINTS_" + std::to_string(k), w_name = "WEIGHTS_" + std::to_string(k);
-    if (!decode(primitive.attributes.at(j_name), at + j_name, joints[k]) ||
-        !decode(primitive.attributes.at(w_name), at + w_name, weights[k]))
-      return;
+    const int j_index = primitive.attributes.at(j_name), w_index = primitive.attributes.at(w_name);
+    if (!decode(j_index, at + j_name, joints[k]) || !decode(w_index, at + w_name, weights[k])) return;
+    check_values(j_index, joints[k], false);
+    check_values(w_index, weights[k], true);  // non-finite weights are reported per vertex below
     // Another code's business (vertex counts, VEC4 formats): without them, vertices do not pair.
     if (joints[k].components != 4 || weights[k].components != 4 ||
         joints[k].count != weights[k].count || joints[k].count != joints[0].count)
@@ -612,11 +797,17 @@ void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int
           continue;
         }
         if (weight == 0) continue;
-        if (std::find(used.begin(), used.end(), joint) != used.end()) {
+        const bool unique = std::find(used.begin(), used.end(), joint) == used.end();
+        if (!unique) {
           duplicate = joint;
-          continue;
+          report_each("ACCESSOR_JOINTS_INDEX_DUPLICATE", [&] {
+            return std::pair(at + "JOINTS_" + std::to_string(k),
+                             "vertex " + std::to_string(v) + ": component " + std::to_string(c) +
+                                 " is joint " + num(joint) + ", which the vertex already uses");
+          });
+        } else {
+          used.push_back(joint);
         }
-        used.push_back(joint);
         if (weight < 0) {
           report_each("ACCESSOR_WEIGHTS_NEGATIVE", [&] {
             return std::pair(at + "WEIGHTS_" + std::to_string(k), "vertex " + std::to_string(v) +
@@ -626,6 +817,7 @@ void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int
           });
           continue;
         }
+        if (!unique) continue;
         sum = static_cast<float>(static_cast<double>(sum) + weight);
         tolerance += options_.weights_sum_tolerance;
       }
@@ -878,6 +1070,9 @@ void CheckPass::run_job(AccessorJob& j) {
   DecodedAccessor times;
   DecodedAccessor* decoded = j.times ? &times : &scratch_;
   if (!decode(j.accessor, j.times ? j.times_at : j.values_at, *decoded)) return;
+  // Key times and FLOAT key values are checked for finiteness below, in the sampler's words.
+  check_values(j.accessor, *decoded,
+               j.times || (j.values && decoded->component_type == TINYGLTF_COMPONENT_TYPE_FLOAT));
   const std::vector<double>& v = decoded->values;
   if (j.times) {
     // The validator's order: a non-finite time is ACCESSOR_INVALID_FLOAT, a negative one is
@@ -957,6 +1152,28 @@ bool check_document(const SourceDocument& doc, Findings& findings,
   return CheckPass(doc, findings, options).run();
 }
 
+// The first accessor the Scene build decodes (inverse bind matrices, animation sampler inputs and
+// outputs) that holds no stored data, or -1.
+int first_unstored_scene_accessor(const SourceDocument& doc) {
+  auto unstored = [&doc](const json& v) {
+    return is_index(v) && v.get<std::uint64_t>() < doc.model.accessors.size() &&
+           !has_stored_data(doc, v.get<int>());
+  };
+  if (auto skins = doc.json.find("skins"); skins != doc.json.end() && skins->is_array())
+    for (const json& skin : *skins)
+      if (auto i = skin.find("inverseBindMatrices"); i != skin.end() && unstored(*i)) return i->get<int>();
+  if (auto anims = doc.json.find("animations"); anims != doc.json.end() && anims->is_array())
+    for (const json& anim : *anims) {
+      auto samplers = anim.is_object() ? anim.find("samplers") : anim.end();
+      if (samplers == anim.end() || !samplers->is_array()) continue;
+      for (const json& sampler : *samplers)
+        for (const char* key : {"input", "output"})
+          if (auto v = sampler.is_object() ? sampler.find(key) : sampler.end(); v != sampler.end() && unstored(*v))
+            return v->get<int>();
+    }
+  return -1;
+}
+
 }  // namespace
 
 std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings& findings,
@@ -972,7 +1189,16 @@ std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings&
   if (check_document(**doc, findings, options)) return std::nullopt;
   // The checks found nothing the reader refuses, as far as they go; the Scene build has rules of
   // its own (a zero node rotation, an unknown interpolation...), reported as they come.
+  const int unstored = first_unstored_scene_accessor(**doc);
   auto asset = build_asset(std::move(*doc), std::move(warnings));
+  if (!asset && unstored >= 0) {
+    // The Scene needs data the file does not hold (zeros, or a buffer without uri): the structure
+    // is all there is to check, as for the Khronos validator; say why quality was not checked.
+    findings.add("DATA_NOT_STORED", indexed("accessors", static_cast<std::size_t>(unstored)),
+                 "holds no stored data (no bufferView, or a buffer without uri): checked for "
+                 "structure only; the Scene cannot be built (" + asset.error().message() + ")");
+    return std::nullopt;
+  }
   if (!asset) {
     findings.add("LOAD_FAILED", leading_gltf_path(asset.error().message()),
                  asset.error().message());

@@ -276,6 +276,28 @@ Result<json> parse_json(std::string_view text) {
   }
 }
 
+// JSON does not tell 1.0 from 1, and glTF readers take an integer written as 1.0 (the Khronos
+// validator does); tinygltf does not (it refuses, or silently skips, such an index). Integral
+// numbers written with a fraction or exponent become integers here, once, everywhere but in
+// `extras` (application data, kept as written). True when some number changed.
+bool integral_floats_to_integers(json& j) {
+  constexpr double kExact = 9007199254740992.0;  // 2^53: every integer below is a double exactly
+  if (j.is_number_float()) {
+    const double v = j.get<double>();
+    if (!std::isfinite(v) || std::floor(v) != v || std::abs(v) > kExact) return false;
+    j = v < 0 ? json(static_cast<std::int64_t>(v)) : json(static_cast<std::uint64_t>(v));
+    return true;
+  }
+  bool changed = false;
+  if (j.is_array()) {
+    for (json& e : j) changed |= integral_floats_to_integers(e);
+  } else if (j.is_object()) {
+    for (auto& [key, value] : j.items())
+      if (key != "extras") changed |= integral_floats_to_integers(value);
+  }
+  return changed;
+}
+
 // The top level as the glTF 2.0 schema has it, checked before anything reads it: tinygltf
 // silently skips a property of the wrong type ("nodes": 5 would read as a file without nodes).
 Status check_document_shape(const json& doc) {
@@ -326,8 +348,7 @@ Status check_buffers(const json& doc, const Container& c, const std::filesystem:
     auto declared = length->get<std::uint64_t>();
     auto uri = b.find("uri");
     if (uri == b.end()) {
-      if (!c.binary || i != 0)
-        return fail(at, ": has no uri and is not the GLB-stored buffer");
+      if (!c.binary || i != 0) continue;  // unknown data: structure only (is_unknown_buffer())
       if (!c.has_bin) return fail(at, ": refers to the GLB BIN chunk, which the file does not have");
       if (declared > c.bin_size)
         return fail(at, ".byteLength: ", declared, " bytes declared, the GLB BIN chunk has ",
@@ -594,6 +615,22 @@ std::string trim(std::string s) {
   return s;
 }
 
+// True when buffers[i] has no data: no uri, and not the GLB BIN chunk (buffers[0] of a GLB).
+bool is_unknown_buffer(const json& doc, const Container& c, std::size_t i) {
+  auto buffers = doc.find("buffers");
+  if (buffers == doc.end() || !buffers->is_array() || i >= buffers->size()) return false;
+  const json& b = (*buffers)[i];
+  return b.is_object() && !b.contains("uri") && !(c.binary && i == 0);
+}
+
+std::vector<std::size_t> unknown_buffers(const json& doc, const Container& c) {
+  std::vector<std::size_t> out;
+  if (auto buffers = doc.find("buffers"); buffers != doc.end() && buffers->is_array())
+    for (std::size_t i = 0; i < buffers->size(); ++i)
+      if (is_unknown_buffer(doc, c, i)) out.push_back(i);
+  return out;
+}
+
 // True when buffers[0] is the GLB-stored buffer (no uri), which is then read in place.
 bool bin_chunk_is_buffer0(const json& doc, const Container& c) {
   if (!c.binary || !c.has_bin) return false;
@@ -608,25 +645,41 @@ void append_u32(std::string& out, std::uint32_t v) {
   out.append(b, 4);
 }
 
-// tinygltf copies a GLB's BIN chunk into its own buffer (a zero-fill, then a memcpy: two passes
-// over as much fresh memory as the file). It is handed a stand-in instead: the same JSON with
-// buffers[0] 4 bytes long, and a 4-byte BIN chunk; the reader decodes the real chunk in place.
-// The stand-in has no images either: tinygltf would hand its image loader a pointer into buffer 0
-// at each image's bufferView, past the stand-in's 4 bytes (skelpipe passes images through from the
-// document's own JSON and never reads tinygltf's). `doc` is the parsed JSON (checked: buffers[0]
-// fits in the chunk); it is changed only for the moment of writing the stand-in's JSON.
-std::string stand_in_glb(json& doc) {
-  json& length = doc["buffers"][0]["byteLength"];
-  json declared = std::exchange(length, 4);
+// The JSON tinygltf is handed in place of the file's, when it differs: buffers[0] 4 bytes long when
+// the GLB BIN chunk is read in place (`bin_in_place`), and each buffer of `unknown` (no data) a
+// 4-byte data URI, which tinygltf can load (it refuses a .gltf buffer without uri). `doc` is the
+// parsed JSON; it is changed only for the moment of writing the stand-in's text.
+std::string stand_in_json(json& doc, bool bin_in_place, const std::vector<std::size_t>& unknown,
+                          bool drop_images) {
+  std::optional<json> declared;
+  if (bin_in_place) declared = std::exchange(doc["buffers"][0]["byteLength"], 4);
+  std::vector<json> kept;
+  kept.reserve(unknown.size());
+  for (std::size_t i : unknown)
+    kept.push_back(std::exchange(doc["buffers"][i],
+                                 json{{"byteLength", 4}, {"uri", "data:application/octet-stream;base64,AAAAAA=="}}));
   json images;
-  if (auto it = doc.find("images"); it != doc.end()) {
+  if (auto it = doc.find("images"); drop_images && it != doc.end()) {
     images = std::move(*it);
     doc.erase(it);
   }
   // The parser accepted only valid UTF-8, so `replace` never replaces anything here.
   std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
-  doc["buffers"][0]["byteLength"] = std::move(declared);
+  if (declared) doc["buffers"][0]["byteLength"] = std::move(*declared);
+  for (std::size_t k = 0; k < unknown.size(); ++k) doc["buffers"][unknown[k]] = std::move(kept[k]);
   if (!images.is_null()) doc["images"] = std::move(images);
+  return text;
+}
+
+// tinygltf copies a GLB's BIN chunk into its own buffer (a zero-fill, then a memcpy: two passes
+// over as much fresh memory as the file). It is handed a stand-in instead: the JSON of
+// stand_in_json() and a 4-byte BIN chunk; the reader decodes the real chunk in place. The stand-in
+// has no images either: tinygltf would hand its image loader a pointer into buffer 0 at each
+// image's bufferView, past the stand-in's 4 bytes (skelpipe passes images through from the
+// document's own JSON and never reads tinygltf's). `doc` is the parsed JSON (checked: buffers[0]
+// fits in the chunk).
+std::string stand_in_glb(json& doc, bool bin_in_place, const std::vector<std::size_t>& unknown) {
+  std::string text = stand_in_json(doc, bin_in_place, unknown, true);
   text.append((4 - text.size() % 4) % 4, ' ');
   std::string glb;
   glb.reserve(12 + 8 + text.size() + 8 + 4);
@@ -642,16 +695,24 @@ std::string stand_in_glb(json& doc) {
   return glb;
 }
 
+// `stand_in`: tinygltf is handed stand_in_json()'s text rather than the file's (the JSON changed,
+// or buffers need standing in for).
 Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c, json& doc,
-                                   bool bin_in_place, const std::filesystem::path& base_dir,
+                                   bool bin_in_place, bool stand_in,
+                                   const std::vector<std::size_t>& unknown,
+                                   const std::filesystem::path& base_dir,
                                    std::vector<std::string>& warnings) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_undecoded, nullptr);
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
-  if (bin_in_place) {
-    const std::string glb = stand_in_glb(doc);
+  if (!c.binary && stand_in) {
+    const std::string text = stand_in_json(doc, false, unknown, false);
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), static_cast<unsigned>(text.size()),
+                                    base_dir.string());
+  } else if (stand_in) {
+    const std::string glb = stand_in_glb(doc, bin_in_place, unknown);
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                      reinterpret_cast<const unsigned char*>(glb.data()),
                                      static_cast<unsigned>(glb.size()), base_dir.string());
@@ -1041,6 +1102,7 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   auto doc = parse_json(container->json_text);
   if (!doc) return doc.error().with_code("JSON_INVALID");
   const std::filesystem::path base_dir = path.parent_path();
+  const bool renumbered = integral_floats_to_integers(*doc);
   if (Status s = check_document_shape(*doc); !s) return s.error().with_code("GLTF_INVALID");
   if (Status s = check_buffers(*doc, *container, base_dir); !s)
     return s.error().with_code("GLTF_INVALID");
@@ -1051,7 +1113,9 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   source->path = path;
   source->binary = container->binary;
   const bool bin_in_place = bin_chunk_is_buffer0(*doc, *container);
-  auto model = load_model(**bytes, *container, *doc, bin_in_place, base_dir, warnings);
+  const std::vector<std::size_t> unknown = unknown_buffers(*doc, *container);
+  auto model = load_model(**bytes, *container, *doc, bin_in_place,
+                          bin_in_place || renumbered || !unknown.empty(), unknown, base_dir, warnings);
   if (!model) return model.error().with_code("GLTF_INVALID");
   source->model = std::move(*model);
   source->json = std::move(*doc);
@@ -1064,6 +1128,16 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
     source->buffers[0] = std::span<const unsigned char>(container->bin, declared);
     source->model.buffers[0].data.clear();  // the stand-in's 4 bytes: nothing to read there
     source->file = std::move(*bytes);
+  }
+  source->buffer_known.assign(source->buffers.size(), 1);
+  source->buffer_lengths.resize(source->buffers.size());
+  for (std::size_t i = 0; i < source->buffers.size(); ++i)
+    source->buffer_lengths[i] = source->buffers[i].size();
+  for (std::size_t i : unknown) {  // the stand-in's 4 bytes are not the buffer's
+    source->buffers[i] = {};
+    source->model.buffers[i].data.clear();
+    source->buffer_known[i] = 0;
+    source->buffer_lengths[i] = source->json["buffers"][i]["byteLength"].get<std::uint64_t>();
   }
   for (std::size_t i = 0; i < source->model.accessors.size(); ++i)
     if (Status s = check_accessor_bounds(*source, static_cast<int>(i)); !s)

@@ -41,6 +41,11 @@ class SourceDocument {
   // The bytes of buffers[i], wherever they live: a GLB's BIN chunk is read in place from `file`
   // (tinygltf is not handed it to copy), a data: or external buffer from model.buffers[i].
   std::vector<std::span<const unsigned char>> buffers;
+  // The declared byteLength of buffers[i], and whether its bytes exist. A buffer with no uri that
+  // is not the GLB BIN chunk (a .gltf's, say) has unknown data: its span is empty, and the file can
+  // be checked for structure only (bounds against byteLength), as the Khronos validator does.
+  std::vector<std::uint64_t> buffer_lengths;
+  std::vector<char> buffer_known;
   std::shared_ptr<const void> file;  // keeps the file's bytes that `buffers` may point into
   std::vector<AnimationOrigin> animations;  // one per source animation
   std::vector<Node> nodes;                  // the nodes as read: a scene node that differs is patched

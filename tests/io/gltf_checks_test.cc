@@ -664,9 +664,9 @@ TEST(GltfChecks, ReportsEveryProblemNotOnlyTheFirst) {
        {"NODE_PARENT_OVERRIDE", "SKIN_SKELETON_INVALID", "ACCESSOR_WEIGHTS_NON_NORMALIZED",
         "ACCESSOR_ANIMATION_INPUT_NON_INCREASING",
         "ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION", "ANIMATION_DUPLICATE_TARGETS",
-        "UNRESOLVED_REFERENCE"})
+        "UNRESOLVED_REFERENCE", "ACCESSOR_MAX_MISMATCH"})  // key 2 was the times' declared max
     EXPECT_EQ(c.findings.count(code), 1u) << code << dump(c.findings);
-  EXPECT_EQ(c.findings.all().size(), 7u) << dump(c.findings);
+  EXPECT_EQ(c.findings.all().size(), 8u) << dump(c.findings);
   EXPECT_EQ(c.findings.count("LOAD_FAILED"), 0u);
   EXPECT_FALSE(c.asset.has_value());
 }

@@ -1179,7 +1179,12 @@ int first_unstored_scene_accessor(const SourceDocument& doc) {
 std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings& findings,
                                     const StructureCheckOptions& options) {
   std::vector<std::string> warnings;
-  auto doc = open_document(path, warnings);
+  DocumentIssues issues;
+  auto doc = open_document(path, warnings, &issues);
+  if (!doc && !issues.empty()) {  // every problem of buffers, bufferViews and accessors
+    for (DocumentIssue& i : issues) findings.add(i.code, std::move(i.path), std::move(i.message));
+    return std::nullopt;
+  }
   if (!doc) {
     const Error& e = doc.error();
     findings.add(e.code().empty() ? "LOAD_FAILED" : e.code(), leading_gltf_path(e.message()),

@@ -332,140 +332,315 @@ Status check_document_shape(const json& doc) {
   return Status::ok();
 }
 
-// Buffers are checked here, before tinygltf reads them, so each error names the buffer and no
-// declared size is ever allocated before the bytes behind it are known to exist.
-Status check_buffers(const json& doc, const Container& c, const std::filesystem::path& base_dir) {
+// Buffers are checked here, before tinygltf reads them, so each problem names the buffer and no
+// declared size is ever allocated before the bytes behind it are known to exist. Returns each
+// buffer's declared byteLength (0 where it has none).
+std::vector<std::uint64_t> check_buffers(const json& doc, const Container& c,
+                                         const std::filesystem::path& base_dir, DocumentIssues& out) {
+  std::vector<std::uint64_t> lengths;
   auto it = doc.find("buffers");
-  if (it == doc.end()) return Status::ok();
-  if (!it->is_array()) return fail("buffers: not an array");
+  if (it == doc.end() || !it->is_array()) return lengths;  // check_document_shape() says so
+  lengths.assign(it->size(), 0);
+  auto issue = [&out](const char* code, std::string path, std::string message) {
+    out.push_back({code, std::move(path), std::move(message)});
+  };
   for (std::size_t i = 0; i < it->size(); ++i) {
     const json& b = (*it)[i];
     const std::string at = "buffers[" + std::to_string(i) + "]";
-    if (!b.is_object()) return fail(at, ": not an object");
+    if (!b.is_object()) continue;  // check_document_shape() refuses it
     auto length = b.find("byteLength");
-    if (length == b.end() || !length->is_number_integer() || length->get<std::int64_t>() < 1)
-      return fail(at, ".byteLength: missing or not a positive integer");
-    auto declared = length->get<std::uint64_t>();
+    if (length == b.end()) {
+      issue("UNDEFINED_PROPERTY", at, "property 'byteLength' must be defined");
+      continue;
+    }
+    if (!length->is_number_integer() || length->get<std::int64_t>() < 1) {
+      issue(length->is_number_integer() ? "VALUE_NOT_IN_RANGE" : "TYPE_MISMATCH", at + ".byteLength",
+            length->dump() + " is not a positive integer");
+      continue;
+    }
+    const auto declared = length->get<std::uint64_t>();
+    lengths[i] = declared;
     auto uri = b.find("uri");
     if (uri == b.end()) {
       if (!c.binary || i != 0) continue;  // unknown data: structure only (is_unknown_buffer())
-      if (!c.has_bin) return fail(at, ": refers to the GLB BIN chunk, which the file does not have");
-      if (declared > c.bin_size)
-        return fail(at, ".byteLength: ", declared, " bytes declared, the GLB BIN chunk has ",
-                    c.bin_size);
+      if (!c.has_bin)
+        issue("BUFFER_MISSING_GLB_DATA", at, "refers to the GLB BIN chunk, which the file does not have");
+      else if (declared > c.bin_size)
+        issue("BUFFER_BYTE_LENGTH_MISMATCH", at + ".byteLength",
+              std::to_string(declared) + " bytes declared, the GLB BIN chunk has " + std::to_string(c.bin_size));
       continue;
     }
-    if (!uri->is_string()) return fail(at, ".uri: not a string");
+    if (!uri->is_string()) {
+      issue("TYPE_MISMATCH", at + ".uri", "not a string");
+      continue;
+    }
     const std::string& u = uri->get_ref<const std::string&>();
     if (is_data_uri(u)) {
       auto size = data_uri_decoded_size(u);
-      if (!size) return fail(at, ".uri: data URI is not base64");
+      if (!size) {
+        issue("GLTF_INVALID", at + ".uri", "data URI is not base64");
+        continue;
+      }
       // tinygltf takes a data URI only when it holds exactly byteLength bytes; say so here, where
       // the buffer can be named (its own message quotes the whole URI).
       if (declared != *size)
-        return fail(at, ".byteLength: ", declared, " bytes declared, the data URI holds ", *size);
+        issue("BUFFER_BYTE_LENGTH_MISMATCH", at + ".byteLength",
+              std::to_string(declared) + " bytes declared, the data URI holds " + std::to_string(*size));
       continue;
     }
     std::filesystem::path file = base_dir / uri_to_path(u);
     std::error_code ec;
     auto status = std::filesystem::status(file, ec);
-    if (ec || !std::filesystem::is_regular_file(status))
-      return fail(at, ".uri: external buffer \"", u, "\" not found (", file.string(), ")");
+    if (ec || !std::filesystem::is_regular_file(status)) {
+      issue("GLTF_INVALID", at + ".uri", "external buffer \"" + u + "\" not found (" + file.string() + ")");
+      continue;
+    }
     std::uint64_t size = std::filesystem::file_size(file, ec);
     // Exactly byteLength bytes: tinygltf refuses any other size (with text that names no buffer),
     // and a file of another size is most likely not the buffer this glTF was written with.
     if (ec || declared != size)
-      return fail(at, ".byteLength: ", declared, " bytes declared, but \"", u, "\" (", file.string(),
-                  ") has ", size, " bytes");
+      issue("BUFFER_BYTE_LENGTH_MISMATCH", at + ".byteLength",
+            std::to_string(declared) + " bytes declared, but \"" + u + "\" (" + file.string() + ") has " +
+                std::to_string(size) + " bytes");
   }
-  return Status::ok();
+  return lengths;
 }
 
 bool is_index(const json& v) { return v.is_number_integer() && v.get<std::int64_t>() >= 0; }
 
-// The fields of accessors and bufferViews, checked on the JSON before tinygltf parses them, so that
-// an error names the exact property (tinygltf's own messages do not say which object).
-Status check_accessor_fields(const json& doc) {
-  const std::size_t views = doc.contains("bufferViews") && doc["bufferViews"].is_array() ? doc["bufferViews"].size() : 0;
-  const std::size_t buffers = doc.contains("buffers") && doc["buffers"].is_array() ? doc["buffers"].size() : 0;
-  auto check_view_ref = [views](const json& obj, const std::string& at, bool required) -> Status {
-    auto v = obj.find("bufferView");
-    if (v == obj.end()) return required ? Status(fail(at, ".bufferView: missing")) : Status::ok();
-    if (!is_index(*v) || v->get<std::uint64_t>() >= views)
-      return fail(at, ".bufferView: ", v->dump(), " is not a bufferView index (", views, " bufferViews)");
-    return Status::ok();
+// accessor.type as TINYGLTF_TYPE_*, or -1.
+int accessor_type_of(const std::string& type) {
+  static const std::pair<const char*, int> kTypes[] = {
+      {"SCALAR", TINYGLTF_TYPE_SCALAR}, {"VEC2", TINYGLTF_TYPE_VEC2}, {"VEC3", TINYGLTF_TYPE_VEC3},
+      {"VEC4", TINYGLTF_TYPE_VEC4},     {"MAT2", TINYGLTF_TYPE_MAT2}, {"MAT3", TINYGLTF_TYPE_MAT3},
+      {"MAT4", TINYGLTF_TYPE_MAT4}};
+  for (const auto& [name, value] : kTypes)
+    if (type == name) return value;
+  return -1;
+}
+
+// The bufferViews and accessors, checked on the JSON before tinygltf parses them, every problem
+// under the Khronos validator's code and JSON path (buffer_view.dart and accessor.dart of
+// glTF-Validator), in its order: the schema first (UNDEFINED_PROPERTY, TYPE_MISMATCH,
+// VALUE_NOT_IN_RANGE...), then each object against what it refers to (bounds against the
+// declared byteLength, alignment, strides). `buffer_lengths` are the buffers' declared lengths
+// (check_buffers() has checked them).
+void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>& buffer_lengths,
+                               DocumentIssues& out) {
+  auto issue = [&out](const char* code, std::string path, std::string message) {
+    out.push_back({code, std::move(path), std::move(message)});
   };
-  auto check_offset = [](const json& obj, const std::string& at) -> Status {
-    auto o = obj.find("byteOffset");
-    if (o != obj.end() && !is_index(*o)) return fail(at, ".byteOffset: ", o->dump(), " is not a non-negative integer");
-    return Status::ok();
+  const json empty = json::array();
+  auto array_of = [&](const char* key) -> const json& {
+    auto it = doc.find(key);
+    return it != doc.end() && it->is_array() ? *it : empty;
   };
-  if (auto it = doc.find("bufferViews"); it != doc.end()) {
-    if (!it->is_array()) return fail("bufferViews: not an array");
-    for (std::size_t i = 0; i < it->size(); ++i) {
-      const json& v = (*it)[i];
-      const std::string at = "bufferViews[" + std::to_string(i) + "]";
-      if (!v.is_object()) return fail(at, ": not an object");
-      auto b = v.find("buffer");
-      if (b == v.end() || !is_index(*b) || b->get<std::uint64_t>() >= buffers)
-        return fail(at, ".buffer: missing or not a buffer index (", buffers, " buffers)");
-      auto length = v.find("byteLength");
-      if (length == v.end() || !is_index(*length) || length->get<std::int64_t>() < 1)
-        return fail(at, ".byteLength: missing or not a positive integer");
-      if (Status s = check_offset(v, at); !s) return s;
-      if (auto stride = v.find("byteStride"); stride != v.end()) {
-        if (!is_index(*stride) || stride->get<std::int64_t>() < 4 || stride->get<std::int64_t>() > 252 ||
-            stride->get<std::int64_t>() % 4 != 0)
-          return fail(at, ".byteStride: ", stride->dump(), " is not a multiple of 4 in [4, 252]");
+  // An optional unsigned integer member; nullopt (and an issue) when present but not one.
+  // `std::nullopt` with no issue when absent. UINT64_MAX marks "present but bad".
+  constexpr std::uint64_t kBad = ~std::uint64_t{0};
+  auto uint_member = [&](const json& obj, const char* key, const std::string& at,
+                         bool required) -> std::optional<std::uint64_t> {
+    auto it = obj.find(key);
+    if (it == obj.end()) {
+      if (required) issue("UNDEFINED_PROPERTY", at, std::string("property '") + key + "' must be defined");
+      return std::nullopt;
+    }
+    if (!it->is_number_integer()) {
+      issue("TYPE_MISMATCH", at + "." + key, it->dump() + " is not an integer");
+      return kBad;
+    }
+    if (it->get<std::int64_t>() < 0) {
+      issue("VALUE_NOT_IN_RANGE", at + "." + key, it->dump() + " is negative");
+      return kBad;
+    }
+    return it->get<std::uint64_t>();
+  };
+
+  // bufferViews: their fields, kept for the accessors' checks (kBad: unusable).
+  struct View {
+    std::uint64_t offset = 0, length = kBad, stride = 0;
+  };
+  const json& views_json = array_of("bufferViews");
+  std::vector<View> views(views_json.size());
+  for (std::size_t i = 0; i < views_json.size(); ++i) {
+    const json& v = views_json[i];
+    const std::string at = "bufferViews[" + std::to_string(i) + "]";
+    if (!v.is_object()) continue;  // check_document_shape() refuses it
+    View& view = views[i];
+    auto length = uint_member(v, "byteLength", at, true);
+    if (length && *length != kBad && *length < 1) {
+      issue("VALUE_NOT_IN_RANGE", at + ".byteLength", "0 is out of range (at least 1)");
+      length = kBad;
+    }
+    auto stride = uint_member(v, "byteStride", at, false);
+    if (stride && *stride != kBad) {
+      if (*stride < 4 || *stride > 252) {
+        issue("VALUE_NOT_IN_RANGE", at + ".byteStride", std::to_string(*stride) + " is not in [4, 252]");
+        stride = kBad;
+      } else {
+        if (length && *length != kBad && *stride > *length)
+          issue("BUFFER_VIEW_TOO_BIG_BYTE_STRIDE", at + ".byteStride",
+                "byteStride " + std::to_string(*stride) + " is greater than byteLength " +
+                    std::to_string(*length));
+        if (*stride % 4 != 0)
+          issue("VALUE_MULTIPLE_OF", at + ".byteStride", std::to_string(*stride) + " is not a multiple of 4");
+        if (auto target = v.find("target"); target != v.end() && *target == 34963)
+          issue("BUFFER_VIEW_INVALID_BYTE_STRIDE", at + ".byteStride",
+                "only buffer views of vertex data can have byteStride (target is ELEMENT_ARRAY_BUFFER)");
       }
     }
+    auto buffer = uint_member(v, "buffer", at, true);
+    auto offset = uint_member(v, "byteOffset", at, false);
+    if (buffer && *buffer != kBad && *buffer >= buffer_lengths.size()) {
+      issue("UNRESOLVED_REFERENCE", at + ".buffer",
+            "buffer " + std::to_string(*buffer) + " does not exist (" + std::to_string(buffer_lengths.size()) +
+                " buffers)");
+      buffer = kBad;
+    }
+    view.offset = offset.value_or(0);
+    view.length = length.value_or(kBad);
+    view.stride = stride.value_or(0);
+    if (!buffer || *buffer == kBad || view.offset == kBad || view.length == kBad) {
+      view.length = kBad;
+      continue;
+    }
+    const std::uint64_t size = buffer_lengths[*buffer];
+    if (view.offset >= size || view.length > size - view.offset) {
+      issue("BUFFER_VIEW_TOO_LONG", at + (view.offset >= size ? ".byteOffset" : ".byteLength"),
+            "bytes [" + std::to_string(view.offset) + ", " + std::to_string(view.offset + view.length) +
+                ") do not fit buffers[" + std::to_string(*buffer) + "] (" + std::to_string(size) + " bytes)");
+      view.length = kBad;
+    }
   }
-  if (auto it = doc.find("accessors"); it != doc.end()) {
-    if (!it->is_array()) return fail("accessors: not an array");
-    static const std::set<std::int64_t> kComponentTypes = {5120, 5121, 5122, 5123, 5125, 5126};
-    static const std::set<std::string> kTypes = {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
-    for (std::size_t i = 0; i < it->size(); ++i) {
-      const json& a = (*it)[i];
-      const std::string at = "accessors[" + std::to_string(i) + "]";
-      if (!a.is_object()) return fail(at, ": not an object");
-      auto count = a.find("count");
-      if (count == a.end() || !count->is_number_integer() || count->get<std::int64_t>() < 1)
-        return fail(at, ".count: ", count == a.end() ? std::string("missing") : count->dump(),
-                    ", expected an integer >= 1");
-      if (count->get<std::uint64_t>() > 0xFFFFFFFFull)
-        return fail(at, ".count: ", count->dump(), " is larger than any glTF buffer can hold");
-      auto ctype = a.find("componentType");
-      if (ctype == a.end() || !ctype->is_number_integer() || !kComponentTypes.count(ctype->get<std::int64_t>()))
-        return fail(at, ".componentType: ", ctype == a.end() ? std::string("missing") : ctype->dump(),
-                    " is not a glTF component type");
-      auto type = a.find("type");
-      if (type == a.end() || !type->is_string() || !kTypes.count(type->get<std::string>()))
-        return fail(at, ".type: ", type == a.end() ? std::string("missing") : type->dump(),
-                    " is not SCALAR, VEC2-4 or MAT2-4");
-      if (Status s = check_view_ref(a, at, false); !s) return s;
-      if (Status s = check_offset(a, at); !s) return s;
-      if (auto sp = a.find("sparse"); sp != a.end()) {
-        const std::string sat = at + ".sparse";
-        if (!sp->is_object()) return fail(sat, ": not an object");
-        auto scount = sp->find("count");
-        if (scount == sp->end() || !scount->is_number_integer() || scount->get<std::int64_t>() < 1 ||
-            scount->get<std::int64_t>() > count->get<std::int64_t>())
-          return fail(sat, ".count: must be an integer in [1, ", count->get<std::int64_t>(), "]");
-        for (const char* part : {"indices", "values"}) {
-          auto p = sp->find(part);
-          if (p == sp->end() || !p->is_object()) return fail(sat, ".", part, ": missing");
-          if (Status s = check_view_ref(*p, sat + "." + part, true); !s) return s;
-          if (Status s = check_offset(*p, sat + "." + part); !s) return s;
+
+  // A byte range of `length` bytes at `offset` of bufferViews[v] (Accessor._checkByteOffsetAndLength).
+  auto check_range = [&](const std::string& at, std::uint64_t offset, std::uint64_t csize,
+                         std::uint64_t length, std::size_t v) {
+    const View& view = views[v];
+    if (view.offset == kBad) return;
+    if (offset % csize != 0)
+      issue("ACCESSOR_OFFSET_ALIGNMENT", at + ".byteOffset",
+            "byteOffset " + std::to_string(offset) + " is not a multiple of the component size " +
+                std::to_string(csize));
+    if ((view.offset + offset) % csize != 0)
+      issue("ACCESSOR_TOTAL_OFFSET_ALIGNMENT", at,
+            "total byteOffset " + std::to_string(view.offset + offset) + " (with bufferViews[" +
+                std::to_string(v) + "].byteOffset) is not a multiple of the component size " +
+                std::to_string(csize));
+    if (view.length == kBad) return;
+    if (offset > view.length || length > view.length - offset)
+      issue("ACCESSOR_TOO_LONG", offset > view.length ? at + ".byteOffset" : at,
+            std::to_string(length) + " bytes from byte " + std::to_string(offset) +
+                " do not fit bufferViews[" + std::to_string(v) + "] (" + std::to_string(view.length) +
+                " bytes)");
+  };
+  auto view_ref = [&](const json& obj, const std::string& at, bool required) -> std::optional<std::size_t> {
+    auto v = uint_member(obj, "bufferView", at, required);
+    if (!v || *v == kBad) return std::nullopt;
+    if (*v >= views.size()) {
+      issue("UNRESOLVED_REFERENCE", at + ".bufferView",
+            "bufferView " + std::to_string(*v) + " does not exist (" + std::to_string(views.size()) +
+                " bufferViews)");
+      return std::nullopt;
+    }
+    return static_cast<std::size_t>(*v);
+  };
+
+  const json& accessors = array_of("accessors");
+  for (std::size_t i = 0; i < accessors.size(); ++i) {
+    const json& a = accessors[i];
+    const std::string at = "accessors[" + std::to_string(i) + "]";
+    if (!a.is_object()) continue;  // check_document_shape() refuses it
+    const auto view = view_ref(a, at, false);
+    std::optional<std::uint64_t> offset;
+    if (a.contains("bufferView")) {
+      offset = uint_member(a, "byteOffset", at, false);
+    } else if (a.contains("byteOffset")) {
+      issue("UNSATISFIED_DEPENDENCY", at + ".byteOffset", "byteOffset needs bufferView to be defined");
+    }
+    auto ctype = uint_member(a, "componentType", at, true);
+    if (ctype && *ctype != kBad && component_size(static_cast<int>(std::min<std::uint64_t>(*ctype, 1u << 30))) == 0) {
+      issue("VALUE_NOT_IN_LIST", at + ".componentType", std::to_string(*ctype) + " is not a glTF component type");
+      ctype = kBad;
+    }
+    auto count = uint_member(a, "count", at, true);
+    if (count && *count != kBad && (*count < 1 || *count > 0xFFFFFFFFull)) {
+      issue("VALUE_NOT_IN_RANGE", at + ".count",
+            std::to_string(*count) + (*count < 1 ? " is out of range (at least 1)"
+                                                 : " is larger than any glTF buffer can hold"));
+      count = kBad;
+    }
+    int type = -1;
+    if (auto t = a.find("type"); t == a.end()) {
+      issue("UNDEFINED_PROPERTY", at, "property 'type' must be defined");
+    } else if (!t->is_string() || (type = accessor_type_of(t->get<std::string>())) < 0) {
+      issue("VALUE_NOT_IN_LIST", at + ".type",
+            t->dump() + " is not SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4");
+    }
+    if (auto n = a.find("normalized"); n != a.end() && *n == true && ctype &&
+                                       (*ctype == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                                        *ctype == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+      issue("ACCESSOR_NORMALIZED_INVALID", at + ".normalized",
+            "only (UNSIGNED_)BYTE and (UNSIGNED_)SHORT accessors can be normalized");
+    const bool matrix = columns_of_type(type) > 1;
+    if (matrix && offset && *offset != kBad && *offset % 4 != 0)
+      issue("ACCESSOR_MATRIX_ALIGNMENT", at + ".byteOffset",
+            "byteOffset " + std::to_string(*offset) + ": matrix accessors must be aligned to 4 bytes");
+    if (!ctype || *ctype == kBad || !count || *count == kBad || type < 0) continue;
+    const int component_type = static_cast<int>(*ctype);
+    const auto csize = static_cast<std::uint64_t>(component_size(component_type));
+    const std::uint64_t element = element_size(type, component_type);
+    if (view && (!offset || *offset != kBad)) {
+      const View& v = views[*view];
+      if (v.stride != 0 && v.stride != kBad && v.stride < element)
+        issue("ACCESSOR_SMALL_BYTESTRIDE", at,
+              "bufferViews[" + std::to_string(*view) + "].byteStride " + std::to_string(v.stride) +
+                  " is less than one element (" + std::to_string(element) + " bytes)");
+      const std::uint64_t stride = v.stride != 0 && v.stride != kBad ? v.stride : packed_stride(type, component_type);
+      check_range(at, offset.value_or(0), csize, stride * (*count - 1) + element, *view);
+    }
+    auto sp = a.find("sparse");
+    if (sp == a.end() || !sp->is_object()) continue;
+    const std::string sat = at + ".sparse";
+    auto scount = uint_member(*sp, "count", sat, true);
+    if (scount && *scount != kBad && *scount < 1) {
+      issue("VALUE_NOT_IN_RANGE", sat + ".count", "0 is out of range (at least 1)");
+      scount = kBad;
+    }
+    if (scount && *scount != kBad && *scount > *count)
+      issue("ACCESSOR_SPARSE_COUNT_OUT_OF_RANGE", sat + ".count",
+            "the sparse part overrides " + std::to_string(*scount) + " elements, more than the accessor's " +
+                std::to_string(*count));
+    for (const char* part : {"indices", "values"}) {
+      const std::string pat = sat + "." + part;
+      auto p = sp->find(part);
+      if (p == sp->end() || !p->is_object()) {
+        issue("UNDEFINED_PROPERTY", sat, std::string("property '") + part + "' must be defined");
+        continue;
+      }
+      const auto pview = view_ref(*p, pat, true);
+      auto poffset = uint_member(*p, "byteOffset", pat, false);
+      int ptype = component_type;
+      if (std::string(part) == "indices") {
+        auto itype = uint_member(*p, "componentType", pat, true);
+        if (itype && *itype != 5121 && *itype != 5123 && *itype != 5125 && *itype != kBad) {
+          issue("VALUE_NOT_IN_LIST", pat + ".componentType",
+                std::to_string(*itype) + " is not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+          itype = kBad;
         }
-        auto itype = (*sp)["indices"].find("componentType");
-        if (itype == (*sp)["indices"].end() || !itype->is_number_integer() ||
-            (itype->get<std::int64_t>() != 5121 && itype->get<std::int64_t>() != 5123 &&
-             itype->get<std::int64_t>() != 5125))
-          return fail(sat, ".indices.componentType: must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+        ptype = itype && *itype != kBad ? static_cast<int>(*itype) : -1;
       }
+      if (!pview) continue;
+      if (views[*pview].stride != 0)
+        issue("BUFFER_VIEW_INVALID_BYTE_STRIDE", pat + ".bufferView",
+              "bufferViews[" + std::to_string(*pview) + "] has byteStride; sparse data is tightly packed");
+      if (ptype < 0 || !scount || *scount == kBad || (poffset && *poffset == kBad)) continue;
+      const int ptype_columns = std::string(part) == "indices" ? TINYGLTF_TYPE_SCALAR : type;
+      const std::uint64_t pelement = element_size(ptype_columns, ptype);
+      check_range(pat, poffset.value_or(0), static_cast<std::uint64_t>(component_size(ptype)),
+                  packed_stride(ptype_columns, ptype) * (*scount - 1) + pelement, *pview);
     }
   }
-  return Status::ok();
 }
 
 std::string index_path(const char* array, std::size_t i) {
@@ -474,7 +649,7 @@ std::string index_path(const char* array, std::size_t i) {
 
 // What else tinygltf refuses a file for, checked here so that the error names the object and
 // property (tinygltf's text names neither: "'attributes' property is missing in Primitive.").
-// Run after check_document_shape() and check_accessor_fields().
+// Run after check_document_shape() and check_views_and_accessors().
 Status check_tinygltf_requirements(const json& doc) {
   auto size_of = [&doc](const char* key) {
     auto it = doc.find(key);
@@ -1094,7 +1269,8 @@ bool is_as_read(const SourceDocument& source, const Animation& animation) {
 }
 
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
-                                                      std::vector<std::string>& warnings) {
+                                                      std::vector<std::string>& warnings,
+                                                      DocumentIssues* issues) {
   auto bytes = read_file_bytes(path);
   if (!bytes) return bytes.error().with_code("FILE_UNREADABLE");
   auto container = parse_container(**bytes);
@@ -1104,9 +1280,14 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   const std::filesystem::path base_dir = path.parent_path();
   const bool renumbered = integral_floats_to_integers(*doc);
   if (Status s = check_document_shape(*doc); !s) return s.error().with_code("GLTF_INVALID");
-  if (Status s = check_buffers(*doc, *container, base_dir); !s)
-    return s.error().with_code("GLTF_INVALID");
-  if (Status s = check_accessor_fields(*doc); !s) return s.error().with_code("GLTF_INVALID");
+  DocumentIssues found;
+  const std::vector<std::uint64_t> buffer_lengths = check_buffers(*doc, *container, base_dir, found);
+  check_views_and_accessors(*doc, buffer_lengths, found);
+  if (!found.empty()) {
+    if (issues) issues->insert(issues->end(), found.begin(), found.end());
+    const DocumentIssue& first = found.front();
+    return fail(first.path, ": ", first.message).with_code(first.code);
+  }
   if (Status s = check_tinygltf_requirements(*doc); !s) return s.error().with_code("GLTF_INVALID");
 
   auto source = std::make_shared<SourceDocument>();

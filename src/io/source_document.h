@@ -52,12 +52,25 @@ class SourceDocument {
   std::vector<Skin> skins;                  // the skins as read, likewise
 };
 
+// A problem of buffers, bufferViews or accessors that open_document() found, under the Khronos
+// validator's code (BUFFER_VIEW_TOO_LONG, ACCESSOR_TOO_LONG, UNDEFINED_PROPERTY...) and path.
+struct DocumentIssue {
+  std::string code;
+  std::string path;     // "bufferViews[0].byteLength"
+  std::string message;  // without the path
+};
+using DocumentIssues = std::vector<DocumentIssue>;
+
 // Reading happens in two phases, so that `validate` can check a document the Scene cannot be
 // built from. Phase 1: the file's bytes, GLB container, JSON, buffers, bufferViews and accessors
-// (every byte range bounds-checked), parsed by tinygltf. Errors carry a file-level code
-// (FILE_UNREADABLE, GLB_INVALID, JSON_INVALID, GLTF_INVALID) and no file name.
+// (every byte range bounds-checked against the declared lengths), parsed by tinygltf. Errors
+// carry a code (FILE_UNREADABLE, GLB_INVALID, JSON_INVALID, GLTF_INVALID, or the Khronos code of a
+// buffer, bufferView or accessor problem) and no file name. Buffers, bufferViews and accessors
+// are checked whole before the file is refused: when `issues` is given, every problem found
+// there is appended to it (the Error is then the first of them).
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
-                                                      std::vector<std::string>& warnings);
+                                                      std::vector<std::string>& warnings,
+                                                      DocumentIssues* issues = nullptr);
 // Phase 2: the Scene (nodes, skins, animations), strict: the first problem is an error (no file
 // name). read_gltf() is both phases.
 Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<std::string> warnings);

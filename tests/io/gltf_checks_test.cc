@@ -5,6 +5,7 @@
 // ../shared/corpus/manifest.json records for every asset.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -207,17 +208,202 @@ TEST(GltfChecks, ReportsAFileThatCannotBeReadWithoutAPath) {
   EXPECT_EQ(truncated.all()[0].code, "GLB_INVALID");
 }
 
-TEST(GltfChecks, ReportsUnreadableAccessorsAsGltfInvalidAtTheirPath) {
+TEST(GltfChecks, ReportsAnAccessorPastItsBufferViewAsAccessorTooLongAtItsPath) {
   Rig rig;
   rig.accessor(rig.translations)["count"] = 4;  // 48 bytes in a 36-byte bufferView
   Checked c = check(rig.g);
   ASSERT_EQ(c.findings.all().size(), 1u) << dump(c.findings);
   const Finding& f = c.findings.all()[0];
-  EXPECT_EQ(f.code, "GLTF_INVALID");
+  EXPECT_EQ(f.code, "ACCESSOR_TOO_LONG");
   EXPECT_EQ(f.severity, Severity::error);
   EXPECT_EQ(f.path, "accessors[" + std::to_string(rig.translations) + "]");
   EXPECT_TRUE(contains(f.message, "bufferViews[")) << f.message;
   EXPECT_FALSE(c.asset.has_value());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Buffers, bufferViews and accessors: every problem, under the Khronos code and path
+
+// The codes (and paths) of the error findings, sorted.
+std::vector<std::string> errors_of(const Checked& c) {
+  std::vector<std::string> out;
+  for (const Finding& f : c.findings.all())
+    if (f.severity == Severity::error) out.push_back(f.code + " " + f.path);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(GltfChecks, ReportsEveryBufferViewAndAccessorProblemUnderItsKhronosCode) {
+  struct Case {
+    const char* what;
+    std::function<void(Rig&)> brk;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {"view past its buffer", [](Rig& r) { r.g.doc["bufferViews"][0]["byteOffset"] = 1000; },
+       {"BUFFER_VIEW_TOO_LONG bufferViews[0].byteOffset"}},
+      {"view longer than its buffer", [](Rig& r) { r.g.doc["bufferViews"][0]["byteLength"] = 1000; },
+       {"BUFFER_VIEW_TOO_LONG bufferViews[0].byteLength"}},
+      {"zero byteLength", [](Rig& r) { r.g.doc["bufferViews"][0]["byteLength"] = 0; },
+       {"VALUE_NOT_IN_RANGE bufferViews[0].byteLength"}},
+      {"no buffer", [](Rig& r) { r.g.doc["bufferViews"][0].erase("buffer"); },
+       {"UNDEFINED_PROPERTY bufferViews[0]"}},
+      {"stride past the view",
+       [](Rig& r) { r.g.doc["bufferViews"][r.times]["byteStride"] = 16; },  // a 12-byte view
+       // ... and the 3 keys at that stride need 36 bytes (as Khronos counts them).
+       {"ACCESSOR_TOO_LONG accessors[0]", "BUFFER_VIEW_TOO_BIG_BYTE_STRIDE bufferViews[0].byteStride"}},
+      // positions: accessor 6 in bufferView 6, 3 x 12 bytes.
+      {"stride not a multiple of 4", [](Rig& r) { r.g.doc["bufferViews"][r.positions]["byteStride"] = 13; },
+       {"ACCESSOR_TOO_LONG accessors[6]", "VALUE_MULTIPLE_OF bufferViews[6].byteStride"}},
+      {"stride on indices",
+       [](Rig& r) {
+         r.g.doc["bufferViews"][r.positions]["byteStride"] = 12;
+         r.g.doc["bufferViews"][r.positions]["target"] = 34963;
+       },
+       {"BUFFER_VIEW_INVALID_BYTE_STRIDE bufferViews[6].byteStride"}},
+      {"stride below an element", [](Rig& r) { r.g.doc["bufferViews"][r.positions]["byteStride"] = 8; },
+       {"ACCESSOR_SMALL_BYTESTRIDE accessors[6]"}},
+      {"misaligned offset", [](Rig& r) { r.accessor(r.translations)["byteOffset"] = 2; },
+       {"ACCESSOR_OFFSET_ALIGNMENT accessors[1].byteOffset", "ACCESSOR_TOO_LONG accessors[1]",
+        "ACCESSOR_TOTAL_OFFSET_ALIGNMENT accessors[1]"}},
+      {"byteOffset without bufferView",
+       [](Rig& r) {
+         r.accessor(r.translations).erase("bufferView");
+         r.accessor(r.translations)["byteOffset"] = 0;
+       },
+       {"UNSATISFIED_DEPENDENCY accessors[1].byteOffset"}},
+      {"normalized FLOAT", [](Rig& r) { r.accessor(r.translations)["normalized"] = true; },
+       {"ACCESSOR_NORMALIZED_INVALID accessors[1].normalized"}},
+      {"unresolved bufferView", [](Rig& r) { r.accessor(r.translations)["bufferView"] = 99; },
+       {"UNRESOLVED_REFERENCE accessors[1].bufferView"}},
+      {"no count", [](Rig& r) { r.accessor(r.translations).erase("count"); },
+       {"UNDEFINED_PROPERTY accessors[1]"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    Rig rig;
+    c.brk(rig);
+    Checked checked = check(rig.g);
+    EXPECT_EQ(errors_of(checked), c.expected) << dump(checked.findings);
+    EXPECT_FALSE(checked.asset.has_value());
+  }
+}
+
+TEST(GltfChecks, ReportsTheProblemsOfSeveralBufferViewsAndAccessorsTogether) {
+  Rig rig;
+  rig.g.doc["bufferViews"][0]["byteLength"] = 1000;
+  rig.accessor(rig.scales)["normalized"] = true;
+  rig.accessor(rig.ibm)["byteOffset"] = 2;
+  Checked c = check(rig.g);
+  for (const char* code : {"BUFFER_VIEW_TOO_LONG", "ACCESSOR_NORMALIZED_INVALID", "ACCESSOR_MATRIX_ALIGNMENT",
+                           "ACCESSOR_OFFSET_ALIGNMENT"})
+    EXPECT_GE(c.findings.count(code), 1u) << code << dump(c.findings);
+}
+
+TEST(GltfChecks, ChecksEveryFloatAccessorForNaNAndInfinityUsedOrNot) {
+  Rig rig;
+  const int unused = rig.g.add_floats({1, kInf, 2, kNaN}, "VEC2");
+  Checked c = check(rig.g);
+  ASSERT_EQ(c.findings.count("ACCESSOR_INVALID_FLOAT"), 2u) << dump(c.findings);
+  for (const Finding& f : c.findings.all()) {
+    EXPECT_EQ(f.path, "accessors[" + std::to_string(unused) + "]");
+  }
+  EXPECT_TRUE(contains(c.findings.all()[0].message, "element 0, component 1 is inf")) << dump(c.findings);
+  EXPECT_TRUE(contains(c.findings.all()[1].message, "element 1, component 1 is NaN")) << dump(c.findings);
+}
+
+TEST(GltfChecks, ComparesDeclaredMinAndMaxWithTheData) {
+  Rig rig;
+  // Float: compared as float32, so 0.1 declared matches the data's 0.1f.
+  const int floats = rig.g.add_floats({0.1f, -2, 0.5f, 3}, "VEC2");
+  rig.accessor(floats)["min"] = {0.1, -1};   // component 1 is -2 in the data
+  rig.accessor(floats)["max"] = {0.5, 3};
+  const int shorts = rig.g.add_integers({-5, 7, 300, 9}, 5122, "VEC2");
+  rig.accessor(shorts)["min"] = {-5, 7};
+  rig.accessor(shorts)["max"] = {299, 10};  // 300 above, 10 not reached
+  Checked c = check(rig.g);
+  const std::string f = "accessors[" + std::to_string(floats) + "]";
+  const std::string s = "accessors[" + std::to_string(shorts) + "]";
+  EXPECT_EQ(errors_of(c), (std::vector<std::string>{
+                              "ACCESSOR_ELEMENT_OUT_OF_MAX_BOUND " + s + ".max[0]",
+                              "ACCESSOR_ELEMENT_OUT_OF_MIN_BOUND " + f + ".min[1]",
+                              "ACCESSOR_MAX_MISMATCH " + s + ".max[0]",
+                              "ACCESSOR_MAX_MISMATCH " + s + ".max[1]",
+                              "ACCESSOR_MIN_MISMATCH " + f + ".min[1]"}))
+      << dump(c.findings);
+}
+
+TEST(GltfChecks, SkipsTheDataChecksOfAccessorsWithoutStoredData) {
+  // No bufferView and no sparse: all zeros, unchecked (as Khronos): declared bounds and the
+  // zero weights of a skinned mesh are not findings; nor is a buffer without uri.
+  Rig rig;
+  const int zeros = static_cast<int>(rig.g.doc["accessors"].size());
+  rig.g.doc["accessors"].push_back({{"componentType", 5126}, {"count", 3}, {"type", "VEC4"},
+                                    {"min", {1, 1, 1, 1}}, {"max", {2, 2, 2, 2}}});
+  rig.attributes()["WEIGHTS_0"] = zeros;
+  Checked c = check(rig.g);
+  EXPECT_TRUE(errors_of(c).empty()) << dump(c.findings);
+  EXPECT_TRUE(c.asset.has_value());
+}
+
+TEST(GltfChecks, ChecksABufferWithoutUriForStructureOnly) {
+  Rig rig;
+  json doc = rig.g.doc;  // buffers[0] without uri: a .gltf that does not hold its data
+  TempDir dir;
+  write_bytes(dir / "rig.gltf", doc.dump());
+  Checked c;
+  c.asset = read_and_check(dir / "rig.gltf", c.findings);
+  EXPECT_TRUE(errors_of(c).empty()) << dump(c.findings);
+  EXPECT_EQ(c.findings.count("DATA_NOT_STORED"), 1u) << dump(c.findings);
+  EXPECT_FALSE(c.asset.has_value()) << "no Scene without the key times";
+
+  doc["bufferViews"][0]["byteLength"] = 100000;  // structure is still checked
+  write_bytes(dir / "rig.gltf", doc.dump());
+  Checked broken;
+  broken.asset = read_and_check(dir / "rig.gltf", broken.findings);
+  EXPECT_EQ(errors_of(broken), std::vector<std::string>{"BUFFER_VIEW_TOO_LONG bufferViews[0].byteLength"})
+      << dump(broken.findings);
+}
+
+TEST(GltfChecks, ChecksMeshDataByItsUse) {
+  Rig rig;
+  const int normals = rig.g.add_floats({1, 0, 0, 0, 2, 0, 0, 0, 1}, "VEC3");      // v1 length 2
+  const int tangents = rig.g.add_floats({1, 0, 0, 1, 0, 1, 0, 0.5f, 0, 0, 1, -1}, "VEC4");  // v1 w 0.5
+  const int colors = rig.g.add_floats({0, 0, 0, 1.5f, 0, 0, 1, 1, 1}, "VEC3");     // v1 red 1.5
+  const int indices = rig.g.add_integers({0, 1, 2, 0, 255, 3}, 5121, "SCALAR");   // 3 vertices
+  rig.attributes()["NORMAL"] = normals;
+  rig.attributes()["TANGENT"] = tangents;
+  rig.attributes()["COLOR_0"] = colors;
+  rig.g.doc["meshes"][0]["primitives"][0]["indices"] = indices;
+  Checked c = check(rig.g);
+  const std::string at = "meshes[0].primitives[0].";
+  EXPECT_EQ(errors_of(c), (std::vector<std::string>{
+                              "ACCESSOR_INDEX_OOB " + at + "indices",
+                              "ACCESSOR_INDEX_OOB " + at + "indices",
+                              "ACCESSOR_INDEX_PRIMITIVE_RESTART " + at + "indices",
+                              "ACCESSOR_INVALID_SIGN " + at + "attributes.TANGENT",
+                              "ACCESSOR_NON_CLAMPED " + at + "attributes.COLOR_0",
+                              "ACCESSOR_VECTOR3_NON_UNIT " + at + "attributes.NORMAL"}))
+      << dump(c.findings);
+}
+
+TEST(GltfChecks, ReportsAttributesOfUnequalCounts) {
+  Rig rig;
+  rig.attributes()["NORMAL"] = rig.g.add_floats({1, 0, 0, 0, 1, 0}, "VEC3");  // 2, not 3
+  Checked c = check(rig.g);
+  EXPECT_EQ(errors_of(c), std::vector<std::string>{
+                              "MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT meshes[0].primitives[0].attributes.NORMAL"})
+      << dump(c.findings);
+}
+
+TEST(GltfChecks, ReportsADuplicateJointAndItsNegativeWeight) {
+  Rig rig;
+  for (std::size_t c = 0; c < 4; ++c) rig.g.set(rig.joints, 4 + c, c < 3 ? 1 : 0);  // v1 joints 1, 1, 1, 0
+  rig.set_weights(1, {1, 0.25, -0.5, 0});
+  Checked c = check(rig.g);
+  EXPECT_EQ(c.findings.count("ACCESSOR_JOINTS_INDEX_DUPLICATE"), 2u) << dump(c.findings);
+  EXPECT_EQ(c.findings.count("ACCESSOR_WEIGHTS_NEGATIVE"), 1u) << dump(c.findings);
+  EXPECT_EQ(c.findings.count("ACCESSOR_WEIGHTS_NON_NORMALIZED"), 0u) << "1 counted once: sums to 1";
 }
 
 TEST(GltfChecks, ReportsWhatOnlyTheReaderRefusesAsLoadFailed) {

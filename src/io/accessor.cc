@@ -277,6 +277,9 @@ void append_elements(const ElementLayout& layout, std::uint64_t count, int compo
 Status check_accessor_bounds(const SourceDocument& doc, int index) {
   const tinygltf::Model& model = doc.model;
   const std::string what = "accessors[" + std::to_string(index) + "]";
+  if (static_cast<std::size_t>(index) < doc.accessor_unusable.size() &&
+      doc.accessor_unusable[static_cast<std::size_t>(index)])
+    return Status::ok();  // nothing of it is read (read_accessor() refuses it)
   const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
   const int components = components_of_type(a.type);
   if (components == 0) return fail(what, ".type: unknown accessor type ", a.type);
@@ -307,6 +310,9 @@ Status check_accessor_bounds(const SourceDocument& doc, int index) {
 bool has_stored_data(const SourceDocument& doc, int index) {
   const tinygltf::Model& model = doc.model;
   if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size()) return false;
+  if (static_cast<std::size_t>(index) < doc.accessor_unusable.size() &&
+      doc.accessor_unusable[static_cast<std::size_t>(index)])
+    return false;
   const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
   auto known = [&](int view) {
     if (view < 0 || static_cast<std::size_t>(view) >= model.bufferViews.size()) return false;
@@ -327,6 +333,9 @@ Status read_accessor(const SourceDocument& doc, int index, const std::string& wh
     return fail(where, ": accessor ", index, " does not exist (", model.accessors.size(),
                 " accessors)");
   const std::string what = where + " (accessors[" + std::to_string(index) + "])";
+  if (static_cast<std::size_t>(index) < doc.accessor_unusable.size() &&
+      doc.accessor_unusable[static_cast<std::size_t>(index)])
+    return fail(what, ": its type or componentType is not one glTF defines");
   const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
   out.components = components_of_type(a.type);
   out.component_type = a.componentType;
@@ -392,10 +401,12 @@ Status read_accessor(const SourceDocument& doc, int index, const std::string& wh
     for (std::uint64_t i = 0; i < n; ++i) {
       const auto idx = static_cast<std::uint64_t>(indices[i]);
       if (idx >= elements)
-        return fail(sp, ".indices[", i, "]: index ", idx, " is out of range (count ", a.count, ")");
+        return fail(sp, ".indices[", i, "]: index ", idx, " is out of range (count ", a.count, ")")
+            .with_code("ACCESSOR_SPARSE_INDEX_OOB");
       if (i > 0 && idx <= static_cast<std::uint64_t>(indices[i - 1]))
         return fail(sp, ".indices[", i, "]: index ", idx, " is not greater than the one before (",
-                    static_cast<std::uint64_t>(indices[i - 1]), ")");
+                    static_cast<std::uint64_t>(indices[i - 1]), ")")
+            .with_code("ACCESSOR_SPARSE_INDICES_NON_INCREASING");
       std::copy_n(values.data() + i * ncomp, ncomp, out.values.data() + idx * ncomp);
     }
   }

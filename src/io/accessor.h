@@ -37,7 +37,9 @@ extern const char* const kDataUnknown;
 // decoded so: the Scene build then refuses what zeros break (key times that do not increase), and
 // takes the rest (zero inverse bind matrices) as the file gives them; `validate` does not check
 // such data (has_stored_data()), as the Khronos validator does not. Data in a buffer without data
-// is an error naming the accessor and the buffer, with code kDataUnknown.
+// is an error naming the accessor and the buffer, with code kDataUnknown; sparse indices out of
+// range or not increasing have the Khronos codes ACCESSOR_SPARSE_INDEX_OOB and
+// ACCESSOR_SPARSE_INDICES_NON_INCREASING.
 Result<DecodedAccessor> read_accessor(const SourceDocument& doc, int index,
                                       const std::string& where);
 // The same into `out`, whose `values` keep their capacity: a caller decoding many accessors in

@@ -73,9 +73,12 @@ const char* type_name(int type) {
   }
 }
 
-// "accessors[5] (VEC4 SHORT normalized)".
-std::string describe(const tinygltf::Model& model, int index) {
-  const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
+// "accessors[5] (VEC4 SHORT normalized)"; "accessors[5] (of a type glTF does not define)".
+std::string describe(const SourceDocument& doc, int index) {
+  const tinygltf::Accessor& a = doc.model.accessors[static_cast<std::size_t>(index)];
+  if (static_cast<std::size_t>(index) < doc.accessor_unusable.size() &&
+      doc.accessor_unusable[static_cast<std::size_t>(index)])
+    return indexed("accessors", static_cast<std::size_t>(index)) + " (of a type glTF does not define)";
   std::string s = indexed("accessors", static_cast<std::size_t>(index)) + " (" + type_name(a.type) +
                   " " + component_type_name(a.componentType);
   if (a.normalized) s += " normalized";
@@ -162,6 +165,7 @@ struct AccessorUse {
   std::string indices_at;                        // primitive indices: below the vertex count
   std::uint64_t vertices = 0;                    // the smallest vertex count of those primitives
   bool checked = false;                          // its data has been checked (or cannot be)
+  bool failed = false;                           // it could not be decoded (reported once)
 };
 
 class CheckPass {
@@ -242,9 +246,12 @@ class CheckPass {
   // An accessor without stored data (all zeros, or in a buffer without data) is not decoded: false,
   // and nothing reported (the Khronos validator checks such files for structure only).
   bool decode(int index, const std::string& where, DecodedAccessor& out) {
-    if (!has_stored_data(doc_, index)) return false;
+    AccessorUse& use = accessor_use_[static_cast<std::size_t>(index)];
+    if (use.failed || !has_stored_data(doc_, index)) return false;
     if (Status s = read_accessor(doc_, index, where, out); !s) {
-      report("GLTF_INVALID", where, s.error().message());
+      const std::string& code = s.error().code();
+      report(code.empty() ? "GLTF_INVALID" : code, where, s.error().message());
+      use.checked = use.failed = true;  // reported once
       return false;
     }
     return true;
@@ -579,12 +586,12 @@ void CheckPass::check_inverse_bind_matrices(std::size_t s) {
   if (a.type != TINYGLTF_TYPE_MAT4 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
       a.normalized) {
     report("SKIN_IBM_INVALID_FORMAT", at,
-           describe(model_, index) + ": inverse bind matrices must be MAT4 FLOAT");
+           describe(doc_, index) + ": inverse bind matrices must be MAT4 FLOAT");
     return;
   }
   if (a.count < skin.joints.size())
     report("INVALID_IBM_ACCESSOR_COUNT", at,
-           describe(model_, index) + " has " + std::to_string(a.count) +
+           describe(doc_, index) + " has " + std::to_string(a.count) +
                (a.count == 1 ? " matrix" : " matrices") + " for " +
                std::to_string(skin.joints.size()) + " joints");
   // Skins that share the accessor share its findings: check its data once.
@@ -652,7 +659,7 @@ void CheckPass::gather_mesh_uses() {
           vertices = a.count;
         } else if (*vertices != a.count) {
           report("MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT", where,
-                 describe(model_, index) + " has " + std::to_string(a.count) +
+                 describe(doc_, index) + " has " + std::to_string(a.count) +
                      " elements, the primitive's other attributes " + std::to_string(*vertices));
         }
         // The formats these checks apply to (glTF 2.0 3.7.2.1, and KHR_mesh_quantization's).
@@ -990,7 +997,7 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
     if (in.type != TINYGLTF_TYPE_SCALAR || in.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
         in.normalized) {
       report("ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT", in_at,
-             describe(model_, input) + ": key times must be SCALAR FLOAT");
+             describe(doc_, input) + ": key times must be SCALAR FLOAT");
     } else {
       times_usable = true;
       AccessorJob& j = job(input);
@@ -1001,7 +1008,7 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
     }
     if (cubic && in.count < 2)
       report("ANIMATION_SAMPLER_INPUT_ACCESSOR_TOO_FEW_ELEMENTS", in_at,
-             describe(model_, input) + " has " + std::to_string(in.count) +
+             describe(doc_, input) + " has " + std::to_string(in.count) +
                  " key; CUBICSPLINE needs at least 2");
   }
   if (output < 0) return;
@@ -1022,7 +1029,7 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
     if (!output_format_fits(out, path)) {
       report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT", out_at,
              who + ": the output must be " + output_formats(path) + ", " +
-                 describe(model_, output) + " is not");
+                 describe(doc_, output) + " is not");
     } else if (path == kRotation) {
       rotation_keys = true;
     }
@@ -1036,7 +1043,7 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
       if (path == kWeights) why += " x " + std::to_string(use.morph_targets) + " morph targets";
       if (cubic) why += " x 3 for CUBICSPLINE: in-tangent, value, out-tangent";
       report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT", out_at,
-             who + ": " + describe(model_, output) + " has " + std::to_string(out.count) +
+             who + ": " + describe(doc_, output) + " has " + std::to_string(out.count) +
                  " elements, expected " + std::to_string(keys * per_key) + " (" + why + ")");
     }
   }
@@ -1156,8 +1163,10 @@ bool check_document(const SourceDocument& doc, Findings& findings,
 // outputs) that holds no stored data, or -1.
 int first_unstored_scene_accessor(const SourceDocument& doc) {
   auto unstored = [&doc](const json& v) {
-    return is_index(v) && v.get<std::uint64_t>() < doc.model.accessors.size() &&
-           !has_stored_data(doc, v.get<int>());
+    if (!is_index(v) || v.get<std::uint64_t>() >= doc.model.accessors.size()) return false;
+    const auto i = v.get<std::size_t>();
+    const bool unusable = i < doc.accessor_unusable.size() && doc.accessor_unusable[i];
+    return !unusable && !has_stored_data(doc, static_cast<int>(i));  // unusable: LOAD_FAILED
   };
   if (auto skins = doc.json.find("skins"); skins != doc.json.end() && skins->is_array())
     for (const json& skin : *skins)
@@ -1181,10 +1190,10 @@ std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings&
   std::vector<std::string> warnings;
   DocumentIssues issues;
   auto doc = open_document(path, warnings, &issues);
-  if (!doc && !issues.empty()) {  // every problem of buffers, bufferViews and accessors
-    for (DocumentIssue& i : issues) findings.add(i.code, std::move(i.path), std::move(i.message));
-    return std::nullopt;
-  }
+  // Every problem of buffers, bufferViews and accessors; the file is read on after non-blocking
+  // ones only.
+  for (DocumentIssue& i : issues) findings.add(i.code, std::move(i.path), std::move(i.message));
+  if (!doc && !issues.empty()) return std::nullopt;
   if (!doc) {
     const Error& e = doc.error();
     findings.add(e.code().empty() ? "LOAD_FAILED" : e.code(), leading_gltf_path(e.message()),

@@ -425,10 +425,16 @@ int accessor_type_of(const std::string& type) {
 // VALUE_NOT_IN_RANGE...), then each object against what it refers to (bounds against the
 // declared byteLength, alignment, strides). `buffer_lengths` are the buffers' declared lengths
 // (check_buffers() has checked them).
+// Accessors whose type or componentType (or sparse indices' componentType) glTF does not define
+// are not refused: they go to `unusable`, their issue is not blocking.
 void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>& buffer_lengths,
-                               DocumentIssues& out) {
+                               DocumentIssues& out, std::vector<std::size_t>& unusable) {
   auto issue = [&out](const char* code, std::string path, std::string message) {
     out.push_back({code, std::move(path), std::move(message)});
+  };
+  auto not_in_list = [&](std::size_t accessor, std::string path, std::string message) {
+    out.push_back({"VALUE_NOT_IN_LIST", std::move(path), std::move(message) + "; the accessor cannot be read", false});
+    if (unusable.empty() || unusable.back() != accessor) unusable.push_back(accessor);
   };
   const json empty = json::array();
   auto array_of = [&](const char* key) -> const json& {
@@ -560,7 +566,7 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
     }
     auto ctype = uint_member(a, "componentType", at, true);
     if (ctype && *ctype != kBad && component_size(static_cast<int>(std::min<std::uint64_t>(*ctype, 1u << 30))) == 0) {
-      issue("VALUE_NOT_IN_LIST", at + ".componentType", std::to_string(*ctype) + " is not a glTF component type");
+      not_in_list(i, at + ".componentType", std::to_string(*ctype) + " is not a glTF component type");
       ctype = kBad;
     }
     auto count = uint_member(a, "count", at, true);
@@ -574,8 +580,7 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
     if (auto t = a.find("type"); t == a.end()) {
       issue("UNDEFINED_PROPERTY", at, "property 'type' must be defined");
     } else if (!t->is_string() || (type = accessor_type_of(t->get<std::string>())) < 0) {
-      issue("VALUE_NOT_IN_LIST", at + ".type",
-            t->dump() + " is not SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4");
+      not_in_list(i, at + ".type", t->dump() + " is not SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4");
     }
     if (auto n = a.find("normalized"); n != a.end() && *n == true && ctype &&
                                        (*ctype == TINYGLTF_COMPONENT_TYPE_FLOAT ||
@@ -624,8 +629,8 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
       if (std::string(part) == "indices") {
         auto itype = uint_member(*p, "componentType", pat, true);
         if (itype && *itype != 5121 && *itype != 5123 && *itype != 5125 && *itype != kBad) {
-          issue("VALUE_NOT_IN_LIST", pat + ".componentType",
-                std::to_string(*itype) + " is not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+          not_in_list(i, pat + ".componentType",
+                      std::to_string(*itype) + " is not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
           itype = kBad;
         }
         ptype = itype && *itype != kBad ? static_cast<int>(*itype) : -1;
@@ -825,7 +830,21 @@ void append_u32(std::string& out, std::uint32_t v) {
 // 4-byte data URI, which tinygltf can load (it refuses a .gltf buffer without uri). `doc` is the
 // parsed JSON; it is changed only for the moment of writing the stand-in's text.
 std::string stand_in_json(json& doc, bool bin_in_place, const std::vector<std::size_t>& unknown,
-                          bool drop_images) {
+                          const std::vector<std::size_t>& unusable, bool drop_images) {
+  // An accessor tinygltf would refuse for its type (unknown_type.gltf) is a SCALAR FLOAT to it.
+  std::vector<json> kept_accessors;
+  kept_accessors.reserve(unusable.size());
+  for (std::size_t i : unusable) {
+    json& a = doc["accessors"][i];
+    kept_accessors.push_back(a);
+    a["type"] = "SCALAR";
+    a["componentType"] = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    if (auto sp = a.find("sparse"); sp != a.end() && sp->is_object() && sp->contains("indices") &&
+                                    (*sp)["indices"].is_object())
+      (*sp)["indices"]["componentType"] = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    a.erase("min");
+    a.erase("max");
+  }
   std::optional<json> declared;
   if (bin_in_place) declared = std::exchange(doc["buffers"][0]["byteLength"], 4);
   std::vector<json> kept;
@@ -842,6 +861,7 @@ std::string stand_in_json(json& doc, bool bin_in_place, const std::vector<std::s
   std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
   if (declared) doc["buffers"][0]["byteLength"] = std::move(*declared);
   for (std::size_t k = 0; k < unknown.size(); ++k) doc["buffers"][unknown[k]] = std::move(kept[k]);
+  for (std::size_t k = 0; k < unusable.size(); ++k) doc["accessors"][unusable[k]] = std::move(kept_accessors[k]);
   if (!images.is_null()) doc["images"] = std::move(images);
   return text;
 }
@@ -853,8 +873,9 @@ std::string stand_in_json(json& doc, bool bin_in_place, const std::vector<std::s
 // image's bufferView, past the stand-in's 4 bytes (skelpipe passes images through from the
 // document's own JSON and never reads tinygltf's). `doc` is the parsed JSON (checked: buffers[0]
 // fits in the chunk).
-std::string stand_in_glb(json& doc, bool bin_in_place, const std::vector<std::size_t>& unknown) {
-  std::string text = stand_in_json(doc, bin_in_place, unknown, true);
+std::string stand_in_glb(json& doc, bool bin_in_place, const std::vector<std::size_t>& unknown,
+                         const std::vector<std::size_t>& unusable) {
+  std::string text = stand_in_json(doc, bin_in_place, unknown, unusable, true);
   text.append((4 - text.size() % 4) % 4, ' ');
   std::string glb;
   glb.reserve(12 + 8 + text.size() + 8 + 4);
@@ -875,6 +896,7 @@ std::string stand_in_glb(json& doc, bool bin_in_place, const std::vector<std::si
 Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c, json& doc,
                                    bool bin_in_place, bool stand_in,
                                    const std::vector<std::size_t>& unknown,
+                                   const std::vector<std::size_t>& unusable,
                                    const std::filesystem::path& base_dir,
                                    std::vector<std::string>& warnings) {
   tinygltf::TinyGLTF loader;
@@ -883,11 +905,11 @@ Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c, j
   std::string err, warn;
   bool ok = false;
   if (!c.binary && stand_in) {
-    const std::string text = stand_in_json(doc, false, unknown, false);
+    const std::string text = stand_in_json(doc, false, unknown, unusable, false);
     ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), static_cast<unsigned>(text.size()),
                                     base_dir.string());
   } else if (stand_in) {
-    const std::string glb = stand_in_glb(doc, bin_in_place, unknown);
+    const std::string glb = stand_in_glb(doc, bin_in_place, unknown, unusable);
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                      reinterpret_cast<const unsigned char*>(glb.data()),
                                      static_cast<unsigned>(glb.size()), base_dir.string());
@@ -1281,13 +1303,14 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   const bool renumbered = integral_floats_to_integers(*doc);
   if (Status s = check_document_shape(*doc); !s) return s.error().with_code("GLTF_INVALID");
   DocumentIssues found;
+  std::vector<std::size_t> unusable;
   const std::vector<std::uint64_t> buffer_lengths = check_buffers(*doc, *container, base_dir, found);
-  check_views_and_accessors(*doc, buffer_lengths, found);
-  if (!found.empty()) {
-    if (issues) issues->insert(issues->end(), found.begin(), found.end());
-    const DocumentIssue& first = found.front();
-    return fail(first.path, ": ", first.message).with_code(first.code);
-  }
+  check_views_and_accessors(*doc, buffer_lengths, found, unusable);
+  if (issues) issues->insert(issues->end(), found.begin(), found.end());
+  auto blocking = std::find_if(found.begin(), found.end(), [](const DocumentIssue& i) { return i.blocking; });
+  if (blocking != found.end())
+    return fail(blocking->path, ": ", blocking->message).with_code(blocking->code);
+  for (const DocumentIssue& i : found) warnings.push_back(i.path + ": " + i.message);
   if (Status s = check_tinygltf_requirements(*doc); !s) return s.error().with_code("GLTF_INVALID");
 
   auto source = std::make_shared<SourceDocument>();
@@ -1296,7 +1319,8 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   const bool bin_in_place = bin_chunk_is_buffer0(*doc, *container);
   const std::vector<std::size_t> unknown = unknown_buffers(*doc, *container);
   auto model = load_model(**bytes, *container, *doc, bin_in_place,
-                          bin_in_place || renumbered || !unknown.empty(), unknown, base_dir, warnings);
+                          bin_in_place || renumbered || !unknown.empty() || !unusable.empty(), unknown,
+                          unusable, base_dir, warnings);
   if (!model) return model.error().with_code("GLTF_INVALID");
   source->model = std::move(*model);
   source->json = std::move(*doc);
@@ -1310,6 +1334,8 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
     source->model.buffers[0].data.clear();  // the stand-in's 4 bytes: nothing to read there
     source->file = std::move(*bytes);
   }
+  source->accessor_unusable.assign(source->model.accessors.size(), 0);
+  for (std::size_t i : unusable) source->accessor_unusable[i] = 1;
   source->buffer_known.assign(source->buffers.size(), 1);
   source->buffer_lengths.resize(source->buffers.size());
   for (std::size_t i = 0; i < source->buffers.size(); ++i)

@@ -46,6 +46,9 @@ class SourceDocument {
   // be checked for structure only (bounds against byteLength), as the Khronos validator does.
   std::vector<std::uint64_t> buffer_lengths;
   std::vector<char> buffer_known;
+  // accessors[i] has a type or componentType glTF does not define: tinygltf saw a SCALAR FLOAT
+  // stand-in, and read_accessor() refuses it.
+  std::vector<char> accessor_unusable;
   std::shared_ptr<const void> file;  // keeps the file's bytes that `buffers` may point into
   std::vector<AnimationOrigin> animations;  // one per source animation
   std::vector<Node> nodes;                  // the nodes as read: a scene node that differs is patched
@@ -58,6 +61,9 @@ struct DocumentIssue {
   std::string code;
   std::string path;     // "bufferViews[0].byteLength"
   std::string message;  // without the path
+  // False for an accessor whose type or componentType glTF does not define (VALUE_NOT_IN_LIST, a
+  // warning for Khronos): the file is read, and the accessor refused where it is read.
+  bool blocking = true;
 };
 using DocumentIssues = std::vector<DocumentIssue>;
 
@@ -67,7 +73,8 @@ using DocumentIssues = std::vector<DocumentIssue>;
 // carry a code (FILE_UNREADABLE, GLB_INVALID, JSON_INVALID, GLTF_INVALID, or the Khronos code of a
 // buffer, bufferView or accessor problem) and no file name. Buffers, bufferViews and accessors
 // are checked whole before the file is refused: when `issues` is given, every problem found
-// there is appended to it (the Error is then the first of them).
+// there is appended to it (the Error is then the first blocking one). Only non-blocking
+// problems (DocumentIssue::blocking) let the file be read; they are appended too.
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
                                                       std::vector<std::string>& warnings,
                                                       DocumentIssues* issues = nullptr);

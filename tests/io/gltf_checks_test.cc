@@ -225,10 +225,11 @@ TEST(GltfChecks, ReportsAnAccessorPastItsBufferViewAsAccessorTooLongAtItsPath) {
 // Buffers, bufferViews and accessors: every problem, under the Khronos code and path
 
 // The codes (and paths) of the error findings, sorted.
-std::vector<std::string> errors_of(const Checked& c) {
-  std::vector<std::string> out;
+using CodeAt = std::pair<std::string, std::string>;  // code, path
+std::vector<CodeAt> errors_of(const Checked& c) {
+  std::vector<CodeAt> out;
   for (const Finding& f : c.findings.all())
-    if (f.severity == Severity::error) out.push_back(f.code + " " + f.path);
+    if (f.severity == Severity::error) out.emplace_back(f.code, f.path);
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -237,47 +238,57 @@ TEST(GltfChecks, ReportsEveryBufferViewAndAccessorProblemUnderItsKhronosCode) {
   struct Case {
     const char* what;
     std::function<void(Rig&)> brk;
-    std::vector<std::string> expected;
+    std::vector<CodeAt> expected;
   };
   const std::vector<Case> cases = {
       {"view past its buffer", [](Rig& r) { r.g.doc["bufferViews"][0]["byteOffset"] = 1000; },
-       {"BUFFER_VIEW_TOO_LONG bufferViews[0].byteOffset"}},
+       {{"BUFFER_VIEW_TOO_LONG", "bufferViews[0].byteOffset"}}},
       {"view longer than its buffer", [](Rig& r) { r.g.doc["bufferViews"][0]["byteLength"] = 1000; },
-       {"BUFFER_VIEW_TOO_LONG bufferViews[0].byteLength"}},
+       {{"BUFFER_VIEW_TOO_LONG", "bufferViews[0].byteLength"}}},
       {"zero byteLength", [](Rig& r) { r.g.doc["bufferViews"][0]["byteLength"] = 0; },
-       {"VALUE_NOT_IN_RANGE bufferViews[0].byteLength"}},
+       {{"VALUE_NOT_IN_RANGE", "bufferViews[0].byteLength"}}},
       {"no buffer", [](Rig& r) { r.g.doc["bufferViews"][0].erase("buffer"); },
-       {"UNDEFINED_PROPERTY bufferViews[0]"}},
+       {{"UNDEFINED_PROPERTY", "bufferViews[0]"}}},
       {"stride past the view",
        [](Rig& r) { r.g.doc["bufferViews"][r.times]["byteStride"] = 16; },  // a 12-byte view
        // ... and the 3 keys at that stride need 36 bytes (as Khronos counts them).
-       {"ACCESSOR_TOO_LONG accessors[0]", "BUFFER_VIEW_TOO_BIG_BYTE_STRIDE bufferViews[0].byteStride"}},
+       {{"ACCESSOR_TOO_LONG", "accessors[0]"}, {"BUFFER_VIEW_TOO_BIG_BYTE_STRIDE", "bufferViews[0].byteStride"}}},
       // positions: accessor 6 in bufferView 6, 3 x 12 bytes.
       {"stride not a multiple of 4", [](Rig& r) { r.g.doc["bufferViews"][r.positions]["byteStride"] = 13; },
-       {"ACCESSOR_TOO_LONG accessors[6]", "VALUE_MULTIPLE_OF bufferViews[6].byteStride"}},
+       {{"ACCESSOR_TOO_LONG", "accessors[6]"}, {"VALUE_MULTIPLE_OF", "bufferViews[6].byteStride"}}},
       {"stride on indices",
        [](Rig& r) {
          r.g.doc["bufferViews"][r.positions]["byteStride"] = 12;
          r.g.doc["bufferViews"][r.positions]["target"] = 34963;
        },
-       {"BUFFER_VIEW_INVALID_BYTE_STRIDE bufferViews[6].byteStride"}},
+       {{"BUFFER_VIEW_INVALID_BYTE_STRIDE", "bufferViews[6].byteStride"}}},
       {"stride below an element", [](Rig& r) { r.g.doc["bufferViews"][r.positions]["byteStride"] = 8; },
-       {"ACCESSOR_SMALL_BYTESTRIDE accessors[6]"}},
+       {{"ACCESSOR_SMALL_BYTESTRIDE", "accessors[6]"}}},
       {"misaligned offset", [](Rig& r) { r.accessor(r.translations)["byteOffset"] = 2; },
-       {"ACCESSOR_OFFSET_ALIGNMENT accessors[1].byteOffset", "ACCESSOR_TOO_LONG accessors[1]",
-        "ACCESSOR_TOTAL_OFFSET_ALIGNMENT accessors[1]"}},
+       {{"ACCESSOR_OFFSET_ALIGNMENT", "accessors[1].byteOffset"}, {"ACCESSOR_TOO_LONG", "accessors[1]"},
+        {"ACCESSOR_TOTAL_OFFSET_ALIGNMENT", "accessors[1]"}}},
       {"byteOffset without bufferView",
        [](Rig& r) {
          r.accessor(r.translations).erase("bufferView");
          r.accessor(r.translations)["byteOffset"] = 0;
        },
-       {"UNSATISFIED_DEPENDENCY accessors[1].byteOffset"}},
+       {{"UNSATISFIED_DEPENDENCY", "accessors[1].byteOffset"}}},
       {"normalized FLOAT", [](Rig& r) { r.accessor(r.translations)["normalized"] = true; },
-       {"ACCESSOR_NORMALIZED_INVALID accessors[1].normalized"}},
+       {{"ACCESSOR_NORMALIZED_INVALID", "accessors[1].normalized"}}},
       {"unresolved bufferView", [](Rig& r) { r.accessor(r.translations)["bufferView"] = 99; },
-       {"UNRESOLVED_REFERENCE accessors[1].bufferView"}},
+       {{"UNRESOLVED_REFERENCE", "accessors[1].bufferView"}}},
       {"no count", [](Rig& r) { r.accessor(r.translations).erase("count"); },
-       {"UNDEFINED_PROPERTY accessors[1]"}},
+       {{"UNDEFINED_PROPERTY", "accessors[1]"}}},
+      {"stride as text", [](Rig& r) { r.g.doc["bufferViews"][r.positions]["byteStride"] = "12"; },
+       {{"TYPE_MISMATCH", "bufferViews[6].byteStride"}}},
+      {"sparse count past the accessor's",
+       [](Rig& r) {
+         r.accessor(r.translations)["sparse"] = {{"count", 4},
+                                                 {"indices", {{"bufferView", r.joints}, {"componentType", 5121}}},
+                                                 {"values", {{"bufferView", r.translations}}}};
+       },
+       {{"ACCESSOR_SPARSE_COUNT_OUT_OF_RANGE", "accessors[1].sparse.count"},
+        {"ACCESSOR_TOO_LONG", "accessors[1].sparse.values"}}},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
@@ -287,6 +298,46 @@ TEST(GltfChecks, ReportsEveryBufferViewAndAccessorProblemUnderItsKhronosCode) {
     EXPECT_EQ(errors_of(checked), c.expected) << dump(checked.findings);
     EXPECT_FALSE(checked.asset.has_value());
   }
+}
+
+TEST(GltfChecks, WarnsOfAnUnusedAccessorOfAnUnknownTypeAndRefusesOneTheSceneReads) {
+  Rig rig;
+  const int odd = rig.g.add_floats({1, 2, 3}, "VEC3");
+  rig.accessor(odd)["type"] = "VEC5";  // unknown_type.gltf: a warning for Khronos
+  Checked c = check(rig.g);
+  EXPECT_TRUE(errors_of(c).empty()) << dump(c.findings);
+  ASSERT_EQ(c.findings.count("VALUE_NOT_IN_LIST"), 1u) << dump(c.findings);
+  EXPECT_EQ(c.findings.all()[0].path, "accessors[" + std::to_string(odd) + "].type");
+  EXPECT_EQ(c.findings.all()[0].severity, Severity::warning);
+  EXPECT_TRUE(c.asset.has_value());
+
+  rig.accessor(rig.translations)["type"] = "VEC5";  // what the hip's translation keys are
+  Checked used = check(rig.g);
+  EXPECT_EQ(used.findings.count("VALUE_NOT_IN_LIST"), 2u) << dump(used.findings);
+  ASSERT_EQ(errors_of(used).size(), 1u) << dump(used.findings);
+  EXPECT_EQ(errors_of(used)[0].first, "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT");
+  EXPECT_TRUE(contains(used.findings.all()[2].message, "of a type glTF does not define")) << dump(used.findings);
+  EXPECT_FALSE(used.asset.has_value());
+}
+
+TEST(GltfChecks, ReportsAGlbBufferWithoutItsBinChunk) {
+  Rig rig;
+  json doc = rig.g.doc;  // buffers[0] without uri, and no BIN chunk behind the JSON
+  std::string text = doc.dump();
+  while (text.size() % 4) text.push_back(' ');
+  std::string glb;
+  auto put = [&glb](std::uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+  put(0x46546C67);
+  put(2);
+  put(static_cast<std::uint32_t>(20 + text.size()));
+  put(static_cast<std::uint32_t>(text.size()));
+  put(0x4E4F534A);
+  glb += text;
+  TempDir dir;
+  write_bytes(dir / "rig.glb", glb);
+  Checked c;
+  c.asset = read_and_check(dir / "rig.glb", c.findings);
+  EXPECT_EQ(errors_of(c), (std::vector<CodeAt>{{"BUFFER_MISSING_GLB_DATA", "buffers[0]"}})) << dump(c.findings);
 }
 
 TEST(GltfChecks, ReportsTheProblemsOfSeveralBufferViewsAndAccessorsTogether) {
@@ -324,12 +375,12 @@ TEST(GltfChecks, ComparesDeclaredMinAndMaxWithTheData) {
   Checked c = check(rig.g);
   const std::string f = "accessors[" + std::to_string(floats) + "]";
   const std::string s = "accessors[" + std::to_string(shorts) + "]";
-  EXPECT_EQ(errors_of(c), (std::vector<std::string>{
-                              "ACCESSOR_ELEMENT_OUT_OF_MAX_BOUND " + s + ".max[0]",
-                              "ACCESSOR_ELEMENT_OUT_OF_MIN_BOUND " + f + ".min[1]",
-                              "ACCESSOR_MAX_MISMATCH " + s + ".max[0]",
-                              "ACCESSOR_MAX_MISMATCH " + s + ".max[1]",
-                              "ACCESSOR_MIN_MISMATCH " + f + ".min[1]"}))
+  EXPECT_EQ(errors_of(c), (std::vector<CodeAt>{
+                              {"ACCESSOR_ELEMENT_OUT_OF_MAX_BOUND", s + ".max[0]"},
+                              {"ACCESSOR_ELEMENT_OUT_OF_MIN_BOUND", f + ".min[1]"},
+                              {"ACCESSOR_MAX_MISMATCH", s + ".max[0]"},
+                              {"ACCESSOR_MAX_MISMATCH", s + ".max[1]"},
+                              {"ACCESSOR_MIN_MISMATCH", f + ".min[1]"}}))
       << dump(c.findings);
 }
 
@@ -361,7 +412,7 @@ TEST(GltfChecks, ChecksABufferWithoutUriForStructureOnly) {
   write_bytes(dir / "rig.gltf", doc.dump());
   Checked broken;
   broken.asset = read_and_check(dir / "rig.gltf", broken.findings);
-  EXPECT_EQ(errors_of(broken), std::vector<std::string>{"BUFFER_VIEW_TOO_LONG bufferViews[0].byteLength"})
+  EXPECT_EQ(errors_of(broken), (std::vector<CodeAt>{{"BUFFER_VIEW_TOO_LONG", "bufferViews[0].byteLength"}}))
       << dump(broken.findings);
 }
 
@@ -377,13 +428,13 @@ TEST(GltfChecks, ChecksMeshDataByItsUse) {
   rig.g.doc["meshes"][0]["primitives"][0]["indices"] = indices;
   Checked c = check(rig.g);
   const std::string at = "meshes[0].primitives[0].";
-  EXPECT_EQ(errors_of(c), (std::vector<std::string>{
-                              "ACCESSOR_INDEX_OOB " + at + "indices",
-                              "ACCESSOR_INDEX_OOB " + at + "indices",
-                              "ACCESSOR_INDEX_PRIMITIVE_RESTART " + at + "indices",
-                              "ACCESSOR_INVALID_SIGN " + at + "attributes.TANGENT",
-                              "ACCESSOR_NON_CLAMPED " + at + "attributes.COLOR_0",
-                              "ACCESSOR_VECTOR3_NON_UNIT " + at + "attributes.NORMAL"}))
+  EXPECT_EQ(errors_of(c), (std::vector<CodeAt>{
+                              {"ACCESSOR_INDEX_OOB", at + "indices"},
+                              {"ACCESSOR_INDEX_OOB", at + "indices"},
+                              {"ACCESSOR_INDEX_PRIMITIVE_RESTART", at + "indices"},
+                              {"ACCESSOR_INVALID_SIGN", at + "attributes.TANGENT"},
+                              {"ACCESSOR_NON_CLAMPED", at + "attributes.COLOR_0"},
+                              {"ACCESSOR_VECTOR3_NON_UNIT", at + "attributes.NORMAL"}}))
       << dump(c.findings);
 }
 
@@ -391,8 +442,8 @@ TEST(GltfChecks, ReportsAttributesOfUnequalCounts) {
   Rig rig;
   rig.attributes()["NORMAL"] = rig.g.add_floats({1, 0, 0, 0, 1, 0}, "VEC3");  // 2, not 3
   Checked c = check(rig.g);
-  EXPECT_EQ(errors_of(c), std::vector<std::string>{
-                              "MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT meshes[0].primitives[0].attributes.NORMAL"})
+  EXPECT_EQ(errors_of(c), (std::vector<CodeAt>{
+                              {"MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT", "meshes[0].primitives[0].attributes.NORMAL"}}))
       << dump(c.findings);
 }
 

@@ -280,20 +280,24 @@ Result<json> parse_json(std::string_view text) {
 // validator does); tinygltf does not (it refuses, or silently skips, such an index). Integral
 // numbers written with a fraction or exponent become integers here, once, everywhere but in
 // `extras` (application data, kept as written). True when some number changed.
-bool integral_floats_to_integers(json& j) {
+bool integral_floats_to_integers(json& doc) {
   constexpr double kExact = 9007199254740992.0;  // 2^53: every integer below is a double exactly
-  if (j.is_number_float()) {
-    const double v = j.get<double>();
-    if (!std::isfinite(v) || std::floor(v) != v || std::abs(v) > kExact) return false;
-    j = v < 0 ? json(static_cast<std::int64_t>(v)) : json(static_cast<std::uint64_t>(v));
-    return true;
-  }
   bool changed = false;
-  if (j.is_array()) {
-    for (json& e : j) changed |= integral_floats_to_integers(e);
-  } else if (j.is_object()) {
-    for (auto& [key, value] : j.items())
-      if (key != "extras") changed |= integral_floats_to_integers(value);
+  std::vector<json*> pending{&doc};  // a stack, not recursion: nesting depth costs no stack
+  while (!pending.empty()) {
+    json& j = *pending.back();
+    pending.pop_back();
+    if (j.is_number_float()) {
+      const double v = j.get<double>();
+      if (!std::isfinite(v) || std::floor(v) != v || std::abs(v) > kExact) continue;
+      j = v < 0 ? json(static_cast<std::int64_t>(v)) : json(static_cast<std::uint64_t>(v));
+      changed = true;
+    } else if (j.is_array()) {
+      for (json& e : j) pending.push_back(&e);
+    } else if (j.is_object()) {
+      for (auto& [key, value] : j.items())
+        if (key != "extras") pending.push_back(&value);
+    }
   }
   return changed;
 }

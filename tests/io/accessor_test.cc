@@ -206,5 +206,27 @@ TEST(AccessorData, ABufferViewPastADataLessBufferIsStillOutOfBounds) {
   EXPECT_EQ(opened.error().code(), "BUFFER_VIEW_TOO_LONG") << opened.error().message();
 }
 
+TEST(AccessorData, ReadsIntegersWrittenWithAFraction) {
+  // JSON does not tell 1.0 from 1 (json/integer_written_as_float.gltf of the Khronos suite).
+  const float times[] = {0.0f, 1.0f};
+  std::vector<unsigned char> bin(sizeof times);
+  std::memcpy(bin.data(), times, sizeof times);
+  const std::string text =
+      R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 8.0}],
+          "bufferViews": [{"buffer": 0.0, "byteLength": 8e0}],
+          "accessors": [{"bufferView": 0.0, "componentType": 5126.0, "count": 2.0, "type": "SCALAR",
+                         "extras": {"kept": 1.0}}]})";
+  TempDir dir;
+  const auto file = write_gltf_file(dir.path() / "floats.gltf", json::parse(text), bin);
+  std::vector<std::string> warnings;
+  auto doc = open_document(file, warnings);
+  ASSERT_TRUE(doc.has_value()) << doc.error().message();
+  auto values = read_accessor(**doc, 0, "times");
+  ASSERT_TRUE(values.has_value()) << values.error().message();
+  EXPECT_EQ(values->values, (std::vector<double>{0.0, 1.0}));
+  EXPECT_TRUE((*doc)->json["accessors"][0]["count"].is_number_integer());
+  EXPECT_TRUE((*doc)->json["accessors"][0]["extras"]["kept"].is_number_float()) << "extras as written";
+}
+
 }  // namespace
 }  // namespace skelpipe::io

@@ -1159,9 +1159,10 @@ bool check_document(const SourceDocument& doc, Findings& findings,
   return CheckPass(doc, findings, options).run();
 }
 
-// The first accessor the Scene build decodes (inverse bind matrices, animation sampler inputs and
-// outputs) that holds no stored data, or -1.
-int first_unstored_scene_accessor(const SourceDocument& doc) {
+// The accessors the Scene build decodes (inverse bind matrices, animation sampler inputs and
+// outputs) that hold no stored data.
+std::vector<int> unstored_scene_accessors(const SourceDocument& doc) {
+  std::vector<int> out;
   auto unstored = [&doc](const json& v) {
     if (!is_index(v) || v.get<std::uint64_t>() >= doc.model.accessors.size()) return false;
     const auto i = v.get<std::size_t>();
@@ -1170,7 +1171,7 @@ int first_unstored_scene_accessor(const SourceDocument& doc) {
   };
   if (auto skins = doc.json.find("skins"); skins != doc.json.end() && skins->is_array())
     for (const json& skin : *skins)
-      if (auto i = skin.find("inverseBindMatrices"); i != skin.end() && unstored(*i)) return i->get<int>();
+      if (auto i = skin.find("inverseBindMatrices"); i != skin.end() && unstored(*i)) out.push_back(i->get<int>());
   if (auto anims = doc.json.find("animations"); anims != doc.json.end() && anims->is_array())
     for (const json& anim : *anims) {
       auto samplers = anim.is_object() ? anim.find("samplers") : anim.end();
@@ -1178,9 +1179,9 @@ int first_unstored_scene_accessor(const SourceDocument& doc) {
       for (const json& sampler : *samplers)
         for (const char* key : {"input", "output"})
           if (auto v = sampler.is_object() ? sampler.find(key) : sampler.end(); v != sampler.end() && unstored(*v))
-            return v->get<int>();
+            out.push_back(v->get<int>());
     }
-  return -1;
+  return out;
 }
 
 }  // namespace
@@ -1203,12 +1204,17 @@ std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings&
   if (check_document(**doc, findings, options)) return std::nullopt;
   // The checks found nothing the reader refuses, as far as they go; the Scene build has rules of
   // its own (a zero node rotation, an unknown interpolation...), reported as they come.
-  const int unstored = first_unstored_scene_accessor(**doc);
+  const std::vector<int> unstored = unstored_scene_accessors(**doc);
   auto asset = build_asset(std::move(*doc), std::move(warnings));
-  if (!asset && unstored >= 0) {
+  // The build's error names the accessor it could not use ("... (accessors[3]): ...").
+  auto at_fault = std::find_if(unstored.begin(), unstored.end(), [&asset](int a) {
+    return !asset && asset.error().message().find(indexed("accessors", static_cast<std::size_t>(a))) !=
+                         std::string::npos;
+  });
+  if (!asset && at_fault != unstored.end()) {
     // The Scene needs data the file does not hold (zeros, or a buffer without uri): the structure
     // is all there is to check, as for the Khronos validator; say why quality was not checked.
-    findings.add("DATA_NOT_STORED", indexed("accessors", static_cast<std::size_t>(unstored)),
+    findings.add("DATA_NOT_STORED", indexed("accessors", static_cast<std::size_t>(*at_fault)),
                  "holds no stored data (no bufferView, or a buffer without uri): checked for "
                  "structure only; the Scene cannot be built (" + asset.error().message() + ")");
     return std::nullopt;

@@ -397,6 +397,23 @@ TEST(GltfChecks, SkipsTheDataChecksOfAccessorsWithoutStoredData) {
   EXPECT_TRUE(c.asset.has_value());
 }
 
+TEST(GltfChecks, SaysWhyNoSceneIsBuiltFromKeyTimesThatAreZeros) {
+  // Key times with no bufferView are zeros: not checked (Khronos), but no Scene can be built
+  // from them; an info says so. A reader refusal about something else stays LOAD_FAILED.
+  Rig rig;
+  rig.accessor(rig.times).erase("bufferView");
+  Checked c = check(rig.g);
+  EXPECT_TRUE(errors_of(c).empty()) << dump(c.findings);
+  ASSERT_EQ(c.findings.count("DATA_NOT_STORED"), 1u) << dump(c.findings);
+  EXPECT_EQ(c.findings.all().back().path, "accessors[" + std::to_string(rig.times) + "]");
+  EXPECT_FALSE(c.asset.has_value());
+
+  rig.node(1)["rotation"] = {0, 0, 0, 0};  // the Scene build stops here first
+  Checked other = check(rig.g);
+  EXPECT_EQ(other.findings.count("LOAD_FAILED"), 1u) << dump(other.findings);
+  EXPECT_EQ(other.findings.count("DATA_NOT_STORED"), 0u) << dump(other.findings);
+}
+
 TEST(GltfChecks, ChecksABufferWithoutUriForStructureOnly) {
   Rig rig;
   json doc = rig.g.doc;  // buffers[0] without uri: a .gltf that does not hold its data

@@ -829,15 +829,16 @@ void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int
         tolerance += options_.weights_sum_tolerance;
       }
     }
-    if (finite && std::abs(static_cast<double>(sum) - 1.0) > tolerance) {
-      report_each("ACCESSOR_WEIGHTS_NON_NORMALIZED", [&] {
-        std::string message = "vertex " + std::to_string(v) + ": " + sets_name + " sum to " +
-                              num(sum) + " (expected 1)";
-        if (duplicate >= 0)
-          message += "; joint " + num(duplicate) + " is listed twice and its second weight not counted";
-        return std::pair(at + "WEIGHTS_0", std::move(message));
-      });
-    }
+    // One finding per WEIGHTS_n of the vertex, as the validator reports it.
+    if (finite && std::abs(static_cast<double>(sum) - 1.0) > tolerance)
+      for (std::size_t k = 0; k < static_cast<std::size_t>(sets); ++k)
+        report_each("ACCESSOR_WEIGHTS_NON_NORMALIZED", [&] {
+          std::string message = "vertex " + std::to_string(v) + ": " + sets_name + " sum to " +
+                                num(sum) + " (expected 1)";
+          if (duplicate >= 0)
+            message += "; joint " + num(duplicate) + " is listed twice and its second weight not counted";
+          return std::pair(at + "WEIGHTS_" + std::to_string(k), std::move(message));
+        });
   }
 }
 

@@ -637,9 +637,16 @@ TEST(GltfChecks, SumsTheWeightsOfEverySet) {
   rig.attributes()["WEIGHTS_1"] = second;
   expect_valid(check(rig.g));
   rig.g.set(second, 4, 0.25);
-  expect_only(check(rig.g), "ACCESSOR_WEIGHTS_NON_NORMALIZED",
-              "meshes[0].primitives[0].attributes.WEIGHTS_0",
-              {"vertex 1", "WEIGHTS_0..WEIGHTS_1", "0.75"});
+  // One finding per set of the vertex, as the Khronos validator reports it
+  // (mesh_data/joints_weights_complex.gltf).
+  Checked c = check(rig.g);
+  const std::string at = "meshes[0].primitives[0].attributes.";
+  EXPECT_EQ(errors_of(c), (std::vector<CodeAt>{{"ACCESSOR_WEIGHTS_NON_NORMALIZED", at + "WEIGHTS_0"},
+                                               {"ACCESSOR_WEIGHTS_NON_NORMALIZED", at + "WEIGHTS_1"}}))
+      << dump(c.findings);
+  for (const Finding& f : c.findings.all())
+    for (const char* part : {"vertex 1", "WEIGHTS_0..WEIGHTS_1", "0.75"})
+      EXPECT_TRUE(contains(f.message, part)) << f.message;
 }
 
 // ---------------------------------------------------------------------------------------------

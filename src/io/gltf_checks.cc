@@ -744,7 +744,8 @@ void CheckPass::check_meshes() {
 
 // The validator's per-vertex test, in its order: for each component slot, for each set: a joint
 // index past the skin is reported and its weight ignored; a zero weight is ignored; a joint listed
-// twice is reported and counts once; a negative weight is reported and not summed; the rest is summed in float32,
+// twice is reported and counts once; a zero weight on a joint other than 0 is a warning; a
+// negative weight is reported and not summed; the rest is summed in float32,
 // and the vertex fails when |sum - 1| exceeds the tolerance times the number of weights summed.
 void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int max_joint,
                                      int skin) {
@@ -803,7 +804,15 @@ void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int
           finite = false;
           continue;
         }
-        if (weight == 0) continue;
+        if (weight == 0) {
+          if (joint != 0)
+            report_each("ACCESSOR_JOINTS_USED_ZERO_WEIGHT", [&] {
+              return std::pair(at + "JOINTS_" + std::to_string(k),
+                               "vertex " + std::to_string(v) + ": component " + std::to_string(c) +
+                                   " is joint " + num(joint) + " with weight 0 (unused joints are 0)");
+            });
+          continue;
+        }
         const bool unique = std::find(used.begin(), used.end(), joint) == used.end();
         if (!unique) {
           duplicate = joint;

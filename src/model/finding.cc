@@ -65,6 +65,8 @@ constexpr CheckInfo kChecks[] = {
     {"ACCESSOR_NON_CLAMPED", error, structure, "a COLOR_0 component is outside [0, 1]"},
     {"ACCESSOR_JOINTS_INDEX_DUPLICATE", error, structure,
      "a vertex lists a joint twice with non-zero weights"},
+    {"ACCESSOR_JOINTS_USED_ZERO_WEIGHT", warning, structure,
+     "a vertex gives a joint other than 0 a zero weight"},
     {"ACCESSOR_SPARSE_INDEX_OOB", error, structure, "a sparse index is not below the accessor's count"},
     {"ACCESSOR_SPARSE_INDICES_NON_INCREASING", error, structure, "sparse indices do not strictly increase"},
     {"ACCESSOR_MIN_MISMATCH", error, structure, "an accessor's declared min is not its data's minimum"},

@@ -1253,8 +1253,8 @@ class Catalogue(Case):
         for code, severity, group in catalogue():
             if group in ("structure", "skin", "animation"):
                 with self.subTest(code=code):
-                    self.assertEqual(khronos.get(code), "Error", "a Khronos code, with its severity")
-                    self.assertEqual(severity, "error")
+                    self.assertIn(khronos.get(code), ("Error", "Warning"), "a Khronos code")
+                    self.assertEqual(severity, khronos[code].lower(), "with its severity")
 
 
 # ------------------------------------------------------------------------------------------------

@@ -472,6 +472,16 @@ TEST(GltfChecks, ReportsADuplicateJointAndItsNegativeWeight) {
   EXPECT_EQ(c.findings.count("ACCESSOR_JOINTS_INDEX_DUPLICATE"), 2u) << dump(c.findings);
   EXPECT_EQ(c.findings.count("ACCESSOR_WEIGHTS_NEGATIVE"), 1u) << dump(c.findings);
   EXPECT_EQ(c.findings.count("ACCESSOR_WEIGHTS_NON_NORMALIZED"), 0u) << "1 counted once: sums to 1";
+  EXPECT_EQ(c.findings.count("ACCESSOR_JOINTS_USED_ZERO_WEIGHT"), 0u) << "joint 0 with weight 0";
+
+  rig.g.set(rig.joints, 7, 1);  // v1's fourth slot: joint 1, weight 0
+  Checked zero = check(rig.g);
+  ASSERT_EQ(zero.findings.count("ACCESSOR_JOINTS_USED_ZERO_WEIGHT"), 1u) << dump(zero.findings);
+  for (const Finding& f : zero.findings.all())
+    if (f.code == "ACCESSOR_JOINTS_USED_ZERO_WEIGHT") {
+      EXPECT_EQ(f.severity, Severity::warning);
+      EXPECT_EQ(f.path, "meshes[0].primitives[0].attributes.JOINTS_0");
+    }
 }
 
 TEST(GltfChecks, ReportsWhatOnlyTheReaderRefusesAsLoadFailed) {
@@ -631,6 +641,7 @@ TEST(GltfChecks, SumsTheWeightsOfEverySet) {
   Rig rig;
   // Vertex 1 splits its two weights over two sets: 0.5 on joint 0 in set 0, 0.5 on joint 1 in 1.
   rig.set_weights(1, {0.5, 0, 0, 0});
+  rig.g.set(rig.joints, 5, 0);  // joint 1 moves to set 1 (a joint with weight 0 is a warning)
   rig.attributes()["JOINTS_1"] =
       rig.g.add_integers({0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0}, 5121, "VEC4");
   const int second = rig.g.add_floats({0, 0, 0, 0, 0.5f, 0, 0, 0, 0, 0, 0, 0}, "VEC4");

@@ -74,9 +74,12 @@ const char* type_name(int type) {
   }
 }
 
-// "accessors[5] (VEC4 SHORT normalized)".
-std::string describe(const tinygltf::Model& model, int index) {
-  const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
+// "accessors[5] (VEC4 SHORT normalized)"; "accessors[5] (of a type glTF does not define)".
+std::string describe(const SourceDocument& doc, int index) {
+  const tinygltf::Accessor& a = doc.model.accessors[static_cast<std::size_t>(index)];
+  if (static_cast<std::size_t>(index) < doc.accessor_unusable.size() &&
+      doc.accessor_unusable[static_cast<std::size_t>(index)])
+    return indexed("accessors", static_cast<std::size_t>(index)) + " (of a type glTF does not define)";
   std::string s = indexed("accessors", static_cast<std::size_t>(index)) + " (" + type_name(a.type) +
                   " " + component_type_name(a.componentType);
   if (a.normalized) s += " normalized";
@@ -183,6 +186,17 @@ struct AccessorJob {
   std::array<int, 2> rotations_input{{-1, -1}};
 };
 
+// What one accessor's data is checked for beside what every accessor's gets (finite floats,
+// declared min/max): its uses as mesh data (the Khronos validator's usage rules), gathered from
+// every primitive before any data is decoded, so that each accessor is decoded once.
+struct AccessorUse {
+  std::string normal_at, tangent_at, color_at;  // unit NORMAL, unit signed TANGENT, COLOR_0 in [0, 1]
+  std::string indices_at;                        // primitive indices: below the vertex count
+  std::uint64_t vertices = 0;                    // the smallest vertex count of those primitives
+  bool checked = false;                          // its data has been checked (or cannot be)
+  bool failed = false;                           // it could not be decoded (reported once)
+};
+
 class CheckPass {
  public:
   CheckPass(const SourceDocument& doc, Findings& findings, const StructureCheckOptions& options)
@@ -190,6 +204,8 @@ class CheckPass {
 
   // Runs every check; true when one of them found an error.
   bool run() {
+    accessor_use_.assign(model_.accessors.size(), AccessorUse{});
+    gather_mesh_uses();  // before anything decodes an accessor
     check_schema();
     check_extensions();
     check_nodes();
@@ -198,6 +214,10 @@ class CheckPass {
     check_skinned_node_scenes();
     check_meshes();
     check_animations();
+    // Every other accessor with data: decoded once, for the checks every accessor gets.
+    for (std::size_t i = 0; i < model_.accessors.size(); ++i)
+      if (!accessor_use_[i].checked && decode(static_cast<int>(i), indexed("accessors", i), scratch_))
+        check_values(static_cast<int>(i), scratch_, false);
     return errors_;
   }
 
@@ -255,9 +275,15 @@ class CheckPass {
   // 20 MB clip then allocates (and first-touches) its memory once, not once per accessor. A failure
   // is an accessor the schema checks let through (a normalized FLOAT, say), reported as such
   // rather than left for the reader.
+  // An accessor without stored data (all zeros, or in a buffer without data) is not decoded: false,
+  // and nothing reported (the Khronos validator checks such files for structure only).
   bool decode(int index, const std::string& where, DecodedAccessor& out) {
+    AccessorUse& use = accessor_use_[static_cast<std::size_t>(index)];
+    if (use.failed || !has_stored_data(doc_, index)) return false;
     if (Status s = read_accessor(doc_, index, where, out); !s) {
-      report("GLTF_INVALID", where, s.error().message());
+      const std::string& code = s.error().code();
+      report(code.empty() ? "GLTF_INVALID" : code, where, s.error().message());
+      use.checked = use.failed = true;  // reported once
       return false;
     }
     return true;
@@ -275,6 +301,7 @@ class CheckPass {
   void check_distinct(const json& array, const std::string& at, const char* what);
   void check_extensions();
   void check_extension_objects(const std::vector<std::string>& used);
+  void check_values(int index, const DecodedAccessor& data, bool finiteness_checked);
   void check_scenes();
   void check_nodes();
   void check_node_properties(std::size_t i);
@@ -282,6 +309,7 @@ class CheckPass {
   void check_skinned_node_scenes();
   void check_skin_roots(std::size_t s);
   void check_inverse_bind_matrices(std::size_t s);
+  void gather_mesh_uses();
   void check_meshes();
   void check_vertex_weights(std::size_t m, std::size_t p, int sets, int max_joint, int skin);
   void check_animations();
@@ -308,6 +336,7 @@ class CheckPass {
   std::vector<int> chain_depth_;
   std::vector<int> skin_root_;  // per skin: the root of its joints' tree, -1 without a common root
 
+  std::vector<AccessorUse> accessor_use_;  // per accessor
   DecodedAccessor scratch_;
   std::vector<DecodedAccessor> joints_scratch_, weights_scratch_;
   std::vector<char> ibm_checked_;
@@ -509,6 +538,116 @@ void CheckPass::check_extension_objects(const std::vector<std::string>& used) {
           if (value[i].is_object())
             stack.push_back({&value[i], join(item.path, key) + brackets(i), join(item.place, key) + "[]"});
       }
+    }
+  }
+}
+
+// The data checks of the Khronos validator that follow from the accessor itself and from its uses
+// as mesh data, on values decoded once by whichever check decoded them (`finiteness_checked`: that
+// check reported non-finite values in its own words already). Marks the accessor checked.
+void CheckPass::check_values(int index, const DecodedAccessor& data, bool finiteness_checked) {
+  AccessorUse& use = accessor_use_[static_cast<std::size_t>(index)];
+  if (std::exchange(use.checked, true)) return;
+  const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
+  const std::string at = indexed("accessors", static_cast<std::size_t>(index));
+  const std::vector<double>& v = data.values;
+  const auto n = static_cast<std::size_t>(data.components);
+  const bool is_float = data.component_type == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  if (n == 0 || v.size() != data.count * n) return;
+  if (is_float && !finiteness_checked) {
+    for (std::size_t i = first_non_finite(v); i < v.size(); ++i) {
+      if (std::isfinite(v[i])) continue;
+      report_each("ACCESSOR_INVALID_FLOAT", [&] {
+        return std::pair(at, "element " + std::to_string(i / n) + ", component " +
+                                 std::to_string(i % n) + " is " + num(v[i]));
+      });
+      i = (i / n + 1) * n - 1;  // one finding per element
+    }
+  }
+  // accessor.min / max (glTF 2.0 3.6.2.5) must be the data's own, compared as the validator does:
+  // as float32 for FLOAT, exactly for integers. Values are compared as decoded (normalized integers
+  // as normalized, the declared bounds mapped the same way).
+  auto bound = [&](double declared) {
+    if (is_float) return static_cast<double>(static_cast<float>(declared));
+    if (!data.normalized) return declared;
+    const int size = component_size(data.component_type);
+    const bool is_signed = data.component_type == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                           data.component_type == TINYGLTF_COMPONENT_TYPE_SHORT;
+    const double max = is_signed ? std::ldexp(1.0, 8 * size - 1) - 1 : std::ldexp(1.0, 8 * size) - 1;
+    return is_signed ? std::max(declared / max, -1.0) : declared / max;
+  };
+  for (const bool is_min : {true, false}) {
+    const std::vector<double>& declared = is_min ? a.minValues : a.maxValues;
+    if (declared.size() != n || data.count == 0) continue;
+    for (std::size_t c = 0; c < n; ++c) {
+      const double limit = bound(declared[c]);
+      double actual = v[c];
+      std::size_t outside = 0;
+      for (std::size_t i = c; i < v.size(); i += n) {
+        const double x = v[i];
+        if (is_min ? x < actual : x > actual) actual = x;
+        if (is_min ? x < limit : x > limit) ++outside;
+      }
+      if (actual == limit || std::isnan(actual)) continue;
+      const std::string where = at + (is_min ? ".min" : ".max") + brackets(c);
+      report(is_min ? "ACCESSOR_MIN_MISMATCH" : "ACCESSOR_MAX_MISMATCH", where,
+             std::string("declared ") + (is_min ? "minimum " : "maximum ") + num(limit) +
+                 " of component " + std::to_string(c) + " is not the data's (" + num(actual) + ")");
+      if (outside > 0)
+        report(is_min ? "ACCESSOR_ELEMENT_OUT_OF_MIN_BOUND" : "ACCESSOR_ELEMENT_OUT_OF_MAX_BOUND", where,
+               std::to_string(outside) + (outside == 1 ? " element is " : " elements are ") +
+                   (is_min ? "below" : "above") + " the declared " + (is_min ? "minimum " : "maximum ") +
+                   num(limit));
+    }
+  }
+  // glTF 2.0 3.7.2.1: NORMAL and TANGENT xyz unit length, TANGENT w exactly 1 or -1, COLOR_0 in
+  // [0, 1]; the validator's tolerance for unit length.
+  constexpr double kUnitLengthVec3 = 0.00674;
+  auto unit_vectors = [&](const std::string& where, bool signed_w) {
+    if (n != (signed_w ? 4u : 3u)) return;
+    for (std::size_t e = 0; e < data.count; ++e) {
+      const double* x = v.data() + e * n;
+      if (signed_w && x[3] != 1.0 && x[3] != -1.0)
+        report_each("ACCESSOR_INVALID_SIGN", [&] {
+          return std::pair(where, "element " + std::to_string(e) + ": w is " + num(x[3]) +
+                                      ", expected 1 or -1");
+        });
+      const double length = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+      if (std::abs(length - 1.0) > kUnitLengthVec3)
+        report_each("ACCESSOR_VECTOR3_NON_UNIT", [&] {
+          return std::pair(where, "element " + std::to_string(e) + ": (" + num(x[0]) + ", " +
+                                      num(x[1]) + ", " + num(x[2]) + ") has length " + num(length) +
+                                      ", expected 1 +/- " + num(kUnitLengthVec3));
+        });
+    }
+  };
+  if (!use.normal_at.empty()) unit_vectors(use.normal_at, false);
+  if (!use.tangent_at.empty()) unit_vectors(use.tangent_at, true);
+  if (!use.color_at.empty())
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (v[i] < 0.0 || v[i] > 1.0)
+        report_each("ACCESSOR_NON_CLAMPED", [&] {
+          return std::pair(use.color_at, "element " + std::to_string(i / n) + ", component " +
+                                             std::to_string(i % n) + " is " + num(v[i]) +
+                                             ", outside [0, 1]");
+        });
+  if (!use.indices_at.empty() && n == 1) {
+    // The largest value of the index type is primitive restart, which glTF does not allow.
+    const double restart = std::ldexp(1.0, 8 * component_size(data.component_type)) - 1;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i] >= static_cast<double>(use.vertices))
+        report_each("ACCESSOR_INDEX_OOB", [&] {
+          return std::pair(use.indices_at, "index " + std::to_string(i) + " is vertex " +
+                                               std::to_string(static_cast<std::uint64_t>(v[i])) +
+                                               ", but the primitive has " +
+                                               std::to_string(use.vertices) + " vertices");
+        });
+      if (v[i] == restart)
+        report_each("ACCESSOR_INDEX_PRIMITIVE_RESTART", [&] {
+          return std::pair(use.indices_at, "index " + std::to_string(i) + " is " +
+                                               std::to_string(static_cast<std::uint64_t>(v[i])) +
+                                               ", the primitive restart value");
+        });
     }
   }
 }
@@ -846,18 +985,19 @@ void CheckPass::check_inverse_bind_matrices(std::size_t s) {
   if (a.type != TINYGLTF_TYPE_MAT4 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
       a.normalized) {
     report("SKIN_IBM_INVALID_FORMAT", at,
-           describe(model_, index) + ": inverse bind matrices must be MAT4 FLOAT");
+           describe(doc_, index) + ": inverse bind matrices must be MAT4 FLOAT");
     return;
   }
   if (a.count < skin.joints.size())
     report("INVALID_IBM_ACCESSOR_COUNT", at,
-           describe(model_, index) + " has " + std::to_string(a.count) +
+           describe(doc_, index) + " has " + std::to_string(a.count) +
                (a.count == 1 ? " matrix" : " matrices") + " for " +
                std::to_string(skin.joints.size()) + " joints");
   // Skins that share the accessor share its findings: check its data once.
   if (ibm_checked_.empty()) ibm_checked_.assign(model_.accessors.size(), 0);
   if (std::exchange(ibm_checked_[static_cast<std::size_t>(index)], 1)) return;
   if (!decode(index, at, scratch_)) return;
+  check_values(index, scratch_, true);  // non-finite elements are ACCESSOR_INVALID_IBM below
   const DecodedAccessor& ibm = scratch_;
   // Column-major: the last row is elements 3, 7, 11, 15, and must be exactly (0, 0, 0, 1) for an
   // affine matrix (the validator compares exactly, too). One finding per matrix; the validator
@@ -925,6 +1065,57 @@ void CheckPass::check_skinned_node_scenes() {
   }
 }
 
+// What primitives ask of their accessors' data (AccessorUse), and their attribute counts, which
+// must agree (the vertex count).
+void CheckPass::gather_mesh_uses() {
+  auto is_normalized_int = [](const tinygltf::Accessor& a) {
+    return a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                            a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT);
+  };
+  for (std::size_t m = 0; m < model_.meshes.size(); ++m) {
+    const auto& primitives = model_.meshes[m].primitives;
+    for (std::size_t p = 0; p < primitives.size(); ++p) {
+      const std::string at = indexed("meshes", m) + ".primitives" + brackets(p);
+      std::optional<std::uint64_t> vertices;
+      for (const auto& [name, index] : primitives[p].attributes) {
+        if (!in_range(index, model_.accessors)) continue;  // UNRESOLVED_REFERENCE, see check_meshes
+        const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
+        AccessorUse& use = accessor_use_[static_cast<std::size_t>(index)];
+        const std::string where = at + ".attributes." + name;
+        if (!vertices) {
+          vertices = a.count;
+        } else if (*vertices != a.count) {
+          report("MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT", where,
+                 describe(doc_, index) + " has " + std::to_string(a.count) +
+                     " elements, the primitive's other attributes " + std::to_string(*vertices));
+        }
+        // The formats these checks apply to (glTF 2.0 3.7.2.1, and KHR_mesh_quantization's).
+        const bool float_or_quantized = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT || is_normalized_int(a);
+        if (name == "NORMAL" && a.type == TINYGLTF_TYPE_VEC3 && float_or_quantized && use.normal_at.empty())
+          use.normal_at = where;
+        if (name == "TANGENT" && a.type == TINYGLTF_TYPE_VEC4 && float_or_quantized && use.tangent_at.empty())
+          use.tangent_at = where;
+        if (name == "COLOR_0" && a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT &&
+            (a.type == TINYGLTF_TYPE_VEC3 || a.type == TINYGLTF_TYPE_VEC4) && use.color_at.empty())
+          use.color_at = where;
+      }
+      const int indices = primitives[p].indices;
+      if (!vertices || !in_range(indices, model_.accessors)) continue;
+      const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(indices)];
+      if (a.type != TINYGLTF_TYPE_SCALAR || a.normalized ||
+          (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+           a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+           a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+        continue;
+      AccessorUse& use = accessor_use_[static_cast<std::size_t>(indices)];
+      if (use.indices_at.empty() || *vertices < use.vertices) {
+        use.indices_at = at + ".indices";
+        use.vertices = *vertices;
+      }
+    }
+  }
+}
+
 void CheckPass::check_meshes() {
   // The validator checks a mesh's JOINTS_n against the smallest skin among the nodes that use the
   // mesh with a skin: an index valid for that skin is valid for all of them. Meshes no skinned
@@ -980,7 +1171,8 @@ void CheckPass::check_meshes() {
 
 // The validator's per-vertex test, in its order: for each component slot, for each set: a joint
 // index past the skin is reported and its weight ignored; a zero weight is ignored; a joint listed
-// twice counts once; a negative weight is reported and not summed; the rest is summed in float32,
+// twice is reported and counts once; a zero weight on a joint other than 0 is a warning; a
+// negative weight is reported and not summed; the rest is summed in float32,
 // and the vertex fails when |sum - 1| exceeds the tolerance times the number of weights summed.
 void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int max_joint,
                                      int skin) {
@@ -994,9 +1186,10 @@ void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int
   }
   for (std::size_t k = 0; k < static_cast<std::size_t>(sets); ++k) {
     const std::string j_name = "JOINTS_" + std::to_string(k), w_name = "WEIGHTS_" + std::to_string(k);
-    if (!decode(primitive.attributes.at(j_name), at + j_name, joints[k]) ||
-        !decode(primitive.attributes.at(w_name), at + w_name, weights[k]))
-      return;
+    const int j_index = primitive.attributes.at(j_name), w_index = primitive.attributes.at(w_name);
+    if (!decode(j_index, at + j_name, joints[k]) || !decode(w_index, at + w_name, weights[k])) return;
+    check_values(j_index, joints[k], false);
+    check_values(w_index, weights[k], true);  // non-finite weights are reported per vertex below
     // Another code's business (vertex counts, VEC4 formats): without them, vertices do not pair.
     if (joints[k].components != 4 || weights[k].components != 4 ||
         joints[k].count != weights[k].count || joints[k].count != joints[0].count)
@@ -1038,12 +1231,26 @@ void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int
           finite = false;
           continue;
         }
-        if (weight == 0) continue;
-        if (std::find(used.begin(), used.end(), joint) != used.end()) {
-          duplicate = joint;
+        if (weight == 0) {
+          if (joint != 0)
+            report_each("ACCESSOR_JOINTS_USED_ZERO_WEIGHT", [&] {
+              return std::pair(at + "JOINTS_" + std::to_string(k),
+                               "vertex " + std::to_string(v) + ": component " + std::to_string(c) +
+                                   " is joint " + num(joint) + " with weight 0 (unused joints are 0)");
+            });
           continue;
         }
-        used.push_back(joint);
+        const bool unique = std::find(used.begin(), used.end(), joint) == used.end();
+        if (!unique) {
+          duplicate = joint;
+          report_each("ACCESSOR_JOINTS_INDEX_DUPLICATE", [&] {
+            return std::pair(at + "JOINTS_" + std::to_string(k),
+                             "vertex " + std::to_string(v) + ": component " + std::to_string(c) +
+                                 " is joint " + num(joint) + ", which the vertex already uses");
+          });
+        } else {
+          used.push_back(joint);
+        }
         if (weight < 0) {
           report_each("ACCESSOR_WEIGHTS_NEGATIVE", [&] {
             return std::pair(at + "WEIGHTS_" + std::to_string(k), "vertex " + std::to_string(v) +
@@ -1053,19 +1260,21 @@ void CheckPass::check_vertex_weights(std::size_t m, std::size_t p, int sets, int
           });
           continue;
         }
+        if (!unique) continue;
         sum = static_cast<float>(static_cast<double>(sum) + weight);
         tolerance += options_.weights_sum_tolerance;
       }
     }
-    if (finite && std::abs(static_cast<double>(sum) - 1.0) > tolerance) {
-      report_each("ACCESSOR_WEIGHTS_NON_NORMALIZED", [&] {
-        std::string message = "vertex " + std::to_string(v) + ": " + sets_name + " sum to " +
-                              num(sum) + " (expected 1)";
-        if (duplicate >= 0)
-          message += "; joint " + num(duplicate) + " is listed twice and its second weight not counted";
-        return std::pair(at + "WEIGHTS_0", std::move(message));
-      });
-    }
+    // One finding per WEIGHTS_n of the vertex, as the validator reports it.
+    if (finite && std::abs(static_cast<double>(sum) - 1.0) > tolerance)
+      for (std::size_t k = 0; k < static_cast<std::size_t>(sets); ++k)
+        report_each("ACCESSOR_WEIGHTS_NON_NORMALIZED", [&] {
+          std::string message = "vertex " + std::to_string(v) + ": " + sets_name + " sum to " +
+                                num(sum) + " (expected 1)";
+          if (duplicate >= 0)
+            message += "; joint " + num(duplicate) + " is listed twice and its second weight not counted";
+          return std::pair(at + "WEIGHTS_" + std::to_string(k), std::move(message));
+        });
   }
 }
 
@@ -1276,7 +1485,7 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
     if (in.type != TINYGLTF_TYPE_SCALAR || in.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
         in.normalized) {
       report("ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT", in_at,
-             describe(model_, input) + ": key times must be SCALAR FLOAT");
+             describe(doc_, input) + ": key times must be SCALAR FLOAT");
     } else {
       times_usable = true;
       AccessorJob& j = job(input);
@@ -1290,11 +1499,11 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
     // takes the range from the keys themselves and needs neither.
     if (in.minValues.empty() || in.maxValues.empty())
       report("ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS", in_at,
-             describe(model_, input) + ": accessor.min and accessor.max must be defined for "
+             describe(doc_, input) + ": accessor.min and accessor.max must be defined for "
                                        "animation input accessors");
     if (cubic && in.count < 2)
       report("ANIMATION_SAMPLER_INPUT_ACCESSOR_TOO_FEW_ELEMENTS", in_at,
-             describe(model_, input) + " has " + std::to_string(in.count) +
+             describe(doc_, input) + " has " + std::to_string(in.count) +
                  " key; CUBICSPLINE needs at least 2");
   }
   if (output < 0) return;
@@ -1319,7 +1528,7 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
     if (!output_format_fits(out, path)) {
       report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT", channel_at,
              who + ": the output must be " + output_formats(path) + ", " +
-                 describe(model_, output) + " is not");
+                 describe(doc_, output) + " is not");
     } else if (path == kRotation) {
       rotation_keys = true;
     }
@@ -1333,7 +1542,7 @@ void CheckPass::check_sampler(std::size_t a, std::size_t s, const json& sampler,
       if (path == kWeights) why += " x " + std::to_string(use.morph_targets) + " morph targets";
       if (cubic) why += " x 3 for CUBICSPLINE: in-tangent, value, out-tangent";
       report("ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT", channel_at,
-             who + ": " + describe(model_, output) + " has " + std::to_string(out.count) +
+             who + ": " + describe(doc_, output) + " has " + std::to_string(out.count) +
                  " elements, expected " + std::to_string(keys * per_key) + " (" + why + ")");
     }
   }
@@ -1367,6 +1576,9 @@ void CheckPass::run_job(AccessorJob& j) {
   DecodedAccessor times;
   DecodedAccessor* decoded = j.times ? &times : &scratch_;
   if (!decode(j.accessor, j.times ? j.times_at : j.values_at, *decoded)) return;
+  // Key times and FLOAT key values are checked for finiteness below, in the sampler's words.
+  check_values(j.accessor, *decoded,
+               j.times || (j.values && decoded->component_type == TINYGLTF_COMPONENT_TYPE_FLOAT));
   const std::vector<double>& v = decoded->values;
   if (j.times) {
     // The validator's order: a non-finite time is ACCESSOR_INVALID_FLOAT, a negative one is
@@ -1446,12 +1658,42 @@ bool check_document(const SourceDocument& doc, Findings& findings,
   return CheckPass(doc, findings, options).run();
 }
 
+// The accessors the Scene build decodes (inverse bind matrices, animation sampler inputs and
+// outputs) that hold no stored data.
+std::vector<int> unstored_scene_accessors(const SourceDocument& doc) {
+  std::vector<int> out;
+  auto unstored = [&doc](const json& v) {
+    if (!is_index(v) || v.get<std::uint64_t>() >= doc.model.accessors.size()) return false;
+    const auto i = v.get<std::size_t>();
+    const bool unusable = i < doc.accessor_unusable.size() && doc.accessor_unusable[i];
+    return !unusable && !has_stored_data(doc, static_cast<int>(i));  // unusable: LOAD_FAILED
+  };
+  if (auto skins = doc.json.find("skins"); skins != doc.json.end() && skins->is_array())
+    for (const json& skin : *skins)
+      if (auto i = skin.find("inverseBindMatrices"); i != skin.end() && unstored(*i)) out.push_back(i->get<int>());
+  if (auto anims = doc.json.find("animations"); anims != doc.json.end() && anims->is_array())
+    for (const json& anim : *anims) {
+      auto samplers = anim.is_object() ? anim.find("samplers") : anim.end();
+      if (samplers == anim.end() || !samplers->is_array()) continue;
+      for (const json& sampler : *samplers)
+        for (const char* key : {"input", "output"})
+          if (auto v = sampler.is_object() ? sampler.find(key) : sampler.end(); v != sampler.end() && unstored(*v))
+            out.push_back(v->get<int>());
+    }
+  return out;
+}
+
 }  // namespace
 
 std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings& findings,
                                     const StructureCheckOptions& options) {
   std::vector<std::string> warnings;
-  auto doc = open_document(path, warnings);
+  DocumentIssues issues;
+  auto doc = open_document(path, warnings, &issues);
+  // Every problem of buffers, bufferViews and accessors; the file is read on after non-blocking
+  // ones only.
+  for (DocumentIssue& i : issues) findings.add(i.code, std::move(i.path), std::move(i.message));
+  if (!doc && !issues.empty()) return std::nullopt;
   if (!doc) {
     const Error& e = doc.error();
     Finding f = as_finding(e.code().empty() ? "LOAD_FAILED" : e.code(), e.message());
@@ -1461,7 +1703,21 @@ std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings&
   if (check_document(**doc, findings, options)) return std::nullopt;
   // The checks found nothing the reader refuses, as far as they go; the Scene build has rules of
   // its own (a zero node rotation, an unknown interpolation...), reported as they come.
+  const std::vector<int> unstored = unstored_scene_accessors(**doc);
   auto asset = build_asset(std::move(*doc), std::move(warnings));
+  // The build's error names the accessor it could not use ("... (accessors[3]): ...").
+  auto at_fault = std::find_if(unstored.begin(), unstored.end(), [&asset](int a) {
+    return !asset && asset.error().message().find(indexed("accessors", static_cast<std::size_t>(a))) !=
+                         std::string::npos;
+  });
+  if (!asset && at_fault != unstored.end()) {
+    // The Scene needs data the file does not hold (zeros, or a buffer without uri): the structure
+    // is all there is to check, as for the Khronos validator; say why quality was not checked.
+    findings.add("DATA_NOT_STORED", indexed("accessors", static_cast<std::size_t>(*at_fault)),
+                 "holds no stored data (no bufferView, or a buffer without uri): checked for "
+                 "structure only; the Scene cannot be built (" + asset.error().message() + ")");
+    return std::nullopt;
+  }
   if (!asset) {
     Finding f = as_finding("LOAD_FAILED", asset.error().message());
     findings.add(f.code, std::move(f.path), std::move(f.message));

@@ -101,6 +101,32 @@ using nlohmann::json;
 
 constexpr double kMinQuatNorm = 1e-9;                 // below this a quaternion has no direction
 
+// JSON does not tell 1.0 from 1, and glTF readers take an integer written as 1.0 (the Khronos
+// validator does); tinygltf does not (it refuses, or silently skips, such an index). Integral
+// numbers written with a fraction or exponent become integers here, once, everywhere but in
+// `extras` (application data, kept as written). True when some number changed.
+bool integral_floats_to_integers(json& doc) {
+  constexpr double kExact = 9007199254740992.0;  // 2^53: every integer below is a double exactly
+  bool changed = false;
+  std::vector<json*> pending{&doc};  // a stack, not recursion: nesting depth costs no stack
+  while (!pending.empty()) {
+    json& j = *pending.back();
+    pending.pop_back();
+    if (j.is_number_float()) {
+      const double v = j.get<double>();
+      if (!std::isfinite(v) || std::floor(v) != v || std::abs(v) > kExact) continue;
+      j = v < 0 ? json(static_cast<std::int64_t>(v)) : json(static_cast<std::uint64_t>(v));
+      changed = true;
+    } else if (j.is_array()) {
+      for (json& e : j) pending.push_back(&e);
+    } else if (j.is_object()) {
+      for (auto& [key, value] : j.items())
+        if (key != "extras") pending.push_back(&value);
+    }
+  }
+  return changed;
+}
+
 // The top level as the glTF 2.0 schema has it, checked before anything reads it: tinygltf
 // silently skips a property of the wrong type ("nodes": 5 would read as a file without nodes).
 // Each error carries the Khronos validator's code, and its message starts with the validator's
@@ -147,141 +173,320 @@ Status check_document_shape(const json& doc) {
   return Status::ok();
 }
 
-// Buffers are checked here, before tinygltf reads them, so each error names the buffer and no
-// declared size is ever allocated before the bytes behind it are known to exist.
-Status check_buffers(const json& doc, const Container& c, const std::filesystem::path& base_dir) {
+// Buffers are checked here, before tinygltf reads them, so each problem names the buffer and no
+// declared size is ever allocated before the bytes behind it are known to exist. Returns each
+// buffer's declared byteLength (0 where it has none).
+std::vector<std::uint64_t> check_buffers(const json& doc, const Container& c,
+                                         const std::filesystem::path& base_dir, DocumentIssues& out) {
+  std::vector<std::uint64_t> lengths;
   auto it = doc.find("buffers");
-  if (it == doc.end()) return Status::ok();
-  if (!it->is_array()) return fail("buffers: not an array");
+  if (it == doc.end() || !it->is_array()) return lengths;  // check_document_shape() says so
+  lengths.assign(it->size(), 0);
+  auto issue = [&out](const char* code, std::string path, std::string message) {
+    out.push_back({code, std::move(path), std::move(message)});
+  };
   for (std::size_t i = 0; i < it->size(); ++i) {
     const json& b = (*it)[i];
     const std::string at = "buffers[" + std::to_string(i) + "]";
-    if (!b.is_object()) return fail(at, ": not an object");
+    if (!b.is_object()) continue;  // check_document_shape() refuses it
     auto length = b.find("byteLength");
-    if (length == b.end() || !length->is_number_integer() || length->get<std::int64_t>() < 1)
-      return fail(at, ".byteLength: missing or not a positive integer");
-    auto declared = length->get<std::uint64_t>();
-    auto uri = b.find("uri");
-    if (uri == b.end()) {
-      if (!c.binary || i != 0)
-        return fail(at, ": has no uri and is not the GLB-stored buffer");
-      if (!c.has_bin) return fail(at, ": refers to the GLB BIN chunk, which the file does not have");
-      if (declared > c.bin_size)
-        return fail(at, ".byteLength: ", declared, " bytes declared, the GLB BIN chunk has ",
-                    c.bin_size);
+    if (length == b.end()) {
+      issue("UNDEFINED_PROPERTY", at, "property 'byteLength' must be defined");
       continue;
     }
-    if (!uri->is_string()) return fail(at, ".uri: not a string");
+    if (!length->is_number_integer() || length->get<std::int64_t>() < 1) {
+      issue(length->is_number_integer() ? "VALUE_NOT_IN_RANGE" : "TYPE_MISMATCH", at + ".byteLength",
+            length->dump() + " is not a positive integer");
+      continue;
+    }
+    const auto declared = length->get<std::uint64_t>();
+    lengths[i] = declared;
+    auto uri = b.find("uri");
+    if (uri == b.end()) {
+      if (!c.binary || i != 0) continue;  // unknown data: structure only (is_unknown_buffer())
+      if (!c.has_bin)
+        issue("BUFFER_MISSING_GLB_DATA", at, "refers to the GLB BIN chunk, which the file does not have");
+      else if (declared > c.bin_size)
+        issue("BUFFER_BYTE_LENGTH_MISMATCH", at + ".byteLength",
+              std::to_string(declared) + " bytes declared, the GLB BIN chunk has " + std::to_string(c.bin_size));
+      continue;
+    }
+    if (!uri->is_string()) {
+      issue("TYPE_MISMATCH", at + ".uri", "not a string");
+      continue;
+    }
     const std::string& u = uri->get_ref<const std::string&>();
     if (is_data_uri(u)) {
       auto size = data_uri_decoded_size(u);
-      if (!size) return fail(at, ".uri: data URI is not base64");
+      if (!size) {
+        issue("GLTF_INVALID", at + ".uri", "data URI is not base64");
+        continue;
+      }
       // tinygltf takes a data URI only when it holds exactly byteLength bytes; say so here, where
       // the buffer can be named (its own message quotes the whole URI).
       if (declared != *size)
-        return fail(at, ".byteLength: ", declared, " bytes declared, the data URI holds ", *size);
+        issue("BUFFER_BYTE_LENGTH_MISMATCH", at + ".byteLength",
+              std::to_string(declared) + " bytes declared, the data URI holds " + std::to_string(*size));
       continue;
     }
     std::filesystem::path file = base_dir / uri_to_path(u);
     std::error_code ec;
     auto status = std::filesystem::status(file, ec);
-    if (ec || !std::filesystem::is_regular_file(status))
-      return fail(at, ".uri: external buffer \"", u, "\" not found (", file.string(), ")");
+    if (ec || !std::filesystem::is_regular_file(status)) {
+      issue("GLTF_INVALID", at + ".uri", "external buffer \"" + u + "\" not found (" + file.string() + ")");
+      continue;
+    }
     std::uint64_t size = std::filesystem::file_size(file, ec);
     // Exactly byteLength bytes: tinygltf refuses any other size (with text that names no buffer),
     // and a file of another size is most likely not the buffer this glTF was written with.
     if (ec || declared != size)
-      return fail(at, ".byteLength: ", declared, " bytes declared, but \"", u, "\" (", file.string(),
-                  ") has ", size, " bytes");
+      issue("BUFFER_BYTE_LENGTH_MISMATCH", at + ".byteLength",
+            std::to_string(declared) + " bytes declared, but \"" + u + "\" (" + file.string() + ") has " +
+                std::to_string(size) + " bytes");
   }
-  return Status::ok();
+  return lengths;
 }
 
 bool is_index(const json& v) { return v.is_number_integer() && v.get<std::int64_t>() >= 0; }
 
-// The fields of accessors and bufferViews, checked on the JSON before tinygltf parses them, so that
-// an error names the exact property (tinygltf's own messages do not say which object).
-Status check_accessor_fields(const json& doc) {
-  const std::size_t views = doc.contains("bufferViews") && doc["bufferViews"].is_array() ? doc["bufferViews"].size() : 0;
-  const std::size_t buffers = doc.contains("buffers") && doc["buffers"].is_array() ? doc["buffers"].size() : 0;
-  auto check_view_ref = [views](const json& obj, const std::string& at, bool required) -> Status {
-    auto v = obj.find("bufferView");
-    if (v == obj.end()) return required ? Status(fail(at, ".bufferView: missing")) : Status::ok();
-    if (!is_index(*v) || v->get<std::uint64_t>() >= views)
-      return fail(at, ".bufferView: ", v->dump(), " is not a bufferView index (", views, " bufferViews)");
-    return Status::ok();
+// accessor.type as TINYGLTF_TYPE_*, or -1.
+int accessor_type_of(const std::string& type) {
+  static const std::pair<const char*, int> kTypes[] = {
+      {"SCALAR", TINYGLTF_TYPE_SCALAR}, {"VEC2", TINYGLTF_TYPE_VEC2}, {"VEC3", TINYGLTF_TYPE_VEC3},
+      {"VEC4", TINYGLTF_TYPE_VEC4},     {"MAT2", TINYGLTF_TYPE_MAT2}, {"MAT3", TINYGLTF_TYPE_MAT3},
+      {"MAT4", TINYGLTF_TYPE_MAT4}};
+  for (const auto& [name, value] : kTypes)
+    if (type == name) return value;
+  return -1;
+}
+
+// The bufferViews and accessors, checked on the JSON before tinygltf parses them, every problem
+// under the Khronos validator's code and JSON path (buffer_view.dart and accessor.dart of
+// glTF-Validator), in its order: the schema first (UNDEFINED_PROPERTY, TYPE_MISMATCH,
+// VALUE_NOT_IN_RANGE...), then each object against what it refers to (bounds against the
+// declared byteLength, alignment, strides). `buffer_lengths` are the buffers' declared lengths
+// (check_buffers() has checked them).
+// Accessors whose type or componentType (or sparse indices' componentType) glTF does not define
+// are not refused: they go to `unusable`, their issue is not blocking.
+void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>& buffer_lengths,
+                               DocumentIssues& out, std::vector<std::size_t>& unusable) {
+  auto issue = [&out](const char* code, std::string path, std::string message) {
+    out.push_back({code, std::move(path), std::move(message)});
   };
-  auto check_offset = [](const json& obj, const std::string& at) -> Status {
-    auto o = obj.find("byteOffset");
-    if (o != obj.end() && !is_index(*o)) return fail(at, ".byteOffset: ", o->dump(), " is not a non-negative integer");
-    return Status::ok();
+  auto not_in_list = [&](std::size_t accessor, std::string path, std::string message) {
+    out.push_back({"VALUE_NOT_IN_LIST", std::move(path), std::move(message) + "; the accessor cannot be read", false});
+    if (unusable.empty() || unusable.back() != accessor) unusable.push_back(accessor);
   };
-  if (auto it = doc.find("bufferViews"); it != doc.end()) {
-    if (!it->is_array()) return fail("bufferViews: not an array");
-    for (std::size_t i = 0; i < it->size(); ++i) {
-      const json& v = (*it)[i];
-      const std::string at = "bufferViews[" + std::to_string(i) + "]";
-      if (!v.is_object()) return fail(at, ": not an object");
-      auto b = v.find("buffer");
-      if (b == v.end() || !is_index(*b) || b->get<std::uint64_t>() >= buffers)
-        return fail(at, ".buffer: missing or not a buffer index (", buffers, " buffers)");
-      auto length = v.find("byteLength");
-      if (length == v.end() || !is_index(*length) || length->get<std::int64_t>() < 1)
-        return fail(at, ".byteLength: missing or not a positive integer");
-      if (Status s = check_offset(v, at); !s) return s;
-      if (auto stride = v.find("byteStride"); stride != v.end()) {
-        if (!is_index(*stride) || stride->get<std::int64_t>() < 4 || stride->get<std::int64_t>() > 252 ||
-            stride->get<std::int64_t>() % 4 != 0)
-          return fail(at, ".byteStride: ", stride->dump(), " is not a multiple of 4 in [4, 252]");
+  const json empty = json::array();
+  auto array_of = [&](const char* key) -> const json& {
+    auto it = doc.find(key);
+    return it != doc.end() && it->is_array() ? *it : empty;
+  };
+  // An optional unsigned integer member; nullopt (and an issue) when present but not one.
+  // `std::nullopt` with no issue when absent. UINT64_MAX marks "present but bad".
+  constexpr std::uint64_t kBad = ~std::uint64_t{0};
+  auto uint_member = [&](const json& obj, const char* key, const std::string& at,
+                         bool required) -> std::optional<std::uint64_t> {
+    auto it = obj.find(key);
+    if (it == obj.end()) {
+      if (required) issue("UNDEFINED_PROPERTY", at, std::string("property '") + key + "' must be defined");
+      return std::nullopt;
+    }
+    if (!it->is_number_integer()) {
+      issue("TYPE_MISMATCH", at + "." + key, it->dump() + " is not an integer");
+      return kBad;
+    }
+    if (it->get<std::int64_t>() < 0) {
+      issue("VALUE_NOT_IN_RANGE", at + "." + key, it->dump() + " is negative");
+      return kBad;
+    }
+    return it->get<std::uint64_t>();
+  };
+
+  // bufferViews: their fields, kept for the accessors' checks (kBad: unusable).
+  struct View {
+    std::uint64_t offset = 0, length = kBad, stride = 0;
+  };
+  const json& views_json = array_of("bufferViews");
+  std::vector<View> views(views_json.size());
+  for (std::size_t i = 0; i < views_json.size(); ++i) {
+    const json& v = views_json[i];
+    const std::string at = "bufferViews[" + std::to_string(i) + "]";
+    if (!v.is_object()) continue;  // check_document_shape() refuses it
+    View& view = views[i];
+    auto length = uint_member(v, "byteLength", at, true);
+    if (length && *length != kBad && *length < 1) {
+      issue("VALUE_NOT_IN_RANGE", at + ".byteLength", "0 is out of range (at least 1)");
+      length = kBad;
+    }
+    auto stride = uint_member(v, "byteStride", at, false);
+    if (stride && *stride != kBad) {
+      if (*stride < 4 || *stride > 252) {
+        issue("VALUE_NOT_IN_RANGE", at + ".byteStride", std::to_string(*stride) + " is not in [4, 252]");
+        stride = kBad;
+      } else {
+        if (length && *length != kBad && *stride > *length)
+          issue("BUFFER_VIEW_TOO_BIG_BYTE_STRIDE", at + ".byteStride",
+                "byteStride " + std::to_string(*stride) + " is greater than byteLength " +
+                    std::to_string(*length));
+        if (*stride % 4 != 0)
+          issue("VALUE_MULTIPLE_OF", at + ".byteStride", std::to_string(*stride) + " is not a multiple of 4");
+        if (auto target = v.find("target"); target != v.end() && *target == 34963)
+          issue("BUFFER_VIEW_INVALID_BYTE_STRIDE", at + ".byteStride",
+                "only buffer views of vertex data can have byteStride (target is ELEMENT_ARRAY_BUFFER)");
       }
     }
+    auto buffer = uint_member(v, "buffer", at, true);
+    auto offset = uint_member(v, "byteOffset", at, false);
+    if (buffer && *buffer != kBad && *buffer >= buffer_lengths.size()) {
+      issue("UNRESOLVED_REFERENCE", at + ".buffer",
+            "buffer " + std::to_string(*buffer) + " does not exist (" + std::to_string(buffer_lengths.size()) +
+                " buffers)");
+      buffer = kBad;
+    }
+    view.offset = offset.value_or(0);
+    view.length = length.value_or(kBad);
+    view.stride = stride.value_or(0);
+    if (!buffer || *buffer == kBad || view.offset == kBad || view.length == kBad) {
+      view.length = kBad;
+      continue;
+    }
+    const std::uint64_t size = buffer_lengths[*buffer];
+    if (view.offset >= size || view.length > size - view.offset) {
+      issue("BUFFER_VIEW_TOO_LONG", at + (view.offset >= size ? ".byteOffset" : ".byteLength"),
+            "bytes [" + std::to_string(view.offset) + ", " + std::to_string(view.offset + view.length) +
+                ") do not fit buffers[" + std::to_string(*buffer) + "] (" + std::to_string(size) + " bytes)");
+      view.length = kBad;
+    }
   }
-  if (auto it = doc.find("accessors"); it != doc.end()) {
-    if (!it->is_array()) return fail("accessors: not an array");
-    static const std::set<std::int64_t> kComponentTypes = {5120, 5121, 5122, 5123, 5125, 5126};
-    static const std::set<std::string> kTypes = {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
-    for (std::size_t i = 0; i < it->size(); ++i) {
-      const json& a = (*it)[i];
-      const std::string at = "accessors[" + std::to_string(i) + "]";
-      if (!a.is_object()) return fail(at, ": not an object");
-      auto count = a.find("count");
-      if (count == a.end() || !count->is_number_integer() || count->get<std::int64_t>() < 1)
-        return fail(at, ".count: ", count == a.end() ? std::string("missing") : count->dump(),
-                    ", expected an integer >= 1");
-      if (count->get<std::uint64_t>() > 0xFFFFFFFFull)
-        return fail(at, ".count: ", count->dump(), " is larger than any glTF buffer can hold");
-      auto ctype = a.find("componentType");
-      if (ctype == a.end() || !ctype->is_number_integer() || !kComponentTypes.count(ctype->get<std::int64_t>()))
-        return fail(at, ".componentType: ", ctype == a.end() ? std::string("missing") : ctype->dump(),
-                    " is not a glTF component type");
-      auto type = a.find("type");
-      if (type == a.end() || !type->is_string() || !kTypes.count(type->get<std::string>()))
-        return fail(at, ".type: ", type == a.end() ? std::string("missing") : type->dump(),
-                    " is not SCALAR, VEC2-4 or MAT2-4");
-      if (Status s = check_view_ref(a, at, false); !s) return s;
-      if (Status s = check_offset(a, at); !s) return s;
-      if (auto sp = a.find("sparse"); sp != a.end()) {
-        const std::string sat = at + ".sparse";
-        if (!sp->is_object()) return fail(sat, ": not an object");
-        auto scount = sp->find("count");
-        if (scount == sp->end() || !scount->is_number_integer() || scount->get<std::int64_t>() < 1 ||
-            scount->get<std::int64_t>() > count->get<std::int64_t>())
-          return fail(sat, ".count: must be an integer in [1, ", count->get<std::int64_t>(), "]");
-        for (const char* part : {"indices", "values"}) {
-          auto p = sp->find(part);
-          if (p == sp->end() || !p->is_object()) return fail(sat, ".", part, ": missing");
-          if (Status s = check_view_ref(*p, sat + "." + part, true); !s) return s;
-          if (Status s = check_offset(*p, sat + "." + part); !s) return s;
+
+  // A byte range of `length` bytes at `offset` of bufferViews[v] (Accessor._checkByteOffsetAndLength).
+  auto check_range = [&](const std::string& at, std::uint64_t offset, std::uint64_t csize,
+                         std::uint64_t length, std::size_t v) {
+    const View& view = views[v];
+    if (view.offset == kBad) return;
+    if (offset % csize != 0)
+      issue("ACCESSOR_OFFSET_ALIGNMENT", at + ".byteOffset",
+            "byteOffset " + std::to_string(offset) + " is not a multiple of the component size " +
+                std::to_string(csize));
+    if ((view.offset + offset) % csize != 0)
+      issue("ACCESSOR_TOTAL_OFFSET_ALIGNMENT", at,
+            "total byteOffset " + std::to_string(view.offset + offset) + " (with bufferViews[" +
+                std::to_string(v) + "].byteOffset) is not a multiple of the component size " +
+                std::to_string(csize));
+    if (view.length == kBad) return;
+    if (offset > view.length || length > view.length - offset)
+      issue("ACCESSOR_TOO_LONG", offset > view.length ? at + ".byteOffset" : at,
+            std::to_string(length) + " bytes from byte " + std::to_string(offset) +
+                " do not fit bufferViews[" + std::to_string(v) + "] (" + std::to_string(view.length) +
+                " bytes)");
+  };
+  auto view_ref = [&](const json& obj, const std::string& at, bool required) -> std::optional<std::size_t> {
+    auto v = uint_member(obj, "bufferView", at, required);
+    if (!v || *v == kBad) return std::nullopt;
+    if (*v >= views.size()) {
+      issue("UNRESOLVED_REFERENCE", at + ".bufferView",
+            "bufferView " + std::to_string(*v) + " does not exist (" + std::to_string(views.size()) +
+                " bufferViews)");
+      return std::nullopt;
+    }
+    return static_cast<std::size_t>(*v);
+  };
+
+  const json& accessors = array_of("accessors");
+  for (std::size_t i = 0; i < accessors.size(); ++i) {
+    const json& a = accessors[i];
+    const std::string at = "accessors[" + std::to_string(i) + "]";
+    if (!a.is_object()) continue;  // check_document_shape() refuses it
+    const auto view = view_ref(a, at, false);
+    std::optional<std::uint64_t> offset;
+    if (a.contains("bufferView")) {
+      offset = uint_member(a, "byteOffset", at, false);
+    } else if (a.contains("byteOffset")) {
+      issue("UNSATISFIED_DEPENDENCY", at + ".byteOffset", "byteOffset needs bufferView to be defined");
+    }
+    auto ctype = uint_member(a, "componentType", at, true);
+    if (ctype && *ctype != kBad && component_size(static_cast<int>(std::min<std::uint64_t>(*ctype, 1u << 30))) == 0) {
+      not_in_list(i, at + ".componentType", std::to_string(*ctype) + " is not a glTF component type");
+      ctype = kBad;
+    }
+    auto count = uint_member(a, "count", at, true);
+    if (count && *count != kBad && (*count < 1 || *count > 0xFFFFFFFFull)) {
+      issue("VALUE_NOT_IN_RANGE", at + ".count",
+            std::to_string(*count) + (*count < 1 ? " is out of range (at least 1)"
+                                                 : " is larger than any glTF buffer can hold"));
+      count = kBad;
+    }
+    int type = -1;
+    if (auto t = a.find("type"); t == a.end()) {
+      issue("UNDEFINED_PROPERTY", at, "property 'type' must be defined");
+    } else if (!t->is_string() || (type = accessor_type_of(t->get<std::string>())) < 0) {
+      not_in_list(i, at + ".type", t->dump() + " is not SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4");
+    }
+    if (auto n = a.find("normalized"); n != a.end() && *n == true && ctype &&
+                                       (*ctype == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                                        *ctype == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+      issue("ACCESSOR_NORMALIZED_INVALID", at + ".normalized",
+            "only (UNSIGNED_)BYTE and (UNSIGNED_)SHORT accessors can be normalized");
+    const bool matrix = columns_of_type(type) > 1;
+    if (matrix && offset && *offset != kBad && *offset % 4 != 0)
+      issue("ACCESSOR_MATRIX_ALIGNMENT", at + ".byteOffset",
+            "byteOffset " + std::to_string(*offset) + ": matrix accessors must be aligned to 4 bytes");
+    if (!ctype || *ctype == kBad || !count || *count == kBad || type < 0) continue;
+    const int component_type = static_cast<int>(*ctype);
+    const auto csize = static_cast<std::uint64_t>(component_size(component_type));
+    const std::uint64_t element = element_size(type, component_type);
+    if (view && (!offset || *offset != kBad)) {
+      const View& v = views[*view];
+      if (v.stride != 0 && v.stride != kBad && v.stride < element)
+        issue("ACCESSOR_SMALL_BYTESTRIDE", at,
+              "bufferViews[" + std::to_string(*view) + "].byteStride " + std::to_string(v.stride) +
+                  " is less than one element (" + std::to_string(element) + " bytes)");
+      const std::uint64_t stride = v.stride != 0 && v.stride != kBad ? v.stride : packed_stride(type, component_type);
+      check_range(at, offset.value_or(0), csize, stride * (*count - 1) + element, *view);
+    }
+    auto sp = a.find("sparse");
+    if (sp == a.end() || !sp->is_object()) continue;
+    const std::string sat = at + ".sparse";
+    auto scount = uint_member(*sp, "count", sat, true);
+    if (scount && *scount != kBad && *scount < 1) {
+      issue("VALUE_NOT_IN_RANGE", sat + ".count", "0 is out of range (at least 1)");
+      scount = kBad;
+    }
+    if (scount && *scount != kBad && *scount > *count)
+      issue("ACCESSOR_SPARSE_COUNT_OUT_OF_RANGE", sat + ".count",
+            "the sparse part overrides " + std::to_string(*scount) + " elements, more than the accessor's " +
+                std::to_string(*count));
+    for (const char* part : {"indices", "values"}) {
+      const std::string pat = sat + "." + part;
+      auto p = sp->find(part);
+      if (p == sp->end() || !p->is_object()) {
+        issue("UNDEFINED_PROPERTY", sat, std::string("property '") + part + "' must be defined");
+        continue;
+      }
+      const auto pview = view_ref(*p, pat, true);
+      auto poffset = uint_member(*p, "byteOffset", pat, false);
+      int ptype = component_type;
+      if (std::string(part) == "indices") {
+        auto itype = uint_member(*p, "componentType", pat, true);
+        if (itype && *itype != 5121 && *itype != 5123 && *itype != 5125 && *itype != kBad) {
+          not_in_list(i, pat + ".componentType",
+                      std::to_string(*itype) + " is not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+          itype = kBad;
         }
-        auto itype = (*sp)["indices"].find("componentType");
-        if (itype == (*sp)["indices"].end() || !itype->is_number_integer() ||
-            (itype->get<std::int64_t>() != 5121 && itype->get<std::int64_t>() != 5123 &&
-             itype->get<std::int64_t>() != 5125))
-          return fail(sat, ".indices.componentType: must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+        ptype = itype && *itype != kBad ? static_cast<int>(*itype) : -1;
       }
+      if (!pview) continue;
+      if (views[*pview].stride != 0)
+        issue("BUFFER_VIEW_INVALID_BYTE_STRIDE", pat + ".bufferView",
+              "bufferViews[" + std::to_string(*pview) + "] has byteStride; sparse data is tightly packed");
+      if (ptype < 0 || !scount || *scount == kBad || (poffset && *poffset == kBad)) continue;
+      const int ptype_columns = std::string(part) == "indices" ? TINYGLTF_TYPE_SCALAR : type;
+      const std::uint64_t pelement = element_size(ptype_columns, ptype);
+      check_range(pat, poffset.value_or(0), static_cast<std::uint64_t>(component_size(ptype)),
+                  packed_stride(ptype_columns, ptype) * (*scount - 1) + pelement, *pview);
     }
   }
-  return Status::ok();
 }
 
 std::string index_path(const char* array, std::size_t i) {
@@ -290,7 +495,7 @@ std::string index_path(const char* array, std::size_t i) {
 
 // What else tinygltf refuses a file for, checked here so that the error names the object and
 // property (tinygltf's text names neither: "'attributes' property is missing in Primitive.").
-// Run after check_document_shape() and check_accessor_fields().
+// Run after check_document_shape() and check_views_and_accessors().
 Status check_tinygltf_requirements(const json& doc) {
   auto size_of = [&doc](const char* key) {
     auto it = doc.find(key);
@@ -459,6 +664,22 @@ std::string trim(std::string s) {
   return s;
 }
 
+// True when buffers[i] has no data: no uri, and not the GLB BIN chunk (buffers[0] of a GLB).
+bool is_unknown_buffer(const json& doc, const Container& c, std::size_t i) {
+  auto buffers = doc.find("buffers");
+  if (buffers == doc.end() || !buffers->is_array() || i >= buffers->size()) return false;
+  const json& b = (*buffers)[i];
+  return b.is_object() && !b.contains("uri") && !(c.binary && i == 0);
+}
+
+std::vector<std::size_t> unknown_buffers(const json& doc, const Container& c) {
+  std::vector<std::size_t> out;
+  if (auto buffers = doc.find("buffers"); buffers != doc.end() && buffers->is_array())
+    for (std::size_t i = 0; i < buffers->size(); ++i)
+      if (is_unknown_buffer(doc, c, i)) out.push_back(i);
+  return out;
+}
+
 // True when buffers[0] is the GLB-stored buffer (no uri), which is then read in place.
 bool bin_chunk_is_buffer0(const json& doc, const Container& c) {
   if (!c.binary || !c.has_bin) return false;
@@ -473,25 +694,57 @@ void append_u32(std::string& out, std::uint32_t v) {
   out.append(b, 4);
 }
 
-// tinygltf copies a GLB's BIN chunk into its own buffer (a zero-fill, then a memcpy: two passes
-// over as much fresh memory as the file). It is handed a stand-in instead: the same JSON with
-// buffers[0] 4 bytes long, and a 4-byte BIN chunk; the reader decodes the real chunk in place.
-// The stand-in has no images either: tinygltf would hand its image loader a pointer into buffer 0
-// at each image's bufferView, past the stand-in's 4 bytes (skelpipe passes images through from the
-// document's own JSON and never reads tinygltf's). `doc` is the parsed JSON (checked: buffers[0]
-// fits in the chunk); it is changed only for the moment of writing the stand-in's JSON.
-std::string stand_in_glb(json& doc) {
-  json& length = doc["buffers"][0]["byteLength"];
-  json declared = std::exchange(length, 4);
+// The JSON tinygltf is handed in place of the file's, when it differs: buffers[0] 4 bytes long when
+// the GLB BIN chunk is read in place (`bin_in_place`), and each buffer of `unknown` (no data) a
+// 4-byte data URI, which tinygltf can load (it refuses a .gltf buffer without uri). `doc` is the
+// parsed JSON; it is changed only for the moment of writing the stand-in's text.
+std::string stand_in_json(json& doc, bool bin_in_place, const std::vector<std::size_t>& unknown,
+                          const std::vector<std::size_t>& unusable, bool drop_images) {
+  // An accessor tinygltf would refuse for its type (unknown_type.gltf) is a SCALAR FLOAT to it.
+  std::vector<json> kept_accessors;
+  kept_accessors.reserve(unusable.size());
+  for (std::size_t i : unusable) {
+    json& a = doc["accessors"][i];
+    kept_accessors.push_back(a);
+    a["type"] = "SCALAR";
+    a["componentType"] = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    if (auto sp = a.find("sparse"); sp != a.end() && sp->is_object() && sp->contains("indices") &&
+                                    (*sp)["indices"].is_object())
+      (*sp)["indices"]["componentType"] = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    a.erase("min");
+    a.erase("max");
+  }
+  std::optional<json> declared;
+  if (bin_in_place) declared = std::exchange(doc["buffers"][0]["byteLength"], 4);
+  std::vector<json> kept;
+  kept.reserve(unknown.size());
+  for (std::size_t i : unknown)
+    kept.push_back(std::exchange(doc["buffers"][i],
+                                 json{{"byteLength", 4}, {"uri", "data:application/octet-stream;base64,AAAAAA=="}}));
   json images;
-  if (auto it = doc.find("images"); it != doc.end()) {
+  if (auto it = doc.find("images"); drop_images && it != doc.end()) {
     images = std::move(*it);
     doc.erase(it);
   }
   // The parser accepted only valid UTF-8, so `replace` never replaces anything here.
   std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
-  doc["buffers"][0]["byteLength"] = std::move(declared);
+  if (declared) doc["buffers"][0]["byteLength"] = std::move(*declared);
+  for (std::size_t k = 0; k < unknown.size(); ++k) doc["buffers"][unknown[k]] = std::move(kept[k]);
+  for (std::size_t k = 0; k < unusable.size(); ++k) doc["accessors"][unusable[k]] = std::move(kept_accessors[k]);
   if (!images.is_null()) doc["images"] = std::move(images);
+  return text;
+}
+
+// tinygltf copies a GLB's BIN chunk into its own buffer (a zero-fill, then a memcpy: two passes
+// over as much fresh memory as the file). It is handed a stand-in instead: the JSON of
+// stand_in_json() and a 4-byte BIN chunk; the reader decodes the real chunk in place. The stand-in
+// has no images either: tinygltf would hand its image loader a pointer into buffer 0 at each
+// image's bufferView, past the stand-in's 4 bytes (skelpipe passes images through from the
+// document's own JSON and never reads tinygltf's). `doc` is the parsed JSON (checked: buffers[0]
+// fits in the chunk).
+std::string stand_in_glb(json& doc, bool bin_in_place, const std::vector<std::size_t>& unknown,
+                         const std::vector<std::size_t>& unusable) {
+  std::string text = stand_in_json(doc, bin_in_place, unknown, unusable, true);
   text.append((4 - text.size() % 4) % 4, ' ');
   std::string glb;
   glb.reserve(12 + 8 + text.size() + 8 + 4);
@@ -507,16 +760,25 @@ std::string stand_in_glb(json& doc) {
   return glb;
 }
 
+// `stand_in`: tinygltf is handed stand_in_json()'s text rather than the file's (the JSON changed,
+// or buffers need standing in for).
 Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c, json& doc,
-                                   bool bin_in_place, const std::filesystem::path& base_dir,
+                                   bool bin_in_place, bool stand_in,
+                                   const std::vector<std::size_t>& unknown,
+                                   const std::vector<std::size_t>& unusable,
+                                   const std::filesystem::path& base_dir,
                                    std::vector<std::string>& warnings) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_undecoded, nullptr);
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
-  if (bin_in_place) {
-    const std::string glb = stand_in_glb(doc);
+  if (!c.binary && stand_in) {
+    const std::string text = stand_in_json(doc, false, unknown, unusable, false);
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), static_cast<unsigned>(text.size()),
+                                    base_dir.string());
+  } else if (stand_in) {
+    const std::string glb = stand_in_glb(doc, bin_in_place, unknown, unusable);
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                      reinterpret_cast<const unsigned char*>(glb.data()),
                                      static_cast<unsigned>(glb.size()), base_dir.string());
@@ -909,7 +1171,8 @@ bool is_as_read(const SourceDocument& source, const Animation& animation) {
 }
 
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
-                                                      std::vector<std::string>& warnings) {
+                                                      std::vector<std::string>& warnings,
+                                                      DocumentIssues* issues) {
   auto bytes = read_file_bytes(path);
   if (!bytes) return bytes.error().with_code("FILE_UNREADABLE");
   auto container = parse_container((*bytes)->bytes(), is_glb_path(path));
@@ -921,17 +1184,27 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   auto doc = parse_json(container->json_text);
   if (!doc) return doc.error();
   const std::filesystem::path base_dir = path.parent_path();
+  const bool renumbered = integral_floats_to_integers(*doc);
   if (Status s = check_document_shape(*doc); !s) return s.error();  // its own codes
-  if (Status s = check_buffers(*doc, *container, base_dir); !s)
-    return s.error().with_code("GLTF_INVALID");
-  if (Status s = check_accessor_fields(*doc); !s) return s.error().with_code("GLTF_INVALID");
+  DocumentIssues found;
+  std::vector<std::size_t> unusable;
+  const std::vector<std::uint64_t> buffer_lengths = check_buffers(*doc, *container, base_dir, found);
+  check_views_and_accessors(*doc, buffer_lengths, found, unusable);
+  if (issues) issues->insert(issues->end(), found.begin(), found.end());
+  auto blocking = std::find_if(found.begin(), found.end(), [](const DocumentIssue& i) { return i.blocking; });
+  if (blocking != found.end())
+    return fail(blocking->path, ": ", blocking->message).with_code(blocking->code);
+  for (const DocumentIssue& i : found) warnings.push_back(i.path + ": " + i.message);
   if (Status s = check_tinygltf_requirements(*doc); !s) return s.error();  // its own codes
 
   auto source = std::make_shared<SourceDocument>();
   source->path = path;
   source->binary = container->binary;
   const bool bin_in_place = bin_chunk_is_buffer0(*doc, *container);
-  auto model = load_model(**bytes, *container, *doc, bin_in_place, base_dir, warnings);
+  const std::vector<std::size_t> unknown = unknown_buffers(*doc, *container);
+  auto model = load_model(**bytes, *container, *doc, bin_in_place,
+                          bin_in_place || renumbered || !unknown.empty() || !unusable.empty(), unknown,
+                          unusable, base_dir, warnings);
   if (!model) return model.error().with_code("GLTF_INVALID");
   source->model = std::move(*model);
   source->json = std::move(*doc);
@@ -944,6 +1217,18 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
     source->buffers[0] = std::span<const unsigned char>(container->bin, declared);
     source->model.buffers[0].data.clear();  // the stand-in's 4 bytes: nothing to read there
     source->file = std::move(*bytes);
+  }
+  source->accessor_unusable.assign(source->model.accessors.size(), 0);
+  for (std::size_t i : unusable) source->accessor_unusable[i] = 1;
+  source->buffer_known.assign(source->buffers.size(), 1);
+  source->buffer_lengths.resize(source->buffers.size());
+  for (std::size_t i = 0; i < source->buffers.size(); ++i)
+    source->buffer_lengths[i] = source->buffers[i].size();
+  for (std::size_t i : unknown) {  // the stand-in's 4 bytes are not the buffer's
+    source->buffers[i] = {};
+    source->model.buffers[i].data.clear();
+    source->buffer_known[i] = 0;
+    source->buffer_lengths[i] = source->json["buffers"][i]["byteLength"].get<std::uint64_t>();
   }
   for (std::size_t i = 0; i < source->model.accessors.size(); ++i)
     if (Status s = check_accessor_bounds(*source, static_cast<int>(i)); !s)

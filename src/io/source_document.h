@@ -41,20 +41,44 @@ class SourceDocument {
   // The bytes of buffers[i], wherever they live: a GLB's BIN chunk is read in place from `file`
   // (tinygltf is not handed it to copy), a data: or external buffer from model.buffers[i].
   std::vector<std::span<const unsigned char>> buffers;
+  // The declared byteLength of buffers[i], and whether its bytes exist. A buffer with no uri that
+  // is not the GLB BIN chunk (a .gltf's, say) has unknown data: its span is empty, and the file can
+  // be checked for structure only (bounds against byteLength), as the Khronos validator does.
+  std::vector<std::uint64_t> buffer_lengths;
+  std::vector<char> buffer_known;
+  // accessors[i] has a type or componentType glTF does not define: tinygltf saw a SCALAR FLOAT
+  // stand-in, and read_accessor() refuses it.
+  std::vector<char> accessor_unusable;
   std::shared_ptr<const void> file;  // keeps the file's bytes that `buffers` may point into
   std::vector<AnimationOrigin> animations;  // one per source animation
   std::vector<Node> nodes;                  // the nodes as read: a scene node that differs is patched
   std::vector<Skin> skins;                  // the skins as read, likewise
 };
 
+// A problem of buffers, bufferViews or accessors that open_document() found, under the Khronos
+// validator's code (BUFFER_VIEW_TOO_LONG, ACCESSOR_TOO_LONG, UNDEFINED_PROPERTY...) and path.
+struct DocumentIssue {
+  std::string code;
+  std::string path;     // "bufferViews[0].byteLength"
+  std::string message;  // without the path
+  // False for an accessor whose type or componentType glTF does not define (VALUE_NOT_IN_LIST, a
+  // warning for Khronos): the file is read, and the accessor refused where it is read.
+  bool blocking = true;
+};
+using DocumentIssues = std::vector<DocumentIssue>;
+
 // Reading happens in two phases, so that `validate` can check a document the Scene cannot be
 // built from. Phase 1: the file's bytes, GLB container, JSON, buffers, bufferViews and accessors
-// (every byte range bounds-checked), parsed by tinygltf. Errors carry a file-level code
-// (FILE_UNREADABLE, the GLB_* codes of io/glb_container.h, INVALID_JSON of io/json_text.h,
-// GLTF_INVALID), or the Khronos validator's code for a schema rule the document breaks
-// (TYPE_MISMATCH, UNDEFINED_PROPERTY, ...), and no file name.
+// (every byte range bounds-checked against the declared lengths), parsed by tinygltf. Errors
+// carry a code (FILE_UNREADABLE, the GLB_* codes of io/glb_container.h, INVALID_JSON of
+// io/json_text.h, GLTF_INVALID, or the Khronos validator's code of a schema rule or a buffer,
+// bufferView or accessor problem) and no file name. Buffers, bufferViews and accessors are
+// checked whole before the file is refused: when `issues` is given, every problem found there is
+// appended to it (the Error is then the first blocking one). Only non-blocking problems
+// (DocumentIssue::blocking) let the file be read; they are appended too.
 Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::path& path,
-                                                      std::vector<std::string>& warnings);
+                                                      std::vector<std::string>& warnings,
+                                                      DocumentIssues* issues = nullptr);
 // Phase 2: the Scene (nodes, skins, animations), strict: the first problem is an error (no file
 // name). read_gltf() is both phases.
 Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<std::string> warnings);

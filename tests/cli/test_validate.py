@@ -1267,8 +1267,8 @@ class Catalogue(Case):
         for code, severity, group in catalogue():
             if group in ("structure", "skin", "animation"):
                 with self.subTest(code=code):
-                    self.assertEqual(khronos.get(code), "Error", "a Khronos code, with its severity")
-                    self.assertEqual(severity, "error")
+                    self.assertIn(khronos.get(code), ("Error", "Warning"), "a Khronos code")
+                    self.assertEqual(severity, khronos[code].lower(), "with its severity")
 
 
 # ------------------------------------------------------------------------------------------------
@@ -1631,8 +1631,8 @@ EXPECT_CODES = {  # cases of test_bad_input.py whose code the catalogue makes un
     "channel_sampler_index_out_of_range": {"UNRESOLVED_REFERENCE"},
     "sampler_output_accessor_index_out_of_range": {"UNRESOLVED_REFERENCE"},
     "sampler_input_accessor_index_out_of_range": {"UNRESOLVED_REFERENCE"},
-    "accessor_buffer_view_index_out_of_range": {"UNRESOLVED_REFERENCE", "GLTF_INVALID"},
-    "buffer_view_buffer_index_out_of_range": {"UNRESOLVED_REFERENCE", "GLTF_INVALID"},
+    "accessor_buffer_view_index_out_of_range": {"UNRESOLVED_REFERENCE"},
+    "buffer_view_buffer_index_out_of_range": {"UNRESOLVED_REFERENCE"},
     "time_array_not_increasing": {"ACCESSOR_ANIMATION_INPUT_NON_INCREASING"},
     "time_array_decreasing": {"ACCESSOR_ANIMATION_INPUT_NON_INCREASING"},
     "time_array_nan": {"ACCESSOR_INVALID_FLOAT"},
@@ -1641,24 +1641,24 @@ EXPECT_CODES = {  # cases of test_bad_input.py whose code the catalogue makes un
     "cubicspline_output_not_3x": {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT"},
     "rotation_output_is_vec3": {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT"},
     # Buffers, bufferViews and accessors whose data cannot be read.
-    "glb_buffer_bytelength_2GB_small_bin_chunk": {"GLTF_INVALID"},
+    "glb_buffer_bytelength_2GB_small_bin_chunk": {"BUFFER_BYTE_LENGTH_MISMATCH"},
     "missing_external_buffer_file": {"GLTF_INVALID"},
-    "external_buffer_declared_2GB_small_file": {"GLTF_INVALID"},
-    "data_uri_declared_2GB": {"GLTF_INVALID"},
+    "external_buffer_declared_2GB_small_file": {"BUFFER_BYTE_LENGTH_MISMATCH"},
+    "data_uri_declared_2GB": {"BUFFER_BYTE_LENGTH_MISMATCH"},
     "data_uri_invalid_base64": {"GLTF_INVALID"},
-    "data_uri_base64_too_short": {"GLTF_INVALID"},
-    "accessor_past_its_buffer_view": {"GLTF_INVALID"},
-    "buffer_view_past_its_buffer": {"GLTF_INVALID"},
-    "buffer_view_offset_2pow32": {"GLTF_INVALID"},
-    "mesh_accessor_past_its_buffer_view": {"GLTF_INVALID"},
-    "accessor_byte_offset_misaligned": {"GLTF_INVALID"},
-    "buffer_view_byte_offset_misaligned": {"GLTF_INVALID"},
-    "accessor_count_2pow31": {"GLTF_INVALID"},
-    "accessor_count_negative": {"GLTF_INVALID"},
-    "sparse_index_out_of_range": {"GLTF_INVALID"},
-    "sparse_index_0xffffffff": {"GLTF_INVALID"},
-    "sparse_indices_not_increasing": {"GLTF_INVALID"},
-    "sparse_count_2pow31": {"GLTF_INVALID"},
+    "data_uri_base64_too_short": {"BUFFER_BYTE_LENGTH_MISMATCH"},
+    "accessor_past_its_buffer_view": {"ACCESSOR_TOO_LONG"},
+    "buffer_view_past_its_buffer": {"BUFFER_VIEW_TOO_LONG"},
+    "buffer_view_offset_2pow32": {"BUFFER_VIEW_TOO_LONG"},
+    "mesh_accessor_past_its_buffer_view": {"ACCESSOR_TOO_LONG"},
+    "accessor_byte_offset_misaligned": {"ACCESSOR_OFFSET_ALIGNMENT"},
+    "buffer_view_byte_offset_misaligned": {"ACCESSOR_TOTAL_OFFSET_ALIGNMENT"},
+    "accessor_count_2pow31": {"ACCESSOR_TOO_LONG"},
+    "accessor_count_negative": {"VALUE_NOT_IN_RANGE"},
+    "sparse_index_out_of_range": {"ACCESSOR_SPARSE_INDEX_OOB"},
+    "sparse_index_0xffffffff": {"ACCESSOR_SPARSE_INDEX_OOB"},
+    "sparse_indices_not_increasing": {"ACCESSOR_SPARSE_INDICES_NON_INCREASING"},
+    "sparse_count_2pow31": {"ACCESSOR_SPARSE_COUNT_OUT_OF_RANGE"},
     # No check names an unknown interpolation: the reader's refusal, as it is.
     "unknown_interpolation": {"LOAD_FAILED"},
 }

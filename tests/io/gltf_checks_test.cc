@@ -418,7 +418,7 @@ TEST(GltfChecks, SaysWhyNoSceneIsBuiltFromKeyTimesThatAreZeros) {
   EXPECT_EQ(c.findings.all().back().path, "accessors[" + std::to_string(rig.times) + "]");
   EXPECT_FALSE(c.asset.has_value());
 
-  rig.node(1)["rotation"] = {0, 0, 0, 0};  // the Scene build stops here first
+  rig.sampler(0)["interpolation"] = "SMOOTH";  // no check names it; the Scene build stops here first
   Checked other = check(rig.g);
   EXPECT_EQ(other.findings.count("LOAD_FAILED"), 1u) << dump(other.findings);
   EXPECT_EQ(other.findings.count("DATA_NOT_STORED"), 0u) << dump(other.findings);

@@ -352,7 +352,9 @@ Status read_accessor(const SourceDocument& doc, int index, const std::string& wh
 
   // Check every byte range before allocating, so a lying count costs nothing. An accessor without a
   // bufferView (zeros, then sparse values if any) is the one case where count is not backed by
-  // bytes: cap it by the total buffer size (one element per byte is more than real files need).
+  // bytes: its values (doubles) are capped by the bytes of data the file holds (64 KiB at least):
+  // one value per byte is more than real files need (a morph target of zeros has as many values as
+  // its base positions, which take 4 bytes each), and the decoded size stays 8 times the file's.
   const std::uint64_t elements = a.count;
   const auto ncomp = static_cast<std::uint64_t>(out.components);
   std::optional<ElementLayout> dense;
@@ -364,8 +366,9 @@ Status read_accessor(const SourceDocument& doc, int index, const std::string& wh
   } else {
     std::uint64_t total_bytes = 0;
     for (std::span<const unsigned char> b : doc.buffers) total_bytes += b.size();
-    if (elements > std::max<std::uint64_t>(total_bytes, 1u << 16))
-      return fail(what, ": count ", a.count, " is larger than the file's data can describe");
+    if (elements * ncomp > std::max<std::uint64_t>(total_bytes, 1u << 16))
+      return fail(what, ": count ", a.count, " (", elements * ncomp, " values, no bufferView) is larger than the "
+                  "file's ", total_bytes, " bytes of data can describe");
   }
   if (dense) {
     out.values.reserve(elements * ncomp);

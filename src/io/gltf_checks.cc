@@ -1691,9 +1691,11 @@ std::optional<Asset> read_and_check(const std::filesystem::path& path, Findings&
   DocumentIssues issues;
   auto doc = open_document(path, warnings, &issues);
   // Every problem of buffers, bufferViews and accessors; the file is read on after non-blocking
-  // ones only.
+  // ones only. A blocking one is the reader's error itself (already a finding); a refusal after
+  // non-blocking ones (a warning, then a primitive without attributes) is a finding of its own.
+  const bool blocked = std::any_of(issues.begin(), issues.end(), [](const DocumentIssue& i) { return i.blocking; });
   for (DocumentIssue& i : issues) findings.add(i.code, std::move(i.path), std::move(i.message));
-  if (!doc && !issues.empty()) return std::nullopt;
+  if (!doc && blocked) return std::nullopt;
   if (!doc) {
     const Error& e = doc.error();
     Finding f = as_finding(e.code().empty() ? "LOAD_FAILED" : e.code(), e.message());

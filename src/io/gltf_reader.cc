@@ -762,7 +762,7 @@ std::string stand_in_glb(json& doc, bool bin_in_place, const std::vector<std::si
 
 // `stand_in`: tinygltf is handed stand_in_json()'s text rather than the file's (the JSON changed,
 // or buffers need standing in for).
-Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c, json& doc,
+Result<tinygltf::Model> load_model(const Container& c, json& doc,
                                    bool bin_in_place, bool stand_in,
                                    const std::vector<std::size_t>& unknown,
                                    const std::vector<std::size_t>& unusable,
@@ -782,10 +782,10 @@ Result<tinygltf::Model> load_model(const FileBytes& bytes, const Container& c, j
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                      reinterpret_cast<const unsigned char*>(glb.data()),
                                      static_cast<unsigned>(glb.size()), base_dir.string());
-  } else if (c.binary) {
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
-                                     static_cast<unsigned>(bytes.size()), base_dir.string());
   } else {
+    // A GLB whose buffers all have a uri (no BIN chunk read in place): tinygltf gets its JSON chunk
+    // as text, never the container, which glb_container.h has checked already and tinygltf would
+    // refuse for a chunk of unknown type, which the spec says to skip.
     ok = loader.LoadASCIIFromString(&model, &err, &warn, c.json_text.data(),
                                     static_cast<unsigned>(c.json_text.size()), base_dir.string());
   }
@@ -1202,7 +1202,7 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   source->binary = container->binary;
   const bool bin_in_place = bin_chunk_is_buffer0(*doc, *container);
   const std::vector<std::size_t> unknown = unknown_buffers(*doc, *container);
-  auto model = load_model(**bytes, *container, *doc, bin_in_place,
+  auto model = load_model(*container, *doc, bin_in_place,
                           bin_in_place || renumbered || !unknown.empty() || !unusable.empty(), unknown,
                           unusable, base_dir, warnings);
   if (!model) return model.error().with_code("GLTF_INVALID");

@@ -89,7 +89,13 @@ class GlbEveryVerb(unittest.TestCase):
 
     def test_what_the_spec_allows_still_reads(self):
         (_, j), (_, b) = chunks_of_arm()
+        # A GLB without a BIN chunk: the arm's own JSON (its buffer a data URI), and a scene that
+        # needs no buffer at all (tinygltf, handed such a container, refused the unknown chunk).
+        data_uri_json = padded(bad.BASE_FIXTURE.read_bytes())
+        bufferless = padded(b'{"asset": {"version": "2.0"}, "nodes": [{}], "scenes": [{"nodes": [0]}]}')
         for name, content in (("unknown_chunk_after_bin", glb([(JSON, j), (BIN, b), (UNKNOWN, b"abcd")])),
+                              ("unknown_chunk_and_no_bin", glb([(JSON, data_uri_json), (UNKNOWN, b"abcd")])),
+                              ("unknown_chunk_no_buffers", glb([(JSON, bufferless), (UNKNOWN, b"abcd")])),
                               ("extra_bytes_after_the_declared_length", glb([(JSON, j), (BIN, b)]) + b"\0" * 3)):
             folder = Path(TMP) / name
             folder.mkdir()

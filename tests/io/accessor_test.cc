@@ -194,6 +194,34 @@ TEST(AccessorData, ABufferWithoutUriIsReadForStructureAndRefusedOnlyWhereItsData
   EXPECT_TRUE(read.has_value()) << read.error().message();
 }
 
+// Zeros (no bufferView) are not backed by bytes: their decoded values are capped by the bytes of
+// data the file holds (64 Ki values at least), so a lying count cannot make the reader allocate
+// a hundred times the file: 4,096 MAT4 (65,536 values) read, 4,097 are refused before any
+// allocation.
+TEST(AccessorData, ZerosAreCappedByTheFilesData) {
+  TempDir dir;
+  const auto file = dir.path() / "zeros.gltf";
+  for (int count : {4096, 4097}) {
+    SCOPED_TRACE(count);
+    json doc = {{"asset", {{"version", "2.0"}}},
+                {"buffers", {{{"byteLength", 8}, {"uri", "data:application/octet-stream;base64,AAAAAAAAAAA="}}}},
+                {"accessors", {{{"componentType", 5126}, {"count", count}, {"type", "MAT4"}}}}};
+    write_bytes(file, doc.dump());
+    std::vector<std::string> warnings;
+    auto opened = open_document(file, warnings);
+    ASSERT_TRUE(opened.has_value()) << opened.error().message();
+    auto values = read_accessor(**opened, 0, "accessors[0]");
+    if (count == 4096) {
+      ASSERT_TRUE(values.has_value()) << values.error().message();
+      EXPECT_EQ(values->values.size(), 65536u);
+    } else {
+      ASSERT_FALSE(values.has_value());
+      EXPECT_NE(values.error().message().find("65552 values, no bufferView"), std::string::npos)
+          << values.error().message();
+    }
+  }
+}
+
 TEST(AccessorData, ABufferViewPastADataLessBufferIsStillOutOfBounds) {
   TempDir dir;
   json doc = unknown_buffer_doc();

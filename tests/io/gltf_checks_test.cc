@@ -1319,6 +1319,22 @@ TEST(GltfChecks, ReportsSchemaRefusalsUnderTheValidatorsCodes) {
   }
 }
 
+// A warning on an accessor (its type is none glTF defines, and nothing reads it) does not hide a
+// refusal that comes after it: the file fails validate as it fails every other verb.
+TEST(GltfChecks, AWarningDoesNotHideTheReadersRefusal) {
+  TempDir dir;
+  write_bytes(dir / "a.gltf", R"({"asset": {"version": "2.0"},
+    "buffers": [{"byteLength": 8, "uri": "data:application/octet-stream;base64,AAAAAAAAAAA="}],
+    "bufferViews": [{"buffer": 0, "byteLength": 8}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 2, "type": "MAT5"}],
+    "meshes": [{"primitives": [{"mode": 4}]}], "nodes": [{}], "scenes": [{"nodes": [0]}]})");
+  Findings f;
+  EXPECT_FALSE(read_and_check(dir / "a.gltf", f).has_value());
+  EXPECT_EQ(f.count("VALUE_NOT_IN_LIST"), 1u) << dump(f);
+  EXPECT_EQ(f.count("UNDEFINED_PROPERTY"), 1u) << dump(f);
+  EXPECT_TRUE(f.has_errors()) << dump(f);
+}
+
 TEST(GltfChecks, ChecksTheSourceOfAnAssetReadEarlier) {
   // The reader accepts weights that do not sum to 1; check_structure() still finds them.
   Rig rig;

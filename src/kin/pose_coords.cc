@@ -20,6 +20,21 @@ So3 rest_local_rotation(const Skeleton& k, std::size_t joint) {
   return rest_rotation(k, k.parent[joint]).inverse() * rest_rotation(k, static_cast<int>(joint));
 }
 
+// Whether the world matrix `w` scales like `rest` does, uniformly per axis and without shear:
+// axes of the same lengths as at rest, still perpendicular (kRestOffsetTolerance, relative). A
+// scale anywhere above the joint (its own, an armature's, a helper node's), animated or making
+// the frame shear, breaks it.
+bool same_similarity(const Mat4& w, const Mat4& rest) {
+  const Vec3 c[3] = {Vec3(w[0]), Vec3(w[1]), Vec3(w[2])};
+  for (int i = 0; i < 3; ++i) {
+    const double len = glm::length(c[i]), rest_len = glm::length(Vec3(rest[i]));
+    if (std::abs(len - rest_len) > kRestOffsetTolerance * rest_len) return false;
+    for (int k = i + 1; k < 3; ++k)
+      if (std::abs(glm::dot(c[i], c[k])) > kRestOffsetTolerance * len * glm::length(c[k])) return false;
+  }
+  return true;
+}
+
 // Q_j of the header from R_j.
 So3 to_reference(const Skeleton& k, PoseReference ref, std::size_t j, const So3& local) {
   switch (ref) {
@@ -103,6 +118,7 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
       if (std::abs(s.x - 1) > kRestOffsetTolerance || std::abs(s.y - 1) > kRestOffsetTolerance ||
           std::abs(s.z - 1) > kRestOffsetTolerance)
         scaled[j] = 1;
+      if (!f.model_T_node.empty() && !same_similarity(f.model_T_node[e], k.rest_world[j])) scaled[j] = 1;
       const std::size_t o = out.at(t, j);
       out.offset[o] = offset;
       out.rotvec[o] = previous[j] = nearest_rotation_vector(to_reference(k, reference, j, local), previous[j]);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include <glm/matrix.hpp>
 
@@ -162,13 +161,13 @@ LeftJacobianCoefficients so3_left_jacobian_coefficients(double t) {
 }
 
 double so3_left_jacobian_inverse_coefficient(double t) {
-  SKELPIPE_ASSERT(t < 2.0 * std::numbers::pi, "J_l(r)^-1: |r| must be below 2 pi (singular there)");
+  SKELPIPE_ASSERT(std::abs(std::sin(0.5 * t)) > 1e-300, "J_l(r)^-1: singular at |r| = 2 pi k");
   if (t < kJacobianSeriesBelow) {
     const double t2 = t * t;
     return 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0 + t2 * t2 * t2 / 1209600.0;
   }
   const double h = 0.5 * t;
-  return (1.0 - h * std::cos(h) / std::sin(h)) / (t * t);  // sin(h) > 0 for t in (0, 2 pi)
+  return (1.0 - h * std::cos(h) / std::sin(h)) / (t * t);  // sin(h) != 0 unless t = 2 pi k
 }
 
 Mat3 so3_left_jacobian(const Vec3& r) {

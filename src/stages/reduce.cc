@@ -419,14 +419,16 @@ Geometry measure_geometry(const Scene& scene, const Animation& clip,
   Geometry g{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0),
              std::vector<double>(n, std::numeric_limits<double>::infinity())};
   const std::size_t count = std::min(times.size(), kGeometrySamples);
-  std::vector<double> at(count);
-  for (std::size_t s = 0; s < count; ++s) at[s] = times[count > 1 ? s * (times.size() - 1) / (count - 1) : 0];
   std::vector<NodeId> all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = NodeId(static_cast<std::int32_t>(i));
+  // One time at a time, into the same frames: every node is measured, so holding all the times at
+  // once would cost count x nodes matrices.
   ClipFrames frames;
-  sample_clip(scene, &clip, at, all, frames, ClipFrameParts{.world_rotations = false});
   for (std::size_t s = 0; s < count; ++s) {
-    const Mat4* world = &frames.model_T_node[frames.at(s, 0)];
+    const double at = times[count > 1 ? s * (times.size() - 1) / (count - 1) : 0];
+    sample_clip(scene, &clip, std::span<const double>(&at, 1), all, frames,
+                ClipFrameParts{.world_rotations = false});
+    const Mat4* world = frames.model_T_node.data();
     for (NodeId m : moved) {
       Vec3 pts[4];
       node_points(world[static_cast<std::size_t>(m.value)], shell_m, pts);
@@ -444,7 +446,7 @@ Geometry measure_geometry(const Scene& scene, const Animation& clip,
         ps = std::max({glm::length(Vec3(w[0])), glm::length(Vec3(w[1])), glm::length(Vec3(w[2]))});
       }
       g.parent_scale[i] = std::max(g.parent_scale[i], ps);
-      const Vec3 sc = glm::abs(frames.scale[frames.at(s, i)]);
+      const Vec3 sc = glm::abs(frames.scale[i]);
       g.min_scale[i] = std::min({g.min_scale[i], sc.x, sc.y, sc.z});
     }
   }

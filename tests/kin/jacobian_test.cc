@@ -111,9 +111,9 @@ TEST(ChainJacobian, FrameAndPointColumnsMatchCentralDifferences) {
         SCOPED_TRACE("column " + std::to_string(k));
         const Se3 plus = perturbed(c, p, k, h), minus = perturbed(c, p, k, -h);
         const Vector6 numeric = (to_eigen((plus * at.inverse()).log()) - to_eigen((minus * at.inverse()).log())) / (2 * h);
-        EXPECT_LE((numeric - jf.col(k)).norm(), 1e-6 * (1 + jf.col(k).norm()));
+        EXPECT_LE((numeric - jf.col(k)).norm(), 1e-8 * (1 + jf.col(k).norm()));
         const Eigen::Vector3d point_numeric = to_eigen((plus * carried_local - minus * carried_local) / (2 * h));
-        EXPECT_LE((point_numeric - jp.col(k)).norm(), 1e-6 * (1 + jp.col(k).norm()));
+        EXPECT_LE((point_numeric - jp.col(k)).norm(), 1e-8 * (1 + jp.col(k).norm()));
       }
     }
   }

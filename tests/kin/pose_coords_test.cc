@@ -27,7 +27,7 @@ double angle_between(const So3& a, const So3& b) { return (a.inverse() * b).angl
 // (world positions to 1e-9 of the rig's height, world rotations to 1e-12 rad), and the exported
 // rotation vectors give back the joints' local rotations to 1e-12 rad.
 TEST(PoseCoordinates, ProductOfExponentialsIsForwardKinematicsOnTheCorpus) {
-  int clips = 0;
+  int clips = 0, revolute_clips = 0;
   for (const auto& file : testing::corpus_main_files()) {
     auto asset = io::read_gltf(file);
     if (!asset) continue;  // the broken file of the corpus; io's tests cover it
@@ -69,11 +69,36 @@ TEST(PoseCoordinates, ProductOfExponentialsIsForwardKinematicsOnTheCorpus) {
           EXPECT_LE(worst_position, 1e-9 * height);
           EXPECT_LE(worst_world_angle, 1e-12);
           EXPECT_LE(worst_angle, 1e-12);
+          if (ref == PoseReference::world_aligned && coords.translated.empty() && coords.scaled.empty()) {
+            // Independently of the spatial twists: every non-root joint is the revolute motion
+            // exp(theta (-omega x c_rest, omega)) of its world-aligned rotation vector about its
+            // rest centre, so chaining those from the root's motion rebuilds the clip. Offsets
+            // within kRestOffsetTolerance of rest count as rest (float32 keys repeating the rest
+            // translation): each joint up the chain may leave that much out.
+            ++revolute_clips;
+            double worst_excess = 0;
+            std::vector<Se3> m(k->size());
+            std::vector<int> depth(k->size(), 0);
+            for (std::size_t t = 0; t < frames.frames(); ++t)
+              for (int jj : k->order) {
+                const auto j = static_cast<std::size_t>(jj);
+                const int p = k->parent[j];
+                const Vec3 r = coords.rotvec[coords.at(t, j)];
+                const Vec3 c_rest(k->rest_world[j][3]);
+                if (p >= 0) depth[j] = depth[static_cast<std::size_t>(p)] + 1;
+                m[j] = p < 0 ? Se3::exp(coords.spatial_twist[coords.at(t, j)])
+                             : m[static_cast<std::size_t>(p)] * Se3::exp(Twist{-glm::cross(r, c_rest), r});
+                const double error = glm::length(m[j] * c_rest - frames.world_position[frames.at(t, j)]);
+                worst_excess = std::max(worst_excess, error - depth[j] * kRestOffsetTolerance * height);
+              }
+            EXPECT_LE(worst_excess, 1e-9 * height);
+          }
         }
       }
     }
   }
   EXPECT_GE(clips, 10) << "skinned clips found in the corpus";
+  EXPECT_GE(revolute_clips, 3) << "clips that keep their rest offsets and scales";
 }
 
 // World-aligned rotations are the identity at rest, whatever the rig's bone axes; the local
@@ -112,6 +137,43 @@ TEST(PoseCoordinates, RestIsIdentityWhenWorldAlignedAndLocalTwistsRebuildTheJoin
       EXPECT_ROT_NEAR(rebuilt.rotation, moving.rotation[e], 1e-15 * 4);
       EXPECT_VEC3_NEAR(rebuilt.translation, moving.translation[e], 1e-15 * 4);
     }
+}
+
+// A clip that moves a non-root joint's offset, or scales anything above a joint, has that joint
+// listed: neither is a rotation, and neither is folded into the rotation vectors.
+TEST(PoseCoordinates, ListsAnimatedOffsetsAndScales) {
+  testing::SceneBuilder b;
+  const NodeId hips = b.node("hips", NodeId(), testing::trs(Vec3(0, 1, 0)));
+  const NodeId helper = b.node("helper", hips, testing::trs(Vec3(0, 0.1, 0)));
+  const NodeId spine = b.node("spine", helper, testing::trs(Vec3(0, 0.2, 0)));
+  const NodeId head = b.node("head", spine, testing::trs(Vec3(0, 0.3, 0)));
+  b.skin_at_rest("body", {hips, spine, head});
+  Animation& stretch = b.animation("stretch");  // head's offset grows
+  b.channel(stretch, head, Path::translation,
+            testing::linear({0, 1}, testing::vec3_values({Vec3(0, 0.3, 0), Vec3(0, 0.35, 0)}), 3));
+  Animation& grow = b.animation("grow");  // the helper (not a joint) scales: spine and head move
+  b.channel(grow, helper, Path::scale,
+            testing::linear({0, 1}, testing::vec3_values({Vec3(1.0), Vec3(1.0, 1.2, 1.0)}), 3));
+  const Scene scene = b.build();
+  auto k = make_skeleton(scene, 0);
+  ASSERT_TRUE(k);
+  const std::vector<double> times = {0.0, 0.5, 1.0};
+  PoseCoordinates coords;
+  ClipFrames frames;
+  sample_clip(scene, &scene.animations[0], times, k->nodes, frames);
+  pose_coordinates(*k, frames, PoseReference::identity, 1.0, coords);
+  EXPECT_EQ(coords.translated, (std::vector<int>{2}));
+  EXPECT_TRUE(coords.scaled.empty());
+  // The product of exponentials still gives the head back: its twist has a prismatic part.
+  std::vector<Se3> m;
+  poe_motions(*k, coords, 2, m);
+  EXPECT_VEC3_NEAR(m[2] * Vec3(k->rest_world[2][3]), frames.world_position[frames.at(2, 2)], 1e-15 * 4);
+  EXPECT_GT(glm::length(coords.spatial_twist[coords.at(2, 2)].v), 0.04);
+
+  sample_clip(scene, &scene.animations[1], times, k->nodes, frames);
+  pose_coordinates(*k, frames, PoseReference::identity, 1.0, coords);
+  EXPECT_EQ(coords.scaled, (std::vector<int>{1, 2}));
+  EXPECT_EQ(coords.translated, (std::vector<int>{1, 2}));  // the scale moves them, too
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 // the matrix exponential they are checked against is Eigen's own (unsupported/MatrixFunctions:
 // Pade approximation with scaling and squaring), independent of skelpipe's closed forms.
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -173,6 +174,8 @@ TYPED_TEST(LieGroup, AdIsTheBracketAndTheDerivativeOfAd) {
 std::vector<samples::Labeled<Vec3>> jacobian_points() {
   auto out = samples::rotvecs_below_pi();
   const Vec3 skew = samples::unit(Vec3(0.3, -0.5, 0.8));
+  out.push_back({"just below the Jacobian series threshold", (1 - 1e-6) * kJacobianSeriesBelow * skew});
+  out.push_back({"just above the Jacobian series threshold", (1 + 1e-6) * kJacobianSeriesBelow * skew});
   out.push_back({"pi exactly about a skew axis", kPi * skew});
   out.push_back({"pi + 0.5 about a skew axis", (kPi + 0.5) * skew});
   out.push_back({"2 pi - 0.1 about a skew axis", (2 * kPi - 0.1) * skew});
@@ -199,9 +202,10 @@ TEST(So3Jacobians, LeftAndRightMatchCentralDifferences) {
   for (const auto& [label, r] : jacobian_points()) {
     SCOPED_TRACE(label);
     const Eigen::Matrix3d jl = to_eigen(so3_left_jacobian(r)), jr = to_eigen(so3_right_jacobian(r));
-    // Central differences: O(h^2) truncation, eps / h rounding; relative to the Jacobian's size.
-    EXPECT_LE(max_abs(numeric_jacobian(r, true, h) - jl), 1e-6 * max_abs(jl));
-    EXPECT_LE(max_abs(numeric_jacobian(r, false, h) - jr), 1e-6 * max_abs(jr));
+    // Central differences: O(h^2) = 1e-12 truncation, ~eps / h = 1e-10 rounding; relative to the
+    // Jacobian's size.
+    EXPECT_LE(max_abs(numeric_jacobian(r, true, h) - jl), 1e-8 * max_abs(jl));
+    EXPECT_LE(max_abs(numeric_jacobian(r, false, h) - jr), 1e-8 * max_abs(jr));
     EXPECT_LE(max_abs(jr - jl.transpose()), 1e-15);
   }
 }
@@ -235,9 +239,22 @@ TEST(So3Jacobians, InverseIsTheDerivativeOfLog) {
       right.col(k) = to_eigen(((at * So3::exp(e)).log() - (at * So3::exp(-e)).log()) / (2 * h));
     }
     const Eigen::Matrix3d jl_inv = to_eigen(so3_left_jacobian_inverse(r));
-    EXPECT_LE(max_abs(left - jl_inv), 1e-6 * max_abs(jl_inv));
-    EXPECT_LE(max_abs(right - to_eigen(so3_right_jacobian_inverse(r))), 1e-6 * max_abs(jl_inv));
+    EXPECT_LE(max_abs(left - jl_inv), 1e-7 * max_abs(jl_inv));  // h = 1e-7: rounding ~eps / h
+    EXPECT_LE(max_abs(right - to_eigen(so3_right_jacobian_inverse(r))), 1e-7 * max_abs(jl_inv));
   }
+}
+
+// The series and the closed forms of the coefficients meet at the threshold, to the precision the
+// closed forms keep there: 1 - cos t is computed as 2 sin^2(t / 2) (no cancellation), t - sin t
+// ~ t^3 / 6 loses 6 eps / t^2 relative, 1 - (t / 2) cot(t / 2) ~ t^2 / 12 loses 12 eps / t^2.
+TEST(So3Jacobians, SeriesMeetsTheClosedFormAtTheThreshold) {
+  const double t = kJacobianSeriesBelow, eps = std::numeric_limits<double>::epsilon();
+  const double below = t * (1 - 1e-12), above = t * (1 + 1e-12);
+  const auto lo = so3_left_jacobian_coefficients(below), hi = so3_left_jacobian_coefficients(above);
+  EXPECT_NEAR(lo.a, hi.a, 8 * eps * lo.a);
+  EXPECT_NEAR(lo.b, hi.b, 6 * eps / (t * t) * lo.b);
+  const double c = so3_left_jacobian_inverse_coefficient(below);
+  EXPECT_NEAR(c, so3_left_jacobian_inverse_coefficient(above), 12 * eps / (t * t) * c);
 }
 
 // Se3::exp's V and Se3::log's V^-1 are the SO(3) left Jacobian and its inverse.

@@ -11,15 +11,17 @@
 namespace skelpipe {
 
 // The rotation vector of `r` nearest to `previous` (Euclidean) among all of r's representatives
-// (theta + 2 pi k) n, k any integer, with theta n = r.log() (the set also holds every vector along
-// -n, as (theta - 2 pi) n). For the identity the representatives are 2 pi k m for every unit m;
+// (theta + 2 pi k) n, k any integer, with theta n = r.log() (k < 0 gives the vectors along -n,
+// of length 2 pi |k| - theta). For the identity the representatives are 2 pi k m for every unit m;
 // the nearest lies along `previous`. exp(result) is r to rounding.
 //
 // What a continuous track gains: for a joint turning about a fixed axis, consecutive vectors
-// differ by exactly the rotation's step, through pi and beyond, whatever the quaternions' signs.
-// When the axis moves too, a step of angle d changes the vector by about |J_l(r)^-1 d| (so3.h),
-// which exceeds d by up to (theta / 2) / sin(theta / 2) for the part perpendicular to the axis,
-// that is up to pi / 2 times at theta = pi: the coordinates are continuous, not isometric.
+// differ by exactly the rotation's step, through pi and any number of turns, whatever the
+// quaternions' signs. When the axis moves too, a step of angle d changes the vector by about
+// |J_l(r)^-1 d| (so3.h): the part perpendicular to r grows by (t / 2) / |sin(t / 2)|, t = |r|,
+// which is pi / 2 at t = pi and without bound near t = 2 pi k, where the coordinates themselves
+// are singular (a spinning joint whose axis drifts jumps there by up to 2 pi): continuous in
+// angle about a fixed axis, never isometric.
 Vec3 nearest_rotation_vector(const So3& r, const Vec3& previous);
 
 }  // namespace skelpipe

@@ -15,7 +15,7 @@
 //                  directly; u_k = A J_l(r_j) e_k (J_l: so3.h).
 //    A is the world rotation of the frame R_j is expressed in (the parent's), R_j the joint's
 //    local rotation. With non-uniform or negative scale above a joint, A is the rotation the
-//    caller chose for that frame; skelpipe's IK refuses such chains rather than guess.
+//    caller chose for that frame (the IK stage is to refuse such chains rather than guess).
 #pragma once
 
 #include <span>

@@ -25,8 +25,10 @@
 //                  offset is animated has a prismatic part too, and is listed in `translated`.
 //                  Spatial twists use the principal logarithm (|w| <= pi); the continuous
 //                  coordinates are `rotvec`.
-// Scale is not a rigid motion: joints whose local scale differs from 1 at some frame are listed
-// in `scaled` (their rotations and offsets are still measured from world rotations and positions).
+// Scale is not a rigid motion: joints whose local scale differs from 1 at some frame, or (when the
+// frames hold world matrices) whose world matrix stops scaling as it does at rest (a scale
+// animated anywhere above the joint, a non-uniform scale that makes the frame shear) are listed in
+// `scaled`; their rotations and offsets are still measured from world rotations and positions.
 #pragma once
 
 #include <cstddef>

@@ -81,8 +81,10 @@ AngleAxis angle_axis(const So3& r);
 // and so the derivative of exponential coordinates: a rotation R = exp(r) turning at spatial
 // (world) angular velocity w_s, or body velocity w_b, has dr/dt = J_l(r)^-1 w_s = J_r(r)^-1 w_b.
 // J_l is defined for every r; its inverse is singular at t = 2 pi k, k >= 1 (the map from r to R
-// folds there), so the inverses assert t < 2 pi: exponential coordinates made continuous over
-// time may pass pi (math/conventions.h), and stay well inside 2 pi.
+// folds there: J_l has rank 1), and the closed form holds everywhere else, so the inverses assert
+// only that |sin(t / 2)| is not 0. Exponential coordinates made continuous over time
+// (kin/exp_coords.h) may pass pi and any multiple of 2 pi; near t = 2 pi k the inverse grows
+// without bound, as the coordinates do.
 Mat3 so3_left_jacobian(const Vec3& r);
 Mat3 so3_left_jacobian_inverse(const Vec3& r);
 Mat3 so3_right_jacobian(const Vec3& r);

@@ -127,10 +127,9 @@ bool integral_floats_to_integers(json& doc) {
   return changed;
 }
 
-// The top level as the glTF 2.0 schema has it, checked before anything reads it: tinygltf
-// silently skips a property of the wrong type ("nodes": 5 would read as a file without nodes).
-// Each error carries the Khronos validator's code, and its message starts with the validator's
-// JSON path ("" for the top level, "animations[0]" for a property it lacks): validate files it there.
+// The asset object and its version, checked before anything reads the file (the rest of the
+// schema is check_schema()'s). Each error carries the Khronos validator's code, and its message
+// starts with the validator's JSON path: validate files it there.
 // (parse_json() has made sure that the top level is an object.)
 Status check_document_shape(const json& doc) {
   auto asset = doc.find("asset");
@@ -146,31 +145,229 @@ Status check_document_shape(const json& doc) {
   const std::string& v = version->get_ref<const std::string&>();
   if (v.rfind("2.", 0) != 0)
     return fail("asset.version: \"", v, "\" is not glTF 2.x").with_code("UNKNOWN_ASSET_MAJOR_VERSION");
-  for (const char* key : {"accessors", "animations", "buffers", "bufferViews", "cameras", "images",
-                          "materials", "meshes", "nodes", "samplers", "scenes", "skins",
-                          "textures"}) {
-    auto it = doc.find(key);
-    if (it == doc.end()) continue;
-    if (!it->is_array())
-      return fail(key, ": ", it->type_name(), ", expected an array").with_code("TYPE_MISMATCH");
-    for (std::size_t i = 0; i < it->size(); ++i)
-      if (!(*it)[i].is_object())
-        return fail(key, ": element ", i, " is ", (*it)[i].type_name(), ", expected an object")
-            .with_code("ARRAY_TYPE_MISMATCH");
-  }
-  if (auto it = doc.find("animations"); it != doc.end()) {
-    for (std::size_t i = 0; i < it->size(); ++i)
-      for (const char* part : {"channels", "samplers"}) {
-        auto p = (*it)[i].find(part);
-        if (p == (*it)[i].end())
-          return fail("animations[", i, "]: property '", part, "' must be defined")
-              .with_code("UNDEFINED_PROPERTY");
-        if (!p->is_array())
-          return fail("animations[", i, "].", part, ": ", p->type_name(), ", expected an array")
-              .with_code("TYPE_MISMATCH");
-      }
-  }
   return Status::ok();
+}
+
+// The glTF 2.0 JSON schema, as far as tinygltf reads it: each object kind's members, their JSON
+// type, array lengths, and what an index refers to. Declared once; check_schema() walks the
+// document with it before tinygltf parses anything. tinygltf silently drops a member of the wrong
+// type ("mesh": "0" reads as no mesh, "inverseBindMatrices": "0" as identity matrices) and reads
+// every index through static_cast<int> (2^40 becomes node 0, 2^32 - 1 becomes "absent"); here each
+// such member is an error under the Khronos validator's code (TYPE_MISMATCH, ARRAY_TYPE_MISMATCH,
+// ARRAY_LENGTH_NOT_IN_LIST, INVALID_INDEX, UNDEFINED_PROPERTY, and UNRESOLVED_REFERENCE for an
+// index of 2^31 or more) and path,
+// with the value as written. bufferViews' and accessors' numeric members are check_views_and_
+// accessors()'s; cameras' parameters and images' uri/bufferView choice check_tinygltf_requirements()'s.
+enum class Kind {
+  kIndex,         // a non-negative integer below the size of `ref`
+  kIndices,       // an array of such
+  kIndexMap,      // an object whose values are such (primitive.attributes)
+  kIndexMaps,     // an array of such objects (primitive.targets)
+  kInteger,       // any integer
+  kNumber,
+  kNumbers,       // an array of numbers, of one of `lengths` (none: any length)
+  kBoolean,
+  kString,
+  kStrings,
+  kObject,        // of schema `ref` (nullptr: any object)
+  kObjects,       // an array of objects of schema `ref`
+};
+
+struct Member {
+  const char* key;
+  Kind kind;
+  const char* ref = nullptr;  // kIndex...: the top-level array; kObject(s): the schema's name
+  bool required = false;
+  std::initializer_list<std::size_t> lengths = {};
+};
+
+// The sampler array of the enclosing animation, for animation.channels[].sampler.
+constexpr const char* kOwnSamplers = "samplers of the animation";
+
+struct Schema {
+  const char* name;
+  std::initializer_list<Member> members;
+};
+
+const Schema kSchemas[] = {
+    {"glTF",
+     {{"scene", Kind::kIndex, "scenes"}, {"extensionsUsed", Kind::kStrings}, {"extensionsRequired", Kind::kStrings},
+      {"accessors", Kind::kObjects, "accessor"}, {"animations", Kind::kObjects, "animation"},
+      {"buffers", Kind::kObjects, "buffer"}, {"bufferViews", Kind::kObjects, "bufferView"},
+      {"cameras", Kind::kObjects, "camera"}, {"images", Kind::kObjects, "image"},
+      {"materials", Kind::kObjects, "material"}, {"meshes", Kind::kObjects, "mesh"},
+      {"nodes", Kind::kObjects, "node"}, {"samplers", Kind::kObjects, nullptr},
+      {"scenes", Kind::kObjects, "scene"}, {"skins", Kind::kObjects, "skin"},
+      {"textures", Kind::kObjects, "texture"}}},
+    {"node",
+     {{"camera", Kind::kIndex, "cameras"}, {"children", Kind::kIndices, "nodes"}, {"skin", Kind::kIndex, "skins"},
+      {"matrix", Kind::kNumbers, nullptr, false, {16}}, {"mesh", Kind::kIndex, "meshes"},
+      {"rotation", Kind::kNumbers, nullptr, false, {4}}, {"scale", Kind::kNumbers, nullptr, false, {3}},
+      {"translation", Kind::kNumbers, nullptr, false, {3}}, {"weights", Kind::kNumbers}}},
+    {"skin",
+     {{"inverseBindMatrices", Kind::kIndex, "accessors"}, {"skeleton", Kind::kIndex, "nodes"},
+      {"joints", Kind::kIndices, "nodes", true}}},
+    {"scene", {{"nodes", Kind::kIndices, "nodes"}}},
+    {"mesh", {{"primitives", Kind::kObjects, "primitive", true}, {"weights", Kind::kNumbers}}},
+    {"primitive",
+     {{"attributes", Kind::kIndexMap, "accessors", true}, {"indices", Kind::kIndex, "accessors"},
+      {"material", Kind::kIndex, "materials"}, {"mode", Kind::kInteger}, {"targets", Kind::kIndexMaps, "accessors"}}},
+    {"accessor",
+     {{"normalized", Kind::kBoolean}, {"max", Kind::kNumbers}, {"min", Kind::kNumbers},
+      {"sparse", Kind::kObject, "sparse"}}},
+    {"sparse", {{"indices", Kind::kObject, nullptr}, {"values", Kind::kObject, nullptr}}},
+    {"bufferView", {{"target", Kind::kInteger}}},
+    {"buffer", {{"uri", Kind::kString}}},
+    {"animation",
+     {{"channels", Kind::kObjects, "channel", true}, {"samplers", Kind::kObjects, "animation sampler", true}}},
+    {"channel", {{"sampler", Kind::kIndex, kOwnSamplers, true}, {"target", Kind::kObject, "target", true}}},
+    {"target", {{"node", Kind::kIndex, "nodes"}, {"path", Kind::kString, nullptr, true}}},
+    {"animation sampler",
+     {{"input", Kind::kIndex, "accessors", true}, {"interpolation", Kind::kString},
+      {"output", Kind::kIndex, "accessors", true}}},
+    {"camera",
+     {{"type", Kind::kString}, {"perspective", Kind::kObject, nullptr}, {"orthographic", Kind::kObject, nullptr}}},
+    {"image", {{"uri", Kind::kString}, {"mimeType", Kind::kString}, {"bufferView", Kind::kIndex, "bufferViews"}}},
+    {"texture", {{"sampler", Kind::kIndex, "samplers"}, {"source", Kind::kIndex, "images"}}},
+    {"material",
+     {{"pbrMetallicRoughness", Kind::kObject, "pbrMetallicRoughness"}, {"normalTexture", Kind::kObject, "textureInfo"},
+      {"occlusionTexture", Kind::kObject, "textureInfo"}, {"emissiveTexture", Kind::kObject, "textureInfo"},
+      {"emissiveFactor", Kind::kNumbers, nullptr, false, {3}}, {"alphaMode", Kind::kString},
+      {"alphaCutoff", Kind::kNumber}, {"doubleSided", Kind::kBoolean}}},
+    {"pbrMetallicRoughness",
+     {{"baseColorFactor", Kind::kNumbers, nullptr, false, {4}}, {"baseColorTexture", Kind::kObject, "textureInfo"},
+      {"metallicFactor", Kind::kNumber}, {"roughnessFactor", Kind::kNumber},
+      {"metallicRoughnessTexture", Kind::kObject, "textureInfo"}}},
+    {"textureInfo", {{"index", Kind::kIndex, "textures", true}, {"texCoord", Kind::kInteger}}},
+};
+
+const Schema* schema_named(const char* name) {
+  if (!name) return nullptr;
+  for (const Schema& s : kSchemas)
+    if (std::string_view(s.name) == name) return &s;
+  return nullptr;
+}
+
+// "nodes" -> "node", "meshes" -> "mesh", for "node 7 does not exist (4 nodes)".
+std::string singular(std::string_view array) {
+  if (array == kOwnSamplers) return "sampler";
+  if (array == "meshes") return "mesh";
+  return std::string(array.substr(0, array.size() - 1));
+}
+
+void check_schema(const json& doc, DocumentIssues& out) {
+  auto issue = [&out](const char* code, std::string path, std::string message) {
+    out.push_back({code, std::move(path), std::move(message)});
+  };
+  auto mismatch = [&](const std::string& at, const json& v, const char* type) {
+    issue("TYPE_MISMATCH", at, "Type mismatch. Property value " + v.dump() + " is not a '" + type + "'.");
+  };
+  auto element_mismatch = [&](const std::string& at, const json& v, const char* type) {
+    issue("ARRAY_TYPE_MISMATCH", at, "Type mismatch. Array element " + v.dump() + " is not a '" + type + "'.");
+  };
+  // An index at `at` into an array of `count` `ref`s.
+  auto index = [&](const std::string& at, const json& v, const char* ref, std::size_t count) {
+    if (!v.is_number_integer()) {
+      mismatch(at, v, "integer");
+    } else if (!v.is_number_unsigned() && v.get<std::int64_t>() < 0) {
+      issue("INVALID_INDEX", at, v.dump() + ": an index must be a non-negative integer");
+    } else if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+      // Below 2^31 the CheckPass reports an index past its array (all of them, with the rest) and
+      // the Scene build refuses it; above, tinygltf would wrap it, so it is refused here, under
+      // the same code and path.
+      issue("UNRESOLVED_REFERENCE", at,
+            singular(ref) + " " + v.dump() + " does not exist (" + std::to_string(count) + " " +
+                (std::string_view(ref) == kOwnSamplers ? std::string(kOwnSamplers) : std::string(ref)) + ")");
+    }
+  };
+  auto size_of = [&doc](const char* key) {
+    auto it = doc.find(key);
+    return it != doc.end() && it->is_array() ? it->size() : std::size_t{0};
+  };
+  struct Pending {
+    const json* object;
+    const Schema* schema;
+    std::string at;
+    const json* owner;  // the enclosing animation, for kOwnSamplers
+  };
+  // A queue, not recursion: depth costs no stack; objects come in document order, outer first.
+  std::vector<Pending> pending{{&doc, &kSchemas[0], "", nullptr}};
+  for (std::size_t next = 0; next < pending.size(); ++next) {
+    const Pending p = pending[next];
+    const json& o = *p.object;
+    const std::string prefix = p.at.empty() ? "" : p.at + ".";
+    const json* owner = std::string_view(p.schema->name) == "animation" ? &o : p.owner;
+    for (const char* key : {"extensions", "name"}) {  // every object may have them
+      auto it = o.find(key);
+      if (it != o.end() && !(key[0] == 'e' ? it->is_object() : it->is_string()))
+        mismatch(prefix + key, *it, key[0] == 'e' ? "object" : "string");
+    }
+    for (const Member& m : p.schema->members) {
+      auto it = o.find(m.key);
+      if (it == o.end()) {
+        if (m.required) issue("UNDEFINED_PROPERTY", p.at, std::string("property '") + m.key + "' must be defined");
+        continue;
+      }
+      const json& v = *it;
+      const std::string at = prefix + m.key;
+      const std::size_t count =
+          m.ref == kOwnSamplers ? (owner && owner->contains("samplers") && (*owner)["samplers"].is_array()
+                                       ? (*owner)["samplers"].size() : 0)
+                                : m.ref ? size_of(m.ref) : 0;
+      // One value of kind `k` (not an array kind) at `vat`; `element`: an element of the array at
+      // `at` (where the validator files its ARRAY_TYPE_MISMATCH). False when it is not of its type.
+      auto one = [&](Kind k, const std::string& vat, const json& x, bool element) {
+        auto wrong = [&](const char* type) {
+          element ? element_mismatch(at, x, type) : mismatch(vat, x, type);  // the validator's paths
+          return false;
+        };
+        switch (k) {
+          case Kind::kIndex:
+            if (!x.is_number_integer()) return wrong("integer");
+            index(vat, x, m.ref, count);
+            return true;
+          case Kind::kInteger: return x.is_number_integer() || wrong("integer");
+          case Kind::kNumber: return x.is_number() || wrong("number");
+          case Kind::kBoolean: return x.is_boolean() || wrong("boolean");
+          case Kind::kString: return x.is_string() || wrong("string");
+          case Kind::kIndexMap:
+            if (!x.is_object()) return wrong("object");
+            for (const auto& [name, value] : x.items()) index(vat + "." + name, value, m.ref, count);
+            return true;
+          case Kind::kObject:
+            if (!x.is_object()) return wrong("object");
+            if (const Schema* s = schema_named(m.ref)) pending.push_back({&x, s, vat, owner});
+            return true;
+          default: return wrong("array");
+        }
+      };
+      const Kind element_kind = m.kind == Kind::kIndices   ? Kind::kIndex
+                                : m.kind == Kind::kNumbers ? Kind::kNumber
+                                : m.kind == Kind::kStrings ? Kind::kString
+                                : m.kind == Kind::kIndexMaps ? Kind::kIndexMap
+                                : m.kind == Kind::kObjects ? Kind::kObject
+                                                           : m.kind;
+      if (element_kind == m.kind) {  // not an array kind
+        one(m.kind, at, v, false);
+        continue;
+      }
+      if (!v.is_array()) {
+        mismatch(at, v, "array");
+        continue;
+      }
+      if (m.lengths.size() > 0 && std::find(m.lengths.begin(), m.lengths.end(), v.size()) == m.lengths.end()) {
+        std::string valid;
+        for (std::size_t n : m.lengths) valid += (valid.empty() ? "" : ", ") + std::to_string(n);
+        issue("ARRAY_LENGTH_NOT_IN_LIST", at,
+              "Invalid array length " + std::to_string(v.size()) + ". Valid lengths are: " + valid + ".");
+        continue;
+      }
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (!one(element_kind, at + "[" + std::to_string(i) + "]", v[i], true) &&
+            (element_kind == Kind::kNumber || element_kind == Kind::kString))
+          break;  // one mismatch per array of values
+    }
+  }
 }
 
 // Buffers are checked here, before tinygltf reads them, so each problem names the buffer and no
@@ -180,7 +377,7 @@ std::vector<std::uint64_t> check_buffers(const json& doc, const Container& c,
                                          const std::filesystem::path& base_dir, DocumentIssues& out) {
   std::vector<std::uint64_t> lengths;
   auto it = doc.find("buffers");
-  if (it == doc.end() || !it->is_array()) return lengths;  // check_document_shape() says so
+  if (it == doc.end() || !it->is_array()) return lengths;  // check_schema() says so
   lengths.assign(it->size(), 0);
   auto issue = [&out](const char* code, std::string path, std::string message) {
     out.push_back({code, std::move(path), std::move(message)});
@@ -188,13 +385,13 @@ std::vector<std::uint64_t> check_buffers(const json& doc, const Container& c,
   for (std::size_t i = 0; i < it->size(); ++i) {
     const json& b = (*it)[i];
     const std::string at = "buffers[" + std::to_string(i) + "]";
-    if (!b.is_object()) continue;  // check_document_shape() refuses it
+    if (!b.is_object()) continue;  // check_schema() refuses it
     auto length = b.find("byteLength");
     if (length == b.end()) {
       issue("UNDEFINED_PROPERTY", at, "property 'byteLength' must be defined");
       continue;
     }
-    if (!length->is_number_integer() || length->get<std::int64_t>() < 1) {
+    if (!length->is_number_unsigned() || length->get<std::uint64_t>() < 1) {
       issue(length->is_number_integer() ? "VALUE_NOT_IN_RANGE" : "TYPE_MISMATCH", at + ".byteLength",
             length->dump() + " is not a positive integer");
       continue;
@@ -247,7 +444,9 @@ std::vector<std::uint64_t> check_buffers(const json& doc, const Container& c,
   return lengths;
 }
 
-bool is_index(const json& v) { return v.is_number_integer() && v.get<std::int64_t>() >= 0; }
+bool is_index(const json& v) {
+  return v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0);
+}
 
 // accessor.type as TINYGLTF_TYPE_*, or -1.
 int accessor_type_of(const std::string& type) {
@@ -296,7 +495,7 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
       issue("TYPE_MISMATCH", at + "." + key, it->dump() + " is not an integer");
       return kBad;
     }
-    if (it->get<std::int64_t>() < 0) {
+    if (!it->is_number_unsigned() && it->get<std::int64_t>() < 0) {
       issue("VALUE_NOT_IN_RANGE", at + "." + key, it->dump() + " is negative");
       return kBad;
     }
@@ -312,7 +511,7 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
   for (std::size_t i = 0; i < views_json.size(); ++i) {
     const json& v = views_json[i];
     const std::string at = "bufferViews[" + std::to_string(i) + "]";
-    if (!v.is_object()) continue;  // check_document_shape() refuses it
+    if (!v.is_object()) continue;  // check_schema() refuses it
     View& view = views[i];
     auto length = uint_member(v, "byteLength", at, true);
     if (length && *length != kBad && *length < 1) {
@@ -397,7 +596,7 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
   for (std::size_t i = 0; i < accessors.size(); ++i) {
     const json& a = accessors[i];
     const std::string at = "accessors[" + std::to_string(i) + "]";
-    if (!a.is_object()) continue;  // check_document_shape() refuses it
+    if (!a.is_object()) continue;  // check_schema() refuses it
     const auto view = view_ref(a, at, false);
     std::optional<std::uint64_t> offset;
     if (a.contains("bufferView")) {
@@ -460,7 +659,7 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
     for (const char* part : {"indices", "values"}) {
       const std::string pat = sat + "." + part;
       auto p = sp->find(part);
-      if (p == sp->end() || !p->is_object()) {
+      if (p == sp->end()) {
         issue("UNDEFINED_PROPERTY", sat, std::string("property '") + part + "' must be defined");
         continue;
       }
@@ -495,7 +694,7 @@ std::string index_path(const char* array, std::size_t i) {
 
 // What else tinygltf refuses a file for, checked here so that the error names the object and
 // property (tinygltf's text names neither: "'attributes' property is missing in Primitive.").
-// Run after check_document_shape() and check_views_and_accessors().
+// Run after check_schema() and check_views_and_accessors() found nothing.
 Status check_tinygltf_requirements(const json& doc) {
   auto size_of = [&doc](const char* key) {
     auto it = doc.find(key);
@@ -506,55 +705,22 @@ Status check_tinygltf_requirements(const json& doc) {
     auto it = o.find(key);
     return it == o.end() ? nullptr : &*it;
   };
-  auto numbers = [&member](const json& o, const char* key, std::size_t n, const std::string& at) -> Status {
-    const json* v = member(o, key);
-    if (!v) return Status::ok();
-    if (!v->is_array() || v->size() != n ||
-        !std::all_of(v->begin(), v->end(), [](const json& x) { return x.is_number(); }))
-      return fail(at, ".", key, ": ", v->dump(), " is not an array of ", n, " numbers")
-          .with_code(v->is_array() ? "ARRAY_LENGTH_NOT_IN_LIST" : "TYPE_MISMATCH");
-    return Status::ok();
-  };
   const std::size_t accessors = size_of("accessors"), views = size_of("bufferViews");
   if (auto it = doc.find("meshes"); it != doc.end()) {
     for (std::size_t i = 0; i < it->size(); ++i) {
-      const std::string at = index_path("meshes", i);
-      const json* prims = member((*it)[i], "primitives");
-      if (!prims) continue;
-      if (!prims->is_array())
-        return fail(at, ".primitives: ", prims->type_name(), ", expected an array").with_code("TYPE_MISMATCH");
-      for (std::size_t j = 0; j < prims->size(); ++j) {
-        const json& p = (*prims)[j];
-        const std::string pat = at + "." + index_path("primitives", j);
-        if (!p.is_object())
-          return fail(at, ".primitives: element ", j, " is ", p.type_name(), ", expected an object")
-              .with_code("ARRAY_TYPE_MISMATCH");
-        const json* attributes = member(p, "attributes");
-        if (!attributes) return fail(pat, ": property 'attributes' must be defined").with_code("UNDEFINED_PROPERTY");
-        if (!attributes->is_object())
-          return fail(pat, ".attributes: ", attributes->type_name(), ", expected an object").with_code("TYPE_MISMATCH");
-        for (const auto& [name, index] : attributes->items())
-          if (!index.is_number_integer())
-            return fail(pat, ".attributes.", name, ": ", index.dump(), " is not an accessor index")
-                .with_code("TYPE_MISMATCH");
-        if (const json* indices = member(p, "indices")) {
+      const json& prims = (*it)[i]["primitives"];  // check_schema(): an array of objects
+      for (std::size_t j = 0; j < prims.size(); ++j) {
+        const std::string pat = index_path("meshes", i) + "." + index_path("primitives", j);
+        if (const json* indices = member(prims[j], "indices")) {  // check_schema(): an index
           if (!is_index_below(indices, accessors))
-            return fail(pat, ".indices: ", indices->dump(), " is not an accessor index (", accessors, " accessors)")
-                .with_code(is_index(*indices) ? "UNRESOLVED_REFERENCE" : "TYPE_MISMATCH");
+            return fail(pat, ".indices: accessor ", indices->dump(), " does not exist (", accessors, " accessors)")
+                .with_code("UNRESOLVED_REFERENCE");
           const json& a = doc["accessors"][indices->get<std::size_t>()];
           if (!is_index_below(member(a, "bufferView"), views))
             return fail(pat, ".indices: accessors[", indices->dump(), "] has no bufferView")
                 .with_code("GLTF_INVALID");  // tinygltf's rule; the validator reads zeros
         }
       }
-    }
-  }
-  if (auto it = doc.find("materials"); it != doc.end()) {
-    for (std::size_t i = 0; i < it->size(); ++i) {
-      const std::string at = index_path("materials", i);
-      if (const json* pbr = member((*it)[i], "pbrMetallicRoughness"); pbr && pbr->is_object())
-        if (Status s = numbers(*pbr, "baseColorFactor", 4, at + ".pbrMetallicRoughness"); !s) return s;
-      if (Status s = numbers((*it)[i], "emissiveFactor", 3, at); !s) return s;
     }
   }
   if (auto it = doc.find("cameras"); it != doc.end()) {
@@ -589,23 +755,9 @@ Status check_tinygltf_requirements(const json& doc) {
       const json* view = member((*it)[i], "bufferView");
       if (!uri == !view)
         return fail(at, ": needs exactly one of uri and bufferView").with_code("ONE_OF_MISMATCH");
-      if (uri && !uri->is_string()) return fail(at, ".uri: not a string").with_code("TYPE_MISMATCH");
       if (view && !is_index_below(view, views))
-        return fail(at, ".bufferView: ", view->dump(), " is not a bufferView index (", views, " bufferViews)")
-            .with_code(is_index(*view) ? "UNRESOLVED_REFERENCE" : "TYPE_MISMATCH");
-    }
-  }
-  if (auto it = doc.find("skins"); it != doc.end()) {
-    for (std::size_t i = 0; i < it->size(); ++i) {
-      const json* joints = member((*it)[i], "joints");
-      if (!joints)
-        return fail(index_path("skins", i), ": property 'joints' must be defined").with_code("UNDEFINED_PROPERTY");
-      if (!joints->is_array())
-        return fail(index_path("skins", i), ".joints: ", joints->dump(), ", expected an array of node indices")
-            .with_code("TYPE_MISMATCH");
-      if (!std::all_of(joints->begin(), joints->end(), [](const json& j) { return j.is_number_integer(); }))
-        return fail(index_path("skins", i), ".joints: ", joints->dump(), ", expected an array of node indices")
-            .with_code("ARRAY_TYPE_MISMATCH");
+        return fail(at, ".bufferView: bufferView ", view->dump(), " does not exist (", views, " bufferViews)")
+            .with_code("UNRESOLVED_REFERENCE");
     }
   }
   if (auto ext = doc.find("extensions"); ext != doc.end() && ext->is_object()) {
@@ -620,32 +772,6 @@ Status check_tinygltf_requirements(const json& doc) {
             .with_code(type ? "TYPE_MISMATCH" : "UNDEFINED_PROPERTY");
       if (type->get<std::string>() == "spot" && !(member(light, "spot") && member(light, "spot")->is_object()))
         return fail(at, ".spot: missing (a spot light needs one)").with_code("UNDEFINED_PROPERTY");
-    }
-  }
-  if (auto it = doc.find("animations"); it != doc.end()) {
-    for (std::size_t i = 0; i < it->size(); ++i) {
-      const std::string at = index_path("animations", i);
-      const json& channels = (*it)[i]["channels"];
-      for (std::size_t j = 0; j < channels.size(); ++j) {
-        const json* sampler = channels[j].is_object() ? member(channels[j], "sampler") : nullptr;
-        if (!sampler)
-          return fail(at, ".", index_path("channels", j), ": property 'sampler' must be defined")
-              .with_code("UNDEFINED_PROPERTY");
-        if (!is_index(*sampler))
-          return fail(at, ".", index_path("channels", j), ".sampler: ", sampler->dump(), ", expected a sampler index")
-              .with_code(sampler->is_number_integer() ? "INVALID_INDEX" : "TYPE_MISMATCH");
-      }
-      const json& samplers = (*it)[i]["samplers"];
-      for (std::size_t j = 0; j < samplers.size(); ++j)
-        for (const char* key : {"input", "output"}) {
-          const json* v = samplers[j].is_object() ? member(samplers[j], key) : nullptr;
-          if (!v)
-            return fail(at, ".", index_path("samplers", j), ": property '", key, "' must be defined")
-                .with_code("UNDEFINED_PROPERTY");
-          if (!is_index(*v))
-            return fail(at, ".", index_path("samplers", j), ".", key, ": ", v->dump(), ", expected an accessor index")
-                .with_code(v->is_number_integer() ? "INVALID_INDEX" : "TYPE_MISMATCH");
-        }
     }
   }
   return Status::ok();
@@ -1188,8 +1314,9 @@ Result<std::shared_ptr<SourceDocument>> open_document(const std::filesystem::pat
   if (Status s = check_document_shape(*doc); !s) return s.error();  // its own codes
   DocumentIssues found;
   std::vector<std::size_t> unusable;
-  const std::vector<std::uint64_t> buffer_lengths = check_buffers(*doc, *container, base_dir, found);
-  check_views_and_accessors(*doc, buffer_lengths, found, unusable);
+  check_schema(*doc, found);  // the other checks assume the schema's types
+  if (found.empty())
+    check_views_and_accessors(*doc, check_buffers(*doc, *container, base_dir, found), found, unusable);
   if (issues) issues->insert(issues->end(), found.begin(), found.end());
   auto blocking = std::find_if(found.begin(), found.end(), [](const DocumentIssue& i) { return i.blocking; });
   if (blocking != found.end())

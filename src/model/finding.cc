@@ -31,7 +31,9 @@ constexpr CheckInfo kChecks[] = {
      "the glTF JSON does not parse, is empty, starts with a byte order mark, or nests arrays and "
      "objects more than 128 deep"},
     {"GLTF_INVALID", error, file,
-     "buffers, bufferViews or accessors break the glTF schema so the data cannot be read"},
+     "the file breaks a rule of the reader (tinygltf) that no Khronos code names: an unknown "
+     "camera type, primitive indices without a bufferView, a data: URI that is not base64, "
+     "or another tinygltf refusal; the message says which"},
     {"LOAD_FAILED", error, file, "the file breaks a rule no other check names; the message says which"},
     // Buffers, bufferViews and accessors, as the Khronos validator checks them (the file is not
     // read further: the reader refuses it). Their schema codes (UNDEFINED_PROPERTY, TYPE_MISMATCH,

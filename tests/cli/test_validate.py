@@ -1007,11 +1007,11 @@ class Reports(Case):
         r = run(["validate", "joints.gltf"], cwd=self.dir)
         self.assert_clean_exit(r, (1,))
         self.assertEqual(r.text.splitlines()[0],
-                         'joints.gltf: error: skins[0].joints: "x", expected an array of node indices '
+                         'joints.gltf: error: skins[0].joints: Type mismatch. Property value "x" is not a \'array\'. '
                          '[TYPE_MISMATCH]')
         f = self.validate_json(["joints.gltf"], (1,), cwd=self.dir)["files"][0]["findings"]
         self.assertEqual([(x["code"], x["path"], x["message"]) for x in f],
-                         [("TYPE_MISMATCH", "skins[0].joints", '"x", expected an array of node indices')])
+                         [("TYPE_MISMATCH", "skins[0].joints", 'Type mismatch. Property value "x" is not a \'array\'.')])
 
     def test_text_report_lines(self):
         for verbose in (False, True):
@@ -1624,7 +1624,7 @@ EXPECT_CODES = {  # cases of test_bad_input.py whose code the catalogue makes un
     "node_is_its_own_child": {"NODE_LOOP"},
     "node_with_two_parents": {"NODE_PARENT_OVERRIDE"},
     "node_child_index_out_of_range": {"UNRESOLVED_REFERENCE"},
-    "node_child_index_negative": {"UNRESOLVED_REFERENCE", "GLTF_INVALID", "LOAD_FAILED"},
+    "node_child_index_negative": {"INVALID_INDEX"},  # the Khronos code; tinygltf would read -1 as no node
     "scene_root_index_out_of_range": {"UNRESOLVED_REFERENCE"},
     "skin_joint_index_out_of_range": {"UNRESOLVED_REFERENCE"},
     "channel_targets_missing_node": {"UNRESOLVED_REFERENCE"},

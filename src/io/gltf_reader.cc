@@ -484,6 +484,7 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
   // An optional unsigned integer member; nullopt (and an issue) when present but not one.
   // `std::nullopt` with no issue when absent. UINT64_MAX marks "present but bad".
   constexpr std::uint64_t kBad = ~std::uint64_t{0};
+  auto is_reference = [](std::string_view key) { return key == "buffer" || key == "bufferView"; };
   auto uint_member = [&](const json& obj, const char* key, const std::string& at,
                          bool required) -> std::optional<std::uint64_t> {
     auto it = obj.find(key);
@@ -496,7 +497,10 @@ void check_views_and_accessors(const json& doc, const std::vector<std::uint64_t>
       return kBad;
     }
     if (!it->is_number_unsigned() && it->get<std::int64_t>() < 0) {
-      issue("VALUE_NOT_IN_RANGE", at + "." + key, it->dump() + " is negative");
+      if (is_reference(key))  // the validator's code for an index
+        issue("INVALID_INDEX", at + "." + key, it->dump() + ": an index must be a non-negative integer");
+      else
+        issue("VALUE_NOT_IN_RANGE", at + "." + key, it->dump() + " is negative");
       return kBad;
     }
     return it->get<std::uint64_t>();

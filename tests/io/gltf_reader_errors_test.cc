@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -140,6 +141,30 @@ TEST(GltfReaderErrors, AppliesValidSparseSubstitutionInTheMinimalDocument) {
 
 // ---------------------------------------------------------------------------------------------
 // Byte ranges
+
+// tinygltf reads an index through static_cast<int>, and drops a member of the wrong type: the
+// reader refuses both before tinygltf sees them, naming the value as written.
+TEST(GltfReaderErrors, RefusesIndicesAnIntCannotHoldAndMembersOfTheWrongType) {
+  const std::vector<std::pair<std::function<void(json&)>, std::vector<std::string>>> cases = {
+      {[](json& d) { d["nodes"][0]["children"] = {1099511627776}; },
+       {"nodes[0].children[0]", "node 1099511627776 does not exist (2 nodes)"}},
+      {[](json& d) { d["animations"][0]["channels"][0]["target"]["node"] = 4294967295; },
+       {"animations[0].channels[0].target.node", "node 4294967295 does not exist"}},
+      {[](json& d) { d["nodes"][0]["children"] = nullptr; }, {"nodes[0].children", "is not a 'array'"}},
+      {[](json& d) { d["nodes"][1]["translation"] = {0, "a", 0}; },
+       {"nodes[1].translation", "Array element \"a\" is not a 'number'"}},
+      {[](json& d) { d["accessors"][0]["bufferView"] = -1; }, {"accessors[0].bufferView", "non-negative"}},
+      {[](json& d) { d["accessors"][0]["bufferView"] = 9223372036854775808ull; },
+       {"accessors[0].bufferView", "bufferView 9223372036854775808 does not exist"}},
+  };
+  TempDir dir;
+  for (const auto& [mutate, parts] : cases) {
+    MinimalGltf g;
+    mutate(g.doc);
+    SCOPED_TRACE(g.doc.dump());
+    expect_error(g.read(dir), dir / "broken.gltf", parts);
+  }
+}
 
 TEST(GltfReaderErrors, RejectsAnAccessorPastItsBufferView) {
   TempDir dir;

@@ -1368,11 +1368,11 @@ TEST(GltfChecks, AWarningDoesNotHideTheReadersRefusal) {
     "buffers": [{"byteLength": 8, "uri": "data:application/octet-stream;base64,AAAAAAAAAAA="}],
     "bufferViews": [{"buffer": 0, "byteLength": 8}],
     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 2, "type": "MAT5"}],
-    "meshes": [{"primitives": [{"mode": 4}]}], "nodes": [{}], "scenes": [{"nodes": [0]}]})");
+    "cameras": [{"type": "fisheye"}], "nodes": [{}], "scenes": [{"nodes": [0]}]})");
   Findings f;
   EXPECT_FALSE(read_and_check(dir / "a.gltf", f).has_value());
   EXPECT_EQ(f.count("VALUE_NOT_IN_LIST"), 1u) << dump(f);
-  EXPECT_EQ(f.count("UNDEFINED_PROPERTY"), 1u) << dump(f);
+  EXPECT_EQ(f.count("GLTF_INVALID"), 1u) << dump(f);  // the camera type, which tinygltf refuses
   EXPECT_TRUE(f.has_errors()) << dump(f);
 }
 

@@ -161,12 +161,12 @@ LeftJacobianCoefficients so3_left_jacobian_coefficients(double t) {
 }
 
 double so3_left_jacobian_inverse_coefficient(double t) {
-  SKELPIPE_ASSERT(std::abs(std::sin(0.5 * t)) > 1e-300, "J_l(r)^-1: singular at |r| = 2 pi k");
   if (t < kJacobianSeriesBelow) {
     const double t2 = t * t;
     return 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0 + t2 * t2 * t2 / 1209600.0;
   }
   const double h = 0.5 * t;
+  SKELPIPE_ASSERT(std::sin(h) != 0, "J_l(r)^-1: singular at |r| = 2 pi k");
   return (1.0 - h * std::cos(h) / std::sin(h)) / (t * t);  // sin(h) != 0 unless t = 2 pi k
 }
 

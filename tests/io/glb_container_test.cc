@@ -77,7 +77,8 @@ TEST(GlbContainer, ReadsJsonTextWholeWhenNotAGlb) {
 }
 
 TEST(GlbContainer, ReadsAGlbByItsMagicWhateverItsName) {
-  auto c = parse_container(glb({chunk(kChunkJson, kJson)}), false);
+  const auto bytes = glb({chunk(kChunkJson, kJson)});  // json_text is a view into these bytes
+  auto c = parse_container(bytes, false);
   ASSERT_TRUE(c);
   EXPECT_TRUE(c->binary);
   EXPECT_EQ(c->json_text, kJson);

@@ -35,15 +35,32 @@ bool same_similarity(const Mat4& w, const Mat4& rest) {
   return true;
 }
 
+// What the reference maps need of joint j's rest pose, computed once per skeleton rather than per
+// frame: A_rest_p (the parent joint's rest world rotation, identity for a root), R_rest_j, the
+// inverse of A_rest_j, the rest centre c_rest_j and the rest offset in the parent joint's frame.
+struct JointRest {
+  So3 parent_frame, local, world_inverse;
+  Vec3 centre{0.0}, offset{0.0};
+};
+
+JointRest joint_rest(const Skeleton& k, std::size_t j) {
+  const int p = k.parent[j];
+  JointRest r;
+  r.parent_frame = rest_rotation(k, p);
+  r.local = rest_local_rotation(k, j);
+  r.world_inverse = rest_rotation(k, static_cast<int>(j)).inverse();
+  r.centre = rest_centre(k, j);
+  if (p >= 0) r.offset = r.parent_frame.inverse() * (r.centre - rest_centre(k, static_cast<std::size_t>(p)));
+  return r;
+}
+
 // Q_j of the header from R_j.
-So3 to_reference(const Skeleton& k, PoseReference ref, std::size_t j, const So3& local) {
+So3 to_reference(PoseReference ref, const JointRest& rest, const So3& local) {
   switch (ref) {
     case PoseReference::identity: return local;
-    case PoseReference::rest: return rest_local_rotation(k, j).inverse() * local;
-    case PoseReference::world_aligned: {
-      const So3 ap = rest_rotation(k, k.parent[j]);
-      return ap * local * rest_local_rotation(k, j).inverse() * ap.inverse();
-    }
+    case PoseReference::rest: return rest.local.inverse() * local;
+    case PoseReference::world_aligned:
+      return rest.parent_frame * local * rest.local.inverse() * rest.parent_frame.inverse();
   }
   return local;
 }
@@ -67,13 +84,11 @@ std::optional<PoseReference> parse_pose_reference(std::string_view text) {
 
 So3 local_rotation_from(const Skeleton& k, PoseReference ref, std::size_t j, const Vec3& rotvec) {
   const So3 q = So3::exp(rotvec);
+  const JointRest rest = joint_rest(k, j);
   switch (ref) {
     case PoseReference::identity: return q;
-    case PoseReference::rest: return rest_local_rotation(k, j) * q;
-    case PoseReference::world_aligned: {
-      const So3 ap = rest_rotation(k, k.parent[j]);
-      return ap.inverse() * q * ap * rest_local_rotation(k, j);
-    }
+    case PoseReference::rest: return rest.local * q;
+    case PoseReference::world_aligned: return rest.parent_frame.inverse() * q * rest.parent_frame * rest.local;
   }
   return q;
 }
@@ -96,6 +111,8 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
   const double offset_tol = kRestOffsetTolerance * height;
   std::vector<Vec3> previous(joints, Vec3(0.0)), previous_identity(joints, Vec3(0.0));
   std::vector<Se3> motion(joints);  // M_j at this frame
+  std::vector<JointRest> rest(joints);
+  for (std::size_t j = 0; j < joints; ++j) rest[j] = joint_rest(k, j);
   for (std::size_t t = 0; t < frames; ++t) {
     for (int jj : k.order) {
       const auto j = static_cast<std::size_t>(jj);
@@ -110,9 +127,7 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
         const So3 ap_inv = So3::from_quat(f.world_rotation[pe].normalized()).inverse();
         local = ap_inv * a;
         offset = ap_inv * (c - f.world_position[pe]);
-        const Vec3 rest_offset = rest_rotation(k, p).inverse() *
-                                 (rest_centre(k, j) - rest_centre(k, static_cast<std::size_t>(p)));
-        if (glm::length(offset - rest_offset) > offset_tol) translated[j] = 1;
+        if (glm::length(offset - rest[j].offset) > offset_tol) translated[j] = 1;
       }
       const Vec3 s = f.scale[e];
       if (std::abs(s.x - 1) > kRestOffsetTolerance || std::abs(s.y - 1) > kRestOffsetTolerance ||
@@ -121,12 +136,12 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
       if (!f.model_T_node.empty() && !same_similarity(f.model_T_node[e], k.rest_world[j])) scaled[j] = 1;
       const std::size_t o = out.at(t, j);
       out.offset[o] = offset;
-      out.rotvec[o] = previous[j] = nearest_rotation_vector(to_reference(k, reference, j, local), previous[j]);
+      out.rotvec[o] = previous[j] = nearest_rotation_vector(to_reference(reference, rest[j], local), previous[j]);
       const Vec3 w = previous_identity[j] = nearest_rotation_vector(local, previous_identity[j]);
       out.local_twist[o] = Twist{-glm::cross(w, offset), w};
       // M_j = W_j W_rest_j^-1, rigid: rotation A_j A_rest_j^-1, taking c_rest_j to c_j.
-      const So3 m_rot = a * rest_rotation(k, jj).inverse();
-      motion[j] = Se3(m_rot, c - m_rot * rest_centre(k, j));
+      const So3 m_rot = a * rest[j].world_inverse;
+      motion[j] = Se3(m_rot, c - m_rot * rest[j].centre);
       out.spatial_twist[o] = (p < 0 ? motion[j] : motion[static_cast<std::size_t>(p)].inverse() * motion[j]).log();
     }
   }

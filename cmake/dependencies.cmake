@@ -3,6 +3,11 @@ find_package(TinyGLTF REQUIRED)            # TinyGLTF::TinyGLTF, io/ only
 find_package(nlohmann_json 3 REQUIRED)     # nlohmann_json::nlohmann_json, io/ and JSON output
 find_package(glm REQUIRED)                 # glm::glm
 find_package(Eigen3 3.4 REQUIRED NO_MODULE) # Eigen3::Eigen: dense Jacobians, 6x6 adjoints (math/eigen.h)
+# libzip (NumPy .npz archives, io/ only) through pkg-config: Debian 12's libzip-config.cmake refuses
+# to load unless the zipcmp, zipmerge and ziptool packages are installed too (it checks their
+# binaries), and the library needs none of them.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(libzip REQUIRED IMPORTED_TARGET libzip>=1.7)  # PkgConfig::libzip
 find_package(yaml-cpp REQUIRED)            # yaml-cpp, pipeline/ only
 find_package(CLI11 REQUIRED)               # CLI11::CLI11, cli/ only
 find_package(OpenMesh QUIET)               # mesh/ only (later stages)

@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libtinygltf-dev nlohmann-json3-dev libstb-dev
-  libglm-dev libeigen3-dev libopenmesh-dev libyaml-cpp-dev libcli11-dev
+  libglm-dev libeigen3-dev libzip-dev libopenmesh-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-scipy
 )

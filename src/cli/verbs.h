@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 
 #include <CLI/CLI.hpp>
 
@@ -30,5 +31,10 @@ VerbRun add_stages_verb(CLI::App& app);
 VerbRun add_resample_verb(CLI::App& app);  // resample_verb.cc
 VerbRun add_reduce_verb(CLI::App& app);    // reduce_verb.cc
 VerbRun add_validate_verb(CLI::App& app);  // validate_verb.cc
+VerbRun add_twists_verb(CLI::App& app);    // twists_verb.cc: the parent of export and import
+
+// The sub-verbs of `twists`, added to the `twists` command.
+VerbRun add_twists_export_verb(CLI::App& twists);  // twists_export_verb.cc
+VerbRun add_twists_import_verb(CLI::App& twists);  // twists_import_verb.cc
 
 }  // namespace skelpipe::cli

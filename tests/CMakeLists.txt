@@ -25,7 +25,7 @@ set(SKELPIPE_CORPUS_DIR "${PROJECT_SOURCE_DIR}/../shared/corpus" CACHE PATH
 skelpipe_module_tests(math)
 skelpipe_module_tests(util)
 skelpipe_module_tests(model)
-skelpipe_module_tests(io nlohmann_json::nlohmann_json)
+skelpipe_module_tests(io nlohmann_json::nlohmann_json PkgConfig::libzip)  # libzip: hand-made .npz archives
 skelpipe_module_tests(sample)
 skelpipe_module_tests(kin nlohmann_json::nlohmann_json)
 skelpipe_module_tests(stages)
@@ -43,6 +43,12 @@ foreach(script ${skelpipe_py_tests})
       ENVIRONMENT "SKELPIPE_BIN=$<TARGET_FILE:skelpipe>;SKELPIPE_CORPUS_DIR=${SKELPIPE_CORPUS_DIR};SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR};SKELPIPE_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tests/tools"
       TIMEOUT 900)
 endforeach()
+
+# A test-only driver of io/array_file.h (read / copy an .npz or .json) for test_npz_numpy.py: numpy on
+# one side, skelpipe's reader and writer on the other. Never linked into the skelpipe binary.
+add_executable(skelpipe_array_tool io/array_tool.cc)
+target_link_libraries(skelpipe_array_tool PRIVATE skelpipe::core nlohmann_json::nlohmann_json skelpipe_warnings)
+set_property(TEST py.test_npz_numpy APPEND PROPERTY ENVIRONMENT "SKELPIPE_ARRAY_TOOL=$<TARGET_FILE:skelpipe_array_tool>")
 
 # The README's two quick-start commands in sequence (tests/scripts/test_quickstart.py). It runs
 # command 1 on this checkout's build/, so it exists only in that build (the optimised one both

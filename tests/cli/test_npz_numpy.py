@@ -23,7 +23,6 @@ import os
 import pathlib
 import subprocess
 import sys
-import tempfile
 import unittest
 import zipfile
 
@@ -268,15 +267,10 @@ class SkelpipeToNumpy(unittest.TestCase):
 
 
 def main():
-    global TMP
     if not TOOL or not os.access(TOOL, os.X_OK):
         print(f"SKELPIPE_ARRAY_TOOL must name tests/io/array_tool.cc's program (got {TOOL!r})", file=sys.stderr)
         return 2
-    TMP = tempfile.mkdtemp(prefix="skelpipe_npz_")
-    try:
-        return harness.run_module(sys.modules[__name__], sys.argv)
-    finally:
-        harness.remove_tmp(TMP)
+    return harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_npz_")
 
 
 if __name__ == "__main__":

@@ -22,7 +22,6 @@ import math
 import os
 import subprocess
 import sys
-import tempfile
 import unittest
 
 import numpy as np
@@ -180,14 +179,5 @@ class TurnedRig(unittest.TestCase):
                 self.assertEqual(new, set(), rout.get("messages", [])[:5])
 
 
-def main():
-    global TMP
-    TMP = tempfile.mkdtemp(prefix="skelpipe_turned_")
-    try:
-        return harness.run_module(sys.modules[__name__], sys.argv)
-    finally:
-        harness.remove_tmp(TMP)
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_turned_"))

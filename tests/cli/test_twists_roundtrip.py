@@ -1,0 +1,175 @@
+#!/usr/bin/python3
+"""Acceptance 2 of issue 12: export -> import reproduces every skinned corpus clip, and a
+world_aligned clip transfers onto a second rig with the same rest pose but other joint axes.
+
+For every animation A of every skinned corpus character IN (../shared/corpus, manifest.json;
+UnassignedSkeleton, invalid on purpose, left out):
+  1. for R in identity, rest, world_aligned:
+       skelpipe twists export IN X.npz --reference R --animation A
+       skelpipe twists import X.npz --skeleton IN --out Y.glb --name NAME
+     Y holds IN's animations plus exactly one new one, NAME; the world position of every joint
+     of IN's skin in NAME, at every time of X's `times`, equals IN's animation A at that time
+     (both sampled by tests/acceptance/gltf_reference.py, not by skelpipe) to 1e-6 of the rig's
+     height. X's `times` are the key times of the channels that move the skin's joints (or the
+     clip's own keys when none does), computed here from the file.
+  2. IN' = tests/tools/turn_joint_frames.py IN (every joint's rest axes turned, children, IBMs
+     compensated, animations dropped; checked by test_turned_rig.py); the world_aligned X of 1
+     imported onto IN' gives the same world joint positions as IN's A, to 1e-6 of rig height.
+Prints the worst error of each clip (the figures of the issue note).
+
+Environment as the other Python tests (SKELPIPE_BIN, SKELPIPE_CORPUS_DIR, SKELPIPE_SOURCE_DIR).
+`-k NAME` runs the tests whose name contains NAME (e.g. -k CesiumMan). Ends with
+"N passed, M failed".
+"""
+
+import json
+import os
+import re
+import subprocess
+import sys
+import unittest
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.dont_write_bytecode = True
+SOURCE_DIR = os.environ.get("SKELPIPE_SOURCE_DIR") or os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(SOURCE_DIR, "tests", "acceptance"))
+sys.path.insert(0, os.path.join(SOURCE_DIR, "tests", "support"))
+import gltf_reference as R  # noqa: E402
+import harness  # noqa: E402
+
+BIN = os.environ.get("SKELPIPE_BIN") or os.path.join(SOURCE_DIR, "build", "src", "skelpipe")
+CORPUS = os.path.abspath(os.environ.get("SKELPIPE_CORPUS_DIR")
+                         or os.path.join(SOURCE_DIR, "..", "shared", "corpus"))
+TURN = os.path.join(SOURCE_DIR, "tests", "tools", "turn_joint_frames.py")
+INVALID_ASSETS = {"UnassignedSkeleton"}
+REFERENCES = ("identity", "rest", "world_aligned")
+TOL = 1e-6  # of rig height
+TMP = None
+FIGURES = []
+
+
+def skinned_clips():
+    with open(os.path.join(CORPUS, "manifest.json")) as f:
+        m = json.load(f)
+    out = []
+    for a in m["assets"]:
+        path = os.path.join(CORPUS, a["name"], a["main_file"])
+        if a["name"] in INVALID_ASSETS:
+            continue
+        g = R.Gltf(path)
+        if g.skins:
+            out += [(a["name"], path, i, anim.get("name", str(i))) for i, anim in enumerate(g.animations)]
+    return out
+
+
+def skelpipe(*args):
+    p = subprocess.run([BIN, *map(str, args)], capture_output=True, text=True, timeout=600)
+    if p.returncode != 0:
+        raise AssertionError(f"skelpipe {' '.join(map(str, args))} exited {p.returncode}:\n{p.stderr}")
+    return p
+
+
+def moving_key_times(g, anim, joints):
+    """The key times of the channels that move a joint (its own or an ancestor's), or the clip's
+    own key times when none does."""
+    movers = set()
+    for j in joints:
+        movers.update(g.chain(j))
+    inputs = {c.sampler["input"] for c in g.channels(anim)
+              if c.node in movers and c.path in ("translation", "rotation", "scale")}
+    if not inputs:
+        return g.key_times(anim)
+    return np.unique(np.concatenate([g.accessor(i)[:, 0] for i in sorted(inputs)]))
+
+
+def imported(test, out_path, name, before):
+    """The index of the one new animation `name` in out_path (after `before` others)."""
+    h = R.Gltf(out_path)
+    names = [a.get("name") for a in h.animations]
+    test.assertEqual(len(names), before + 1, f"{out_path}: animations {names}")
+    test.assertEqual(names.count(name), 1, f"{out_path}: animations {names}")
+    return h, names.index(name)
+
+
+def world_positions(g, anim, times, joints):
+    p = g.pose(anim, times, joints)
+    return np.stack([p[j]["world_position"] for j in joints], axis=1)  # (F, J, 3)
+
+
+class Roundtrip(unittest.TestCase):
+    turned = {}
+
+    @classmethod
+    def tearDownClass(cls):
+        print("\n" + "\n".join(FIGURES), flush=True)
+
+    def turned_rig(self, asset, path):
+        if asset not in self.turned:
+            out = os.path.join(TMP, f"{asset}_turned.glb")
+            p = subprocess.run([sys.executable, TURN, path, out], capture_output=True, text=True, timeout=300)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.turned[asset] = out
+        return self.turned[asset]
+
+    def check_clip(self, asset, path, anim, anim_name):
+        g = R.Gltf(path)
+        joints = g.skins[0]["joints"]
+        height = g.skeleton_height(0)
+        folder = harness.fresh_dir(TMP, f"{asset}_{anim}")
+        worst = {}
+        for ref in REFERENCES + ("turned",):
+            with self.subTest(reference=ref):
+                x = folder / f"{'world_aligned' if ref == 'turned' else ref}.npz"
+                if ref != "turned":
+                    skelpipe("twists", "export", path, x, "--reference", ref, "--animation", anim)
+                with np.load(x, allow_pickle=False) as z:
+                    times = np.array(z["times"], dtype=np.float64)
+                    self.assertEqual(str(z["reference"]), "world_aligned" if ref == "turned" else ref)
+                self.assertTrue(np.array_equal(times, moving_key_times(g, anim, joints)),
+                                f"times {times[:5]}... are not the key times of the clip")
+                skeleton = self.turned_rig(asset, path) if ref == "turned" else path
+                y = folder / f"{ref}_imported.glb"
+                name = f"roundtrip_{ref}"
+                skelpipe("twists", "import", x, "--skeleton", skeleton, "--out", y, "--name", name)
+                before = len(R.Gltf(skeleton).animations)
+                h, new = imported(self, y, name, before)
+                want = world_positions(g, anim, times, joints)
+                got = world_positions(h, new, times, joints)
+                err = np.linalg.norm(got - want, axis=-1) / height  # (F, J)
+                f, j = np.unravel_index(int(np.argmax(err)), err.shape)
+                worst[ref] = float(err[f, j])
+                self.assertLessEqual(worst[ref], TOL,
+                                     f"joint {joints[j]} ({g.nodes[joints[j]].get('name')}) at t = {times[f]}: "
+                                     f"{got[f, j]} vs {want[f, j]} (rig height {height:.4g})")
+        FIGURES.append(f"{asset} / {anim_name}: {len(times)} keys x {len(joints)} joints, worst error of "
+                       f"rig height: " + ", ".join(f"{k} {v:.2e}" for k, v in worst.items()))
+
+
+def add_tests():
+    try:
+        clips = skinned_clips()
+    except Exception as e:  # a missing corpus is a failure, not a skip
+        def test_corpus(self, e=e):
+            self.fail(f"corpus not readable in {CORPUS}: {e}")
+        Roundtrip.test_corpus = test_corpus
+        return
+    for asset, path, anim, anim_name in clips:
+        def test(self, asset=asset, path=path, anim=anim, anim_name=anim_name):
+            self.check_clip(asset, path, anim, anim_name)
+        setattr(Roundtrip, f"test_{asset}_{anim}_{re.sub(r'[^A-Za-z0-9]', '_', anim_name)}", test)
+
+
+add_tests()
+
+
+def main():
+    if not os.access(BIN, os.X_OK):
+        print(f"SKELPIPE_BIN must name the skelpipe executable (got {BIN!r})", file=sys.stderr)
+        return 2
+    return harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_twists_rt_")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

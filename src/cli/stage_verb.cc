@@ -1,5 +1,6 @@
 #include "cli/stage_verb.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -33,53 +34,62 @@ std::string type_name(OptionType type) {
 
 }  // namespace
 
+std::vector<std::pair<std::string, std::string>> StageFlags::given() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const Flag& f : flags)
+    if (f.cli->count() > 0) out.emplace_back(f.option, f.boolean ? std::string("true") : f.text);
+  return out;
+}
+
+std::shared_ptr<StageFlags> add_stage_flags(CLI::App& cmd, const StageInfo& info,
+                                            std::span<const std::string_view> skip,
+                                            std::span<const std::pair<std::string_view, std::string_view>> aliases) {
+  auto flags = std::make_shared<StageFlags>();
+  // The stage's declarations, read without a source: names, types, defaults, documentation.
+  OptionReader describe(nullptr, std::string(info.name));
+  (void)info.make(describe);
+  std::vector<const OptionDescription*> taken;
+  for (const OptionDescription& d : describe.declared())
+    if (std::find(skip.begin(), skip.end(), d.name) == skip.end()) taken.push_back(&d);
+  flags->flags.resize(taken.size());  // no reallocation: CLI11 keeps pointers
+  for (std::size_t i = 0; i < taken.size(); ++i) {
+    const OptionDescription& d = *taken[i];
+    StageFlags::Flag& f = flags->flags[i];
+    f.option = d.name;
+    f.boolean = d.type == OptionType::boolean;
+    std::string flag = flag_name(d.name);
+    for (const auto& [option, alias] : aliases)
+      if (option == d.name) flag = std::string(alias) + "," + flag;
+    std::string help = d.doc;
+    if (!d.unit.empty()) help += " (" + d.unit + ")";
+    if (!d.range.empty()) help += " [" + d.range + "]";
+    if (f.boolean) {
+      f.cli = cmd.add_flag(flag, f.set, help);
+    } else {
+      if (!d.default_value.empty() && d.default_value != "[]") help += "; default " + d.default_value;
+      f.cli = cmd.add_option(flag, f.text, help)->type_name(type_name(d.type));
+    }
+  }
+  return flags;
+}
+
 VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string description,
                        std::string footer, StageSummary summary) {
-  struct Flag {
-    std::string option;  // the stage's option name
-    bool boolean = false;
-    std::string text;
-    bool set = false;
-    CLI::Option* cli = nullptr;
-  };
   struct Args {
     std::string in, out;
-    std::vector<Flag> flags;
+    std::shared_ptr<StageFlags> flags;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(std::string(info.name), std::move(description));
   cmd->add_option("IN", args->in, "input .gltf or .glb")->required();
   cmd->add_option("OUT", args->out, "output .gltf (+ .bin beside it) or .glb")->required();
-
-  // The stage's declarations, read without a source: names, types, defaults, documentation.
-  OptionReader describe(nullptr, std::string(info.name));
-  (void)info.make(describe);
-  args->flags.resize(describe.declared().size());  // no reallocation: CLI11 keeps pointers
-  for (std::size_t i = 0; i < describe.declared().size(); ++i) {
-    const OptionDescription& d = describe.declared()[i];
-    Flag& f = args->flags[i];
-    f.option = d.name;
-    f.boolean = d.type == OptionType::boolean;
-    const std::string flag = flag_name(d.name);
-    std::string help = d.doc;
-    if (!d.unit.empty()) help += " (" + d.unit + ")";
-    if (!d.range.empty()) help += " [" + d.range + "]";
-    if (f.boolean) {
-      f.cli = cmd->add_flag(flag, f.set, help);
-    } else {
-      if (!d.default_value.empty() && d.default_value != "[]") help += "; default " + d.default_value;
-      f.cli = cmd->add_option(flag, f.text, help)->type_name(type_name(d.type));
-    }
-  }
+  args->flags = add_stage_flags(*cmd, info);
   cmd->footer(std::move(footer));
 
   const StageInfo stage_info = info;
   return [args, stage_info, summary] {
-    std::vector<std::pair<std::string, std::string>> given;
-    for (const Flag& f : args->flags)
-      if (f.cli->count() > 0) given.emplace_back(f.option, f.boolean ? std::string("true") : f.text);
     // Errors read as every verb's: "resample: --fps: must be > 0, <= 10000, got 0".
-    MapOptionSource source(std::move(given), std::string(stage_info.name), MapOptionSource::Names::flags);
+    MapOptionSource source(args->flags->given(), std::string(stage_info.name), MapOptionSource::Names::flags);
     OptionReader reader(&source, std::string(stage_info.name));
     auto stage = stage_info.make(reader);
     if (!stage) {
@@ -89,7 +99,7 @@ VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string descrip
     int exit_code = kExitOk;
     auto asset = load_input(args->in, args->out, exit_code);
     if (!asset) return exit_code;
-    Job job{args->in, args->out, std::move(*asset)};
+    Job job{args->in, args->out, std::move(*asset), {}};
     StageReport report;
     std::error_code ec;
     RunContext ctx{report, std::filesystem::current_path(ec)};

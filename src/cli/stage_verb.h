@@ -7,9 +7,13 @@
 
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "cli/verbs.h"
 #include "skelpipe/stages/stage.h"
@@ -24,6 +28,25 @@ using StageSummary = std::function<void(const Scene& scene, const StageReport& r
 // or a file of OUT that would replace IN or a file IN refers to (cli/common.h, load_input).
 VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string description,
                        std::string footer, StageSummary summary);
+
+// The stage's options as flags of `cmd`, made as add_stage_verb makes them, except the options
+// named in `skip` (a verb that takes one as a positional argument); `aliases` adds a flag
+// spelling to an option ({"animations", "--animation"}). given() is what the user set, as
+// (option, value) pairs for a MapOptionSource.
+struct StageFlags {
+  struct Flag {
+    std::string option;  // the stage's option name
+    bool boolean = false;
+    std::string text;
+    bool set = false;
+    CLI::Option* cli = nullptr;
+  };
+  std::vector<Flag> flags;
+  std::vector<std::pair<std::string, std::string>> given() const;
+};
+std::shared_ptr<StageFlags> add_stage_flags(
+    CLI::App& cmd, const StageInfo& info, std::span<const std::string_view> skip = {},
+    std::span<const std::pair<std::string_view, std::string_view>> aliases = {});
 
 // The value of figure `name` in `report`, if the stage reported it.
 std::optional<double> find_figure(const StageReport& report, std::string_view name);

@@ -111,6 +111,7 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
   const double offset_tol = kRestOffsetTolerance * height;
   std::vector<Vec3> previous(joints, Vec3(0.0)), previous_identity(joints, Vec3(0.0));
   std::vector<Se3> motion(joints);  // M_j at this frame
+  std::vector<So3> world(joints);   // A_j at this frame: each joint's, read again by its children
   std::vector<JointRest> rest(joints);
   for (std::size_t j = 0; j < joints; ++j) rest[j] = joint_rest(k, j);
   for (std::size_t t = 0; t < frames; ++t) {
@@ -118,13 +119,13 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
       const auto j = static_cast<std::size_t>(jj);
       const int p = k.parent[j];
       const std::size_t e = f.at(t, j);
-      const So3 a = So3::from_quat(f.world_rotation[e].normalized());
+      const So3 a = world[j] = So3::from_quat(f.world_rotation[e].normalized());
       const Vec3 c = f.world_position[e];
       So3 local = a;
       Vec3 offset = c;
       if (p >= 0) {
         const std::size_t pe = f.at(t, static_cast<std::size_t>(p));
-        const So3 ap_inv = So3::from_quat(f.world_rotation[pe].normalized()).inverse();
+        const So3 ap_inv = world[static_cast<std::size_t>(p)].inverse();  // k.order: the parent came first
         local = ap_inv * a;
         offset = ap_inv * (c - f.world_position[pe]);
         if (glm::length(offset - rest[j].offset) > offset_tol) translated[j] = 1;
@@ -137,7 +138,9 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
       const std::size_t o = out.at(t, j);
       out.offset[o] = offset;
       out.rotvec[o] = previous[j] = nearest_rotation_vector(to_reference(reference, rest[j], local), previous[j]);
-      const Vec3 w = previous_identity[j] = nearest_rotation_vector(local, previous_identity[j]);
+      // The identity reference's vector is the local twist's: computed once when they coincide.
+      const Vec3 w = previous_identity[j] =
+          reference == PoseReference::identity ? out.rotvec[o] : nearest_rotation_vector(local, previous_identity[j]);
       out.local_twist[o] = Twist{-glm::cross(w, offset), w};
       // M_j = W_j W_rest_j^-1, rigid: rotation A_j A_rest_j^-1, taking c_rest_j to c_j.
       const So3 m_rot = a * rest[j].world_inverse;

@@ -54,9 +54,9 @@ std::vector<AnimationKeys> count_keys(const Scene& scene) {
   return out;
 }
 
-void run_one(const Pipeline& pipeline, FileResult& result) {
+void run_one(const Pipeline& pipeline, const std::filesystem::path& input_base, FileResult& result) {
   const auto start = Clock::now();
-  Job job{result.input, result.output, std::nullopt};
+  Job job{result.input, result.output, std::nullopt, input_base};
   for (const StageInstance& stage : pipeline.stages) {
     StageTiming timing{stage.name, 0, {}};
     RunContext ctx{timing.report, pipeline.folder()};
@@ -247,7 +247,7 @@ Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOpt
   for (const InputFile& in : inputs) {
     const std::filesystem::path& input = in.path;
     input_paths.push_back(input);
-    PlannedFile f{input, {}};
+    PlannedFile f{input, {}, in.base};
     if (writes) {
       // {dir} is the input's folder below its base, whatever the working directory and however
       // the pipeline file was named; the output is written relative to the working directory
@@ -343,7 +343,7 @@ RunSummary run_pipeline(const Pipeline& pipeline, const std::vector<PlannedFile>
       } else {
         // A stage that throws (a bug) fails its file, not the whole -j N batch.
         try {
-          run_one(pipeline, r);
+          run_one(pipeline, plan[i].base, r);
         } catch (const std::exception& e) {
           r.status = FileStatus::failed;
           r.error = r.input.string() + ": internal error: " + e.what();

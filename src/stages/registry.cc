@@ -24,7 +24,7 @@ std::vector<std::string> StageRegistry::names() const {
 
 void register_builtin_stages(StageRegistry& registry) {
   for (StageInfo info : {load_stage_info(), validate_stage_info(), resample_stage_info(),
-                         reduce_stage_info(), passthrough_stage_info(), write_stage_info()})
+                         reduce_stage_info(), twists_stage_info(), passthrough_stage_info(), write_stage_info()})
     registry.add(std::move(info));
 }
 

@@ -68,6 +68,7 @@ struct RunSummary {
 // a report whose folder does not exist. Every shard checks against every input's files.
 struct PlannedFile {
   std::filesystem::path input, output;
+  std::filesystem::path base;  // the folder the input was found under (InputFile::base): Job::input_base
 };
 Result<std::vector<PlannedFile>> plan_run(const Pipeline& pipeline, const RunOptions& options);
 

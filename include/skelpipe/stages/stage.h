@@ -22,6 +22,9 @@ struct Job {
   std::filesystem::path input;
   std::filesystem::path output;    // empty when the pipeline writes nothing
   std::optional<io::Asset> asset;  // set by `load`
+  // The folder the input was found under (pipeline/inputs.h InputFile::base): what {dir} of a
+  // stage's own file template is relative to. Empty: the input's own folder.
+  std::filesystem::path input_base;
 };
 
 // Figures a stage reports for one file ("max_error_m": 4.2e-5), shown in the run report.
@@ -84,5 +87,6 @@ StageInfo passthrough_stage_info();
 StageInfo resample_stage_info();  // stages/resample.h
 StageInfo reduce_stage_info();    // stages/reduce.h
 StageInfo validate_stage_info();  // stages/validate.h
+StageInfo twists_stage_info();    // stages/twists.h
 
 }  // namespace skelpipe

@@ -11,7 +11,9 @@ UnassignedSkeleton, invalid on purpose, left out):
      of IN's skin in NAME, at every time of X's `times`, equals IN's animation A at that time
      (both sampled by tests/acceptance/gltf_reference.py, not by skelpipe) to 1e-6 of the rig's
      height. X's `times` are the key times of the channels that move the skin's joints (or the
-     clip's own keys when none does), computed here from the file.
+     clip's own keys when none does), computed here from the file. KHR_animation_pointer
+     channels, an extension skelpipe does not implement, count on neither side (AnimationPointer's
+     one clip has no other channel: it is no clip for skelpipe and is left out).
   2. IN' = tests/tools/turn_joint_frames.py IN (every joint's rest axes turned, children, IBMs
      compensated, animations dropped; checked by test_turned_rig.py); the world_aligned X of 1
      imported onto IN' gives the same world joint positions as IN's A, to 1e-6 of rig height.
@@ -60,7 +62,10 @@ def skinned_clips():
             continue
         g = R.Gltf(path)
         if g.skins:
-            out += [(a["name"], path, i, anim.get("name", str(i))) for i, anim in enumerate(g.animations)]
+            # An animation made only of KHR_animation_pointer channels has no keys for skelpipe,
+            # which does not implement that extension (the export writes nothing, and says so).
+            out += [(a["name"], path, i, anim.get("name", str(i))) for i, anim in enumerate(g.animations)
+                    if g.key_times(i, "plain").size]
     return out
 
 
@@ -77,10 +82,10 @@ def moving_key_times(g, anim, joints):
     movers = set()
     for j in joints:
         movers.update(g.chain(j))
-    inputs = {c.sampler["input"] for c in g.channels(anim)
+    inputs = {c.sampler["input"] for c in g.channels(anim, pointer=False)
               if c.node in movers and c.path in ("translation", "rotation", "scale")}
     if not inputs:
-        return g.key_times(anim)
+        return g.key_times(anim, "plain")
     return np.unique(np.concatenate([g.accessor(i)[:, 0] for i in sorted(inputs)]))
 
 
@@ -94,7 +99,7 @@ def imported(test, out_path, name, before):
 
 
 def world_positions(g, anim, times, joints):
-    p = g.pose(anim, times, joints)
+    p = g.pose(anim, times, joints, pointer=False)
     return np.stack([p[j]["world_position"] for j in joints], axis=1)  # (F, J, 3)
 
 

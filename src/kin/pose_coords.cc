@@ -40,7 +40,8 @@ bool same_similarity(const Mat4& w, const Mat4& rest) {
 // inverse of A_rest_j, the rest centre c_rest_j and the rest offset in the parent joint's frame.
 struct JointRest {
   So3 parent_frame, local, world_inverse;
-  Vec3 centre{0.0}, offset{0.0};
+  So3 aligned_right;  // R_rest_j^-1 A_rest_p^-1: Q_j(world_aligned) = A_rest_p R_j aligned_right
+  Vec3 centre{0.0}, offset{0.0}, parent_centre{0.0};
 };
 
 JointRest joint_rest(const Skeleton& k, std::size_t j) {
@@ -50,7 +51,11 @@ JointRest joint_rest(const Skeleton& k, std::size_t j) {
   r.local = rest_local_rotation(k, j);
   r.world_inverse = rest_rotation(k, static_cast<int>(j)).inverse();
   r.centre = rest_centre(k, j);
-  if (p >= 0) r.offset = r.parent_frame.inverse() * (r.centre - rest_centre(k, static_cast<std::size_t>(p)));
+  r.aligned_right = r.local.inverse() * r.parent_frame.inverse();
+  if (p >= 0) {
+    r.parent_centre = rest_centre(k, static_cast<std::size_t>(p));
+    r.offset = r.parent_frame.inverse() * (r.centre - r.parent_centre);
+  }
   return r;
 }
 
@@ -59,8 +64,7 @@ So3 to_reference(PoseReference ref, const JointRest& rest, const So3& local) {
   switch (ref) {
     case PoseReference::identity: return local;
     case PoseReference::rest: return rest.local.inverse() * local;
-    case PoseReference::world_aligned:
-      return rest.parent_frame * local * rest.local.inverse() * rest.parent_frame.inverse();
+    case PoseReference::world_aligned: return rest.parent_frame * local * rest.aligned_right;
   }
   return local;
 }
@@ -110,7 +114,6 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
   std::vector<char> translated(joints, 0), scaled(joints, 0);
   const double offset_tol = kRestOffsetTolerance * height;
   std::vector<Vec3> previous(joints, Vec3(0.0)), previous_identity(joints, Vec3(0.0));
-  std::vector<Se3> motion(joints);  // M_j at this frame
   std::vector<So3> world(joints);   // A_j at this frame: each joint's, read again by its children
   std::vector<JointRest> rest(joints);
   for (std::size_t j = 0; j < joints; ++j) rest[j] = joint_rest(k, j);
@@ -137,15 +140,24 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
       if (!f.model_T_node.empty() && !same_similarity(f.model_T_node[e], k.rest_world[j])) scaled[j] = 1;
       const std::size_t o = out.at(t, j);
       out.offset[o] = offset;
-      out.rotvec[o] = previous[j] = nearest_rotation_vector(to_reference(reference, rest[j], local), previous[j]);
+      const So3 aligned = to_reference(PoseReference::world_aligned, rest[j], local);
+      out.rotvec[o] = previous[j] = nearest_rotation_vector(
+          reference == PoseReference::world_aligned ? aligned : to_reference(reference, rest[j], local), previous[j]);
       // The identity reference's vector is the local twist's: computed once when they coincide.
       const Vec3 w = previous_identity[j] =
           reference == PoseReference::identity ? out.rotvec[o] : nearest_rotation_vector(local, previous_identity[j]);
       out.local_twist[o] = Twist{-glm::cross(w, offset), w};
-      // M_j = W_j W_rest_j^-1, rigid: rotation A_j A_rest_j^-1, taking c_rest_j to c_j.
-      const So3 m_rot = a * rest[j].world_inverse;
-      motion[j] = Se3(m_rot, c - m_rot * rest[j].centre);
-      out.spatial_twist[o] = (p < 0 ? motion[j] : motion[static_cast<std::size_t>(p)].inverse() * motion[j]).log();
+      // M_j = W_j W_rest_j^-1, rigid: rotation A_j A_rest_j^-1, taking c_rest_j to c_j. For a
+      // joint with a parent, M_p^-1 M_j is built without either motion: its rotation
+      // A_rest_p A_p^-1 A_j A_rest_j^-1 is the world_aligned Q_j, and it takes c_rest_j to
+      // M_p^-1 c_j = A_rest_p t_j + c_rest_p.
+      if (p < 0) {
+        const So3 m_rot = a * rest[j].world_inverse;
+        out.spatial_twist[o] = Se3(m_rot, c - m_rot * rest[j].centre).log();
+      } else {
+        out.spatial_twist[o] =
+            Se3(aligned, rest[j].parent_frame * offset + rest[j].parent_centre - aligned * rest[j].centre).log();
+      }
     }
   }
   for (std::size_t j = 0; j < joints; ++j) {

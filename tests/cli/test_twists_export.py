@@ -17,6 +17,7 @@ sampler tests/acceptance/gltf_reference.py (issue 12, acceptance 4, and acceptan
 
 import json
 import os
+import re
 import pathlib
 import shutil
 import subprocess
@@ -143,6 +144,22 @@ class NpzAgainstReference(unittest.TestCase):
         self.assertEqual(list(self.d["parents"]), ref.parents)
         self.assertIn("wrote", self.run_y.stdout)
         self.assertIn("2752 frames x 31 joints", self.run_y.stdout)
+
+    def test_speed_and_large_steps_match_the_reference(self):
+        ref = reference()
+        names = [ref.g.nodes[n]["name"] for n in ref.joints]
+        speeds, steps = [], 0
+        for j in range(len(ref.joints)):
+            local = ref.local_rotation(j)
+            step = np.degrees((local[:-1].inv() * local[1:]).magnitude())
+            speeds.append(float(np.max(step / np.diff(ref.times))))
+            steps += int(np.sum(step > 45))
+        fastest = int(np.argmax(speeds))
+        m = re.search(r"max speed ([0-9.e+]+) deg/s \(([^)]*)\)", self.run_y.stdout)
+        self.assertIsNotNone(m, self.run_y.stdout)
+        self.assertAlmostEqual(float(m.group(1)) / speeds[fastest], 1, delta=1e-3)
+        self.assertEqual(m.group(2), names[fastest])
+        self.assertIn(f", {steps} steps over max_step_deg", self.run_y.stdout)
 
     def test_hemisphere_flips_are_the_source_keys_sign_changes(self):
         ref = reference()

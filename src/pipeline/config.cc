@@ -285,17 +285,9 @@ PipelineCheck check_pipeline(const std::filesystem::path& file, const StageRegis
     errors.move_to(out);
     return std::move(out);
   };
-  const std::string name = file.string();
-  std::ifstream in(file);
-  if (!in) return failed(fail(name, ": cannot open the pipeline file"));
-  std::stringstream text;
-  text << in.rdbuf();
-  YAML::Node root;
-  try {
-    root = YAML::Load(text.str());
-  } catch (const YAML::Exception& e) {
-    return failed(fail(position(file, e.mark), ": invalid YAML: ", yaml_error_text(e)));
-  }
+  auto loaded = load_yaml_file(file, "the pipeline file");
+  if (!loaded) return failed(loaded.error());
+  YAML::Node root = std::move(*loaded);
   if (!root.IsMap())
     return failed(fail(position(file, root.Mark()), ": a pipeline file is a YAML mapping (version, inputs, output, stages)"));
 

@@ -3,7 +3,9 @@
 #include <yaml-cpp/depthguard.h>
 
 #include <algorithm>
+#include <fstream>
 #include <set>
+#include <sstream>
 
 namespace skelpipe {
 
@@ -17,6 +19,18 @@ std::string yaml_error_text(const YAML::Exception& e) {
     return "nested at least " + std::to_string(deep->depth()) +
            " levels deep, past the YAML reader's limit (no skelpipe file needs more than a few)";
   return e.msg;
+}
+
+Result<YAML::Node> load_yaml_file(const std::filesystem::path& file, std::string_view what) {
+  std::ifstream in(file);
+  if (!in) return fail(file.string(), ": cannot open ", what);
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return YAML::Load(text.str());
+  } catch (const YAML::Exception& e) {
+    return fail(yaml_position(file, e.mark), ": invalid YAML: ", yaml_error_text(e));
+  }
 }
 
 std::vector<Error> duplicate_keys(const std::filesystem::path& file, const YAML::Node& map) {

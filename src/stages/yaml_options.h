@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -22,6 +23,10 @@ std::string yaml_position(const std::filesystem::path& file, const YAML::Mark& m
 // document nested deeper than its depth limit with the text "bad file" (the message it passes to
 // its depth guard); that one is named for what it is.
 std::string yaml_error_text(const YAML::Exception& e);
+
+// The YAML document of `file` (`what` names it in the errors: "the pipeline file"): "FILE: cannot
+// open the pipeline file", or "FILE:LINE:COL: invalid YAML: ...".
+Result<YAML::Node> load_yaml_file(const std::filesystem::path& file, std::string_view what);
 
 // yaml-cpp keeps one of two equal keys without a word; a file with both is a mistake worth
 // naming at the second one. duplicate_keys: one error per repeated key (empty for a non-map);

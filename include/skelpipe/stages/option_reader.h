@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "skelpipe/error.h"
+#include "skelpipe/util/did_you_mean.h"  // did_you_mean(), used with the options
 
 namespace skelpipe {
 
@@ -151,8 +152,5 @@ class OptionReader {
   std::vector<std::string> effective_;
   mutable std::vector<std::filesystem::path> named_files_;
 };
-
-// The closest of `candidates` to `word` when it is close enough to be a likely typo, else empty.
-std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
 }  // namespace skelpipe

@@ -1,0 +1,561 @@
+#include "skelpipe/kin/pose_import.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+
+#include "skelpipe/math/so3.h"
+#include "skelpipe/math/transform.h"
+#include "skelpipe/model/written_keys.h"
+#include "skelpipe/util/counted.h"
+#include "skelpipe/util/did_you_mean.h"
+
+namespace skelpipe {
+
+std::string_view to_string(UpAxis up) { return up == UpAxis::y ? "y" : "z"; }
+
+std::optional<UpAxis> parse_up_axis(std::string_view text) {
+  if (text == "y") return UpAxis::y;
+  if (text == "z") return UpAxis::z;
+  return std::nullopt;
+}
+
+namespace {
+
+// ---- reading arrays ------------------------------------------------------------------------
+
+std::string shape_text(const NamedArray& a) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < a.shape.size(); ++i) s += (i ? ", " : "") + std::to_string(a.shape[i]);
+  return s + "]";
+}
+
+std::string kind_text(const NamedArray& a) {
+  if (!a.dtype.empty()) return "dtype " + a.dtype;
+  return a.kind == ArrayKind::text ? "text" : a.kind == ArrayKind::integer ? "integers" : "reals";
+}
+
+// A numeric array (real, or integer read as real) whose elements are all there.
+Status check_numeric(const NamedArray& a) {
+  if (a.kind == ArrayKind::text)
+    return fail("`", a.name, "` holds text (", kind_text(a), "), expected numbers");
+  const std::size_t have = a.kind == ArrayKind::real ? a.real.size() : a.integer.size();
+  if (have != a.size())
+    return fail("`", a.name, "`: ", have, " elements for shape ", shape_text(a), " (", a.size(), ")");
+  return {};
+}
+
+double element(const NamedArray& a, std::size_t i) {
+  return a.kind == ArrayKind::real ? a.real[i] : static_cast<double>(a.integer[i]);
+}
+
+// The array `name` with shape [rows, cols] (rows = 0: any), numeric; nullptr when absent.
+Result<const NamedArray*> matrix(std::span<const NamedArray> arrays, std::string_view name, std::size_t rows,
+                                 std::size_t cols) {
+  const NamedArray* a = find_array(arrays, name);
+  if (!a) return static_cast<const NamedArray*>(nullptr);
+  if (Status s = check_numeric(*a); !s) return s.error();
+  if (a->shape.size() != 2 || (rows != 0 && a->shape[0] != rows) || a->shape[1] != cols)
+    return fail("`", name, "` is ", shape_text(*a), ", expected [", rows ? std::to_string(rows) : std::string("N"),
+                ", ", cols, "]");
+  return a;
+}
+
+// A 0-d (or one-element) numeric array.
+Result<std::optional<double>> number(std::span<const NamedArray> arrays, std::string_view name) {
+  const NamedArray* a = find_array(arrays, name);
+  if (!a) return std::optional<double>();
+  if (Status s = check_numeric(*a); !s) return s.error();
+  if (a->size() != 1) return fail("`", name, "` is ", shape_text(*a), ", expected one number");
+  return std::optional<double>(element(*a, 0));
+}
+
+// A 0-d (or one-element) text array.
+Result<std::optional<std::string>> text(std::span<const NamedArray> arrays, std::string_view name) {
+  const NamedArray* a = find_array(arrays, name);
+  if (!a) return std::optional<std::string>();
+  if (a->kind != ArrayKind::text || a->text.size() != 1 || a->size() != 1)
+    return fail("`", name, "` is ", shape_text(*a), " (", kind_text(*a), "), expected one string");
+  return std::optional<std::string>(a->text[0]);
+}
+
+// Where joint j of the track reads its rotation vector: `array` columns [column, column + 3).
+struct JointSource {
+  const NamedArray* array;
+  std::size_t column;
+};
+
+// Fills the track's rotation vectors from `sources` (one per track joint), checking each value.
+Status fill_rotvecs(PoseTrack& t, std::span<const JointSource> sources) {
+  const std::size_t J = sources.size();
+  t.rotvec.resize(t.frames * J);
+  for (std::size_t f = 0; f < t.frames; ++f)
+    for (std::size_t j = 0; j < J; ++j) {
+      const NamedArray& a = *sources[j].array;
+      const std::size_t at = f * a.shape[1] + sources[j].column;
+      const Vec3 r(element(a, at), element(a, at + 1), element(a, at + 2));
+      if (!std::isfinite(r.x) || !std::isfinite(r.y) || !std::isfinite(r.z))
+        return fail("`", a.name, "`: frame ", f, ", joint ", j, " \"", t.joint_names[j], "\": not a finite number");
+      t.rotvec[f * J + j] = r;
+    }
+  return {};
+}
+
+// Copies a [F, 3] (or [F, J, 3]) array into Vec3s, checking each value.
+Status fill_vectors(const NamedArray& a, std::vector<Vec3>& out) {
+  out.resize(a.size() / 3);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i] = Vec3(element(a, 3 * i), element(a, 3 * i + 1), element(a, 3 * i + 2));
+    if (!std::isfinite(out[i].x) || !std::isfinite(out[i].y) || !std::isfinite(out[i].z))
+      return fail("`", a.name, "`: row ", i, ": not a finite number");
+  }
+  return {};
+}
+
+// `trans` [F, 3]; without it the root stays at J0.
+Status fill_trans(PoseTrack& t, std::span<const NamedArray> arrays) {
+  auto trans = matrix(arrays, "trans", t.frames, 3);
+  if (!trans) return trans.error();
+  if (!*trans) {
+    t.trans.assign(t.frames, Vec3(0.0));
+    return {};
+  }
+  return fill_vectors(**trans, t.trans);
+}
+
+// The track's times: `times`, else frame i / fps (options.fps over the file's frame rate).
+Status fill_times(PoseTrack& t, std::span<const NamedArray> arrays, const PoseReadOptions& options,
+                  std::optional<double> file_fps, std::string_view fps_array) {
+  const NamedArray* given = find_array(arrays, "times");
+  t.times.resize(t.frames);
+  if (given) {
+    if (Status s = check_numeric(*given); !s) return s;
+    if (given->shape.size() != 1 || given->shape[0] != t.frames)
+      return fail("`times` is ", shape_text(*given), ", expected [", t.frames, "] (one per frame)");
+    for (std::size_t f = 0; f < t.frames; ++f) t.times[f] = element(*given, f);
+  } else {
+    const std::optional<double> fps = options.fps ? options.fps : file_fps;
+    if (!fps)
+      return fail("no frame rate: the file has neither `times` nor `", fps_array, "`; give --fps");
+    if (!(*fps > 0) || !std::isfinite(*fps))
+      return fail(options.fps ? "--fps" : "`" + std::string(fps_array) + "`", " is ", *fps,
+                  ": the frame rate must be > 0 (give --fps)");
+    for (std::size_t f = 0; f < t.frames; ++f) t.times[f] = static_cast<double>(f) / *fps;
+  }
+  for (std::size_t f = 0; f < t.frames; ++f) {
+    const double v = as_float(t.times[f]);
+    if (!std::isfinite(v) || v < 0) return fail("`times`: frame ", f, ": ", t.times[f], " s is not a time >= 0");
+    if (f > 0 && !(v > t.times[f - 1]))
+      return fail("`times`: frame ", f, " (", t.times[f], " s) is not after frame ", f - 1, " (",
+                  t.times[f - 1], " s) once rounded to float32, as glTF stores key times");
+    t.times[f] = v;
+  }
+  return {};
+}
+
+void list_ignored(PoseTrack& t, std::span<const NamedArray> arrays, std::span<const std::string_view> used) {
+  for (const NamedArray& a : arrays)
+    if (std::find(used.begin(), used.end(), a.name) == used.end()) t.ignored.push_back(a.name);
+}
+
+Result<PoseTrack> read_skelpipe(std::span<const NamedArray> arrays, const PoseReadOptions& options) {
+  PoseTrack t;
+  t.layout = "skelpipe";
+  const NamedArray& names = *find_array(arrays, "joint_names");
+  if (names.kind != ArrayKind::text || names.shape.size() != 1 || names.text.size() != names.size())
+    return fail("`joint_names` is ", shape_text(names), " (", kind_text(names), "), expected [J] strings");
+  t.joint_names = names.text;
+  const std::size_t J = t.joints();
+  if (J == 0) return fail("`joint_names` is empty");
+  auto poses = matrix(arrays, "poses", 0, 3 * J);
+  if (!poses) return poses.error();
+  if (!*poses) return fail("no `poses` array (a skelpipe file with `joint_names` has [F, 3J] poses)");
+  t.frames = (*poses)->shape[0];
+  auto reference = text(arrays, "reference");
+  if (!reference) return reference.error();
+  if (!*reference) return fail("no `reference` array (identity, rest or world_aligned)");
+  auto parsed = parse_pose_reference(**reference);
+  if (!parsed) return fail("`reference` is \"", **reference, "\", expected identity, rest or world_aligned");
+  t.reference = *parsed;
+  auto up = text(arrays, "up");
+  if (!up) return up.error();
+  t.up = UpAxis::y;  // skelpipe's export default
+  if (*up) {
+    auto axis = parse_up_axis(**up);
+    if (!axis) return fail("`up` is \"", **up, "\", expected y or z");
+    t.up = *axis;
+  }
+  const NamedArray* parents = find_array(arrays, "parents");
+  if (!parents) return fail("no `parents` array ([J] joint indices, -1 for a root)");
+  if (Status s = check_numeric(*parents); !s) return s.error();
+  if (parents->shape.size() != 1 || parents->shape[0] != J)
+    return fail("`parents` is ", shape_text(*parents), ", expected [", J, "]");
+  for (std::size_t j = 0; j < J; ++j) {
+    const double p = element(*parents, j);
+    if (p != -1 && (p != std::floor(p) || p < 0 || p >= static_cast<double>(J) || p == static_cast<double>(j)))
+      return fail("`parents`: joint ", j, " \"", t.joint_names[j], "\" has parent ", p,
+                    ", expected -1 or another joint's index");
+    t.parents.push_back(static_cast<int>(p));
+  }
+  std::vector<JointSource> sources;
+  for (std::size_t j = 0; j < J; ++j) sources.push_back({*poses, 3 * j});
+  if (Status s = fill_rotvecs(t, sources); !s) return s.error();
+  if (Status s = fill_trans(t, arrays); !s) return s.error();
+  auto rest = matrix(arrays, "rest_translations", J, 3);
+  if (!rest) return rest.error();
+  if (*rest) {
+    if (Status s = fill_vectors(**rest, t.rest_translations); !s) return s.error();
+  }
+  if (const NamedArray* offsets = find_array(arrays, "offsets")) {
+    if (Status s = check_numeric(*offsets); !s) return s.error();
+    if (offsets->shape != std::vector<std::size_t>{t.frames, J, 3})
+      return fail("`offsets` is ", shape_text(*offsets), ", expected [", t.frames, ", ", J, ", 3]");
+    if (Status s = fill_vectors(*offsets, t.offsets); !s) return s.error();
+  }
+  auto fps = number(arrays, "mocap_framerate");
+  if (!fps) return fps.error();
+  // An export writes mocap_framerate 0 for keys that are not uniform; its `times` say when.
+  if (Status s = fill_times(t, arrays, options, *fps, "mocap_framerate"); !s) return s.error();
+  static constexpr std::string_view used[] = {"joint_names", "poses", "reference", "up", "parents", "trans",
+                                              "rest_translations", "offsets", "mocap_framerate", "times"};
+  list_ignored(t, arrays, used);
+  return t;
+}
+
+struct KnownWidth {
+  std::size_t width;
+  SmplLayout layout;
+};
+constexpr KnownWidth kWidths[] = {{72, SmplLayout::smpl}, {156, SmplLayout::smplh}, {165, SmplLayout::smplx}};
+
+std::string known_layouts() {
+  std::string s;
+  for (const KnownWidth& w : kWidths) {
+    const SmplJointTable& t = smpl_joint_table(w.layout);
+    s += (s.empty() ? "" : ", ") + std::string(t.name) + " " + std::to_string(w.width) + " (" +
+         std::to_string(t.size()) + " joints x 3)";
+  }
+  return s;
+}
+
+Result<PoseTrack> read_smpl(std::span<const NamedArray> arrays, const PoseReadOptions& options) {
+  PoseTrack t;
+  t.reference = PoseReference::world_aligned;
+  t.up = UpAxis::z;
+  std::vector<JointSource> sources;
+  std::vector<int> table_joints;  // the track's joints as indices into the layout's table
+  std::vector<std::string_view> used = {"trans", "mocap_framerate", "mocap_frame_rate", "times"};
+  SmplLayout layout = SmplLayout::smplx;
+  if (const NamedArray* poses = find_array(arrays, "poses")) {
+    if (Status s = check_numeric(*poses); !s) return s.error();
+    if (poses->shape.size() != 2)
+      return fail("`poses` is ", shape_text(*poses), ", expected [N, width] (", known_layouts(), ")");
+    const std::size_t width = poses->shape[1];
+    const KnownWidth* known = nullptr;
+    for (const KnownWidth& w : kWidths)
+      if (w.width == width) known = &w;
+    if (!known)
+      return fail("`poses` is ", shape_text(*poses), ": ", width, " values per frame fit no layout known (",
+                  known_layouts(), "; skelpipe's own files name their joints in `joint_names`)");
+    layout = known->layout;
+    t.frames = poses->shape[0];
+    for (std::size_t j = 0; j < smpl_joint_table(layout).size(); ++j) {
+      table_joints.push_back(static_cast<int>(j));
+      sources.push_back({poses, 3 * j});
+    }
+    used.push_back("poses");
+  } else {
+    // AMASS SMPL-X's split arrays: [first joint in the table, joints].
+    struct Split {
+      std::string_view name;
+      int first;
+      std::size_t joints;
+      bool required;
+    };
+    static constexpr Split splits[] = {{"root_orient", 0, 1, true}, {"pose_body", 1, 21, true},
+                                       {"pose_jaw", 22, 1, false}, {"pose_eye", 23, 2, false},
+                                       {"pose_hand", 25, 30, false}};
+    std::optional<std::size_t> frames;
+    for (const Split& s : splits) {
+      auto a = matrix(arrays, s.name, frames.value_or(0), 3 * s.joints);
+      if (!a) return a.error();
+      if (!*a) {
+        if (s.required)
+          return fail(s.name == "root_orient" && !find_array(arrays, "pose_body")
+                          ? std::string("no `poses` array (SMPL, SMPL-H, SMPL-X) and no `joint_names` (skelpipe): "
+                                        "not a pose file")
+                          : "no `" + std::string(s.name) + "` array beside the other SMPL-X split arrays");
+        continue;
+      }
+      frames = (*a)->shape[0];
+      for (std::size_t j = 0; j < s.joints; ++j) {
+        table_joints.push_back(s.first + static_cast<int>(j));
+        sources.push_back({*a, 3 * j});
+      }
+      used.push_back(s.name);
+    }
+    t.frames = *frames;
+  }
+  const SmplJointTable& table = smpl_joint_table(layout);
+  t.layout = std::string(table.name);
+  for (int j : table_joints) {
+    t.joint_names.push_back(table.joints[static_cast<std::size_t>(j)]);
+    const int p = table.parents[static_cast<std::size_t>(j)];
+    const auto it = std::find(table_joints.begin(), table_joints.end(), p);
+    t.parents.push_back(p < 0 || it == table_joints.end() ? -1 : static_cast<int>(it - table_joints.begin()));
+  }
+  if (Status s = fill_rotvecs(t, sources); !s) return s.error();
+  if (Status s = fill_trans(t, arrays); !s) return s.error();
+  // AMASS spells it mocap_framerate in SMPL-H files, mocap_frame_rate in SMPL-X ones.
+  std::string_view fps_array = find_array(arrays, "mocap_frame_rate") ? "mocap_frame_rate" : "mocap_framerate";
+  auto fps = number(arrays, fps_array);
+  if (!fps) return fps.error();
+  if (Status s = fill_times(t, arrays, options, *fps, fps_array); !s) return s.error();
+  list_ignored(t, arrays, used);
+  return t;
+}
+
+// ---- building the animation ----------------------------------------------------------------
+
+std::string joint_label(const Skeleton& k, std::size_t j) {
+  return k.names[j].empty() ? "node " + std::to_string(k.nodes[j].value) : k.names[j];
+}
+
+// The name among `candidates` that `word` was probably meant to be, compared by joint_name_key().
+std::string name_hint(std::string_view word, const std::vector<std::string>& candidates) {
+  std::vector<std::string> keys;
+  for (const std::string& c : candidates) keys.push_back(joint_name_key(c));
+  const std::string key = did_you_mean(joint_name_key(word), keys);
+  if (key.empty()) return "";
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    if (keys[i] == key) return " (did you mean `" + candidates[i] + "`?)";
+  return "";
+}
+
+// The rotation of the frame of joint j's node parent relative to j's parent joint frame (for a
+// root: to the world): the rest rotations of the nodes between them. A node rotation is then
+// between^-1 R_j for the joint's local rotation R_j.
+So3 rotation_between(const Skeleton& k, std::size_t j) {
+  const int p = k.parent[j];
+  const So3 parent_frame = p < 0 ? So3() : So3::from_quat(k.rest_world_rotation[static_cast<std::size_t>(p)]);
+  return parent_frame.inverse() * So3::from_quat(k.rest_world_rotation[j]) *
+         So3::from_quat(k.rest_local[j].rotation).inverse();
+}
+
+// node_parent_T_model at rest for joint j's node: maps world points into the frame the node's
+// translation is given in.
+Mat4 node_parent_inverse(const Skeleton& k, std::size_t j) {
+  return glm::inverse(k.rest_world[j] * glm::inverse(compose_trs(k.rest_local[j])));
+}
+
+Vec3 centre(const Skeleton& k, std::size_t j) { return Vec3(k.rest_world[j][3]); }
+
+// The rig's rest offset of joint j in its parent joint's frame (pose_coords.h: t_j).
+Vec3 rest_offset(const Skeleton& k, std::size_t j) {
+  const int p = k.parent[j];
+  if (p < 0) return centre(k, j);
+  const auto pp = static_cast<std::size_t>(p);
+  return So3::from_quat(k.rest_world_rotation[pp]).inverse() * (centre(k, j) - centre(k, pp));
+}
+
+Sampler linear_sampler(const KeyTimes& times, int components, std::vector<double> values) {
+  Sampler s;
+  s.interpolation = Interpolation::linear;
+  s.components = components;
+  s.times = times;
+  s.values = std::move(values);
+  return s;
+}
+
+std::string name_list(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size() && i < 8; ++i) s += (i ? ", " : "") + names[i];
+  if (names.size() > 8) s += ", ...";
+  return s;
+}
+
+}  // namespace
+
+Result<PoseTrack> read_pose_track(std::span<const NamedArray> arrays, const PoseReadOptions& options) {
+  if (options.fps && !(*options.fps > 0)) return fail("--fps is ", *options.fps, ", expected > 0");
+  auto track = find_array(arrays, "joint_names") ? read_skelpipe(arrays, options) : read_smpl(arrays, options);
+  if (track && track->frames == 0) return fail("the poses have no frames");
+  return track;
+}
+
+Result<std::vector<int>> match_joints(const Skeleton& k, std::span<const std::string> file, const JointMap* map) {
+  std::vector<int> rig_of(file.size(), -1);
+  std::vector<char> taken(k.size(), 0);
+  if (map) {
+    const std::vector<std::string> file_names(file.begin(), file.end());
+    for (const JointMapEntry& e : map->entries) {
+      std::size_t i = 0;
+      while (i < file.size() && !same_joint_name(file[i], e.file_joint)) ++i;
+      if (i == file.size())
+        return fail(e.where, ": `", e.file_joint, "` is no joint of the pose file",
+                    name_hint(e.file_joint, file_names));
+      std::size_t j = 0;
+      if (e.rig_node >= 0) {
+        while (j < k.size() && k.nodes[j].value != e.rig_node) ++j;
+        if (j == k.size())
+          return fail(e.where, ": node ", e.rig_node, " (for `", e.file_joint, "`) is not a joint of skin ", k.skin);
+      } else {
+        while (j < k.size() && !same_joint_name(k.names[j], e.rig_joint)) ++j;
+        if (j == k.size())
+          return fail(e.where, ": `", e.rig_joint, "` (for `", e.file_joint, "`) is no joint of skin ", k.skin,
+                      name_hint(e.rig_joint, k.names));
+      }
+      if (taken[j])
+        return fail(e.where, ": `", e.file_joint, "` maps onto rig joint \"", joint_label(k, j),
+                    "\", which another entry of the map drives already");
+      rig_of[i] = static_cast<int>(j);
+      taken[j] = 1;
+    }
+  }
+  for (std::size_t i = 0; i < file.size(); ++i) {
+    if (rig_of[i] >= 0 || (map && std::any_of(map->entries.begin(), map->entries.end(), [&](const JointMapEntry& e) {
+                             return same_joint_name(e.file_joint, file[i]);
+                           })))
+      continue;
+    for (std::size_t j = 0; j < k.size(); ++j)
+      if (!taken[j] && same_joint_name(k.names[j], file[i])) {
+        rig_of[i] = static_cast<int>(j);
+        taken[j] = 1;
+        break;
+      }
+  }
+  return rig_of;
+}
+
+Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, const PoseImportOptions& options,
+                                    PoseImportReport& report) {
+  report = {};
+  const std::size_t F = track.frames, J = track.joints();
+  auto matched = match_joints(k, track.joint_names, options.joint_map);
+  if (!matched) return matched.error();
+  const std::vector<int>& rig_of = *matched;
+  std::vector<char> driven(k.size(), 0);
+  for (std::size_t i = 0; i < J; ++i) {
+    if (rig_of[i] < 0) {
+      report.file_unmatched.push_back(track.joint_names[i]);
+      continue;
+    }
+    report.matched.emplace_back(static_cast<int>(i), rig_of[i]);
+    driven[static_cast<std::size_t>(rig_of[i])] = 1;
+  }
+  for (std::size_t j = 0; j < k.size(); ++j)
+    if (!driven[j]) report.rig_unmatched.push_back(joint_label(k, j));
+  if (report.matched.empty()) {
+    std::vector<std::string> rig_names;
+    for (std::size_t j = 0; j < k.size(); ++j) rig_names.push_back(joint_label(k, j));
+    return fail("none of the pose file's ", counted(J, "joint"), " (", name_list(track.joint_names),
+                ") matches a joint of skin ", k.skin, " (", name_list(rig_names), "): give a joint map");
+  }
+
+  report.up = options.up.value_or(track.up);
+  // c = Rx^-1 (J0 + trans), root rotation Rx^-1 Q_file (the header's up rule).
+  const So3 from_file =
+      report.up == UpAxis::z ? So3::from_angle_axis(-std::numbers::pi / 2, Vec3(1, 0, 0)) : So3();
+  int file_root = -1;
+  for (std::size_t i = 0; i < J && file_root < 0; ++i)
+    if (track.parents[i] < 0) file_root = static_cast<int>(i);
+
+  Animation anim;
+  anim.name = options.name;
+  const KeyTimes times(track.times);
+  for (const auto& [fi, rj] : report.matched) {
+    const auto i = static_cast<std::size_t>(fi), j = static_cast<std::size_t>(rj);
+    const So3 to_node = rotation_between(k, j).inverse();
+    std::vector<double> values(4 * F);
+    for (std::size_t f = 0; f < F; ++f) {
+      Vec3 r = track.rotvec[f * J + i];
+      if (fi == file_root) r = (from_file * So3::exp(r)).log();
+      const Quat q = (to_node * local_rotation_from(k, track.reference, j, r)).quat();
+      values[4 * f] = q.x;
+      values[4 * f + 1] = q.y;
+      values[4 * f + 2] = q.z;
+      values[4 * f + 3] = q.w;
+    }
+    finish_keys(values, 4, true);
+    set_channel(anim, k.nodes[j], Path::rotation, linear_sampler(times, 4, std::move(values)));
+  }
+
+  if (file_root >= 0 && rig_of[static_cast<std::size_t>(file_root)] >= 0) {
+    const auto r = static_cast<std::size_t>(rig_of[static_cast<std::size_t>(file_root)]);
+    report.root_rig_joint = static_cast<int>(r);
+    const Mat4 to_parent = node_parent_inverse(k, r);
+    const Vec3 j0 = centre(k, r);
+    std::vector<double> values(3 * F);
+    for (std::size_t f = 0; f < F; ++f) {
+      const Vec3 c = from_file * (j0 + track.trans[f]);
+      const Vec3 local(to_parent * Vec4(c, 1.0));
+      values[3 * f] = local.x;
+      values[3 * f + 1] = local.y;
+      values[3 * f + 2] = local.z;
+    }
+    finish_keys(values, 3, false);
+    set_channel(anim, k.nodes[r], Path::translation, linear_sampler(times, 3, std::move(values)));
+  } else if (file_root >= 0) {
+    report.warnings.push_back("the pose file's root joint \"" + track.joint_names[static_cast<std::size_t>(file_root)] +
+                              "\" drives no rig joint: the clip has no root motion");
+  }
+
+  // Animated non-root offsets (skelpipe files): only onto the rig they came from.
+  if (!track.offsets.empty()) {
+    const double tol = kRestOffsetTolerance * options.height;
+    std::vector<std::size_t> animated;
+    for (const auto& [fi, rj] : report.matched) {
+      const auto i = static_cast<std::size_t>(fi);
+      if (track.parents[i] < 0) continue;
+      const Vec3 rest = track.rest_translations.empty() ? Vec3(0.0) : track.rest_translations[i];
+      for (std::size_t f = 0; f < F; ++f)
+        if (track.rest_translations.empty() || glm::length(track.offsets[f * J + i] - rest) > tol) {
+          animated.push_back(i);
+          break;
+        }
+    }
+    if (!animated.empty()) {
+      std::string mismatch;
+      if (track.rest_translations.empty()) mismatch = "the file has no `rest_translations` to compare with";
+      for (const auto& [fi, rj] : report.matched) {
+        const auto i = static_cast<std::size_t>(fi), j = static_cast<std::size_t>(rj);
+        if (!mismatch.empty()) break;
+        if (track.parents[i] < 0) continue;
+        if (k.parent[j] < 0 || glm::length(rest_offset(k, j) - track.rest_translations[i]) > tol)
+          mismatch = "rig joint \"" + joint_label(k, j) + "\" has another rest offset than the file's `" +
+                     track.joint_names[i] + "`";
+      }
+      if (!mismatch.empty()) {
+        std::vector<std::string> names;
+        for (std::size_t i : animated) names.push_back(track.joint_names[i]);
+        report.warnings.push_back("the file animates the offsets of " + counted(names.size(), "joint") + " (" +
+                                  name_list(names) + "); not applied: " + mismatch +
+                                  " (offsets transfer only onto the rig they came from)");
+      } else {
+        for (std::size_t i : animated) {
+          const auto j = static_cast<std::size_t>(rig_of[i]);
+          const auto p = static_cast<std::size_t>(k.parent[j]);
+          // World point of the offset in the parent joint's rest frame, then the node parent's frame.
+          const Mat4 to_parent = node_parent_inverse(k, j) * compose_trs(centre(k, p), k.rest_world_rotation[p], Vec3(1.0));
+          std::vector<double> values(3 * F);
+          for (std::size_t f = 0; f < F; ++f) {
+            const Vec3 local(to_parent * Vec4(track.offsets[f * J + i], 1.0));
+            values[3 * f] = local.x;
+            values[3 * f + 1] = local.y;
+            values[3 * f + 2] = local.z;
+          }
+          finish_keys(values, 3, false);
+          set_channel(anim, k.nodes[j], Path::translation, linear_sampler(times, 3, std::move(values)));
+          report.translated.push_back(static_cast<int>(j));
+        }
+      }
+    }
+  }
+  return anim;
+}
+
+}  // namespace skelpipe

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <sstream>
 
 #include <glm/geometric.hpp>
@@ -15,14 +14,6 @@
 #include "skelpipe/util/did_you_mean.h"
 
 namespace skelpipe {
-
-std::string_view to_string(UpAxis up) { return up == UpAxis::y ? "y" : "z"; }
-
-std::optional<UpAxis> parse_up_axis(std::string_view text) {
-  if (text == "y") return UpAxis::y;
-  if (text == "z") return UpAxis::z;
-  return std::nullopt;
-}
 
 namespace {
 
@@ -321,8 +312,12 @@ Result<PoseTrack> read_smpl(std::span<const NamedArray> arrays, const PoseReadOp
 
 // ---- building the animation ----------------------------------------------------------------
 
-std::string joint_label(const Skeleton& k, std::size_t j) {
-  return k.names[j].empty() ? "node " + std::to_string(k.nodes[j].value) : k.names[j];
+std::string joint_label(const Skeleton& k, std::size_t j) { return export_joint_name(k, j); }
+
+std::vector<std::string> rig_names(const Skeleton& k) {
+  std::vector<std::string> names;
+  for (std::size_t j = 0; j < k.size(); ++j) names.push_back(joint_label(k, j));
+  return names;
 }
 
 // The name among `candidates` that `word` was probably meant to be, compared by joint_name_key().
@@ -404,10 +399,10 @@ Result<std::vector<int>> match_joints(const Skeleton& k, std::span<const std::st
         if (j == k.size())
           return fail(e.where, ": node ", e.rig_node, " (for `", e.file_joint, "`) is not a joint of skin ", k.skin);
       } else {
-        while (j < k.size() && !same_joint_name(k.names[j], e.rig_joint)) ++j;
+        while (j < k.size() && !same_joint_name(joint_label(k, j), e.rig_joint)) ++j;
         if (j == k.size())
           return fail(e.where, ": `", e.rig_joint, "` (for `", e.file_joint, "`) is no joint of skin ", k.skin,
-                      name_hint(e.rig_joint, k.names));
+                      name_hint(e.rig_joint, rig_names(k)));
       }
       if (taken[j])
         return fail(e.where, ": `", e.file_joint, "` maps onto rig joint \"", joint_label(k, j),
@@ -422,7 +417,7 @@ Result<std::vector<int>> match_joints(const Skeleton& k, std::span<const std::st
                            })))
       continue;
     for (std::size_t j = 0; j < k.size(); ++j)
-      if (!taken[j] && same_joint_name(k.names[j], file[i])) {
+      if (!taken[j] && same_joint_name(joint_label(k, j), file[i])) {
         rig_of[i] = static_cast<int>(j);
         taken[j] = 1;
         break;
@@ -450,16 +445,13 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
   for (std::size_t j = 0; j < k.size(); ++j)
     if (!driven[j]) report.rig_unmatched.push_back(joint_label(k, j));
   if (report.matched.empty()) {
-    std::vector<std::string> rig_names;
-    for (std::size_t j = 0; j < k.size(); ++j) rig_names.push_back(joint_label(k, j));
     return fail("none of the pose file's ", counted(J, "joint"), " (", name_list(track.joint_names),
-                ") matches a joint of skin ", k.skin, " (", name_list(rig_names), "): give a joint map");
+                ") matches a joint of skin ", k.skin, " (", name_list(rig_names(k)), "): give a joint map");
   }
 
   report.up = options.up.value_or(track.up);
-  // c = Rx^-1 (J0 + trans), root rotation Rx^-1 Q_file (the header's up rule).
-  const So3 from_file =
-      report.up == UpAxis::z ? So3::from_angle_axis(-std::numbers::pi / 2, Vec3(1, 0, 0)) : So3();
+  // c = Rx^-1 (J0 + trans); the root's world rotation Rx^-1 times what the file gives (the header).
+  const So3 from_file = report.up == UpAxis::z ? z_up_from_y_up().inverse() : So3();
   int file_root = -1;
   for (std::size_t i = 0; i < J && file_root < 0; ++i)
     if (track.parents[i] < 0) file_root = static_cast<int>(i);
@@ -469,12 +461,16 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
   const KeyTimes times(track.times);
   for (const auto& [fi, rj] : report.matched) {
     const auto i = static_cast<std::size_t>(fi), j = static_cast<std::size_t>(rj);
-    const So3 to_node = rotation_between(k, j).inverse();
+    So3 to_node = rotation_between(k, j).inverse();
+    if (fi == file_root) {
+      // The turn acts on the world: in the parent joint's (rest) frame A_p, A_p^-1 Rx^-1 A_p.
+      const int p = k.parent[j];
+      const So3 parent = p < 0 ? So3() : So3::from_quat(k.rest_world_rotation[static_cast<std::size_t>(p)]);
+      to_node = to_node * parent.inverse() * from_file * parent;
+    }
     std::vector<double> values(4 * F);
     for (std::size_t f = 0; f < F; ++f) {
-      Vec3 r = track.rotvec[f * J + i];
-      if (fi == file_root) r = (from_file * So3::exp(r)).log();
-      const Quat q = (to_node * local_rotation_from(k, track.reference, j, r)).quat();
+      const Quat q = (to_node * local_rotation_from(k, track.reference, j, track.rotvec[f * J + i])).quat();
       values[4 * f] = q.x;
       values[4 * f + 1] = q.y;
       values[4 * f + 2] = q.z;

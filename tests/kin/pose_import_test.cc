@@ -276,6 +276,20 @@ TEST(ImportPoseTrack, IdentityPosesAreLocalRotationsAndUpYTurnsNothing) {
   const ClipFrames g = sample(r, *turned, t);
   const So3 rx_inv = So3::from_angle_axis(-std::numbers::pi / 2, Vec3(1, 0, 0));
   EXPECT_ROT_NEAR(g.world_rotation[g.at(1, 0)], (rx_inv * So3::exp(t.rotvec[t.joints()])).quat(), 1e-6);
+  // Rest reference, up z: the world rotation Rx^-1 A_rest exp(r) (the turn acts on the world, as
+  // kin/pose_export.h writes it), the other joints relative to it as before.
+  PoseTrack rest = t;
+  rest.reference = PoseReference::rest;
+  auto h = import_pose_track(r.skeleton, rest, opts(nullptr, UpAxis::z), report);
+  ASSERT_TRUE(h);
+  const ClipFrames hf = sample(r, *h, rest);
+  const So3 a_rest = So3::from_quat(rest_rotation(r, joint_of(r, r.nodes[0])));
+  const So3 root = rx_inv * a_rest * So3::exp(rest.rotvec[2 * rest.joints()]);
+  EXPECT_ROT_NEAR(hf.world_rotation[hf.at(2, 0)], root.quat(), 1e-6);
+  const std::size_t ks = joint_of(r, r.nodes[2]);
+  const So3 spine_rest_local = a_rest.inverse() * So3::from_quat(rest_rotation(r, ks));
+  EXPECT_ROT_NEAR(hf.world_rotation[hf.at(2, 2)],
+                  (root * spine_rest_local * So3::exp(rest.rotvec[2 * rest.joints() + 2])).quat(), 1e-6);
 }
 
 // skelpipe files carry animated offsets; they apply on the rig they came from only.

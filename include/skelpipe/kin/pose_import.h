@@ -24,17 +24,17 @@
 //
 // 2. import_pose_track(): a glTF animation on `skeleton` (a skin of the character) playing the track.
 //    Joints: file joint -> rig joint by the joint map's entries first, then by name
-//    (same_joint_name()); joints with no match keep their rest pose and are listed both ways.
+//    (same_joint_name(); a rig joint's name is export_joint_name(): "node_<N>" when unnamed); joints with no match keep their rest pose and are listed both ways.
 //    Rotations: each matched joint's file rotation in the file's reference becomes the rig's
 //    local rotation (pose_coords.h local_rotation_from(), relative to the parent joint's frame),
 //    then the node's own rotation (through the rest rotations of the nodes between the joint and
 //    its parent joint, when there are any). A LINEAR rotation channel per matched joint, at the
 //    track's times.
-//    Root: the file's root joint (parent -1; joint 0 of the SMPL layouts) lands on a rig joint r
-//    whose parent keeps its rest pose. With up z and Rx the rotation of +90 deg about X, the
-//    file's root rotation is Rx Q (Q: r's rotation in the reference) and its position is
-//    J0 + trans = Rx c (c: r's world position in glTF, J0: r's rest world position); with up y
-//    nothing turns. A LINEAR translation channel on r gives c, expressed (like r's rotation) in
+//    Root: the file's root joint (the first with parent -1; joint 0 of the SMPL layouts) lands on
+//    a rig joint r whose parent keeps its rest pose. With up z and Rx = z_up_from_y_up() (+90 deg
+//    about X), as kin/pose_export.h writes it: the world rotation the file's root rotation gives
+//    through local_rotation_from() is Rx times r's world rotation in glTF, and J0 + trans = Rx c
+//    (c: r's world position in glTF, J0: r's rest world position); with up y nothing turns. A LINEAR translation channel on r gives c, expressed (like r's rotation) in
 //    the frame of r's node parent (an armature node above the skeleton, with its rest transform).
 //    Non-root joints keep the rig's rest translations, except that a skelpipe file whose `offsets`
 //    animate a joint's offset (differing from `rest_translations` by more than
@@ -52,16 +52,13 @@
 
 #include "skelpipe/error.h"
 #include "skelpipe/kin/pose_coords.h"
+#include "skelpipe/kin/pose_export.h"  // UpAxis, z_up_from_y_up(), export_joint_name()
 #include "skelpipe/kin/skeleton.h"
 #include "skelpipe/kin/smpl.h"
 #include "skelpipe/model/named_array.h"
 #include "skelpipe/model/scene.h"
 
 namespace skelpipe {
-
-enum class UpAxis { y, z };
-std::string_view to_string(UpAxis up);  // "y", "z"
-std::optional<UpAxis> parse_up_axis(std::string_view text);
 
 struct PoseTrack {
   std::string layout;                      // "skelpipe", "SMPL", "SMPL-H", "SMPL-X"

@@ -17,6 +17,10 @@ namespace skelpipe {
 
 namespace {
 
+// Of rig height: an exported offset that leaves its rest value by more is animated (float noise
+// from computing it stays far below).
+constexpr double kAnimatedOffsetTolerance = 1e-9;
+
 // ---- reading arrays ------------------------------------------------------------------------
 
 std::string shape_text(const NamedArray& a) {
@@ -503,13 +507,17 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
   // Animated non-root offsets (skelpipe files): only onto the rig they came from.
   if (!track.offsets.empty()) {
     const double tol = kRestOffsetTolerance * options.height;
+    // An offset is animated when it leaves its rest value by more than float noise: sub-tol
+    // jitter (CMU and PAB clips have ~1e-7 on many joints) adds up along a chain to more than
+    // the 1e-6 of height the round trip must keep.
+    const double animated_tol = kAnimatedOffsetTolerance * options.height;
     std::vector<std::size_t> animated;
     for (const auto& [fi, rj] : report.matched) {
       const auto i = static_cast<std::size_t>(fi);
       if (track.parents[i] < 0) continue;
       const Vec3 rest = track.rest_translations.empty() ? Vec3(0.0) : track.rest_translations[i];
       for (std::size_t f = 0; f < F; ++f)
-        if (track.rest_translations.empty() || glm::length(track.offsets[f * J + i] - rest) > tol) {
+        if (track.rest_translations.empty() || glm::length(track.offsets[f * J + i] - rest) > animated_tol) {
           animated.push_back(i);
           break;
         }

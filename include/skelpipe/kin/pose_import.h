@@ -38,8 +38,9 @@
 //    the frame of r's node parent (an armature node above the skeleton, with its rest transform).
 //    Non-root joints keep the rig's rest translations, except that a skelpipe file whose `offsets`
 //    animate a joint's offset (differing from `rest_translations` by more than
-//    kRestOffsetTolerance x height) gets a translation channel there too, but only when the rig's
-//    rest offsets equal the file's `rest_translations` (the same rig); otherwise a warning.
+//    1e-9 x height: jitter adds up along a chain) gets a translation channel there too, but only
+//    when the rig's rest offsets equal the file's `rest_translations` to kRestOffsetTolerance x
+//    height (the same rig); otherwise a warning.
 //    Precondition: the track came from read_pose_track() (sizes consistent).
 #pragma once
 

@@ -81,9 +81,15 @@ Result<std::vector<int>> select_skins(const Scene& scene, std::span<const std::s
 
 Result<std::vector<double>> twists_times(const Scene& scene, const Animation& a, const Skeleton& k, double fps) {
   if (fps > 0) {
+    // resample's grid (float32 times, bounded count), without its off-grid end: an exported
+    // file's frames are uniform, so that mocap_framerate is fps.
     ResampleOptions grid;
     grid.fps = fps;
-    return resample_times(a, grid);
+    auto times = resample_times(a, grid);
+    if (times && times->size() >= 2 &&
+        (*times)[times->size() - 1] - (*times)[times->size() - 2] < (1 - kUniformStepTolerance) / fps)
+      times->pop_back();
+    return times;
   }
   std::vector<char> moves(a.samplers.size(), 0);
   for (const Channel& c : a.channels) {
@@ -314,8 +320,8 @@ Result<TwistsOptions> read_twists_options(OptionReader& in) {
                   "hangs from its nearest taken ancestor"});
   in.read("animations", o.animations, {.doc = "animations to take, by name or index (default: all)"});
   in.read("fps", o.fps,
-          {.doc = "frame rate: frames at i / fps plus the clip's last key; 0: the key times of "
-                  "the channels that move the joints",
+          {.doc = "frame rate: frames at i / fps up to the clip's last key (uniform: "
+                  "mocap_framerate = fps); 0: the key times of the channels that move the joints",
            .unit = "Hz", .min = 0, .max = 10000});
   in.read("reference", reference,
           {.doc = "zero pose of the rotation vectors: identity (SMPL's local rotations), rest "

@@ -274,10 +274,10 @@ class StageAndVerb(unittest.TestCase):
         for i, n in enumerate(names):
             f = np.load(d / "out" / f"fox_{n}.npz", allow_pickle=False)
             self.assertEqual(str(f["reference"]), "rest")
-            np.testing.assert_allclose(f["times"], R.fps_times(float(g.key_times(i).max()), 30), atol=1e-6)
-            steps = np.diff(R.fps_times(float(g.key_times(i).max()), 30))
-            uniform = np.all(np.abs(steps - 1 / 30) <= 1e-3 / 30)
-            self.assertEqual(float(f["mocap_framerate"]), 30.0 if uniform else 0.0)
+            end = float(g.key_times(i).max())
+            grid = np.arange(int(np.floor(end * 30 + 1e-3)) + 1) / 30  # uniform, up to the end
+            np.testing.assert_allclose(f["times"], grid.astype(np.float32), atol=0)
+            self.assertEqual(float(f["mocap_framerate"]), 30.0)
         rep = json.loads((d / "r.json").read_text())
         stage = [s for s in rep["files"][0]["stages"] if s["stage"] == "twists"][0]
         figures = stage["figures"]

@@ -58,7 +58,10 @@ TEST(TwistsStage, FiguresAreAngleRangeSpeedFlipsAndLargeSteps) {
 
   auto grid = twists_times(scene, scene.animations[0], *k, 2);
   ASSERT_TRUE(grid);
-  EXPECT_EQ(*grid, (std::vector<double>{0, 0.5, 1, 1.5, 2, 2.5, 3}));  // the clip's end: 3 s
+  EXPECT_EQ(*grid, (std::vector<double>{0, 0.5, 1, 1.5, 2, 2.5, 3}));  // the clip's end, 3 s, is on it
+  auto off = twists_times(scene, scene.animations[0], *k, 0.8);
+  ASSERT_TRUE(off);
+  EXPECT_EQ(*off, (std::vector<double>{0, 1.25, 2.5}));  // 3 s is off the grid: left out, uniform
 }
 
 TEST(TwistsStage, ExportTemplateNamesOneFilePerAnimationAndSkin) {

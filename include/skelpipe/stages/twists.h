@@ -4,8 +4,9 @@
 //
 // For each selected skin (`skin`, default every skin), animation (`animations`, default all) and
 // joint (`joints`, default all; kin/pose_export.h select_joints()):
-//   times     `fps` > 0: 0, 1/fps, ... up to the clip's last key, and that key (resample_times(),
-//             stages/resample.h); `fps` 0 (the default): the key times of every channel that
+//   times     `fps` > 0: 0, 1/fps, ... up to the clip's last key, as float32 (resample_times(),
+//             stages/resample.h, without the clip's end when it is off the grid: the frames are
+//             uniform, so mocap_framerate is fps); `fps` 0 (the default): the key times of every channel that
 //             moves a selected joint (its own, or a node's above it), the clip's own key times
 //             when none does.
 //   figures   per joint (JointMotion): the range of its rotation angle |r| in `reference`

@@ -356,6 +356,13 @@ StageInfo twists_stage_info() {
           [](OptionReader& in) -> Result<std::unique_ptr<Stage>> {
             auto o = read_twists_options(in);
             if (!o) return o.error();
+            // A pipeline runs over a batch, and the runner's plan knows nothing of exports: a
+            // name that does not depend on the input would be written by every input in turn.
+            const std::string& tpl = o->export_template;
+            if (!tpl.empty() && !has_placeholder(tpl, "stem") && !has_placeholder(tpl, "name") &&
+                !has_placeholder(tpl, "dir"))
+              return in.error("export", "must name the input ({stem}, {name} or {dir}), so that the "
+                                        "inputs of a batch never share an export file; got \"" + tpl + "\"");
             return make_twists_stage(std::move(*o));
           }};
 }

@@ -328,7 +328,8 @@ class StageAndVerb(unittest.TestCase):
             self.assertEqual(r.returncode, 2, (out, r.stderr))
             self.assertIn("OUT", r.stderr)
         for options, option in (("{ reference: bind }", "reference"), ("{ fps: -1 }", "fps"),
-                                ("{ export: 'a.txt' }", "export"), ("{ export: '{take}.npz' }", "export")):
+                                ("{ export: 'a.txt' }", "export"), ("{ export: '{take}.npz' }", "export"),
+                                ("{ export: 'out/{animation}.npz' }", "export")):
             (d / "p.yaml").write_text(f"version: 1\ninputs: [{CMU}]\nstages:\n  - load: {{}}\n  - twists: {options}\n")
             r = run(["check", d / "p.yaml"])
             self.assertEqual(r.returncode, 2, (options, r.stderr))

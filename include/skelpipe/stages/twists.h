@@ -19,7 +19,10 @@
 //             inputs.h: {stem}, {name}, {ext}, {dir}) plus {animation} (the animation's name with
 //             every character outside [A-Za-z0-9._-] made '_', or its index when that leaves
 //             nothing) and {skin} (the skin's name so sanitised, or its index). It must end in
-//             .npz or .json. {animation} is needed when more than one animation is selected,
+//             .npz or .json; in a pipeline it must hold {stem}, {name} or {dir} (the runner plans
+//             outputs, not exports: two inputs of a batch must not share a file; two inputs of
+//             the same stem in different folders still need {dir}). {animation} is needed when
+//             more than one animation is selected,
 //             {skin} when more than one skin is. Relative paths resolve against the pipeline
 //             file's folder, as `output` does. An export may not replace a file the run reads
 //             (the input, its buffers, images), the job's glTF output, or another export.

@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
+#include "skelpipe/math/se3.h"
 #include "skelpipe/math/so3.h"
 #include "skelpipe/math/transform.h"
 #include "skelpipe/model/written_keys.h"
@@ -207,12 +208,26 @@ Result<PoseTrack> read_skelpipe(std::span<const NamedArray> arrays, const PoseRe
       return fail("`offsets` is ", shape_text(*offsets), ", expected [", t.frames, ", ", J, ", 3]");
     if (Status s = fill_vectors(*offsets, t.offsets); !s) return s.error();
   }
+  if (const NamedArray* twists = find_array(arrays, "spatial_twists")) {
+    if (Status s = check_numeric(*twists); !s) return s.error();
+    if (twists->shape != std::vector<std::size_t>{t.frames, J, 6})
+      return fail("`spatial_twists` is ", shape_text(*twists), ", expected [", t.frames, ", ", J, ", 6]");
+    t.spatial_twists.resize(t.frames * J);
+    for (std::size_t e = 0; e < t.spatial_twists.size(); ++e) {
+      Twist& xi = t.spatial_twists[e];
+      xi.v = Vec3(element(*twists, 6 * e), element(*twists, 6 * e + 1), element(*twists, 6 * e + 2));
+      xi.w = Vec3(element(*twists, 6 * e + 3), element(*twists, 6 * e + 4), element(*twists, 6 * e + 5));
+      if (!std::isfinite(glm::length(xi.v) + glm::length(xi.w)))
+        return fail("`spatial_twists`: frame ", e / J, ", joint ", e % J, ": not a finite number");
+    }
+  }
   auto fps = number(arrays, "mocap_framerate");
   if (!fps) return fps.error();
   // An export writes mocap_framerate 0 for keys that are not uniform; its `times` say when.
   if (Status s = fill_times(t, arrays, options, *fps, "mocap_framerate"); !s) return s.error();
   static constexpr std::string_view used[] = {"joint_names", "poses", "reference", "up", "parents", "trans",
-                                              "rest_translations", "offsets", "mocap_framerate", "times"};
+                                              "rest_translations", "offsets", "spatial_twists", "mocap_framerate",
+                                              "times"};
   list_ignored(t, arrays, used);
   return t;
 }
@@ -515,31 +530,52 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
         }
     }
     if (!animated.empty()) {
-      std::string mismatch;
-      if (track.rest_translations.empty()) mismatch = "the file has no `rest_translations` to compare with";
+      // The same rig: equal rest offsets. A rig with the same rest pose but other joint frames:
+      // equal bone lengths, and the offsets' motion taken from the spatial twists, which live in
+      // the world at rest and so do not depend on the joint frames (pose_coords.h: with
+      // exp(xi_j) = (S, u), joint j moved by u - (I - S) c_rest_j from where its parent puts it).
+      bool same_rig = !track.rest_translations.empty(), same_lengths = same_rig;
+      std::string mismatch = same_rig ? "" : "the file has no `rest_translations` to compare with";
       for (const auto& [fi, rj] : report.matched) {
         const auto i = static_cast<std::size_t>(fi), j = static_cast<std::size_t>(rj);
-        if (!mismatch.empty()) break;
+        if (!same_lengths) break;
         if (track.parents[i] < 0) continue;
-        if (k.parent[j] < 0 || glm::length(rest_offset(k, j) - track.rest_translations[i]) > tol)
-          mismatch = "rig joint \"" + joint_label(k, j) + "\" has another rest offset than the file's `" +
+        const Vec3 rig = k.parent[j] < 0 ? Vec3(0.0) : rest_offset(k, j);
+        const Vec3& file = track.rest_translations[i];
+        if (k.parent[j] < 0 || std::abs(glm::length(rig) - glm::length(file)) > tol) {
+          same_lengths = same_rig = false;
+          mismatch = "rig joint \"" + joint_label(k, j) + "\" is not as far from its parent as the file's `" +
                      track.joint_names[i] + "`";
+        } else if (glm::length(rig - file) > tol) {
+          same_rig = false;
+        }
       }
-      if (!mismatch.empty()) {
+      if (!same_rig && same_lengths && track.spatial_twists.empty()) {
+        same_lengths = false;
+        mismatch = "its joint frames differ from the file's and the file has no `spatial_twists`";
+      }
+      if (!same_rig && !same_lengths) {
         std::vector<std::string> names;
         for (std::size_t i : animated) names.push_back(track.joint_names[i]);
         report.warnings.push_back("the file animates the offsets of " + counted(names.size(), "joint") + " (" +
                                   name_list(names) + "); not applied: " + mismatch +
-                                  " (offsets transfer only onto the rig they came from)");
+                                  " (offsets transfer onto a rig of the same rest pose only)");
       } else {
         for (std::size_t i : animated) {
           const auto j = static_cast<std::size_t>(rig_of[i]);
           const auto p = static_cast<std::size_t>(k.parent[j]);
+          const So3 parent_frame = So3::from_quat(k.rest_world_rotation[p]);
+          const Vec3 c_rest = centre(k, j), t_rest = rest_offset(k, j);
           // World point of the offset in the parent joint's rest frame, then the node parent's frame.
-          const Mat4 to_parent = node_parent_inverse(k, j) * compose_trs(centre(k, p), k.rest_world_rotation[p], Vec3(1.0));
+          const Mat4 to_parent = node_parent_inverse(k, j) * compose_trs(centre(k, p), parent_frame.quat(), Vec3(1.0));
           std::vector<double> values(3 * F);
           for (std::size_t f = 0; f < F; ++f) {
-            const Vec3 local(to_parent * Vec4(track.offsets[f * J + i], 1.0));
+            Vec3 offset = track.offsets[f * J + i];
+            if (!same_rig) {
+              const Se3 m = Se3::exp(track.spatial_twists[f * J + i]);
+              offset = t_rest + parent_frame.inverse() * (m.translation - (c_rest - m.rotation * c_rest));
+            }
+            const Vec3 local(to_parent * Vec4(offset, 1.0));
             values[3 * f] = local.x;
             values[3 * f + 1] = local.y;
             values[3 * f + 2] = local.z;

@@ -5,7 +5,8 @@
 // 1. read_pose_track(): the arrays as a pose track. Layouts, tried in this order:
 //    skelpipe   `joint_names` [J] present: `poses` [F, 3J], `parents` [J], `reference`, `up`,
 //               `trans` [F, 3], `times` [F] or `mocap_framerate`; `rest_translations` [J, 3] and
-//               `offsets` [F, J, 3] when present (animated non-root offsets, below).
+//               `offsets` [F, J, 3] and `spatial_twists` [F, J, 6] when present (animated
+//               non-root offsets, below).
 //    SMPL       `poses` [N, 72]: SMPL's 24 joints.
 //    SMPL-H     `poses` [N, 156] (AMASS *_poses.npz): root, 21 body joints, 2 x 15 finger joints.
 //    SMPL-X     `poses` [N, 165] (AMASS *_stageii.npz): root, body 63, jaw, left eye, right eye,
@@ -38,8 +39,11 @@
 //    the frame of r's node parent (an armature node above the skeleton, with its rest transform).
 //    Non-root joints keep the rig's rest translations, except that a skelpipe file whose `offsets`
 //    animate a joint's offset (differing from `rest_translations` by more than
-//    kRestOffsetTolerance x height) gets a translation channel there too, but only when the rig's
-//    rest offsets equal the file's `rest_translations` (the same rig); otherwise a warning.
+//    kRestOffsetTolerance x height) gets a translation channel there too, when the rig has the
+//    file's rest pose: onto the same rig (rest offsets equal to `rest_translations`) the offsets
+//    as they are; onto a rig whose joint frames differ but whose bone lengths are the file's, the
+//    offsets' motion from the `spatial_twists` (which are world coordinates at rest, whatever the
+//    joint frames), added to the rig's rest offsets. Otherwise a warning names the joints.
 //    Precondition: the track came from read_pose_track() (sizes consistent).
 #pragma once
 
@@ -72,6 +76,7 @@ struct PoseTrack {
   std::vector<Vec3> trans;                 // F
   std::vector<Vec3> rest_translations;     // J (skelpipe files), else empty
   std::vector<Vec3> offsets;               // F x J (skelpipe files with `offsets`), else empty
+  std::vector<Twist> spatial_twists;       // F x J (skelpipe files with `spatial_twists`), else empty
   std::vector<std::string> ignored;        // arrays present and not used
   std::size_t joints() const { return joint_names.size(); }
 };

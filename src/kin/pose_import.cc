@@ -327,6 +327,10 @@ Result<PoseTrack> read_smpl(std::span<const NamedArray> arrays, const PoseReadOp
 
 // ---- building the animation ----------------------------------------------------------------
 
+// A computed rotation within this (quaternion distance) of the node's rest rotation is the rest
+// rotation: the computation's own error is ~1e-15.
+constexpr double kAtRestTolerance = 1e-12;
+
 std::string joint_label(const Skeleton& k, std::size_t j) { return export_joint_name(k, j); }
 
 std::vector<std::string> rig_names(const Skeleton& k) {
@@ -484,12 +488,20 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
       to_node = to_node * parent.inverse() * from_file * parent;
     }
     std::vector<double> values(4 * F);
+    bool at_rest = true;
     for (std::size_t f = 0; f < F; ++f) {
       const Quat q = (to_node * local_rotation_from(k, track.reference, j, track.rotvec[f * J + i])).quat();
+      at_rest = at_rest && same_rotation(q, k.rest_local[j].rotation, kAtRestTolerance);
       values[4 * f] = q.x;
       values[4 * f + 1] = q.y;
       values[4 * f + 2] = q.z;
       values[4 * f + 3] = q.w;
+    }
+    // A joint that only holds its rest rotation keeps it without a channel: float32 keys would
+    // move it by their rounding (~3e-8 rad) where the node's own rest value is exact.
+    if (at_rest) {
+      report.at_rest.push_back(rj);
+      continue;
     }
     finish_keys(values, 4, true);
     set_channel(anim, k.nodes[j], Path::rotation, linear_sampler(times, 4, std::move(values)));
@@ -517,14 +529,18 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
 
   // Animated non-root offsets (skelpipe files): only onto the rig they came from.
   if (!track.offsets.empty()) {
-    const double tol = kRestOffsetTolerance * options.height;
+    // Which offsets move at all: the file's values are the source's float32 keys in double, so
+    // even the float noise of a clip that keys every translation (CMU's BVH conversions, ~6e-7 m)
+    // is reproduced, not only the motions above the export's report threshold. Whether the rig
+    // is the file's is judged at that threshold.
+    const double tol = kRestOffsetTolerance * options.height, moved = kAtRestTolerance * options.height;
     std::vector<std::size_t> animated;
     for (const auto& [fi, rj] : report.matched) {
       const auto i = static_cast<std::size_t>(fi);
       if (track.parents[i] < 0) continue;
       const Vec3 rest = track.rest_translations.empty() ? Vec3(0.0) : track.rest_translations[i];
       for (std::size_t f = 0; f < F; ++f)
-        if (track.rest_translations.empty() || glm::length(track.offsets[f * J + i] - rest) > tol) {
+        if (track.rest_translations.empty() || glm::length(track.offsets[f * J + i] - rest) > moved) {
           animated.push_back(i);
           break;
         }

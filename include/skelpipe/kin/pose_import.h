@@ -30,7 +30,8 @@
 //    local rotation (pose_coords.h local_rotation_from(), relative to the parent joint's frame),
 //    then the node's own rotation (through the rest rotations of the nodes between the joint and
 //    its parent joint, when there are any). A LINEAR rotation channel per matched joint, at the
-//    track's times.
+//    track's times, except for a joint whose rotation is its rest rotation at every frame (to
+//    1e-12): it keeps the rest pose without a channel (listed in `at_rest`).
 //    Root: the file's root joint (the first with parent -1; joint 0 of the SMPL layouts) lands on
 //    a rig joint r whose parent keeps its rest pose. With up z and Rx = z_up_from_y_up() (+90 deg
 //    about X), as kin/pose_export.h writes it: the world rotation the file's root rotation gives
@@ -38,12 +39,13 @@
 //    (c: r's world position in glTF, J0: r's rest world position); with up y nothing turns. A LINEAR translation channel on r gives c, expressed (like r's rotation) in
 //    the frame of r's node parent (an armature node above the skeleton, with its rest transform).
 //    Non-root joints keep the rig's rest translations, except that a skelpipe file whose `offsets`
-//    animate a joint's offset (differing from `rest_translations` by more than
-//    kRestOffsetTolerance x height) gets a translation channel there too, when the rig has the
-//    file's rest pose: onto the same rig (rest offsets equal to `rest_translations`) the offsets
-//    as they are; onto a rig whose joint frames differ but whose bone lengths are the file's, the
-//    offsets' motion from the `spatial_twists` (which are world coordinates at rest, whatever the
-//    joint frames), added to the rig's rest offsets. Otherwise a warning names the joints.
+//    move a joint's offset (away from `rest_translations` by more than 1e-12 x height at some
+//    frame: the float noise of the source's keys counts too) gets a translation channel there
+//    when the rig has the file's rest pose: onto the same rig (rest offsets equal to
+//    `rest_translations` within kRestOffsetTolerance x height) the offsets as they are; onto a
+//    rig whose joint frames differ but whose bone lengths are the file's, the offsets' motion from
+//    the `spatial_twists` (world coordinates at rest, whatever the joint frames), added to the
+//    rig's rest offsets. Otherwise a warning names the joints.
 //    Precondition: the track came from read_pose_track() (sizes consistent).
 #pragma once
 
@@ -99,6 +101,7 @@ struct PoseImportReport {
   std::vector<std::pair<int, int>> matched;  // (file joint, rig joint), file order
   std::vector<std::string> file_unmatched;   // file joints that drive nothing
   std::vector<std::string> rig_unmatched;    // rig joints no file joint drives (keep rest)
+  std::vector<int> at_rest;                  // matched rig joints that only hold their rest rotation
   int root_rig_joint = -1;                   // the joint with the root's translation, -1: none
   std::vector<int> translated;               // rig joints given animated offsets (skelpipe files)
   std::vector<std::string> warnings;

@@ -139,6 +139,12 @@ int run_import(const ImportArgs& a) {
             << "): " << joined(report.file_unmatched) << "\n";
   std::cout << "rig joints without a file joint, kept at rest (" << report.rig_unmatched.size()
             << "): " << joined(report.rig_unmatched) << "\n";
+  if (!report.at_rest.empty()) {
+    std::vector<std::string> names;
+    for (int j : report.at_rest) names.push_back(export_joint_name(*skeleton, static_cast<std::size_t>(j)));
+    std::cout << "matched joints that only hold their rest rotation, left without a channel (" << names.size()
+              << "): " << joined(names) << "\n";
+  }
   if (report.root_rig_joint >= 0)
     std::cout << "root motion on " << export_joint_name(*skeleton, static_cast<std::size_t>(report.root_rig_joint)) << "\n";
   std::cout << "animations[" << asset->scene.animations.size() - 1 << "] \"" << options.name << "\": "

@@ -292,6 +292,22 @@ TEST(ImportPoseTrack, IdentityPosesAreLocalRotationsAndUpYTurnsNothing) {
                   (root * spine_rest_local * So3::exp(rest.rotvec[2 * rest.joints() + 2])).quat(), 1e-6);
 }
 
+// A joint whose rotation is its rest rotation at every frame keeps the rest pose without a channel
+// (rest reference: a zero rotation vector is the rest rotation).
+TEST(ImportPoseTrack, AJointThatOnlyHoldsItsRestRotationGetsNoChannel) {
+  const Rig r = make_rig();
+  PoseTrack t = make_track(PoseReference::rest, UpAxis::y, 4, 13);
+  for (std::size_t f = 0; f < t.frames; ++f) t.rotvec[f * t.joints() + 3] = Vec3(0.0);  // head
+  PoseImportReport report;
+  auto a = import_pose_track(r.skeleton, t, opts(), report);
+  ASSERT_TRUE(a) << a.error().message();
+  EXPECT_EQ(report.at_rest, std::vector<int>{static_cast<int>(joint_of(r, r.nodes[3]))});
+  EXPECT_EQ(a->channels.size(), 4u);  // pelvis, hip and spine rotations, the root's translation
+  for (const Channel& c : a->channels) EXPECT_NE(c.node, r.nodes[3]);
+  const ClipFrames f = sample(r, *a, t);
+  EXPECT_ROT_NEAR(f.rotation[f.at(2, 3)], r.scene.node(r.nodes[3]).rotation, 1e-15);
+}
+
 // skelpipe files carry animated offsets; they apply on the rig they came from only.
 TEST(ImportPoseTrack, AnimatedOffsetsApplyOnlyOntoTheSameRig) {
   const Rig r = make_rig();

@@ -4,8 +4,9 @@
 //
 // For each selected skin (`skin`, default every skin), animation (`animations`, default all) and
 // joint (`joints`, default all; kin/pose_export.h select_joints()):
-//   times     `fps` > 0: 0, 1/fps, ... up to the clip's last key, and that key (resample_times(),
-//             stages/resample.h); `fps` 0 (the default): the key times of every channel that
+//   times     `fps` > 0: 0, 1/fps, ... up to the clip's last key, as float32 (resample_times(),
+//             stages/resample.h, without the clip's end when it is off the grid: the frames are
+//             uniform, so mocap_framerate is fps); `fps` 0 (the default): the key times of every channel that
 //             moves a selected joint (its own, or a node's above it), the clip's own key times
 //             when none does.
 //   figures   per joint (JointMotion): the range of its rotation angle |r| in `reference`
@@ -18,7 +19,10 @@
 //             inputs.h: {stem}, {name}, {ext}, {dir}) plus {animation} (the animation's name with
 //             every character outside [A-Za-z0-9._-] made '_', or its index when that leaves
 //             nothing) and {skin} (the skin's name so sanitised, or its index). It must end in
-//             .npz or .json. {animation} is needed when more than one animation is selected,
+//             .npz or .json; in a pipeline it must hold {stem}, {name} or {dir} (the runner plans
+//             outputs, not exports: two inputs of a batch must not share a file; two inputs of
+//             the same stem in different folders still need {dir}). {animation} is needed when
+//             more than one animation is selected,
 //             {skin} when more than one skin is. Relative paths resolve against the pipeline
 //             file's folder, as `output` does. An export may not replace a file the run reads
 //             (the input, its buffers, images), the job's glTF output, or another export.

@@ -17,8 +17,8 @@ UnassignedSkeleton, invalid on purpose, left out):
   2. IN' = tests/tools/turn_joint_frames.py IN (every joint's rest axes turned, children, IBMs
      compensated, animations dropped; checked by test_turned_rig.py); the world_aligned X of 1
      imported onto IN' gives every joint the world rotation of IN's A times its turn T_j (1e-6
-     rad), and the same world joint positions as IN's A, to 1e-6 of rig height, for every clip
-     whose non-root joints keep their rest offsets (OFFSETS_TRANSFER says what the others get).
+     rad), and the same world joint positions as IN's A, to 1e-6 of rig height (animated
+     non-root offsets included: Fox's hips, the float jitter of CMU's and PAB's joints).
 Prints the worst error of each clip (the figures of the issue note).
 
 Environment as the other Python tests (SKELPIPE_BIN, SKELPIPE_CORPUS_DIR, SKELPIPE_SOURCE_DIR).
@@ -51,13 +51,6 @@ INVALID_ASSETS = {"UnassignedSkeleton"}
 REFERENCES = ("identity", "rest", "world_aligned")
 TOL = 1e-6  # of rig height
 ROT_TOL = 1e-6  # rad, world rotations on the turned rig (float32 keys along a chain)
-# Whether animated non-root offsets transfer onto a rig with other joint axes. They do not (yet):
-# the file's `offsets` are in the source parent joint's axes, and the import applies them only
-# onto the rig they came from, with a warning otherwise (kin/pose_import.h). While False, the
-# turned rig's positions are asserted as they are for the clips without such offsets, and for
-# the others against the source clip with those offsets (and scales) held at rest, plus the
-# warning.
-OFFSETS_TRANSFER = False
 TMP = None
 FIGURES = []
 
@@ -117,33 +110,7 @@ def world_rotation_error(g, anim, h, new, times, joints, turns):
                for j in joints)
 
 
-def animated_offsets(g, anim, times, joints, height):
-    """The joints below another joint of the skin whose offset from it (local translation)
-    leaves its rest value by more than 1e-9 of rig height in the clip."""
-    p = g.pose(anim, times, joints, pointer=False)
-    skin = set(joints)
-    return [j for j in joints if any(n in skin for n in g.chain(j)[:-1])
-            and np.linalg.norm(p[j]["local_translation"] - g.rest_trs(j)[0], axis=-1).max() > 1e-9 * height]
-
-
-def world_positions(g, anim, times, joints, rest_offsets=False):
-    """(F, J, 3) world positions; with rest_offsets, what a pose file carries without its
-    `offsets`: the joints below another joint of the skin keep their rest translations, and
-    every joint its rest scale (no file carries scale), their channels left out."""
-    if rest_offsets:
-        skin = set(joints)
-        below = {j for j in joints if any(n in skin for n in g.chain(j)[:-1])}
-        g = R.Gltf(g.path)  # a fresh reader, its sampler narrowed
-        sample = g.sample_locals
-
-        def without_offsets(anim_index, t, pointer=True):
-            out = sample(anim_index, t, pointer)
-            for n in skin:
-                out.get(n, {}).pop("scale", None)
-                if n in below:
-                    out.get(n, {}).pop("translation", None)
-            return out
-        g.sample_locals = without_offsets
+def world_positions(g, anim, times, joints):
     p = g.pose(anim, times, joints, pointer=False)
     return np.stack([p[j]["world_position"] for j in joints], axis=1)  # (F, J, 3)
 
@@ -187,8 +154,7 @@ class Roundtrip(unittest.TestCase):
                 skeleton = self.turned_rig(asset, path) if ref == "turned" else path
                 y = folder / f"{ref}_imported.glb"
                 name = f"roundtrip_{ref}"
-                self.last_stderr = skelpipe("twists", "import", x, "--skeleton", skeleton, "--out", y,
-                                            "--name", name).stderr
+                skelpipe("twists", "import", x, "--skeleton", skeleton, "--out", y, "--name", name)
                 before = len(R.Gltf(skeleton).animations)
                 h, new = imported(self, y, name, before)
                 want = world_positions(g, anim, times, joints)
@@ -198,33 +164,13 @@ class Roundtrip(unittest.TestCase):
                 worst[ref] = float(err[f, j])
                 message = (f"joint {joints[j]} ({g.nodes[joints[j]].get('name')}) at t = {times[f]}: "
                            f"{got[f, j]} vs {want[f, j]} (rig height {height:.4g})")
-                if ref != "turned":
-                    self.assertLessEqual(worst[ref], TOL, message)
-                    continue
-                # The turned rig: every joint's world rotation is the source's times its turn T_j.
-                rot = world_rotation_error(g, anim, h, new, times, joints, self.turns[asset])
-                worst["turned rotations (rad)"] = rot
-                self.assertLessEqual(rot, ROT_TOL)
-                moved = animated_offsets(g, anim, times, joints, height)
-                if moved and not OFFSETS_TRANSFER:
-                    # Documented limit (kin/pose_import.h): `offsets` are in the source parent
-                    # joint's axes and are applied only onto the rig they came from. The import
-                    # must say so rather than drop them silently, and everything else must
-                    # transfer: the positions equal those of the source clip with its non-root
-                    # offsets (and its joints' scales) held at their rest values.
-                    self.assertTrue(any("offsets" in line and "not applied" in line
-                                        for line in self.last_stderr.splitlines()), self.last_stderr)
-                    want = world_positions(g, anim, times, joints, rest_offsets=True)
-                    err = np.linalg.norm(got - want, axis=-1) / height
-                    f, j = np.unravel_index(int(np.argmax(err)), err.shape)
-                    worst["turned with rest offsets"] = float(err[f, j])
-                    worst["offsets animated on"] = len(moved)
-                    message = (f"rest offsets: joint {joints[j]} ({g.nodes[joints[j]].get('name')}) at t = {times[f]}: "
-                               f"{got[f, j]} vs {want[f, j]} (rig height {height:.4g})")
-                self.assertLessEqual(float(err[f, j]), TOL, message)
+                self.assertLessEqual(worst[ref], TOL, message)
+                if ref == "turned":  # every joint's world rotation: the source's times its turn T_j
+                    rot = world_rotation_error(g, anim, h, new, times, joints, self.turns[asset])
+                    worst["turned rotations (rad)"] = rot
+                    self.assertLessEqual(rot, ROT_TOL)
         FIGURES.append(f"{asset} / {anim_name}: {len(times)} keys x {len(joints)} joints, worst error of "
-                       f"rig height: " + ", ".join(f"{k} {v:.2e}" if isinstance(v, float) else f"{k} {v} joints"
-                                                 for k, v in worst.items()))
+                       f"rig height: " + ", ".join(f"{k} {v:.2e}" for k, v in worst.items()))
 
 
 def add_tests():

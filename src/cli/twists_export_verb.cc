@@ -21,10 +21,10 @@ void print_clip(const StageReport& report, const std::string& at, const std::str
   };
   char line[512];
   std::snprintf(line, sizeof line,
-                "wrote %s: %zu frames x %zu joints; max angle range %.4g deg (%s), max speed %.4g deg/s (%s), "
+                "wrote %s: %s x %s; max angle range %.4g deg (%s), max speed %.4g deg/s (%s), "
                 "%zu source hemisphere flips, %zu steps over max_step_deg\n",
-                file.c_str(), static_cast<std::size_t>(find_figure(report, at + "frames").value_or(0)),
-                static_cast<std::size_t>(find_figure(report, at + "joints").value_or(0)),
+                file.c_str(), counted(static_cast<std::size_t>(find_figure(report, at + "frames").value_or(0)), "frame").c_str(),
+                counted(static_cast<std::size_t>(find_figure(report, at + "joints").value_or(0)), "joint").c_str(),
                 find_figure(report, at + "max_angle_range_deg").value_or(0), label("max_angle_range_deg").c_str(),
                 find_figure(report, at + "max_speed_deg_s").value_or(0), label("max_speed_deg_s").c_str(),
                 static_cast<std::size_t>(find_figure(report, at + "hemisphere_flips").value_or(0)),

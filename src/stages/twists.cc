@@ -103,7 +103,10 @@ Result<std::vector<double>> twists_times(const Scene& scene, const Animation& a,
   std::vector<double> times;
   for (std::size_t s = 0; s < a.samplers.size(); ++s)
     if (moves[s]) times.insert(times.end(), a.samplers[s].times.begin(), a.samplers[s].times.end());
-  if (times.empty()) return a.key_times();
+  if (times.empty()) times = a.key_times();
+  // Keys only on channels skelpipe passes through (KHR_animation_pointer), or none: the clip holds
+  // the joints still, and glTF plays it from 0 s, so its one pose is the one at 0 s.
+  if (times.empty()) times.push_back(0.0);
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());
   return times;
@@ -236,10 +239,6 @@ class TwistsStage final : public Stage {
         const std::string where = file + ": animations[" + std::to_string(a) + "] \"" + clip.name + "\"";
         auto times = twists_times(scene, clip, *k, options_.fps);
         if (!times) return times.error().at(where);
-        if (times->empty()) {
-          ctx.report.warnings.push_back(where + ": no key times; no twists taken");
-          continue;
-        }
         const double joint_frames = static_cast<double>(times->size()) * static_cast<double>(k->size());
         if (joint_frames > kMaxTwistsJointFrames)
           return fail(where, ": ", times->size(), " frames x ", k->size(), " joints would make ", joint_frames,

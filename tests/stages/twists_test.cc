@@ -59,6 +59,9 @@ TEST(TwistsStage, FiguresAreAngleRangeSpeedFlipsAndLargeSteps) {
   auto grid = twists_times(scene, scene.animations[0], *k, 2);
   ASSERT_TRUE(grid);
   EXPECT_EQ(*grid, (std::vector<double>{0, 0.5, 1, 1.5, 2, 2.5, 3}));  // the clip's end, 3 s, is on it
+  auto still = twists_times(scene, scene.animations[1], *k, 0);  // no channel at all
+  ASSERT_TRUE(still);
+  EXPECT_EQ(*still, (std::vector<double>{0}));
   auto off = twists_times(scene, scene.animations[0], *k, 0.8);
   ASSERT_TRUE(off);
   EXPECT_EQ(*off, (std::vector<double>{0, 1.25, 2.5}));  // 3 s is off the grid: left out, uniform

@@ -8,7 +8,8 @@
 //             stages/resample.h, without the clip's end when it is off the grid: the frames are
 //             uniform, so mocap_framerate is fps); `fps` 0 (the default): the key times of every channel that
 //             moves a selected joint (its own, or a node's above it), the clip's own key times
-//             when none does.
+//             when none does, and one frame at 0 s when the clip has no key skelpipe models (only
+//             KHR_animation_pointer channels, or none).
 //   figures   per joint (JointMotion): the range of its rotation angle |r| in `reference`
 //             (degrees; the coordinates are continuous, so |r| may pass 180), its largest angular
 //             speed (deg/s: the angle of the local rotation's step over the step's time), how many

@@ -27,6 +27,9 @@ std::string type_name(OptionType type) {
     case OptionType::string: return "TEXT";
     case OptionType::numbers: return kNumberListType;
     case OptionType::strings: return "A,B,...";
+    case OptionType::map:  // no flag of their own: their inner keys are flags (--solver.method)
+    case OptionType::list:
+      break;
   }
   return "TEXT";
 }
@@ -54,9 +57,15 @@ VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string descrip
   // The stage's declarations, read without a source: names, types, defaults, documentation.
   OptionReader describe(nullptr, std::string(info.name));
   (void)info.make(describe);
-  args->flags.resize(describe.declared().size());  // no reallocation: CLI11 keeps pointers
-  for (std::size_t i = 0; i < describe.declared().size(); ++i) {
-    const OptionDescription& d = describe.declared()[i];
+  // A map is reached through its inner keys' dotted flags (--solver.max-iterations); a list of
+  // maps, and everything inside one, only from a pipeline file.
+  std::vector<const OptionDescription*> flagged;
+  for (const OptionDescription& d : describe.declared())
+    if (d.type != OptionType::map && d.type != OptionType::list && d.name.find("[]") == std::string::npos)
+      flagged.push_back(&d);
+  args->flags.resize(flagged.size());  // no reallocation: CLI11 keeps pointers
+  for (std::size_t i = 0; i < flagged.size(); ++i) {
+    const OptionDescription& d = *flagged[i];
     Flag& f = args->flags[i];
     f.option = d.name;
     f.boolean = d.type == OptionType::boolean;

@@ -51,64 +51,6 @@ Status check_code(const std::string& code, const std::string& where) {
                            : " (did you mean '" + hint + "'?)");
 }
 
-Status read_severity_map(const std::filesystem::path& file, const YAML::Node& node,
-                         ValidateRules& rules) {
-  if (!node.IsMap())
-    return fail(yaml_position(file, node.Mark()),
-                ": `severity` must be a map of check codes to error, warning, info or off");
-  if (Status s = check_unique_keys(file, node); !s) return s;
-  for (const auto& kv : node) {
-    const std::string code = kv.first.as<std::string>();
-    if (Status s = check_code(code, yaml_position(file, kv.first.Mark())); !s) return s;
-    const std::string value = kv.second.IsScalar() ? kv.second.Scalar() : std::string();
-    ValidateRules::Override o{code, std::nullopt};
-    if (value == "error") o.severity = Severity::error;
-    else if (value == "warning") o.severity = Severity::warning;
-    else if (value == "info") o.severity = Severity::info;
-    else if (value != "off")
-      return fail(yaml_position(file, kv.second.Mark()), ": severity of ", code, ": \"", value,
-                  "\" is not one of error, warning, info, off");
-    rules.severity.push_back(std::move(o));
-  }
-  return Status::ok();
-}
-
-Status read_ignores(const std::filesystem::path& file, const YAML::Node& node, ValidateRules& rules) {
-  if (!node.IsSequence())
-    return fail(yaml_position(file, node.Mark()),
-                ": `ignore` must be a list of codes or of maps with code, path and file");
-  for (const YAML::Node& item : node) {
-    ValidateRules::Ignore ignore;
-    const std::string at = yaml_position(file, item.Mark());
-    if (item.IsScalar()) {
-      ignore.code = item.Scalar();
-    } else if (item.IsMap()) {
-      if (Status s = check_unique_keys(file, item); !s) return s;
-      for (const auto& kv : item) {
-        const std::string key = kv.first.as<std::string>();
-        const std::string kat = yaml_position(file, kv.first.Mark());
-        if (!kv.second.IsScalar()) return fail(kat, ": ignore `", key, "` must be a string");
-        if (key == "code") ignore.code = kv.second.Scalar();
-        else if (key == "path") ignore.path = kv.second.Scalar();
-        else if (key == "file") ignore.file = kv.second.Scalar();
-        else {
-          std::string hint = did_you_mean(key, {"code", "path", "file"});
-          return fail(kat, ": unknown ignore key '", key, "'",
-                      hint.empty() ? std::string("; keys: code, path, file") : " (did you mean '" + hint + "'?)");
-        }
-      }
-      if (ignore.code.empty() && ignore.path.empty() && ignore.file.empty())
-        return fail(at, ": an ignore entry needs at least one of code, path, file");
-    } else {
-      return fail(at, ": an ignore entry is a code or a map with code, path and file");
-    }
-    if (!ignore.code.empty())
-      if (Status s = check_code(ignore.code, at); !s) return s;
-    rules.ignore.push_back(std::move(ignore));
-  }
-  return Status::ok();
-}
-
 bool ignored(const ValidateRules& rules, const std::filesystem::path& file, const Finding& f) {
   const std::string generic = file.generic_string();
   for (const ValidateRules::Ignore& ig : rules.ignore) {
@@ -199,6 +141,46 @@ void read_rule_options(OptionReader& in, ValidateRules& r) {
           {.doc = "ANIMATION_NAME_MISMATCH for animation names it does not match whole"});
 }
 
+void read_rule_lists(OptionReader& in, ValidateRules& r) {
+  in.read_map("severity", {.doc = "severity overrides, CHECK_CODE: error | warning | info | off (the last "
+                                  "override of a code wins)"},
+              [&](OptionReader& codes) {
+                // The keys are check codes, not declared names: each one given is read as an option.
+                std::vector<std::string> given = codes.given_names();
+                if (codes.describing_only()) given = {"CHECK_CODE"};
+                for (const std::string& code : given) {
+                  std::string value;
+                  codes.read(code, value, {.doc = "the severity of the findings of this check; off: not reported",
+                                           .choices = {"error", "warning", "info", "off"}});
+                  if (codes.describing_only()) continue;
+                  if (Status s = check_code(code, codes.key_position(code)); !s) {
+                    codes.add_error(s.error());
+                    continue;
+                  }
+                  ValidateRules::Override o{code, std::nullopt};
+                  if (value == "error") o.severity = Severity::error;
+                  else if (value == "warning") o.severity = Severity::warning;
+                  else if (value == "info") o.severity = Severity::info;
+                  if (value == "off" || o.severity) r.severity.push_back(std::move(o));
+                }
+              });
+  in.read_list(
+      "ignore", {.doc = "findings to drop: a check code, or a map of code, path and file (at least one)"},
+      [&](OptionReader& item, std::size_t) {
+        ValidateRules::Ignore ignore;
+        item.read("code", ignore.code, {.doc = "the check's code; empty: any"});
+        item.read("path", ignore.path, {.doc = "glob on the finding's glTF path (\"nodes[1*]\"); empty: any"});
+        item.read("file", ignore.file, {.doc = "glob on the file path (\"**/props/*.glb\"); empty: any"});
+        if (item.describing_only()) return;
+        if (ignore.code.empty() && ignore.path.empty() && ignore.file.empty())
+          return item.add_error(fail(item.where(), ": an ignore entry needs at least one of code, path, file"));
+        if (!ignore.code.empty())
+          if (Status s = check_code(ignore.code, item.where()); !s) return item.add_error(s.error());
+        r.ignore.push_back(std::move(ignore));
+      },
+      "code");
+}
+
 Result<ValidateRules> load_rules(const std::filesystem::path& file) {
   YAML::Node root;
   try {
@@ -214,17 +196,13 @@ Result<ValidateRules> load_rules(const std::filesystem::path& file) {
     if (!root.IsMap())
       return fail(yaml_position(file, root.Mark()), ": a rules file is a map of rules (version: 1, max_step_deg: ...)");
     if (Status s = check_unique_keys(file, root); !s) return s.error();
-    if (const YAML::Node version = root["version"]) {
-      if (!version.IsScalar() || version.Scalar() != "1")
-        return fail(yaml_position(file, version.Mark()), ": `version` must be 1");
-    }
-    if (const YAML::Node severity = root["severity"])
-      if (Status s = read_severity_map(file, severity, rules); !s) return s.error();
-    if (const YAML::Node ignore = root["ignore"])
-      if (Status s = read_ignores(file, ignore, rules); !s) return s.error();
-    YamlOptionSource source(file, root, file.string(), {}, {"version", "severity", "ignore"});
+    YamlOptionSource source(file, root, file.string());
     OptionReader in(&source, "validate");
+    int version = 1;
+    in.read("version", version, {.doc = "the rules file's format"});
+    if (version != 1) in.add_error(in.error("version", "`version` must be 1"));
     read_rule_options(in, rules);
+    read_rule_lists(in, rules);
     if (Status s = in.finish(); !s) return s.error();
     if (Status s = check_rules(in, rules); !s) return s.error();
   } catch (const YAML::Exception& e) {
@@ -315,6 +293,7 @@ StageInfo validate_stage_info() {
               rules = std::move(*loaded);
             }
             read_rule_options(in, rules);  // options given here win over the rules file
+            read_rule_lists(in, rules);    // and add to its severity overrides and ignores
             if (Status s = in.finish(); !s) return s.error();
             if (Status s = check_rules(in, rules); !s) return s.error();
             std::optional<Severity> threshold;

@@ -55,9 +55,40 @@ std::vector<std::string> YamlOptionSource::names() const {
   if (map_.IsMap())
     for (const auto& kv : map_)
       if (std::string key = kv.first.as<std::string>(); !skipped(key)) out.push_back(key);
-  for (const OptionValueOverride& o : overrides_)
-    if (std::find(out.begin(), out.end(), o.option) == out.end()) out.push_back(o.option);
+  for (const OptionValueOverride& o : overrides_) {
+    std::string top = o.option.substr(0, o.option.find('.'));  // "solver.method": option `solver`
+    if (std::find(out.begin(), out.end(), top) == out.end()) out.push_back(top);
+  }
   return out;
+}
+
+std::vector<Error> YamlOptionSource::problems() const { return duplicate_keys(file_, map_); }
+
+OptionSource::Value YamlOptionSource::value_of(const YAML::Node& node, std::vector<OptionValueOverride> inner) const {
+  Value v;
+  v.where = yaml_position(file_, node.Mark());
+  if (node.IsMap() || (!node.IsDefined() && !inner.empty()) || (node.IsNull() && !inner.empty())) {
+    v.kind = Value::Kind::map;
+    std::string at = node.IsMap() ? v.where : inner.front().where;
+    v.map = std::make_shared<YamlOptionSource>(file_, node.IsMap() ? node : YAML::Node(), std::move(at), std::move(inner));
+  } else if (node.IsNull()) {
+    v.null = true;
+  } else if (node.IsScalar()) {
+    v.text = node.Scalar();
+  } else if (node.IsSequence()) {
+    v.kind = Value::Kind::list;
+    bool scalars = true;
+    for (const YAML::Node& item : node) {
+      v.elements.push_back(value_of(item, {}));
+      v.elements.back().key_where = v.elements.back().where;
+      if (item.IsScalar()) v.items.push_back(item.Scalar());
+      else scalars = false;
+    }
+    if (!scalars) v.items.clear();
+  } else {
+    v.kind = Value::Kind::other;
+  }
+  return v;
 }
 
 std::optional<OptionSource::Value> YamlOptionSource::get(std::string_view name) const {
@@ -67,32 +98,23 @@ std::optional<OptionSource::Value> YamlOptionSource::get(std::string_view name) 
       if (v) v->where = v->key_where = it->where;
       return v;
     }
-  if (!map_.IsMap()) return std::nullopt;
-  for (const auto& kv : map_) {
-    if (kv.first.as<std::string>() != name || skipped(kv.first.as<std::string>())) continue;
-    const YAML::Node& node = kv.second;
-    Value v;
-    v.where = yaml_position(file_, node.Mark());
-    v.key_where = yaml_position(file_, kv.first.Mark());
-    if (node.IsNull()) {
-      v.null = true;
-    } else if (node.IsScalar()) {
-      v.text = node.Scalar();
-    } else if (node.IsSequence()) {
-      v.kind = Value::Kind::list;
-      for (const YAML::Node& item : node) {
-        if (!item.IsScalar()) {
-          v.kind = Value::Kind::other;
-          break;
-        }
-        v.items.push_back(item.Scalar());
-      }
-    } else {
-      v.kind = Value::Kind::other;
+  // --set ik.solver.max_iterations=50: an override of a key inside the map `solver`.
+  const std::string inner_prefix = std::string(name) + ".";
+  std::vector<OptionValueOverride> inner;
+  for (const OptionValueOverride& o : overrides_)
+    if (o.option.size() > inner_prefix.size() && o.option.compare(0, inner_prefix.size(), inner_prefix) == 0)
+      inner.push_back({o.option.substr(inner_prefix.size()), o.value, o.where});
+  if (map_.IsMap())
+    for (const auto& kv : map_) {
+      if (kv.first.as<std::string>() != name || skipped(kv.first.as<std::string>())) continue;
+      Value v = value_of(kv.second, std::move(inner));
+      v.key_where = yaml_position(file_, kv.first.Mark());
+      return v;
     }
-    return v;
-  }
-  return std::nullopt;
+  if (inner.empty()) return std::nullopt;
+  Value v = value_of(YAML::Node(YAML::NodeType::Undefined), std::move(inner));
+  v.where = v.key_where = v.map->where();
+  return v;
 }
 
 }  // namespace skelpipe

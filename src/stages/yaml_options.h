@@ -34,6 +34,8 @@ struct OptionValueOverride {
   std::string option, value, where;
 };
 
+// Inner maps (and maps inside lists) are YamlOptionSources of their own, positioned in the same
+// file; `--set` overrides with dotted names ("solver.max_iterations") reach into them.
 class YamlOptionSource final : public OptionSource {
  public:
   // `skip`: keys of `map` that are not options (read by the caller).
@@ -44,9 +46,13 @@ class YamlOptionSource final : public OptionSource {
   std::optional<Value> get(std::string_view name) const override;
   std::string where() const override { return where_; }
   std::filesystem::path base_dir() const override { return file_.parent_path(); }
+  std::vector<Error> problems() const override;  // keys given twice
 
  private:
   bool skipped(const std::string& key) const;
+  // A YAML value as an option value: inner maps and the maps among a list's elements become
+  // sources of their own (with `inner`, the overrides of their keys).
+  Value value_of(const YAML::Node& node, std::vector<OptionValueOverride> inner) const;
   std::filesystem::path file_;
   YAML::Node map_;
   std::string where_;

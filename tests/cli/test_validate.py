@@ -535,10 +535,10 @@ BAD_RULES = [
      "|QUATERNION_HEMISPHERE_FLP",
      ["unknown check code 'QUATERNION_HEMISPHERE_FLP'", "did you mean 'QUATERNION_HEMISPHERE_FLIP'"]),
     ("severity_bad_value", "severity: { REDUNDANT_KEYS: loud }\n", "REDUNDANT_KEYS: |loud",
-     ["REDUNDANT_KEYS", "loud", "error, warning, info, off"]),
+     ["REDUNDANT_KEYS", "loud", "error | warning | info | off"]),
     ("severity_not_a_map", "severity: [REDUNDANT_KEYS]\n", "severity: |[", ["severity"]),
     ("ignore_unknown_key", 'ignore:\n  - { code: REDUNDANT_KEYS, fiel: "a.gltf" }\n', "|fiel",
-     ["unknown ignore key 'fiel'", "did you mean 'file'"]),
+     ["unknown option 'ignore[0].fiel'", "did you mean 'file'"]),
     ("ignore_unknown_code", "ignore:\n  - NOT_A_CHECK_AT_ALL\n", "|NOT_A_CHECK_AT_ALL",
      ["unknown check code 'NOT_A_CHECK_AT_ALL'"]),
     ("ignore_code_typo_in_map", "ignore:\n  - { code: REDUNDANT_KEY }\n", "|{ code: REDUNDANT_KEY",
@@ -2039,6 +2039,18 @@ class Stage(Case):
         self.assertEqual(out, ["good.glb"])
         self.assertIn("ACCESSOR_WEIGHTS_NON_NORMALIZED", files["bad.gltf"]["error"])
 
+    def test_severity_and_ignore_given_inline_act_as_in_a_rules_file(self):
+        _r, out, _files = self.run_pipeline(
+            "inline_severity", "{ severity: { ACCESSOR_WEIGHTS_NON_NORMALIZED: warning } }", (0,))
+        self.assertEqual(out, ["bad.glb", "good.glb"], "the inline override made the finding a warning")
+        _r, out, _files = self.run_pipeline(
+            "inline_ignore", '{ ignore: [{ code: ACCESSOR_WEIGHTS_NON_NORMALIZED, file: "bad.gltf" }] }', (0,))
+        self.assertEqual(out, ["bad.glb", "good.glb"], "the inline ignore dropped the finding")
+        _r, out, _files = self.run_pipeline(
+            "inline_ignore_other_file", '{ ignore: [{ code: ACCESSOR_WEIGHTS_NON_NORMALIZED, file: "good.gltf" }] }',
+            (1,))
+        self.assertEqual(out, ["good.glb"], "an ignore for another file leaves bad.gltf failing")
+
     def test_stage_rule_options_act(self):
         _r, out, files = self.run_pipeline("max_joints", "{ max_joints: 2 }", (1,))
         self.assertEqual(out, [])
@@ -2048,7 +2060,12 @@ class Stage(Case):
         cases = [("bad_fail_on", "{ fail_on: eror }", ["fail_on", 'did you mean "error"']),
                  ("unknown_option", "{ max_step_dg: 3 }", ["unknown option 'max_step_dg'", "did you mean 'max_step_deg'"]),
                  ("missing_rules", "{ rules: nowhere.yaml }", ["nowhere.yaml"]),
-                 ("bad_regex", '{ joint_name_pattern: "(" }', ["joint_name_pattern", "not a valid regular expression"])]
+                 ("bad_regex", '{ joint_name_pattern: "(" }', ["joint_name_pattern", "not a valid regular expression"]),
+                 # Inside a nested entry: the position is the inner key's, the suggestion from its map.
+                 ("nested_typo", "{ ignore: [{ code: NODE_LOOP, paht: x }] }",
+                  ["7:45:", "unknown option 'ignore[0].paht'", "did you mean 'path'", "options in ignore[0]: code, path, file"]),
+                 ("nested_code_typo", "{ severity: { NODE_LOOOP: off } }",
+                  ["7:29:", "unknown check code 'NODE_LOOOP'", "did you mean 'NODE_LOOP'"])]
         jobs = [(verb, self.pipeline(name, options)) for name, options, _parts in cases for verb in ("check", "run")]
         with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
             results = dict(zip(jobs, pool.map(lambda vp: run([vp[0], vp[1]], cwd=self.dir), jobs)))
@@ -2081,7 +2098,11 @@ class Stage(Case):
             m = re.match(r"^  (\S+)\s+(.+?)\s{2,}(\S+)\s{2,}(.*)$", line)
             if m and m[1] != "option":
                 rows[m[1]] = (m[2], m[3], m[4])
-        self.assertEqual(set(rows), {"rules", "fail_on"} | set(RULE_KEYS))
+        # severity and ignore are nested options: the map and list, then their inner keys.
+        nested = {"severity", "severity.CHECK_CODE", "ignore", "ignore[].code", "ignore[].path", "ignore[].file"}
+        self.assertEqual(set(rows), {"rules", "fail_on"} | set(RULE_KEYS) | nested)
+        self.assertEqual(rows["severity"][0], "map")
+        self.assertEqual(rows["ignore"][0], "list of maps")
         self.assertEqual(rows["fail_on"][1].strip('"'), "error")
         for choice in ("error", "warning", "info", "never"):
             self.assertIn(choice, rows["fail_on"][2])

@@ -131,7 +131,7 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenRules{"max_step_deg: 400\n", "1:15", "max_step_deg"},
         BrokenRules{"version: 2\n", "1:10", "`version` must be 1"},
         BrokenRules{"severity: { REDUNDANT_KEY: off }\n", "1:13", "did you mean 'REDUNDANT_KEYS'"},
-        BrokenRules{"severity: { REDUNDANT_KEYS: loud }\n", "1:29", "error, warning, info, off"},
+        BrokenRules{"severity: { REDUNDANT_KEYS: loud }\n", "1:29", "error | warning | info | off"},
         BrokenRules{"severity: [REDUNDANT_KEYS]\n", "1:11", "must be a map"},
         BrokenRules{"ignore:\n  - { code: NODE_LOOP, paht: x }\n", "2:24", "did you mean 'path'"},
         BrokenRules{"ignore:\n  - NODE_LOOOP\n", "2:5", "did you mean 'NODE_LOOP'"},

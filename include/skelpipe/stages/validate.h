@@ -65,6 +65,11 @@ struct ValidateRules {
 // Declares and reads every threshold and policy option of ValidateRules (not severity/ignore).
 // One declaration serves the rules file, the stage options and `skelpipe stages validate`.
 void read_rule_options(OptionReader& in, ValidateRules& rules);
+// Declares and reads `severity` (a map of check codes to error | warning | info | off) and
+// `ignore` (a list of codes or of maps with code, path, file), appending to `rules`: nested
+// options of the one option mechanism, so the rules file and the stage's own options read them
+// alike, with positions and did-you-mean inside each entry.
+void read_rule_lists(OptionReader& in, ValidateRules& rules);
 
 // Loads a rules file (YAML): `version`, every option of read_rule_options (the keys
 // `skelpipe stages validate` lists but the stage's own `rules` and `fail_on`), `severity` and

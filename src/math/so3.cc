@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <glm/matrix.hpp>
 
@@ -184,5 +185,21 @@ Mat3 so3_left_jacobian_inverse(const Vec3& r) {
 
 Mat3 so3_right_jacobian(const Vec3& r) { return so3_left_jacobian(-r); }
 Mat3 so3_right_jacobian_inverse(const Vec3& r) { return so3_left_jacobian_inverse(-r); }
+
+So3 rotation_between(const Vec3& from, const Vec3& to) {
+  const Vec3 a = glm::normalize(from), b = glm::normalize(to);
+  const double c = glm::dot(a, b);
+  if (c < -1 + 1e-12) {
+    // Opposite: half a turn about the axis perpendicular to a nearest the least aligned world axis.
+    Vec3 least{0.0};
+    const Vec3 m = glm::abs(a);
+    least[m.x <= m.y && m.x <= m.z ? 0 : m.y <= m.z ? 1 : 2] = 1;
+    return So3::from_angle_axis(std::numbers::pi, glm::normalize(glm::cross(a, least)));
+  }
+  // q = (1 + c, a x b), normalised: the half-angle quaternion of the turn (|a x b| = sin t,
+  // 1 + c = 2 cos^2(t/2)), without an angle or a division by sin t.
+  const Vec3 v = glm::cross(a, b);
+  return So3::from_quat(Quat::xyzw(v.x, v.y, v.z, 1 + c).normalized());
+}
 
 }  // namespace skelpipe

@@ -235,5 +235,24 @@ TEST(So3, AngleAxisAtPiHasTheFirstNonZeroComponentPositive) {
   EXPECT_VEC3_NEAR(aa.axis, Vec3(0, 0.6, -0.8), 1e-16);
 }
 
+TEST(So3, RotationBetweenTurnsOneDirectionOntoTheOtherByTheAngleBetweenThem) {
+  const Vec3 from(0.3, -1.2, 0.5), to(-2, 0.4, 0.9);
+  const So3 r = rotation_between(from, to);
+  EXPECT_VEC3_NEAR(r * glm::normalize(from), glm::normalize(to), 1e-15);
+  EXPECT_NEAR(r.angle(), std::acos(glm::dot(glm::normalize(from), glm::normalize(to))), 1e-14);
+  // The smallest turn: about the common normal, which it leaves where it is.
+  const Vec3 n = glm::normalize(glm::cross(from, to));
+  EXPECT_VEC3_NEAR(r * n, n, 1e-15);
+}
+
+TEST(So3, RotationBetweenEqualAndOppositeDirections) {
+  EXPECT_NEAR(rotation_between(Vec3(0, 2, 0), Vec3(0, 5, 0)).angle(), 0, 1e-15);
+  for (const Vec3 a : {Vec3(1, 0, 0), Vec3(0, 0, -3), Vec3(0.2, 0.9, -0.4)}) {
+    const So3 r = rotation_between(a, -a);
+    EXPECT_NEAR(r.angle(), kPi, 1e-12);
+    EXPECT_VEC3_NEAR(r * glm::normalize(a), -glm::normalize(a), 1e-12);
+  }
+}
+
 }  // namespace
 }  // namespace skelpipe

@@ -113,4 +113,10 @@ double orthonormality_error(const Mat3& m);
 // matrix has no nearest rotation worth trusting.
 std::optional<Mat3> nearest_rotation(const Mat3& m);
 
+// The smallest rotation that turns direction `from` into direction `to` (both non-zero; their
+// lengths do not matter): about from x to, by the angle between them. Opposite directions turn
+// by pi about an axis perpendicular to `from` (the one nearest the world axis `from` is least
+// aligned with).
+So3 rotation_between(const Vec3& from, const Vec3& to);
+
 }  // namespace skelpipe

@@ -27,6 +27,7 @@ std::string type_name(OptionType type) {
     case OptionType::string: return "TEXT";
     case OptionType::numbers: return kNumberListType;
     case OptionType::strings: return "A,B,...";
+    case OptionType::ranges: return "A:B,...";
     case OptionType::map:  // no flag of their own: their inner keys are flags (--solver.method)
     case OptionType::list:
       break;

@@ -16,6 +16,7 @@ std::string_view to_string(OptionType type) {
     case OptionType::string: return "string";
     case OptionType::numbers: return "list of numbers";
     case OptionType::strings: return "list of strings";
+    case OptionType::ranges: return "list of ranges";
     case OptionType::map: return "map";
     case OptionType::list: return "list of maps";
   }
@@ -167,6 +168,13 @@ std::string default_text(const std::vector<std::string>& v) {
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
   return s + "]";
 }
+std::string default_text(const std::vector<NumberRange>& v) {
+  if (v.empty()) return "all";
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i)
+    s += (i ? ", [" : "[") + format_number(v[i].first) + ", " + format_number(v[i].last) + "]";
+  return s + "]";
+}
 
 // A value exactly, for the runner's up-to-date record (OptionReader::effective): numbers in the
 // shortest form that reads back as the same double (29.97 and 29.97003 differ), strings quoted
@@ -186,6 +194,7 @@ std::string exact_text(const std::string& v) {
   }
   return s + "\"";
 }
+std::string exact_text(const NumberRange& r) { return "[" + exact_text(r.first) + "," + exact_text(r.last) + "]"; }
 template <typename T>
 std::string exact_text(const std::vector<T>& v) {
   std::string s = "[";
@@ -209,6 +218,7 @@ std::string_view type_phrase(OptionType type) {
     case OptionType::string: return "a string";
     case OptionType::numbers: return "a list of numbers";
     case OptionType::strings: return "a list of strings";
+    case OptionType::ranges: return "a list of [first, last] ranges (or all)";
     case OptionType::map: return "a map";
     case OptionType::list: return "a list of maps";
   }
@@ -251,7 +261,48 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
                            : given->kind == OptionSource::Value::Kind::map  ? std::string(", got a map")
                                                                             : std::string()));
   };
-  if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
+  if constexpr (std::is_same_v<T, std::vector<NumberRange>>) {
+    if (given->kind == OptionSource::Value::Kind::scalar && !given->null && given->text == "all") {
+      value.clear();
+      return;
+    }
+    if (given->kind != OptionSource::Value::Kind::list) {
+      // A flag's "12:30,40:55" (or one range "12:30").
+      if (given->kind != OptionSource::Value::Kind::scalar || given->null) return bad_type();
+      OptionSource::Value one;
+      one.text = given->text;
+      one.where = given->where;
+      if (given->items.empty()) given->elements = {one};
+    }
+    T parsed;
+    for (std::size_t i = 0; i < given->elements.size(); ++i) {
+      const OptionSource::Value& e = given->elements[i];
+      std::vector<std::string> ends = e.items;
+      if (e.kind == OptionSource::Value::Kind::scalar && !e.null) {
+        const std::size_t colon = e.text.find(':');
+        if (colon != std::string::npos) ends = {e.text.substr(0, colon), e.text.substr(colon + 1)};
+      }
+      if (ends.size() != 2) {
+        errors_.push_back(fail(at, "item ", i + 1, ": expected a range [first, last] (or first:last)"));
+        return;
+      }
+      NumberRange r;
+      for (int k = 0; k < 2; ++k) {
+        auto v = read_number(ends[static_cast<std::size_t>(k)], false, spec);
+        if (!v) {
+          errors_.push_back(fail(at, "item ", i + 1, ": ", v.error().message()));
+          return;
+        }
+        (k ? r.last : r.first) = *v;
+      }
+      if (r.last < r.first) {
+        errors_.push_back(fail(at, "item ", i + 1, ": the range [", ends[0], ", ", ends[1], "] ends before it begins"));
+        return;
+      }
+      parsed.push_back(r);
+    }
+    value = std::move(parsed);
+  } else if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
     // A list with a map or a list among its elements is no list of scalars.
     if (given->kind == OptionSource::Value::Kind::list && given->items.size() != given->elements.size() &&
         !given->elements.empty())
@@ -315,6 +366,7 @@ void OptionReader::read(std::string_view n, double& v, const OptionSpec& s) { re
 void OptionReader::read(std::string_view n, std::string& v, const OptionSpec& s) { read_value(n, v, OptionType::string, s); }
 void OptionReader::read(std::string_view n, std::vector<double>& v, const OptionSpec& s) { read_value(n, v, OptionType::numbers, s); }
 void OptionReader::read(std::string_view n, std::vector<std::string>& v, const OptionSpec& s) { read_value(n, v, OptionType::strings, s); }
+void OptionReader::read(std::string_view n, std::vector<NumberRange>& v, const OptionSpec& s) { read_value(n, v, OptionType::ranges, s); }
 
 namespace {
 

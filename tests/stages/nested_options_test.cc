@@ -232,6 +232,41 @@ TEST(NestedOptions, DottedFlagsFillAnInnerMap) {
   EXPECT_EQ(errors[0].message(), "skelpipe ik: --solver.max-iterations: must be >= 1, got 0");
 }
 
+TEST(RangeOptions, ReadFromYamlPairsFlagsAndTheWordAll) {
+  auto read = [](OptionSource& source) {
+    OptionReader in(&source, "ik");
+    std::vector<NumberRange> frames = {{1, 2}};
+    in.read("frames", frames, {.doc = "frames", .min = 0});
+    return std::make_pair(frames, in.all_errors());
+  };
+  YamlOptionSource yaml("p.yaml", YAML::Load("frames: [[12, 30], [40, 55.5]]"), "p.yaml:1:1");
+  auto [from_yaml, e1] = read(yaml);
+  EXPECT_TRUE(e1.empty());
+  EXPECT_EQ(from_yaml, (std::vector<NumberRange>{{12, 30}, {40, 55.5}}));
+  MapOptionSource flags({{"frames", "12:30,40:55.5"}}, "skelpipe ik", MapOptionSource::Names::flags);
+  auto [from_flags, e2] = read(flags);
+  EXPECT_TRUE(e2.empty());
+  EXPECT_EQ(from_flags, from_yaml);
+  YamlOptionSource all("p.yaml", YAML::Load("frames: all"), "p.yaml:1:1");
+  auto [every, e3] = read(all);
+  EXPECT_TRUE(e3.empty());
+  EXPECT_TRUE(every.empty());
+}
+
+TEST(RangeOptions, RefuseWhatIsNoRange) {
+  for (const char* bad : {"frames: [12, 30]", "frames: [[30, 12]]", "frames: [[1, 2, 3]]", "frames: [[-1, 2]]",
+                          "frames: [[a, 2]]", "frames: { a: 1 }"}) {
+    SCOPED_TRACE(bad);
+    YamlOptionSource source("p.yaml", YAML::Load(bad), "p.yaml:1:1");
+    OptionReader in(&source, "ik");
+    std::vector<NumberRange> frames;
+    in.read("frames", frames, {.doc = "frames", .min = 0});
+    const std::vector<Error> errors = in.all_errors();
+    ASSERT_EQ(errors.size(), 1u);
+    EXPECT_EQ(errors[0].message().rfind("p.yaml:1:9: stage 'ik': option 'frames': ", 0), 0u) << errors[0].message();
+  }
+}
+
 TEST(NestedOptions, TheDeclarationDocumentsEveryInnerKey) {
   OptionReader describe(nullptr, "ik");
   Options o;

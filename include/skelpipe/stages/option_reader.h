@@ -45,7 +45,15 @@ struct OptionSpec {
   bool required = false;
 };
 
-enum class OptionType { boolean, integer, number, string, numbers, strings, map, list };
+enum class OptionType { boolean, integer, number, string, numbers, strings, ranges, map, list };
+
+// An interval of numbers, [first, last] (frames or seconds): an element of a `ranges` option,
+// written `[[12, 30], [40, 55]]` in YAML or `12:30,40:55` as a flag; the word `all` is the empty
+// list (no restriction: what the option means by every frame).
+struct NumberRange {
+  double first = 0, last = 0;
+  friend bool operator==(const NumberRange&, const NumberRange&) = default;
+};
 std::string_view to_string(OptionType type);
 
 // What `skelpipe stages NAME` prints for one option.
@@ -141,6 +149,8 @@ class OptionReader {
   void read(std::string_view name, std::string& value, const OptionSpec& spec);
   void read(std::string_view name, std::vector<double>& value, const OptionSpec& spec);
   void read(std::string_view name, std::vector<std::string>& value, const OptionSpec& spec);
+  // Each range's ends lie in spec's range and first <= last.
+  void read(std::string_view name, std::vector<NumberRange>& value, const OptionSpec& spec);
 
   // A nested map option. `body` declares and reads the map's keys on the reader it is given (its
   // errors and unknown keys are this reader's errors); a map not given reads as an empty one (every

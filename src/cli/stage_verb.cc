@@ -28,6 +28,10 @@ std::string type_name(OptionType type) {
     case OptionType::string: return "TEXT";
     case OptionType::numbers: return kNumberListType;
     case OptionType::strings: return "A,B,...";
+    case OptionType::ranges: return "A:B,...";
+    case OptionType::map:  // no flag of their own: their inner keys are flags (--solver.method)
+    case OptionType::list:
+      break;
   }
   return "TEXT";
 }
@@ -48,9 +52,13 @@ std::shared_ptr<StageFlags> add_stage_flags(CLI::App& cmd, const StageInfo& info
   // The stage's declarations, read without a source: names, types, defaults, documentation.
   OptionReader describe(nullptr, std::string(info.name));
   (void)info.make(describe);
+  // A map is reached through its inner keys' dotted flags (--solver.max-iterations); a list of
+  // maps, and everything inside one, only from a pipeline file.
   std::vector<const OptionDescription*> taken;
   for (const OptionDescription& d : describe.declared())
-    if (std::find(skip.begin(), skip.end(), d.name) == skip.end()) taken.push_back(&d);
+    if (std::find(skip.begin(), skip.end(), d.name) == skip.end() && d.type != OptionType::map &&
+        d.type != OptionType::list && d.name.find("[]") == std::string::npos)
+      taken.push_back(&d);
   flags->flags.resize(taken.size());  // no reallocation: CLI11 keeps pointers
   for (std::size_t i = 0; i < taken.size(); ++i) {
     const OptionDescription& d = *taken[i];

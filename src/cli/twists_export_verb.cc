@@ -13,7 +13,8 @@ namespace skelpipe::cli {
 namespace {
 
 // The maxima of one clip, from the stage's figures (stages/twists.h).
-void print_clip(const StageReport& report, const std::string& at, const std::string& file, std::ostream& out) {
+void print_clip(const StageReport& report, const std::string& at, const std::string& file,
+                const TwistsOptions& options, std::ostream& out) {
   auto label = [&](const std::string& name) -> std::string {
     for (const Figure& f : report.figures)
       if (f.name == at + name) return f.label;
@@ -21,9 +22,10 @@ void print_clip(const StageReport& report, const std::string& at, const std::str
   };
   char line[512];
   std::snprintf(line, sizeof line,
-                "wrote %s: %s x %s; max angle range %.4g deg (%s), max speed %.4g deg/s (%s), "
+                "wrote %s (reference %s, up %s): %s x %s; max angle range %.4g deg (%s), max speed %.4g deg/s (%s), "
                 "%zu source hemisphere flips, %zu steps over max_step_deg\n",
-                file.c_str(), counted(static_cast<std::size_t>(find_figure(report, at + "frames").value_or(0)), "frame").c_str(),
+                file.c_str(), std::string(to_string(options.reference)).c_str(),
+                std::string(to_string(options.up)).c_str(), counted(static_cast<std::size_t>(find_figure(report, at + "frames").value_or(0)), "frame").c_str(),
                 counted(static_cast<std::size_t>(find_figure(report, at + "joints").value_or(0)), "joint").c_str(),
                 find_figure(report, at + "max_angle_range_deg").value_or(0), label("max_angle_range_deg").c_str(),
                 find_figure(report, at + "max_speed_deg_s").value_or(0), label("max_speed_deg_s").c_str(),
@@ -102,7 +104,7 @@ VerbRun add_twists_export_verb(CLI::App& twists) {
     Job job{args->in, {}, std::move(*asset), {}};
     StageReport report;
     RunContext ctx{report, cwd};
-    if (Status s = make_twists_stage(std::move(*options))->run(job, ctx); !s) {
+    if (Status s = make_twists_stage(*options)->run(job, ctx); !s) {
       print_error(s.error());
       return kExitDataError;
     }
@@ -111,7 +113,7 @@ VerbRun add_twists_export_verb(CLI::App& twists) {
       constexpr std::string_view kExported = "exported";
       if (f.name.size() < kExported.size() || f.name.compare(f.name.size() - kExported.size(), kExported.size(), kExported) != 0)
         continue;
-      print_clip(report, f.name.substr(0, f.name.size() - kExported.size()), f.label, std::cout);
+      print_clip(report, f.name.substr(0, f.name.size() - kExported.size()), f.label, *options, std::cout);
     }
     return kExitOk;
   };

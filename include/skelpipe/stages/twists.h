@@ -35,6 +35,7 @@
 //   P frames, P joints,
 //   P max_angle_range_deg, P max_speed_deg_s (labelled with their joint's name),
 //   P hemisphere_flips, P steps_over_max_step (sums over the joints),
+//   P exported (1, labelled with the file written; only with `export`),
 //   P joints[j].angle_range_deg / .max_speed_deg_s / .hemisphere_flips / .steps_over_max_step
 //     (labelled with the joint's name): the whole table, in the run's JSON report (`run
 //     --report`); `skelpipe run` prints no figures, `skelpipe twists export` prints the maxima.

@@ -16,6 +16,7 @@
 #include "skelpipe/kin/pose_import.h"
 #include "skelpipe/kin/skeleton.h"
 #include "skelpipe/sample/pose.h"
+#include "skelpipe/stages/joint_map_file.h"
 
 namespace skelpipe::cli {
 namespace {

@@ -11,6 +11,7 @@
 
 #include "skelpipe/math/so3.h"
 #include "skelpipe/sample/clip_frames.h"
+#include "skelpipe/stages/joint_map_file.h"
 #include "support/math_matchers.h"
 #include "support/scene_builder.h"
 #include "support/temp_dir.h"

@@ -1,4 +1,5 @@
 #include "skelpipe/kin/smpl.h"
+#include "skelpipe/stages/joint_map_file.h"
 
 #include <fstream>
 #include <string>

@@ -59,9 +59,6 @@ struct JointMap {
   std::vector<JointMapEntry> entries;  // in file order
 };
 
-// Reads a joint map file. Errors name file:line:col: unreadable or invalid YAML, not a mapping, a
-// key or value that is neither a name nor a non-negative integer, a file joint listed twice
-// (also as two spellings of one name), two file joints mapped onto one rig joint.
-Result<JointMap> read_joint_map(const std::filesystem::path& file);
+// Read from YAML by read_joint_map() (stages/joint_map_file.h).
 
 }  // namespace skelpipe

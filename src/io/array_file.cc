@@ -33,6 +33,7 @@ Status check_arrays_to_write(std::span<const NamedArray> arrays) {
     if (a.name.find_first_of(std::string_view("/\\\0", 3)) != std::string::npos)
       return fail("array '", a.name, "': a name with '/', '\\' or NUL cannot be an .npz member");
     if (!names.insert(a.name).second) return fail("array '", a.name, "' twice");
+    if (!a.unreadable.empty()) return fail("array '", a.name, "' was not read (", a.unreadable, "), so it cannot be written");
     std::size_t count = 0;
     const std::size_t have = a.kind == ArrayKind::real ? a.real.size()
                              : a.kind == ArrayKind::integer ? a.integer.size()

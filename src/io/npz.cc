@@ -92,6 +92,24 @@ class Literal {
       return here("expected a non-negative integer");
     return value;
   }
+  // A bracketed literal ('[' ... ']', nesting '[]' and '()', strings as string() reads them),
+  // skipped and returned as written: a structured dtype's list of fields.
+  Result<std::string> bracketed() {
+    skip_space();
+    const std::size_t start = i_;
+    int depth = 0;
+    while (i_ < s_.size()) {
+      const char c = s_[i_];
+      if (c == '\'' || c == '"') {
+        if (auto str = string(); !str) return str.error();
+        continue;
+      }
+      ++i_;
+      if (c == '[' || c == '(') ++depth;
+      if ((c == ']' || c == ')') && --depth == 0) return std::string(s_.substr(start, i_ - start));
+    }
+    return here("unterminated list");
+  }
   Error here(std::string_view what) const { return fail("header dict, character ", i_ + 1, ": ", what); }
 
  private:
@@ -245,9 +263,16 @@ struct ZipFileCloser {
   void operator()(zip_file_t* f) const { zip_fclose(f); }
 };
 
-// One member, header first: its shape is checked against the directory's size before the data is
-// allocated.
-Result<NamedArray> read_member_array(zip_t* zip, zip_uint64_t index, const zip_stat_t& st, std::string name) {
+// What the members read so far will take in memory once decoded (io/array_file.h's limits).
+struct DecodedBudget {
+  std::uint64_t bytes = 0;
+};
+
+// One member, header first: its shape is checked against the directory's size, and its decoded
+// size against the budget, before the data is allocated. A member of a dtype that is not read
+// comes back as a placeholder (NamedArray::unreadable), its data unread, as numpy.load opens it.
+Result<NamedArray> read_member_array(zip_t* zip, zip_uint64_t index, const zip_stat_t& st, std::string name,
+                                     DecodedBudget& budget) {
   std::unique_ptr<zip_file_t, ZipFileCloser> file(zip_fopen_index(zip, index, 0));
   if (!file) return fail("cannot be opened: ", zip_strerror(zip));
   const std::uint64_t size = st.size;
@@ -266,6 +291,9 @@ Result<NamedArray> read_member_array(zip_t* zip, zip_uint64_t index, const zip_s
   } else if (major != 1) {
     return fail(".npy format version ", major, ".", int{prefix[7]}, " is not read (1.0, 2.0 and 3.0 are)");
   }
+  if (header_size > kMaxNpyHeaderBytes)
+    return fail("its .npy header claims ", header_size, " bytes; skelpipe reads headers of at most ",
+                kMaxNpyHeaderBytes, " (numpy's are under 200)");
   if (header_size > size - prefix_size)
     return fail("its .npy header claims ", header_size, " bytes; the member has ", size - prefix_size, " after the prefix");
   std::string header_text(header_size, '\0');
@@ -273,14 +301,38 @@ Result<NamedArray> read_member_array(zip_t* zip, zip_uint64_t index, const zip_s
     return s.error();
   auto header = parse_npy_header(header_text);
   if (!header) return header.error().at(".npy header");
-  auto dtype = parse_npy_dtype(header->descr);
-  if (!dtype) return dtype.error();
+  NamedArray a;
+  a.name = std::move(name);
+  a.shape = header->shape;
+  a.dtype = header->descr;
+  auto dtype = header->structured
+                   ? Result<NpyDtype>(fail("a structured dtype (a list of fields) is not read; skelpipe reads "
+                                           "plain arrays only"))
+                   : parse_npy_dtype(header->descr);
+  if (!dtype) {
+    a.unreadable = dtype.error().message();
+    return a;
+  }
+  if (dtype->item_size == 0)
+    return fail("dtype '", header->descr, "' has elements of 0 bytes, which skelpipe refuses (numpy writes 'S1' / 'U1' at least)");
   std::size_t count = 0, bytes = 0;
   const std::uint64_t data_size = size - prefix_size - header_size;
   if (!element_count(header->shape, count) || __builtin_mul_overflow(count, dtype->item_size, &bytes) ||
       bytes != data_size)
     return fail("shape ", shape_repr(header->shape), " of dtype '", header->descr, "' does not fit the member's ",
                 data_size, " bytes of data");
+  const bool is_text = kind_of(*dtype) == ArrayKind::text;
+  if (is_text && count > kMaxTextElements)
+    return fail("holds ", count, " strings; skelpipe reads text arrays of at most ", kMaxTextElements);
+  // Decoded: a double or int64 per element; a std::string plus at most the item size of UTF-8 per
+  // text element (4 bytes per UTF-32 unit, 1 per byte of 'S'); the raw data meanwhile.
+  const std::uint64_t per_element = is_text ? sizeof(std::string) + dtype->item_size : 8;
+  std::uint64_t decoded = 0;
+  if (__builtin_mul_overflow(std::uint64_t{count}, per_element, &decoded) ||
+      __builtin_add_overflow(decoded, data_size, &decoded) || __builtin_add_overflow(budget.bytes, decoded, &budget.bytes) ||
+      budget.bytes > kMaxDecodedArrayBytes)
+    return fail("decodes to ", count, " elements of ", per_element, " bytes in memory; with the members before it that "
+                "is more than ", kMaxDecodedArrayBytes, " bytes, skelpipe's limit for one file");
   std::vector<unsigned char> data(data_size);
   if (Status s = read_member(file.get(), data.data(), data_size); !s) return s.error();
   unsigned char extra;
@@ -288,11 +340,7 @@ Result<NamedArray> read_member_array(zip_t* zip, zip_uint64_t index, const zip_s
   if (more < 0) return fail("cannot be read: ", zip_file_strerror(file.get()));
   if (more > 0) return fail("decompresses to more bytes than the zip directory's ", size);
 
-  NamedArray a;
-  a.name = std::move(name);
   a.kind = kind_of(*dtype);
-  a.shape = header->shape;
-  a.dtype = header->descr;
   if (Status s = decode_elements(a, *dtype, data.data(), count); !s) return s.error();
   if (header->fortran_order) {
     fortran_to_c(a.real, a.shape);
@@ -398,9 +446,8 @@ Result<NpyHeader> parse_npy_header(std::string_view text) {
     if (*key == "descr") {
       if (seen_descr) return in.here("key 'descr' twice");
       seen_descr = true;
-      if (in.peek() == '[')
-        return fail("a structured dtype (a list of fields) is not read; skelpipe reads plain arrays only");
-      auto v = in.string();
+      h.structured = in.peek() == '[';
+      auto v = h.structured ? in.bracketed() : in.string();
       if (!v) return v.error();
       h.descr = std::move(*v);
     } else if (*key == "fortran_order") {
@@ -511,6 +558,7 @@ Result<std::vector<NamedArray>> read_npz(std::span<const unsigned char> archive)
   std::vector<NamedArray> arrays;
   std::set<std::string> names;
   std::uint64_t total = 0;
+  DecodedBudget budget;
   for (zip_int64_t i = 0; i < entries; ++i) {
     const zip_uint64_t index = static_cast<zip_uint64_t>(i);
     zip_stat_t st;
@@ -536,7 +584,7 @@ Result<std::vector<NamedArray>> read_npz(std::span<const unsigned char> archive)
     total += st.size;
     if (total > kMaxArrayFileBytes)
       return at(fail("the members hold more than ", kMaxArrayFileBytes, " bytes uncompressed, skelpipe's limit"));
-    auto a = read_member_array(zip.get(), index, st, name);
+    auto a = read_member_array(zip.get(), index, st, name, budget);
     if (!a) return at(a.error());
     arrays.push_back(std::move(*a));
   }

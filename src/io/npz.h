@@ -32,6 +32,7 @@ struct NpyHeader {
   std::string descr;
   bool fortran_order = false;
   std::vector<std::size_t> shape;
+  bool structured = false;  // descr is a list of fields (kept as written in `descr`)
 };
 // Parses the header text (the Python dict literal after the length field). Strict: exactly the
 // keys descr, fortran_order and shape, each once; whitespace, either quote, a trailing comma and

@@ -5,7 +5,9 @@ numpy -> skelpipe: archives written by numpy.savez and numpy.savez_compressed (a
 2.0 / 3.0 zipped by hand) holding float16/32/64, every integer width and signedness, bool,
 unicode, bytes, 0-d, Fortran-order and big-endian arrays are read by skelpipe's reader and
 compared value for value with numpy's own view of them. Object, complex and structured arrays
-are refused with the array named.
+come back as unreadable placeholders (the file opens, as numpy.load(allow_pickle=False) opens
+it), which cannot be written. Hostile members (item size 0 with a huge shape, deflate bombs of
+'|b1' and '|S1', a header past 64 KiB) are refused before anything large is allocated.
 
 skelpipe -> numpy: arrays given as skelpipe-arrays/1 JSON are written to .npz by skelpipe's
 writer and loaded with numpy.load(allow_pickle=False): keys, dtypes ('<f8', '<i8', '<U<n>'),
@@ -139,19 +141,89 @@ class NumpyToSkelpipe(unittest.TestCase):
                 z.writestr(name + ".npy", buf.getvalue())
         self.check_archive(path, cases)
 
-    def test_refuses_objects_complex_and_structured(self):
+    def test_objects_complex_and_structured_are_unreadable_placeholders(self):
+        # numpy.load(allow_pickle=False) opens such a file and fails only on reading that key.
         for name, arr, words in [
                 ("gender", np.array(["female", None], dtype=object), "holds Python objects, which need pickle"),
                 ("z", np.array([1 + 2j]), "dtype '<c16' is not read"),
                 ("rec", np.zeros(2, dtype=[("a", "<f8"), ("b", "<i4")]), "structured dtype")]:
             with self.subTest(array=name):
-                path = os.path.join(TMP, f"refused_{name}.npz")
-                np.savez(path, **{name: arr, "fine": np.zeros(2)})
-                p = tool("read", path)
-                self.assertEqual(p.returncode, 1, p.stdout)
-                self.assertIn(f"{path}: array '{name}': ", p.stderr)
-                self.assertIn(words, p.stderr)
-                self.assertEqual(p.stdout, "")
+                path = os.path.join(TMP, f"unreadable_{name}.npz")
+                np.savez(path, **{name: arr, "fine": np.arange(2.0)})
+                got = read_with_skelpipe(path)
+                self.assertEqual(set(got), {name, "fine"})
+                self.assertEqual(got["fine"]["data"], [0.0, 1.0])
+                self.assertNotIn("unreadable", got["fine"])
+                self.assertIn(words, got[name].get("unreadable", ""))
+                self.assertEqual(got[name]["shape"], list(arr.shape))
+                self.assertEqual(got[name]["data"], [])
+                copy = os.path.join(TMP, f"unreadable_{name}_copy.npz")
+                p = tool("copy", path, copy)
+                self.assertEqual(p.returncode, 1, p.stderr)
+                self.assertIn(f"array '{name}' was not read", p.stderr)
+                self.assertFalse(os.path.exists(copy))
+
+
+def npy_member(descr, shape, data=b"", version=1):
+    """A .npy member written by hand: numpy will not write these hostile headers."""
+    d = "{'descr': '%s', 'fortran_order': False, 'shape': %s, }" % (descr, repr(tuple(shape)))
+    prefix = 10 if version == 1 else 12
+    d += " " * ((64 - (prefix + len(d) + 1) % 64) % 64) + "\n"
+    size = len(d).to_bytes(2 if version == 1 else 4, "little")
+    return b"\x93NUMPY" + bytes([version, 0]) + size + d.encode() + data
+
+
+class HostileMembers(unittest.TestCase):
+    """Small files that would make the reader allocate far more than their bytes: refused first."""
+
+    def refused(self, path, name, words):
+        p = tool("list", path)
+        self.assertEqual(p.returncode, 1, p.stdout[:200])
+        self.assertIn(f"{path}: array '{name}': ", p.stderr)
+        self.assertIn(words, p.stderr)
+        self.assertEqual(p.stdout, "")
+
+    def test_item_size_zero_with_a_huge_shape(self):
+        for descr in ["|S0", "<U0"]:
+            with self.subTest(descr=descr):
+                path = os.path.join(TMP, f"size0_{descr[1]}.npz")
+                with zipfile.ZipFile(path, "w") as z:
+                    z.writestr("names.npy", npy_member(descr, (2 ** 62,)))
+                self.assertLess(os.path.getsize(path), 300)
+                self.refused(path, "names", "elements of 0 bytes")
+
+    def write_bomb(self, path, name, descr, count):
+        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
+            with z.open(name + ".npy", "w") as m:
+                m.write(npy_member(descr, (count,)))
+                chunk = bytes(1 << 24)
+                for start in range(0, count, len(chunk)):
+                    m.write(chunk[:min(len(chunk), count - start)])
+
+    def test_deflate_bomb_of_booleans(self):
+        # 250 MB of zeros in ~250 kB: decoded as int64 that is 2 GB, past kMaxDecodedArrayBytes.
+        path = os.path.join(TMP, "bomb_b1.npz")
+        self.write_bomb(path, "flags", "|b1", 250_000_000)
+        self.assertLess(os.path.getsize(path), 1 << 20)
+        self.refused(path, "flags", "more than 2147483648 bytes, skelpipe's limit for one file")
+
+    def test_deflate_bomb_of_byte_strings(self):
+        # 2 MB of |S1 in a few kB: 2 million std::strings, past kMaxTextElements.
+        path = os.path.join(TMP, "bomb_s1.npz")
+        self.write_bomb(path, "labels", "|S1", 2_000_000)
+        self.assertLess(os.path.getsize(path), 1 << 16)
+        self.refused(path, "labels", "holds 2000000 strings; skelpipe reads text arrays of at most 1000000")
+
+    def test_header_longer_than_64_kib(self):
+        path = os.path.join(TMP, "long_header.npz")
+        text = "{'descr': '<f8', 'fortran_order': False, 'shape': (1,), }"
+        length = 64 * 1094 - 12  # 70,004 bytes; the data starts at a multiple of 64
+        d = (text + " " * (length - len(text) - 1) + "\n").encode()
+        member = b"\x93NUMPY\x02\x00" + len(d).to_bytes(4, "little") + d + np.zeros(1).tobytes()
+        self.assertEqual(np.load(io.BytesIO(member), max_header_size=10 ** 6).tolist(), [0.0])  # numpy reads it
+        with zipfile.ZipFile(path, "w") as z:
+            z.writestr("x.npy", member)
+        self.refused(path, "x", "skelpipe reads headers of at most 65536")
 
 
 def skelpipe_arrays():

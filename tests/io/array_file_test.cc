@@ -59,7 +59,10 @@ std::string npy(const std::string& dict, const std::string& data, int major = 1)
   const std::size_t n = dict.size();
   out += static_cast<char>(n & 0xff);
   out += static_cast<char>((n >> 8) & 0xff);
-  if (major > 1) out += std::string("\0\0", 2);
+  if (major > 1) {
+    out += static_cast<char>((n >> 16) & 0xff);
+    out += static_cast<char>((n >> 24) & 0xff);
+  }
   return out + dict + data;
 }
 
@@ -211,12 +214,40 @@ TEST(ArrayFile, FortranOrderOfThreeAxes) {
   for (int n = 0; n < 24; ++n) EXPECT_EQ((*r)[0].real[n], n);
 }
 
-TEST(ArrayFile, RefusesObjectArraysNamingThem) {
+TEST(ArrayFile, KeepsObjectComplexAndStructuredMembersAsUnreadablePlaceholders) {
   TempDir dir;
-  const std::string msg =
-      read_error(dir, zip_of({{"gender.npy", npy("{'descr': '|O', 'fortran_order': False, 'shape': (), }", "\x80\x04")}}));
-  EXPECT_NE(msg.find("in.npz: array 'gender': holds Python objects"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("need pickle"), std::string::npos) << msg;
+  const std::string d8 = raw<double>({1.0});
+  auto r = read_zip(dir, zip_of({{"gender.npy", npy("{'descr': '|O', 'fortran_order': False, 'shape': (), }", "\x80\x04")},
+                                 {"z.npy", npy("{'descr': '<c16', 'fortran_order': False, 'shape': (1,), }", d8 + d8)},
+                                 {"rec.npy", npy("{'descr': [('a', '<f8'), ('b', [('c', '<i4')])], "
+                                                 "'fortran_order': False, 'shape': (1,), }", d8)},
+                                 {"fine.npy", npy("{'descr': '<f8', 'fortran_order': False, 'shape': (1,), }", d8)}}));
+  ASSERT_TRUE(r) << r.error().message();
+  ASSERT_EQ(r->size(), 4u);
+  EXPECT_NE((*r)[0].unreadable.find("holds Python objects, which need pickle"), std::string::npos) << (*r)[0].unreadable;
+  EXPECT_EQ((*r)[0].dtype, "|O");
+  EXPECT_NE((*r)[1].unreadable.find("dtype '<c16' is not read"), std::string::npos) << (*r)[1].unreadable;
+  EXPECT_NE((*r)[2].unreadable.find("structured dtype"), std::string::npos) << (*r)[2].unreadable;
+  EXPECT_EQ((*r)[2].dtype, "[('a', '<f8'), ('b', [('c', '<i4')])]");
+  EXPECT_EQ((*r)[2].shape, std::vector<std::size_t>{1});
+  EXPECT_TRUE((*r)[3].unreadable.empty());
+  EXPECT_EQ((*r)[3].real, std::vector<double>{1.0});
+  // A placeholder cannot be written back.
+  auto w = write_array_file(dir / "out.npz", *r);
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().message().find("array 'gender' was not read"), std::string::npos) << w.error().message();
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.npz"));
+}
+
+TEST(ArrayFile, RefusesItemSizeZeroAndLongHeaders) {
+  TempDir dir;
+  std::string msg = read_error(dir, zip_of({{"s.npy", npy("{'descr': '|S0', 'fortran_order': False, 'shape': "
+                                                          "(4611686018427387904,), }", "")}}));
+  EXPECT_NE(msg.find("in.npz: array 's': dtype '|S0' has elements of 0 bytes"), std::string::npos) << msg;
+  msg = read_error(dir, zip_of({{"x.npy", npy("{'descr': '<f8', 'fortran_order': False, 'shape': (1,), }" +
+                                                  std::string(70000, ' '), raw<double>({1.0}), 2)}}));
+  EXPECT_NE(msg.find("in.npz: array 'x': its .npy header claims"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("at most 65536"), std::string::npos) << msg;
 }
 
 TEST(ArrayFile, RefusesBadHeaders) {
@@ -229,8 +260,7 @@ TEST(ArrayFile, RefusesBadHeaders) {
                            "{'descr': '<f8', 'descr': '<f8', 'fortran_order': False, 'shape': (1,)}",
                            "{'descr': '<f8', 'fortran_order': False, 'shape': (-1,), }",
                            "{'descr': '<f8', 'fortran_order': False, 'shape': (1,), } x",
-                           "{'descr': '<c16', 'fortran_order': False, 'shape': (1,), }",        // complex
-                           "{'descr': [('a', '<f8')], 'fortran_order': False, 'shape': (1,), }",
+                           "{'descr': [('a', '<f8'), 'fortran_order': False, 'shape': (1,), }",  // unbalanced
                            "'descr': '<f8'"}) {
     const std::string msg = read_error(dir, zip_of({{"x.npy", npy(dict, d8)}}));
     EXPECT_NE(msg.find("in.npz: array 'x': "), std::string::npos) << dict << " -> " << msg;

@@ -1,8 +1,10 @@
 // A test-only driver of io/array_file.h for tests/cli/test_npz_numpy.py (numpy on the other side).
 // Built by tests/CMakeLists.txt, never installed or linked into skelpipe.
 //   skelpipe_array_tool read FILE          prints the arrays as JSON: [{"name", "kind", "dtype",
-//                                          "shape", "data"}] (non-finite reals as "nan", "inf", "-inf")
+//                                          "shape", "data"}] (non-finite reals as "nan", "inf", "-inf";
+//                                          a placeholder adds "unreadable": the reason)
 //   skelpipe_array_tool copy IN OUT        read_array_file(IN), then write_array_file(OUT)
+//   skelpipe_array_tool list FILE          one line per array: NAME and its element count (no data)
 // Errors: the message on stderr, exit 1.
 #include <cmath>
 #include <cstdio>
@@ -16,8 +18,8 @@
 int main(int argc, char** argv) {
   using nlohmann::json;
   const std::string_view verb = argc > 1 ? argv[1] : "";
-  if (!((verb == "read" && argc == 3) || (verb == "copy" && argc == 4))) {
-    std::cerr << "usage: skelpipe_array_tool read FILE | copy IN OUT\n";
+  if (!(((verb == "read" || verb == "list") && argc == 3) || (verb == "copy" && argc == 4))) {
+    std::cerr << "usage: skelpipe_array_tool read FILE | list FILE | copy IN OUT\n";
     return 2;
   }
   auto arrays = skelpipe::io::read_array_file(argv[2]);
@@ -30,6 +32,10 @@ int main(int argc, char** argv) {
       std::cerr << "error: " << s.error().message() << "\n";
       return 1;
     }
+    return 0;
+  }
+  if (verb == "list") {
+    for (const skelpipe::NamedArray& a : *arrays) std::cout << a.name << " " << a.size() << "\n";
     return 0;
   }
   json out = json::array();
@@ -47,7 +53,9 @@ int main(int argc, char** argv) {
       for (const auto& v : a.text) data.push_back(v);
     }
     const char* kind = a.kind == skelpipe::ArrayKind::real ? "real" : a.kind == skelpipe::ArrayKind::integer ? "integer" : "text";
-    out.push_back({{"name", a.name}, {"kind", kind}, {"dtype", a.dtype}, {"shape", a.shape}, {"data", data}});
+    json entry = {{"name", a.name}, {"kind", kind}, {"dtype", a.dtype}, {"shape", a.shape}, {"data", data}};
+    if (!a.unreadable.empty()) entry["unreadable"] = a.unreadable;
+    out.push_back(std::move(entry));
   }
   std::cout << out.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
   return 0;

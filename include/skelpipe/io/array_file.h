@@ -19,8 +19,15 @@
 //   (either byte order; a uint64 above INT64_MAX is refused), '|b1' (read as 0 / 1), byte strings
 //   '|S<n>' (kept as bytes, trailing NULs stripped as numpy does) and unicode '<U<n>' / '>U<n>'
 //   (UTF-32 converted to UTF-8, trailing NULs stripped). fortran_order True is converted to C
-//   order. Refused, with the file, array and reason named: Python objects ('O', which need pickle),
-//   structured, complex, datetime and void dtypes; members that are not NAME.npy; encrypted members
+//   order. Not read, but kept as placeholders (NamedArray::unreadable says why; the file still
+//   opens, as numpy.load(allow_pickle=False) opens it and fails only on reading that key): members
+//   of Python objects ('O', which need pickle), structured, complex, datetime, void or any other
+//   dtype not listed above. Refused, with the file, array and reason named: members that are not
+//   NAME.npy; a .npy header longer than kMaxNpyHeaderBytes; an item size of 0 ('S0', 'U0'); more
+//   than kMaxTextElements strings in one array; members whose decoded elements (8 bytes per number,
+//   sizeof(std::string) + the item size per string, plus the raw data) would take more than
+//   kMaxDecodedArrayBytes together (a deflate bomb of '|b1' or '|S1' within the byte limits);
+//   encrypted members
 //   or compression other than store / deflate; a shape whose element count times the item size is
 //   not the member's data size (checked with overflow-safe arithmetic before anything is
 //   allocated); a member larger than kMaxArrayMemberBytes, or whose declared size no deflate
@@ -35,7 +42,8 @@
 //   -> text); data elements must be numbers (integers, for an integer dtype; true / false accepted
 //   for 'b1') or strings to match, and as many as the shape holds.
 //
-// Arrays are returned in the file's order (the zip directory's, the JSON object's). Errors read
+// Arrays are returned in the file's order for an .npz (the zip directory's); in name order for a
+// .json (src/io/array_json.h: the JSON reader keeps no key order). Errors read
 // "FILE: array 'NAME': ..." (or "FILE: member 'M': ..." before the name is known).
 #pragma once
 
@@ -53,12 +61,18 @@ namespace skelpipe::io {
 // is 132 MB), and the most all members of one file may hold together.
 constexpr std::uint64_t kMaxArrayMemberBytes = std::uint64_t{1} << 30;
 constexpr std::uint64_t kMaxArrayFileBytes = std::uint64_t{2} << 30;
+// The most memory the decoded arrays of one .npz may take (counted as above, before allocating),
+// the most strings one text array may hold (joint names and labels are a few hundred), and the
+// longest .npy header read (numpy writes under 200 bytes; it reads at most 10,000 by default).
+constexpr std::uint64_t kMaxDecodedArrayBytes = std::uint64_t{2} << 30;
+constexpr std::uint64_t kMaxTextElements = 1'000'000;
+constexpr std::uint64_t kMaxNpyHeaderBytes = std::uint64_t{64} << 10;
 
 // The arrays of an .npz or .json file.
 Result<std::vector<NamedArray>> read_array_file(const std::filesystem::path& file);
 
 // Writes `arrays` to an .npz or .json file, atomically. Refused before anything is written:
-// an empty name, a name with '/', '\\' or NUL, two arrays of one name, an element vector whose
+// an unreadable placeholder (NamedArray::unreadable), an empty name, a name with '/', '\\' or NUL, two arrays of one name, an element vector whose
 // size is not the shape's element count, text that is not valid UTF-8, and (.json only) NaN or
 // an infinity.
 Status write_array_file(const std::filesystem::path& file, std::span<const NamedArray> arrays);

@@ -28,6 +28,13 @@ struct NamedArray {
   // As read: numpy's dtype string ("<f4", "<f8", "|S6", "<U12", "|b1"); empty for an array built
   // in memory. Written files use "<f8", "<i8" and "<U<n>" (n the longest text, in code points).
   std::string dtype;
+  // Non-empty: the file holds this member but its elements could not be read, and this says why
+  // (an .npz member of Python objects, which need pickle; complex, structured or other dtypes).
+  // The array has its name, `dtype` (numpy's descr) and `shape` as the header gives them and no
+  // elements. Like numpy.load(allow_pickle=False), a file with such members still opens; a user
+  // of the array fails with this reason, one that does not need it lists it as ignored. Such an
+  // array cannot be written (io/array_file.h refuses it).
+  std::string unreadable;
 
   // The number of elements the shape holds (1 for a 0-d array).
   std::size_t size() const {

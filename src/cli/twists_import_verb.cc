@@ -116,6 +116,7 @@ int run_import(const ImportArgs& a) {
       report.warnings.push_back(a.skeleton + " already has an animation \"" + options.name +
                                 "\"; the new one is added beside it (--name gives it another)");
   asset->scene.animations.push_back(std::move(*animation));
+  for (const std::string& w : track->warnings) std::cerr << "warning: " << a.poses << ": " << w << "\n";
   for (const std::string& w : report.warnings) std::cerr << "warning: " << a.poses << ": " << w << "\n";
   auto written = io::write_gltf(*asset, a.out);
   if (!written) {

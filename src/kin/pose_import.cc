@@ -31,8 +31,15 @@ std::string kind_text(const NamedArray& a) {
   return a.kind == ArrayKind::text ? "text" : a.kind == ArrayKind::integer ? "integers" : "reals";
 }
 
+// An array the reader kept as a placeholder (NamedArray::unreadable) fails where it is needed.
+Status check_readable(const NamedArray& a) {
+  if (!a.unreadable.empty()) return fail("`", a.name, "` cannot be read: ", a.unreadable);
+  return {};
+}
+
 // A numeric array (real, or integer read as real) whose elements are all there.
 Status check_numeric(const NamedArray& a) {
+  if (Status s = check_readable(a); !s) return s;
   if (a.kind == ArrayKind::text)
     return fail("`", a.name, "` holds text (", kind_text(a), "), expected numbers");
   const std::size_t have = a.kind == ArrayKind::real ? a.real.size() : a.integer.size();
@@ -70,6 +77,7 @@ Result<std::optional<double>> number(std::span<const NamedArray> arrays, std::st
 Result<std::optional<std::string>> text(std::span<const NamedArray> arrays, std::string_view name) {
   const NamedArray* a = find_array(arrays, name);
   if (!a) return std::optional<std::string>();
+  if (Status s = check_readable(*a); !s) return s.error();
   if (a->kind != ArrayKind::text || a->text.size() != 1 || a->size() != 1)
     return fail("`", name, "` is ", shape_text(*a), " (", kind_text(*a), "), expected one string");
   return std::optional<std::string>(a->text[0]);
@@ -97,13 +105,22 @@ Status fill_rotvecs(PoseTrack& t, std::span<const JointSource> sources) {
   return {};
 }
 
-// Copies a [F, 3] (or [F, J, 3]) array into Vec3s, checking each value.
-Status fill_vectors(const NamedArray& a, std::vector<Vec3>& out) {
+// Where row i of a [F, 3], [J, 3] or [F, J, 3] array is: "frame f", "joint j \"name\"" or both.
+std::string row_place(const NamedArray& a, std::size_t i, std::span<const std::string> joint_names) {
+  const auto joint = [&](std::size_t j) { return "joint " + std::to_string(j) + " \"" + joint_names[j] + "\""; };
+  if (a.shape.size() == 3) return "frame " + std::to_string(i / a.shape[1]) + ", " + joint(i % a.shape[1]);
+  if (!joint_names.empty()) return joint(i);
+  return "frame " + std::to_string(i);
+}
+
+// Copies a [F, 3] array (joint_names empty), or a [J, 3] or [F, J, 3] one (the file's joint
+// names), into Vec3s, checking each value.
+Status fill_vectors(const NamedArray& a, std::vector<Vec3>& out, std::span<const std::string> joint_names = {}) {
   out.resize(a.size() / 3);
   for (std::size_t i = 0; i < out.size(); ++i) {
     out[i] = Vec3(element(a, 3 * i), element(a, 3 * i + 1), element(a, 3 * i + 2));
     if (!std::isfinite(out[i].x) || !std::isfinite(out[i].y) || !std::isfinite(out[i].z))
-      return fail("`", a.name, "`: row ", i, ": not a finite number");
+      return fail("`", a.name, "`: ", row_place(a, i, joint_names), ": not a finite number");
   }
   return {};
 }
@@ -129,6 +146,11 @@ Status fill_times(PoseTrack& t, std::span<const NamedArray> arrays, const PoseRe
     if (given->shape.size() != 1 || given->shape[0] != t.frames)
       return fail("`times` is ", shape_text(*given), ", expected [", t.frames, "] (one per frame)");
     for (std::size_t f = 0; f < t.frames; ++f) t.times[f] = element(*given, f);
+    if (options.fps) {
+      std::ostringstream w;
+      w << "--fps " << *options.fps << " is ignored: the file's `times` give the key times";
+      t.warnings.push_back(w.str());
+    }
   } else {
     const std::optional<double> fps = options.fps ? options.fps : file_fps;
     if (!fps)
@@ -151,13 +173,39 @@ Status fill_times(PoseTrack& t, std::span<const NamedArray> arrays, const PoseRe
 
 void list_ignored(PoseTrack& t, std::span<const NamedArray> arrays, std::span<const std::string_view> used) {
   for (const NamedArray& a : arrays)
-    if (std::find(used.begin(), used.end(), a.name) == used.end()) t.ignored.push_back(a.name);
+    if (std::find(used.begin(), used.end(), a.name) == used.end())
+      t.ignored.push_back(a.unreadable.empty() ? a.name : a.name + " (not read: dtype " + a.dtype + ")");
+}
+
+// Every joint's chain of parents ends at a root (-1); else the joints of the cycle are named.
+Status check_parents_reach_a_root(std::span<const int> parents, std::span<const std::string> names) {
+  const std::size_t J = parents.size();
+  for (std::size_t j = 0; j < J; ++j) {
+    int at = static_cast<int>(j);
+    for (std::size_t steps = 0; steps < J && at >= 0; ++steps) at = parents[static_cast<std::size_t>(at)];
+    if (at < 0) continue;
+    // `at` is on the cycle after J steps: walk it once.
+    std::vector<std::string> cycle;
+    int c = at;
+    do {
+      cycle.push_back("\"" + names[static_cast<std::size_t>(c)] + "\"");
+      c = parents[static_cast<std::size_t>(c)];
+    } while (c != at && cycle.size() <= J);
+    std::string list;
+    for (std::size_t i = 0; i < cycle.size() && i < 8; ++i) list += (i ? " -> " : "") + cycle[i];
+    if (cycle.size() > 8) list += " -> ...";
+    const bool no_root = std::find(parents.begin(), parents.end(), -1) == parents.end();
+    return fail("`parents`: ", no_root ? "no joint is a root (-1); " : "", "joint ", j, " \"", names[j],
+                "\" has no chain of parents to a root: ", list, " -> ", cycle[0], " is a cycle");
+  }
+  return {};
 }
 
 Result<PoseTrack> read_skelpipe(std::span<const NamedArray> arrays, const PoseReadOptions& options) {
   PoseTrack t;
   t.layout = "skelpipe";
   const NamedArray& names = *find_array(arrays, "joint_names");
+  if (Status s = check_readable(names); !s) return s.error();
   if (names.kind != ArrayKind::text || names.shape.size() != 1 || names.text.size() != names.size())
     return fail("`joint_names` is ", shape_text(names), " (", kind_text(names), "), expected [J] strings");
   t.joint_names = names.text;
@@ -193,6 +241,7 @@ Result<PoseTrack> read_skelpipe(std::span<const NamedArray> arrays, const PoseRe
                     ", expected -1 or another joint's index");
     t.parents.push_back(static_cast<int>(p));
   }
+  if (Status s = check_parents_reach_a_root(t.parents, t.joint_names); !s) return s.error();
   std::vector<JointSource> sources;
   for (std::size_t j = 0; j < J; ++j) sources.push_back({*poses, 3 * j});
   if (Status s = fill_rotvecs(t, sources); !s) return s.error();
@@ -200,13 +249,13 @@ Result<PoseTrack> read_skelpipe(std::span<const NamedArray> arrays, const PoseRe
   auto rest = matrix(arrays, "rest_translations", J, 3);
   if (!rest) return rest.error();
   if (*rest) {
-    if (Status s = fill_vectors(**rest, t.rest_translations); !s) return s.error();
+    if (Status s = fill_vectors(**rest, t.rest_translations, t.joint_names); !s) return s.error();
   }
   if (const NamedArray* offsets = find_array(arrays, "offsets")) {
     if (Status s = check_numeric(*offsets); !s) return s.error();
     if (offsets->shape != std::vector<std::size_t>{t.frames, J, 3})
       return fail("`offsets` is ", shape_text(*offsets), ", expected [", t.frames, ", ", J, ", 3]");
-    if (Status s = fill_vectors(*offsets, t.offsets); !s) return s.error();
+    if (Status s = fill_vectors(*offsets, t.offsets, t.joint_names); !s) return s.error();
   }
   if (const NamedArray* twists = find_array(arrays, "spatial_twists")) {
     if (Status s = check_numeric(*twists); !s) return s.error();
@@ -218,7 +267,8 @@ Result<PoseTrack> read_skelpipe(std::span<const NamedArray> arrays, const PoseRe
       xi.v = Vec3(element(*twists, 6 * e), element(*twists, 6 * e + 1), element(*twists, 6 * e + 2));
       xi.w = Vec3(element(*twists, 6 * e + 3), element(*twists, 6 * e + 4), element(*twists, 6 * e + 5));
       if (!std::isfinite(glm::length(xi.v) + glm::length(xi.w)))
-        return fail("`spatial_twists`: frame ", e / J, ", joint ", e % J, ": not a finite number");
+        return fail("`spatial_twists`: frame ", e / J, ", joint ", e % J, " \"", t.joint_names[e % J],
+                    "\": not a finite number");
     }
   }
   auto fps = number(arrays, "mocap_framerate");
@@ -481,7 +531,7 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
   for (const auto& [fi, rj] : report.matched) {
     const auto i = static_cast<std::size_t>(fi), j = static_cast<std::size_t>(rj);
     So3 to_node = rotation_between(k, j).inverse();
-    if (fi == file_root) {
+    if (track.parents[i] < 0) {  // every root turns
       // The turn acts on the world: in the parent joint's (rest) frame A_p, A_p^-1 Rx^-1 A_p.
       const int p = k.parent[j];
       const So3 parent = p < 0 ? So3() : So3::from_quat(k.rest_world_rotation[static_cast<std::size_t>(p)]);
@@ -507,14 +557,26 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
     set_channel(anim, k.nodes[j], Path::rotation, linear_sampler(times, 4, std::move(values)));
   }
 
-  if (file_root >= 0 && rig_of[static_cast<std::size_t>(file_root)] >= 0) {
-    const auto r = static_cast<std::size_t>(rig_of[static_cast<std::size_t>(file_root)]);
-    report.root_rig_joint = static_cast<int>(r);
+  // Root translations: the first root's from `trans`, J0 + trans; every other root's from its
+  // `offsets` (its world position in the file's world, as the export writes it), else it keeps its
+  // rest position.
+  for (std::size_t i = 0; i < J; ++i) {
+    if (track.parents[i] >= 0) continue;
+    const bool first = static_cast<int>(i) == file_root;
+    if (rig_of[i] < 0) {
+      if (first)
+        report.warnings.push_back("the pose file's root joint \"" + track.joint_names[i] +
+                                  "\" drives no rig joint: the clip has no root motion");
+      continue;
+    }
+    if (!first && track.offsets.empty()) continue;
+    const auto r = static_cast<std::size_t>(rig_of[i]);
+    if (first) report.root_rig_joint = static_cast<int>(r);
     const Mat4 to_parent = node_parent_inverse(k, r);
     const Vec3 j0 = centre(k, r);
     std::vector<double> values(3 * F);
     for (std::size_t f = 0; f < F; ++f) {
-      const Vec3 c = from_file * (j0 + track.trans[f]);
+      const Vec3 c = from_file * (first ? j0 + track.trans[f] : track.offsets[f * J + i]);
       const Vec3 local(to_parent * Vec4(c, 1.0));
       values[3 * f] = local.x;
       values[3 * f + 1] = local.y;
@@ -522,9 +584,7 @@ Result<Animation> import_pose_track(const Skeleton& k, const PoseTrack& track, c
     }
     finish_keys(values, 3, false);
     set_channel(anim, k.nodes[r], Path::translation, linear_sampler(times, 3, std::move(values)));
-  } else if (file_root >= 0) {
-    report.warnings.push_back("the pose file's root joint \"" + track.joint_names[static_cast<std::size_t>(file_root)] +
-                              "\" drives no rig joint: the clip has no root motion");
+    if (!first) report.translated.push_back(static_cast<int>(r));
   }
 
   // Animated non-root offsets (skelpipe files): only onto the rig they came from.

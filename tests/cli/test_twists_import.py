@@ -3,6 +3,7 @@
 
 Small files in the exact AMASS layouts are written here with numpy from a known motion (seeded
 random rotation vectors of moderate size, a smooth root trajectory):
+  SMPL    poses [N, 72] (SMPL's own 24 joints, hands included), trans, mocap_framerate;
   SMPL-H  *_poses.npz: poses [N, 156], trans, mocap_framerate, betas [16], gender (bytes),
           dmpls [N, 8]; float64;
   SMPL-X  *_stageii.npz: poses [N, 165], trans, mocap_frame_rate, betas, gender (unicode),
@@ -10,12 +11,13 @@ random rotation vectors of moderate size, a smooth root trajectory):
   SMPL-X  the split arrays root_orient, pose_body, pose_jaw, pose_eye, pose_hand (no `poses`).
 Each is imported onto fixtures/smpl_skeleton.gltf (SMPL's 24 joints, world-aligned rest frames),
 and the imported clip's joint world positions, sampled by the independent reference
-(tests/acceptance/gltf_reference.py), are compared with SMPL's joint forward kinematics computed
-here: G_j = G_p exp(r_j), position_j = G_p (J_j - J_p) + position_p, the root at J0 + trans, then
-AMASS's Z-up world turned into glTF's Y-up by -90 deg about X. Tolerance 1e-6 m.
+(tests/acceptance/gltf_reference.py), and their world rotations, are compared with SMPL's joint
+forward kinematics computed here: G_j = G_p exp(r_j), position_j = G_p (J_j - J_p) + position_p, the root at J0 + trans, then
+AMASS's Z-up world turned into glTF's Y-up by -90 deg about X. Tolerance 1e-6 m and 1e-6 rad.
 Also: the joints each side lacks are listed; a pose width of 150 is refused naming the width and
 the layouts; a joint map drives a rig whose joints have other names; a file without a frame rate
-is refused unless --fps is given; an object (pickled) array is refused; --up y leaves the world
+is refused unless --fps is given; a pickled extra array (AMASS SMPL-X markers_latent_vids) is
+listed as ignored while pickled `poses` are refused naming them; --up y leaves the world
 unturned; an --out that would replace an input is refused; the output passes the Khronos
 validator.
 
@@ -44,6 +46,7 @@ TOOLS = os.path.abspath(os.environ.get("SKELPIPE_TOOLS_DIR") or os.path.join(SOU
 FIXTURE = os.path.join(SOURCE_DIR, "fixtures", "smpl_skeleton.gltf")
 TMP = None  # set by harness.run_module_in_tmp
 TOL_M = 1e-6
+TOL_RAD = 1e-6
 FRAMES = 12
 
 # SMPL's joint names and parents (../shared/DEPENDENCIES.md), as the fixture's script has them.
@@ -78,10 +81,13 @@ def rest_joints(doc):
 
 
 def smpl_fk(J, rotvecs, trans, turn=True):
-    """World positions [F, 24, 3] of SMPL's joints. rotvecs [F, 24, 3] (zero for a joint the file
-    lacks), trans [F, 3]; the root at J0 + trans; then Z-up -> Y-up when `turn`."""
+    """SMPL's joint forward kinematics: (world positions [F, 24, 3], world rotations [F, 24, 3, 3]).
+    rotvecs [F, 24, 3] (zero for a joint the file lacks), trans [F, 3]; the root at J0 + trans;
+    then Z-up -> Y-up when `turn`. The fixture's rest rotations are the identity, so G_j is also
+    the glTF joint's world rotation (world_aligned poses)."""
     F = rotvecs.shape[0]
     out = np.zeros((F, 24, 3))
+    rot = np.zeros((F, 24, 3, 3))
     for f in range(F):
         G = [None] * 24
         for j in range(24):
@@ -93,7 +99,10 @@ def smpl_fk(J, rotvecs, trans, turn=True):
             else:
                 G[j] = G[p] @ R_j
                 out[f, j] = G[p] @ (J[j] - J[p]) + out[f, p]
-    return out @ FROM_Z_UP.T if turn else out
+            rot[f, j] = G[j]
+    if turn:
+        return out @ FROM_Z_UP.T, FROM_Z_UP @ rot
+    return out, rot
 
 
 def motion(width, seed):
@@ -109,6 +118,8 @@ def smpl_rotvecs(poses, layout):
     """The 24 SMPL joints' rotation vectors out of an AMASS pose vector: the first 22 joints
     (root + 21 body) are the first 66 numbers in both layouts; SMPL's hands are not in either."""
     F = poses.shape[0]
+    if layout == "smpl":  # SMPL's own 24 joints, hands included
+        return poses.reshape(F, 24, 3)
     r = np.zeros((F, 24, 3))
     r[:, :22] = poses[:, :66].reshape(F, 22, 3)
     return r
@@ -128,7 +139,8 @@ class TwistsImport(unittest.TestCase):
         return os.path.join(TMP, name)
 
     def imported_positions(self, out, name):
-        """Joint world positions [F, 24, 3] of the animation `name` of `out`, at its key times."""
+        """Joint world positions [F, 24, 3] and rotation matrices [F, 24, 3, 3] of the animation
+        `name` of `out`, at its key times."""
         g = R.Gltf(out)
         index = [i for i, a in enumerate(g.animations) if a.get("name") == name]
         self.assertEqual(len(index), 1, [a.get("name") for a in g.animations])
@@ -136,17 +148,21 @@ class TwistsImport(unittest.TestCase):
         self.assertEqual(len(times), FRAMES)
         joints = g.skins[0]["joints"]
         pose = g.pose(index[0], times, joints)
-        return times, np.stack([pose[n]["world_position"] for n in joints], axis=1)
+        return (times, np.stack([pose[n]["world_position"] for n in joints], axis=1),
+                np.stack([R.quat_to_matrix(pose[n]["world_rotation"]) for n in joints], axis=1))
 
     def check_import(self, npz, expected, extra=(), name=None):
         out = self.path(os.path.basename(npz).replace(".npz", ".glb"))
         p = run("twists", "import", npz, "--skeleton", FIXTURE, "--out", out, *extra)
         self.assertEqual(p.returncode, 0, p.stderr)
-        times, got = self.imported_positions(out, name or os.path.splitext(os.path.basename(npz))[0])
-        err = np.abs(got - expected).max()
-        print(f"  {os.path.basename(npz)} {' '.join(extra)}: max |world position - SMPL FK| = {err:.3g} m "
-              f"over {FRAMES} frames x 24 joints")
+        times, got, got_rot = self.imported_positions(out, name or os.path.splitext(os.path.basename(npz))[0])
+        err = np.abs(got - expected[0]).max()
+        # |R_got - R_want|_F / sqrt(2) is the angle between them, to first order.
+        rot_err = (np.linalg.norm(got_rot - expected[1], axis=(-2, -1)) / np.sqrt(2)).max()
+        print(f"  {os.path.basename(npz)} {' '.join(extra)}: max |world position - SMPL FK| = {err:.3g} m, "
+              f"world rotation {rot_err:.3g} rad over {FRAMES} frames x 24 joints")
         self.assertLess(err, TOL_M)
+        self.assertLess(rot_err, TOL_RAD)
         return p, out, times
 
     def test_smplh_poses(self):
@@ -170,6 +186,15 @@ class TwistsImport(unittest.TestCase):
         report = harness.run_validator([out], TOOLS)[os.path.abspath(out)]
         bad = {c: s for c, s in report.get("codes", {}).items() if s in ("error", "warning")}
         self.assertEqual(bad, {}, report.get("messages"))
+
+    def test_smpl_poses_72(self):
+        poses, trans = motion(72, 13)
+        npz = self.path("smpl_poses.npz")
+        np.savez(npz, poses=poses, trans=trans, mocap_framerate=np.array(30.0))
+        expected = smpl_fk(self.J, smpl_rotvecs(poses, "smpl"), trans)
+        p, _, _ = self.check_import(npz, expected)
+        self.assertIn(": SMPL, ", p.stdout)
+        self.assertIn("rig joints without a file joint, kept at rest (0)", p.stdout)
 
     def test_smplh_up_y_turns_nothing(self):
         poses, trans = motion(156, 2)
@@ -224,17 +249,28 @@ class TwistsImport(unittest.TestCase):
         _, _, times = self.check_import(npz, expected, extra=("--fps", "60"))
         self.assertAlmostEqual(float(times[-1]), (FRAMES - 1) / 60.0, places=6)
 
-    def test_object_array_is_refused(self):
+    def test_pickled_extra_array_is_ignored(self):
+        # AMASS SMPL-X *_stageii.npz files carry pickled members (markers_latent_vids): they open.
+        poses, trans = motion(156, 12)
+        npz = self.path("pickled_extra.npz")
+        np.savez(npz, poses=poses, trans=trans, mocap_framerate=np.array(30.0),
+                 markers_latent_vids=np.array([{"C7": 3832}], dtype=object))
+        expected = smpl_fk(self.J, smpl_rotvecs(poses, "smplh"), trans)
+        p, _, _ = self.check_import(npz, expected)
+        ignored = [line for line in p.stdout.splitlines() if line.startswith("ignored arrays: ")]
+        self.assertEqual(ignored, ["ignored arrays: markers_latent_vids (not read: dtype |O)"], p.stdout)
+
+    def test_object_poses_are_refused(self):
         npz = self.path("pickled_poses.npz")
-        np.savez(npz, poses=np.zeros((FRAMES, 156)), mocap_framerate=np.array(30.0),
-                 meta=np.array([{"subject": 1}], dtype=object))
+        np.savez(npz, poses=np.zeros((FRAMES, 156)).astype(object),
+                 mocap_framerate=np.array(30.0))
         out = self.path("pickled.glb")
         p = run("twists", "import", npz, "--skeleton", FIXTURE, "--out", out)
         self.assertEqual(p.returncode, 1, p.stderr)
         errors = harness.error_lines(p.stderr)
         self.assertEqual(len(errors), 1, p.stderr)
         self.assertIn("pickled_poses.npz", errors[0])
-        self.assertTrue("pickle" in errors[0].lower() or "object" in errors[0].lower(), errors[0])
+        self.assertIn("`poses` cannot be read: holds Python objects, which need pickle", errors[0])
         self.assertFalse(os.path.exists(out))
 
     def test_joint_map_onto_other_names(self):
@@ -260,8 +296,8 @@ class TwistsImport(unittest.TestCase):
         self.assertEqual(p.returncode, 0, p.stderr)
         self.assertIn("pelvis -> Bone00", p.stdout)
         self.assertIn("right_knee -> Bone05", p.stdout)
-        _, got = self.imported_positions(out, "mapped_poses")
-        err = np.abs(got - smpl_fk(self.J, smpl_rotvecs(poses, "smplh"), trans)).max()
+        _, got, _ = self.imported_positions(out, "mapped_poses")
+        err = np.abs(got - smpl_fk(self.J, smpl_rotvecs(poses, "smplh"), trans)[0]).max()
         print(f"  joint map onto renamed joints: max |world position - SMPL FK| = {err:.3g} m")
         self.assertLess(err, TOL_M)
         # Without the map nothing matches; a typo in the map is named with a suggestion.

@@ -173,6 +173,81 @@ class Roundtrip(unittest.TestCase):
                        f"rig height: " + ", ".join(f"{k} {v:.2e}" for k, v in worst.items()))
 
 
+def two_root_rig(path):
+    """A skin of two joint chains under no common joint (root_a -> a1, root_b -> b1), animated:
+    rotations on all four joints, translations on both roots; 5 keys. Written by hand (.gltf,
+    buffer in a data URI)."""
+    import base64
+    t = np.arange(5, dtype=np.float32) * np.float32(0.25)
+    def quats(axis, scale):
+        ang = scale * np.sin(2.0 * t.astype(np.float64) + 0.3)
+        axis = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
+        return np.concatenate([np.sin(ang / 2)[:, None] * axis, np.cos(ang / 2)[:, None]], axis=1).astype(np.float32)
+    rots = [quats([1, 0.2, 0], 0.6), quats([0, 1, 0.3], 0.8), quats([0.3, 0, 1], 0.5), quats([1, 1, 0], 0.7)]
+    moves = [np.stack([0.2 * t, 1 + 0.1 * np.sin(3 * t), 0.05 * t], 1).astype(np.float32),
+             np.stack([0.6 - 0.1 * t, 1.1 + 0.05 * t, 0.3 * np.cos(t)], 1).astype(np.float32)]
+    blobs = [t] + rots + moves
+    data, views, accessors = b"", [], []
+    for b in blobs:
+        views.append({"buffer": 0, "byteOffset": len(data), "byteLength": b.nbytes})
+        acc = {"bufferView": len(views) - 1, "componentType": 5126, "count": len(b),
+               "type": "SCALAR" if b.ndim == 1 else {3: "VEC3", 4: "VEC4"}[b.shape[1]]}
+        if b.ndim == 1:
+            acc.update(min=[float(b.min())], max=[float(b.max())])
+        accessors.append(acc)
+        data += b.tobytes()
+    samplers = [{"input": 0, "output": 1 + i, "interpolation": "LINEAR"} for i in range(6)]
+    targets = [(0, "rotation"), (1, "rotation"), (2, "rotation"), (3, "rotation"), (0, "translation"),
+               (2, "translation")]
+    doc = {
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 2]}],
+        "nodes": [{"name": "root_a", "translation": [0, 1, 0], "children": [1]},
+                  {"name": "a1", "translation": [0, 0.5, 0]},
+                  {"name": "root_b", "translation": [0.5, 1, 0], "rotation": [0, 0.38268343, 0, 0.92387953],
+                   "children": [3]},
+                  {"name": "b1", "translation": [0.1, 0.4, 0]}],
+        "skins": [{"joints": [0, 1, 2, 3]}],
+        "animations": [{"name": "two", "samplers": samplers,
+                        "channels": [{"sampler": i, "target": {"node": n, "path": pth}}
+                                     for i, (n, pth) in enumerate(targets)]}],
+        "buffers": [{"byteLength": len(data),
+                     "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()}],
+        "bufferViews": views, "accessors": accessors,
+    }
+    with open(path, "w") as f:
+        json.dump(doc, f)
+    return path
+
+
+class TwoRoots(unittest.TestCase):
+    def test_up_z_round_trip_of_a_skin_with_two_roots(self):
+        # Export turns every root for up z and writes each root's position into `offsets`; the
+        # import turns every root back and gives root_b its translation from `offsets`.
+        folder = harness.fresh_dir(TMP, "two_roots")
+        rig = two_root_rig(str(folder / "two_roots.gltf"))
+        g = R.Gltf(rig)
+        joints = g.skins[0]["joints"]
+        for ref in REFERENCES:
+            with self.subTest(reference=ref):
+                x = folder / f"{ref}.npz"
+                skelpipe("twists", "export", rig, x, "--reference", ref, "--up", "z")
+                with np.load(x, allow_pickle=False) as z:
+                    self.assertEqual(str(z["up"]), "z")
+                    self.assertEqual(z["parents"].tolist(), [-1, 0, -1, 2])
+                    times = np.array(z["times"], dtype=np.float64)
+                y = folder / f"{ref}.glb"
+                skelpipe("twists", "import", x, "--skeleton", rig, "--out", y, "--name", "back")
+                h, new = imported(self, y, "back", 1)
+                pos = np.abs(world_positions(h, new, times, joints) - world_positions(g, 0, times, joints)).max()
+                a = g.pose(0, times, joints, pointer=False)
+                b = h.pose(new, times, joints, pointer=False)
+                rot = max(float(R.qangle(a[j]["world_rotation"], b[j]["world_rotation"]).max()) for j in joints)
+                print(f"  two roots, --up z, {ref}: worst world position error {pos:.2e} m, "
+                      f"world rotation {rot:.2e} rad", flush=True)
+                self.assertLessEqual(pos, TOL)
+                self.assertLessEqual(rot, ROT_TOL)
+
+
 def add_tests():
     try:
         clips = skinned_clips()

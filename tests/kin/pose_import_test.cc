@@ -1,5 +1,6 @@
 #include "skelpipe/kin/pose_import.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -139,6 +140,74 @@ TEST(ReadPoseTrack, RefusesTextWherePosesShouldBe) {
   auto t = read_pose_track(a, {.fps = 30.0});
   ASSERT_FALSE(t);
   EXPECT_NE(t.error().message().find("`poses` holds text"), std::string::npos) << t.error().message();
+}
+
+// A skelpipe file of three joints a <- b <- c, 2 frames, with offsets and rest translations.
+std::vector<NamedArray> skelpipe_file(std::vector<std::int64_t> parents) {
+  std::vector<NamedArray> a;
+  a.push_back(text_array("joint_names", {3}, {"a", "b", "c"}));
+  a.push_back(reals("poses", {2, 9}));
+  a.push_back(text_array("reference", {}, {"rest"}));
+  a.push_back(integer_array("parents", {3}, std::move(parents)));
+  a.push_back(reals("trans", {2, 3}));
+  a.push_back(reals("rest_translations", {3, 3}));
+  a.push_back(reals("offsets", {2, 3, 3}));
+  a.push_back(real_array("times", {2}, {0.0, 0.5}));
+  return a;
+}
+
+TEST(ReadPoseTrack, RefusesParentsWithACycleOrNoRootNamingTheJoints) {
+  ASSERT_TRUE(read_pose_track(skelpipe_file({-1, 0, 1}), {}));
+  auto cycle = read_pose_track(skelpipe_file({-1, 2, 1}), {});
+  ASSERT_FALSE(cycle);
+  EXPECT_NE(cycle.error().message().find("joint 1 \"b\" has no chain of parents to a root: \"c\" -> \"b\" -> \"c\""),
+            std::string::npos) << cycle.error().message();
+  auto rootless = read_pose_track(skelpipe_file({1, 2, 0}), {});
+  ASSERT_FALSE(rootless);
+  EXPECT_NE(rootless.error().message().find("`parents`: no joint is a root (-1); joint 0 \"a\""), std::string::npos)
+      << rootless.error().message();
+}
+
+TEST(ReadPoseTrack, RefusesOffsetsAndRestTranslationsNamingFrameAndJoint) {
+  std::vector<NamedArray> a = skelpipe_file({-1, 0, 1});
+  a[6].real[(1 * 3 + 2) * 3 + 1] = std::nan("");  // offsets, frame 1, joint 2
+  auto t = read_pose_track(a, {});
+  ASSERT_FALSE(t);
+  EXPECT_NE(t.error().message().find("`offsets`: frame 1, joint 2 \"c\": not a finite number"), std::string::npos)
+      << t.error().message();
+  a = skelpipe_file({-1, 0, 1});
+  a[5].real[1 * 3] = INFINITY;  // rest_translations, joint 1
+  t = read_pose_track(a, {});
+  ASSERT_FALSE(t);
+  EXPECT_NE(t.error().message().find("`rest_translations`: joint 1 \"b\": not a finite number"), std::string::npos)
+      << t.error().message();
+}
+
+TEST(ReadPoseTrack, WarnsThatFpsIsIgnoredForAFileWithTimes) {
+  auto t = read_pose_track(skelpipe_file({-1, 0, 1}), {.fps = 60.0});
+  ASSERT_TRUE(t) << t.error().message();
+  EXPECT_DOUBLE_EQ(t->times[1], 0.5);
+  ASSERT_EQ(t->warnings.size(), 1u);
+  EXPECT_NE(t->warnings[0].find("--fps 60 is ignored"), std::string::npos) << t->warnings[0];
+}
+
+TEST(ReadPoseTrack, AnUnreadableArrayFailsOnlyWhereItIsNeeded) {
+  std::vector<NamedArray> a = amass_smplh(3);
+  NamedArray vids;
+  vids.name = "markers_latent_vids";
+  vids.dtype = "|O";
+  vids.shape = {1};
+  vids.unreadable = "holds Python objects, which need pickle";
+  a.push_back(vids);
+  auto t = read_pose_track(a, {});
+  ASSERT_TRUE(t) << t.error().message();
+  EXPECT_NE(std::find(t->ignored.begin(), t->ignored.end(), "markers_latent_vids (not read: dtype |O)"), t->ignored.end());
+  a[0].unreadable = "holds Python objects, which need pickle";
+  a[0].real.clear();
+  t = read_pose_track(a, {});
+  ASSERT_FALSE(t);
+  EXPECT_NE(t.error().message().find("`poses` cannot be read: holds Python objects"), std::string::npos)
+      << t.error().message();
 }
 
 // ---- the animation -------------------------------------------------------------------------

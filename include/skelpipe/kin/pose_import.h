@@ -16,11 +16,16 @@
 //    The SMPL layouts take `trans` [N, 3] (missing: the root stays at J0) and the frame rate from
 //    `mocap_framerate` or `mocap_frame_rate`; their poses are world_aligned and their up axis is
 //    z (AMASS's world). Other arrays (`betas`, `gender`, `dmpls`, `surface_model_type`, ...) are
-//    listed in `ignored`. Real arrays may be float16/32/64; text in any form.
-//    Times: `times` when the file has them; else frame i / fps, fps = options.fps when given, else
+//    listed in `ignored`. Real arrays may be float16/32/64; text in any form. An array the reader
+//    could not read (NamedArray::unreadable: pickled objects, as AMASS SMPL-X files carry in
+//    `markers_latent_vids`) is an error naming it and the reason only where it is needed; else it
+//    is listed in `ignored` as "NAME (not read: dtype D)".
+//    Times: `times` when the file has them (options.fps then is ignored, with a warning); else frame i / fps, fps = options.fps when given, else
 //    the file's frame rate (an error when it is missing or not > 0). Times must be finite, >= 0
 //    and stay strictly increasing once rounded to float32 (glTF's key type).
-//    Errors name the array and, for values, the frame and joint; a `poses` width that fits no
+//    A skelpipe file's `parents` must lead every joint to a root (-1): a cycle (or no -1 at all)
+//    is an error naming the joints of the cycle.
+//    Errors name the array and, for values, the frame and the joint (index and name); a `poses` width that fits no
 //    layout names the width and the layouts known.
 //
 // 2. import_pose_track(): a glTF animation on `skeleton` (a skin of the character) playing the track.
@@ -38,6 +43,10 @@
 //    through local_rotation_from() is Rx times r's world rotation in glTF, and J0 + trans = Rx c
 //    (c: r's world position in glTF, J0: r's rest world position); with up y nothing turns. A LINEAR translation channel on r gives c, expressed (like r's rotation) in
 //    the frame of r's node parent (an armature node above the skeleton, with its rest transform).
+//    A file of several roots (a skin of several joint trees): every root turns alike, and each
+//    other root r' gets a translation channel from its `offsets` (its world position in the
+//    file's world, Rx c' for up z, as the export writes it; listed in `translated`); without
+//    `offsets` it keeps its rest position.
 //    Non-root joints keep the rig's rest translations, except that a skelpipe file whose `offsets`
 //    move a joint's offset (away from `rest_translations` by more than 1e-12 x height at some
 //    frame: the float noise of the source's keys counts too) gets a translation channel there
@@ -79,7 +88,8 @@ struct PoseTrack {
   std::vector<Vec3> rest_translations;     // J (skelpipe files), else empty
   std::vector<Vec3> offsets;               // F x J (skelpipe files with `offsets`), else empty
   std::vector<Twist> spatial_twists;       // F x J (skelpipe files with `spatial_twists`), else empty
-  std::vector<std::string> ignored;        // arrays present and not used
+  std::vector<std::string> ignored;        // arrays present and not used (unreadable ones annotated)
+  std::vector<std::string> warnings;       // e.g. --fps given for a file with `times` (ignored)
   std::size_t joints() const { return joint_names.size(); }
 };
 

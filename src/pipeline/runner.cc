@@ -54,12 +54,13 @@ std::vector<AnimationKeys> count_keys(const Scene& scene) {
   return out;
 }
 
-void run_one(const Pipeline& pipeline, const std::filesystem::path& input_base, FileResult& result) {
+void run_one(const Pipeline& pipeline, const std::filesystem::path& input_base, WriteClaims& claims,
+             FileResult& result) {
   const auto start = Clock::now();
   Job job{result.input, result.output, std::nullopt, input_base};
   for (const StageInstance& stage : pipeline.stages) {
     StageTiming timing{stage.name, 0, {}};
-    RunContext ctx{timing.report, pipeline.folder()};
+    RunContext ctx{timing.report, pipeline.folder(), &claims};
     const auto t0 = Clock::now();
     Status s = stage.stage->run(job, ctx);
     timing.seconds = seconds_since(t0);
@@ -320,6 +321,16 @@ RunSummary run_pipeline(const Pipeline& pipeline, const std::vector<PlannedFile>
   int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(plan.size(), 1))));
   summary.jobs = jobs;
+  // What stages write besides the outputs (exports) may replace none of the run's inputs, outputs
+  // or its report, nor be written by two inputs: the stages claim their files here.
+  std::vector<std::filesystem::path> input_paths;
+  for (const PlannedFile& f : plan) input_paths.push_back(f.input);
+  std::vector<NamedFile> reserved = io::files_read(input_paths);
+  for (const PlannedFile& f : plan)
+    if (!f.output.empty())
+      for (NamedFile& o : io::planned_output_files(f.input, f.output)) reserved.push_back(std::move(o));
+  if (!options.report.empty()) reserved.push_back({options.report, "run report --report"});
+  WriteClaims claims(reserved);
 
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};  // on_error: stop, after a failure
@@ -343,7 +354,7 @@ RunSummary run_pipeline(const Pipeline& pipeline, const std::vector<PlannedFile>
       } else {
         // A stage that throws (a bug) fails its file, not the whole -j N batch.
         try {
-          run_one(pipeline, plan[i].base, r);
+          run_one(pipeline, plan[i].base, claims, r);
         } catch (const std::exception& e) {
           r.status = FileStatus::failed;
           r.error = r.input.string() + ": internal error: " + e.what();

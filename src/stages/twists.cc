@@ -225,6 +225,13 @@ class TwistsStage final : public Stage {
                                          job.input_base, ctx.config_dir, reads, writes);
       if (!planned) return planned.error().at(file);
       exports = std::move(*planned);
+      if (ctx.claims) {  // the other jobs of the run: their inputs, outputs, exports; the report
+        std::vector<NamedFile> claimed;
+        for (const TwistsExport& e : exports)
+          claimed.push_back({e.path, "twists export of animations[" + std::to_string(e.animation) + "] skins[" +
+                                         std::to_string(e.skin) + "]"});
+        if (Status c = ctx.claims->claim(job.input, claimed); !c) return c.error().at("export").at(file);
+      }
     }
     const double height = skeleton_height(scene);
     ClipFrames frames;  // reused clip to clip
@@ -355,13 +362,13 @@ StageInfo twists_stage_info() {
           [](OptionReader& in) -> Result<std::unique_ptr<Stage>> {
             auto o = read_twists_options(in);
             if (!o) return o.error();
-            // A pipeline runs over a batch, and the runner's plan knows nothing of exports: a
-            // name that does not depend on the input would be written by every input in turn.
+            // A pipeline runs over a batch: a name without the input's file name would be the
+            // same for every input ({dir} alone is "." for all inputs of one folder). What still
+            // clashes (equal stems in two folders) is refused at run time by the run's claims.
             const std::string& tpl = o->export_template;
-            if (!tpl.empty() && !has_placeholder(tpl, "stem") && !has_placeholder(tpl, "name") &&
-                !has_placeholder(tpl, "dir"))
-              return in.error("export", "must name the input ({stem}, {name} or {dir}), so that the "
-                                        "inputs of a batch never share an export file; got \"" + tpl + "\"");
+            if (!tpl.empty() && !has_placeholder(tpl, "stem") && !has_placeholder(tpl, "name"))
+              return in.error("export", "must name the input ({stem} or {name}), so that the inputs of "
+                                        "a batch never share an export file; got \"" + tpl + "\"");
             return make_twists_stage(std::move(*o));
           }};
 }

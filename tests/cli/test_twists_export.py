@@ -12,6 +12,9 @@ sampler tests/acceptance/gltf_reference.py (issue 12, acceptance 4, and acceptan
 - The pipeline stage with an `export:` template: one file per animation of Fox, figures in the
   run report; an export that would replace the input is refused; several animations without
   {animation} are refused naming them.
+- In a batch no two inputs write one export file (equal stems in two folders, x.glb and x.gltf,
+  with -j 4 too), and no export replaces another input or the --report file: the second claim is
+  refused naming both inputs and the file; a template without {stem} or {name} is refused.
 - Bad options (unknown reference, fps < 0, a bad template) are refused naming the option.
 """
 
@@ -303,6 +306,65 @@ class StageAndVerb(unittest.TestCase):
         self.assertIn("would replace", r.stderr)
         self.assertEqual((d / "fox.json").read_bytes(), before)
         self.assertEqual(harness.temporaries(d), [])
+
+    def batch(self, name, files, tpl, *flags, jobs=1):
+        """A run of `inputs: [files]` (copies of Fox) exporting Walk to `tpl`, -j 1."""
+        d = harness.fresh_dir(TMP, name)
+        for f in files:
+            (d / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy(FOX, d / f)
+        (d / "p.yaml").write_text(
+            f"version: 1\ninputs: [{', '.join(files)}]\nstages:\n  - load: {{}}\n"
+            f"  - twists: {{ export: '{tpl}', animations: [Walk], fps: 10 }}\n")
+        return d, run(["run", d / "p.yaml", "-j", str(jobs), *flags], cwd=d)
+
+    def test_export_needs_the_inputs_name(self):
+        d = harness.fresh_dir(TMP, "dironly")
+        (d / "p.yaml").write_text(
+            "version: 1\ninputs: [clips/*.glb]\nstages:\n  - load: {}\n"
+            "  - twists: { export: 'out/{dir}/{animation}.npz' }\n")
+        r = run(["check", d / "p.yaml"])
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("'export'", r.stderr)
+        self.assertIn("{stem} or {name}", r.stderr)
+
+    def assert_one_claim_refused(self, r, d, first, second, file):
+        self.assertEqual(r.returncode, 1, r.stderr)
+        line = [l for l in r.stderr.splitlines() if "is also written by input" in l]
+        self.assertEqual(len(line), 1, r.stderr)
+        for name in (first, second, file):
+            self.assertIn(name, line[0])
+        self.assertEqual(harness.temporaries(d), [])
+
+    def test_equal_stems_in_two_folders_are_refused(self):
+        d, r = self.batch("stems", ["a/x.glb", "b/x.glb"], "out/{stem}.npz")
+        self.assert_one_claim_refused(r, d, "a/x.glb", "b/x.glb", "x.npz")
+        self.assertEqual(sorted(p.name for p in (d / "out").iterdir()), ["x.npz"])
+
+    def test_equal_stems_side_by_side_are_refused(self):
+        d, r = self.batch("sides", ["x.glb", "x.gltf"], "out/{stem}.npz")
+        self.assert_one_claim_refused(r, d, "x.glb", "x.gltf", "x.npz")
+
+    def test_equal_stems_with_several_jobs_are_refused(self):
+        d, r = self.batch("racing", [f"{c}/x.glb" for c in "abcd"], "out/{stem}.npz", jobs=4)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertGreaterEqual(len([l for l in r.stderr.splitlines() if "is also written by input" in l]), 1, r.stderr)
+        self.assertEqual(len([l for l in r.stderr.splitlines() if l.startswith("ok ")]), 1, r.stderr)
+
+    def test_export_may_not_replace_another_input(self):
+        d, r = self.batch("otherinput", ["a.glb", "a.json"], "{stem}.json")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertEqual((d / "a.json").read_bytes(), FOX.read_bytes())
+        self.assertIn("would replace", r.stderr)
+        self.assertEqual(harness.temporaries(d), [])
+
+    def test_export_may_not_replace_the_report(self):
+        d, r = self.batch("report", ["fox.glb"], "out/{stem}.json", "--report", "out/fox.json")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("would replace", r.stderr)
+        self.assertIn("--report", r.stderr)
+        rep = json.loads((d / "out" / "fox.json").read_text())  # the report, not an export
+        self.assertEqual(rep["format"], "skelpipe-run-report/1")
 
     def test_several_animations_need_the_placeholder(self):
         d = harness.fresh_dir(TMP, "many")

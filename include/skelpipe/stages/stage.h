@@ -14,6 +14,7 @@
 #include "skelpipe/error.h"
 #include "skelpipe/io/gltf_reader.h"
 #include "skelpipe/stages/option_reader.h"
+#include "skelpipe/util/write_claims.h"
 
 namespace skelpipe {
 
@@ -49,6 +50,9 @@ struct StageReport {
 struct RunContext {
   StageReport& report;
   std::filesystem::path config_dir;  // relative paths in options resolve against this
+  // The run's registry of files stages write besides its outputs (claim them all before writing
+  // any); null outside a pipeline run (a verb: one input, nothing to share files with).
+  WriteClaims* claims = nullptr;
 };
 
 class Stage {

@@ -60,12 +60,18 @@ Result<std::vector<NamedArray>> read_array_file(const std::filesystem::path& fil
   return arrays;
 }
 
-Status write_array_file(const std::filesystem::path& file, std::span<const NamedArray> arrays) {
+Result<std::string> array_file_bytes(const std::filesystem::path& file, std::span<const NamedArray> arrays) {
   auto type = file_type(file);
   if (!type) return type.error();
   if (Status s = check_arrays_to_write(arrays); !s) return s.error().at(file.string());
   auto bytes = *type == ArrayFileType::npz ? npz_bytes(arrays) : array_json_text(arrays);
   if (!bytes) return bytes.error().at(file.string());
+  return bytes;
+}
+
+Status write_array_file(const std::filesystem::path& file, std::span<const NamedArray> arrays) {
+  auto bytes = array_file_bytes(file, arrays);
+  if (!bytes) return bytes.error();
   return write_file_atomic(file, std::span<const char>(bytes->data(), bytes->size()));
 }
 

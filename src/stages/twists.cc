@@ -8,6 +8,7 @@
 
 #include "skelpipe/io/array_file.h"
 #include "skelpipe/io/asset_files.h"
+#include "skelpipe/io/atomic_file.h"
 #include "skelpipe/model/hierarchy.h"
 #include "skelpipe/pipeline/inputs.h"
 #include "skelpipe/sample/pose.h"
@@ -233,6 +234,12 @@ class TwistsStage final : public Stage {
         if (Status c = ctx.claims->claim(job.input, claimed); !c) return c.error().at("export").at(file);
       }
     }
+    struct Pending {
+      std::filesystem::path path;
+      std::string bytes;
+      std::string where;
+    };
+    std::vector<Pending> pending;  // the export files, written together at the end
     const double height = skeleton_height(scene);
     ClipFrames frames;  // reused clip to clip
     PoseCoordinates coords;
@@ -258,15 +265,23 @@ class TwistsStage final : public Stage {
         for (const TwistsExport& e : exports) {
           if (e.animation != a || e.skin != s) continue;
           const std::vector<NamedArray> arrays = pose_export_arrays(*k, coords, *times, options_.up);
-          // Its folder is made as an output's is.
-          std::error_code ec;
-          std::filesystem::create_directories(e.path.parent_path(), ec);
-          if (ec) return fail(where, ": export ", e.path.string(), ": cannot make its folder: ", ec.message());
-          if (Status w = io::write_array_file(e.path, arrays); !w) return w.error().at(where);
+          auto bytes = io::array_file_bytes(e.path, arrays);
+          if (!bytes) return bytes.error().at(where);
+          pending.push_back({e.path, std::move(*bytes), where});
           ctx.report.figures.push_back({at + "exported", 1, "", e.path.string()});
         }
       }
     }
+    // Every clip is checked before anything is written, and the stage's files are one unit: a
+    // failed stage leaves none of them. Their folders are made as an output's is.
+    std::vector<io::PendingFile> files;
+    for (const Pending& p : pending) {
+      std::error_code ec;
+      std::filesystem::create_directories(p.path.parent_path(), ec);
+      if (ec) return fail(p.where, ": export ", p.path.string(), ": cannot make its folder: ", ec.message());
+      files.push_back({p.path, std::span<const char>(p.bytes.data(), p.bytes.size())});
+    }
+    if (Status w = io::write_files_atomic(files); !w) return w.error().at(file);
     return Status::ok();
   }
 

@@ -366,6 +366,20 @@ class StageAndVerb(unittest.TestCase):
         rep = json.loads((d / "out" / "fox.json").read_text())  # the report, not an export
         self.assertEqual(rep["format"], "skelpipe-run-report/1")
 
+    def test_a_clip_that_fails_late_leaves_no_file(self):
+        d = harness.fresh_dir(TMP, "late")
+        shutil.copy(FOX, d / "fox.glb")
+        (d / "out").mkdir()
+        (d / "out" / "Run").write_text("a file where the last clip's folder would be\n")
+        (d / "p.yaml").write_text(
+            "version: 1\ninputs: [fox.glb]\nstages:\n  - load: {}\n"
+            "  - twists: { export: 'out/{animation}/{stem}.npz', fps: 10 }\n")
+        r = run(["run", d / "p.yaml"], cwd=d)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("Run", r.stderr)
+        self.assertEqual([p for p in (d / "out").rglob("*.npz")], [])  # Survey's and Walk's neither
+        self.assertEqual(harness.temporaries(d / "out"), [])
+
     def test_several_animations_need_the_placeholder(self):
         d = harness.fresh_dir(TMP, "many")
         r = run(["twists", "export", FOX, d / "fox.npz"])

@@ -42,6 +42,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "skelpipe/error.h"
@@ -62,5 +63,9 @@ Result<std::vector<NamedArray>> read_array_file(const std::filesystem::path& fil
 // size is not the shape's element count, text that is not valid UTF-8, and (.json only) NaN or
 // an infinity.
 Status write_array_file(const std::filesystem::path& file, std::span<const NamedArray> arrays);
+
+// The bytes write_array_file() would write to `file` (its name says .npz or .json), refused as it
+// refuses: for files that must be written together (io/atomic_file.h write_files_atomic).
+Result<std::string> array_file_bytes(const std::filesystem::path& file, std::span<const NamedArray> arrays);
 
 }  // namespace skelpipe::io

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <glm/geometric.hpp>
@@ -49,8 +50,13 @@ double uniform_frame_rate(std::span<const double> times) {
   if (times.size() < 2) return 0;
   const double step = (times.back() - times.front()) / static_cast<double>(times.size() - 1);
   if (!(step > 0)) return 0;
-  for (std::size_t i = 1; i < times.size(); ++i)
-    if (std::abs(times[i] - times[i - 1] - step) > kUniformStepTolerance * step) return 0;
+  // Each step within the tolerance, widened by float32 rounding of its two times (glTF keys are
+  // float32: past ~130 s at 120 Hz their ulp is above 1e-3 of the step).
+  for (std::size_t i = 1; i < times.size(); ++i) {
+    const float at = static_cast<float>(std::abs(times[i]));
+    const double ulp = static_cast<double>(std::nextafter(at, std::numeric_limits<float>::infinity()) - at);
+    if (std::abs(times[i] - times[i - 1] - step) > kUniformStepTolerance * step + 2 * ulp) return 0;
+  }
   const double rate = 1 / step;
   const double whole = std::round(rate);
   return std::abs(rate - whole) <= 1e-4 * rate ? whole : rate;

@@ -218,6 +218,17 @@ TEST(PoseExport, FrameRateIsZeroUnlessTheStepsAreUniform) {
   EXPECT_EQ(uniform_frame_rate(std::vector<double>{0.5}), 0.0);
 }
 
+// Past ~130 s at 120 Hz float32 rounding of the times (ulp 15 us at 256 s) is larger than
+// kUniformStepTolerance of the step (8 us): still uniform.
+TEST(PoseExport, FrameRateOfALongFloat32ClipIsItsRate) {
+  std::vector<double> stored = testing::frame_times(300 * 120 + 1, 120);
+  for (double& t : stored) t = static_cast<float>(t);
+  EXPECT_EQ(uniform_frame_rate(stored), 120.0);
+  std::vector<double> gap = stored;
+  gap[gap.size() / 2] += 0.1 / 120;  // a tenth of a step, far above float32 rounding
+  EXPECT_EQ(uniform_frame_rate(gap), 0.0);
+}
+
 TEST(PoseExport, SelectedJointsHangFromTheirNearestSelectedAncestor) {
   const Scene scene = kick_scene();
   auto k = make_skeleton(scene, 0);

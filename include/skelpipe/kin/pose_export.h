@@ -12,7 +12,8 @@
 //                                       root's rest world position in the glTF rig, never turned
 //   times              [F]     float64  seconds
 //   mocap_framerate    0-d     float64  1 / step when the steps are uniform (each within
-//                                       kUniformStepTolerance of the mean step), else 0; 0 too
+//                                       kUniformStepTolerance of the mean step plus two float32
+//                                       ulps of its time), else 0; 0 too
 //                                       for fewer than two frames. A rate within 1e-4 (relative)
 //                                       of an integer is that integer (float32 key times of a
 //                                       120 Hz clip make 119.99998)
@@ -76,7 +77,8 @@ So3 z_up_from_y_up();
 inline constexpr double kUniformStepTolerance = 1e-3;
 
 // mocap_framerate of the header: 1 / mean step of `times` when every step is within
-// kUniformStepTolerance of the mean (snapped to an integer within 1e-4 relative), else 0.
+// kUniformStepTolerance of the mean plus two float32 ulps of its end time (float32 key times of
+// a long clip) (snapped to an integer within 1e-4 relative), else 0.
 double uniform_frame_rate(std::span<const double> times);
 
 // The name joint j is exported under: its node's name, or "node_<N>" for an unnamed node.

@@ -580,6 +580,7 @@ Status OptionReader::finish() {
 std::vector<Error> OptionReader::all_errors() const {
   std::vector<Error> all = errors_;
   if (!source_) return all;
+  for (Error& e : source_->override_problems()) all.push_back(std::move(e));
   std::vector<std::string> known;
   for (const OptionDescription& d : declared_) known.push_back(d.name);
   for (const std::string& name : source_->names()) {

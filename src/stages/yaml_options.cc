@@ -78,6 +78,26 @@ std::vector<std::string> YamlOptionSource::names() const {
 
 std::vector<Error> YamlOptionSource::problems() const { return duplicate_keys(file_, map_); }
 
+std::vector<Error> YamlOptionSource::override_problems() const {
+  std::vector<Error> out;
+  if (!map_.IsMap()) return out;
+  for (const OptionValueOverride& o : overrides_) {
+    const std::size_t dot = o.option.find('.');
+    if (dot == std::string::npos) continue;
+    const std::string top = o.option.substr(0, dot);
+    for (const auto& kv : map_) {
+      if (kv.first.as<std::string>() != top || skipped(top)) continue;
+      const YAML::Node& given = kv.second;
+      if (given.IsMap() || given.IsNull() || !given.IsDefined()) break;  // value_of reaches into these
+      out.push_back(fail(o.where, ": cannot set '", o.option, "' to \"", o.value, "\": option '", top,
+                         "' is a ", given.IsSequence() ? "list" : "scalar", " in the file (",
+                         yaml_position(file_, given.Mark()), "), not a map"));
+      break;
+    }
+  }
+  return out;
+}
+
 OptionSource::Value YamlOptionSource::value_of(const YAML::Node& node, std::vector<OptionValueOverride> inner) const {
   Value v;
   v.where = yaml_position(file_, node.Mark());

@@ -52,6 +52,7 @@ class YamlOptionSource final : public OptionSource {
   std::string where() const override { return where_; }
   std::filesystem::path base_dir() const override { return file_.parent_path(); }
   std::vector<Error> problems() const override;  // keys given twice
+  std::vector<Error> override_problems() const override;  // dotted overrides into a scalar / list
 
  private:
   bool skipped(const std::string& key) const;

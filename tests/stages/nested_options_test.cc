@@ -284,5 +284,23 @@ TEST(NestedOptions, TheDeclarationDocumentsEveryInnerKey) {
   EXPECT_EQ(describe.declared()[2].default_value, "30");
 }
 
+// A dotted override into an option the file gives as a list or a scalar reaches nothing: refused,
+// not dropped.
+TEST(NestedOptions, DottedOverrideIntoAListOrScalarIsRefused) {
+  for (const char* text : {"ignore: [IK_UNREACHABLE]\n", "solver: dls\n"}) {
+    const std::string option = text[0] == 'i' ? "ignore.code" : "solver.method";
+    Outcome o = read_yaml(text, {{option, "IK_LIMIT", "--set ik." + option}});
+    ASSERT_FALSE(o.errors.empty()) << text;
+    const std::string all = messages(o);
+    EXPECT_NE(all.find("--set ik." + option), std::string::npos) << all;
+    EXPECT_NE(all.find(text[0] == 'i' ? "is a list in the file" : "is a scalar in the file"), std::string::npos)
+        << all;
+  }
+  // Into a map it still reaches.
+  Outcome ok = read_yaml("solver: { method: dls }\n", {{"solver.method", "two_bone", "--set ik.solver.method"}});
+  ASSERT_TRUE(ok.errors.empty()) << messages(ok);
+  EXPECT_EQ(ok.options.solver.method, "two_bone");
+}
+
 }  // namespace
 }  // namespace skelpipe

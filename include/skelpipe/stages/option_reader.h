@@ -93,6 +93,9 @@ class OptionSource {
   // What is wrong with the source itself (a key given twice in a YAML map), reported by the
   // reader of an inner map with its other errors.
   virtual std::vector<Error> problems() const { return {}; }
+  // Overrides that reach nothing (a dotted `--set` into an option the file gives as a scalar or
+  // a list), reported by this source's reader with its unknown options.
+  virtual std::vector<Error> override_problems() const { return {}; }
 };
 
 // An OptionSource over (name, value) pairs: tests, one-shot verbs and --set. Lists are "[a, b]" or

@@ -289,7 +289,18 @@ class StageAndVerb(unittest.TestCase):
                         "steps_over_max_step", "joints[0].max_speed_deg_s", "joints[0].angle_range_deg"):
                 self.assertIn(f"animations[{i}].{key}", figures)
             self.assertEqual(figures[f"animations[{i}].joints"], 24)
-        self.assertIn("b_Hip_01", json.dumps(stage))  # the translated joint's warning or a label
+        # One warning per clip and joint whose offset is animated: a joint below the skin's root
+        # with a translation channel in the source (b_Hip_01 of every clip of Fox), naming it.
+        js = g.json
+        root = js["skins"][0]["joints"][0]
+        for i, a in enumerate(js["animations"]):
+            moved = sorted({js["nodes"][c["target"]["node"]]["name"] for c in a["channels"]
+                            if c["target"]["path"] == "translation" and c["target"]["node"] != root})
+            self.assertEqual(moved, ["b_Hip_01"])
+            got = [w for w in stage["warnings"] if f'animations[{i}] "{a["name"]}"' in w]
+            self.assertEqual(len(got), 1, stage["warnings"])
+            self.assertIn('"b_Hip_01"', got[0])
+            self.assertIn("offset from its parent joint is animated", got[0])
 
     def test_export_that_would_replace_the_input_is_refused(self):
         d = harness.fresh_dir(TMP, "clash")

@@ -353,7 +353,7 @@ Result<TwistsOptions> read_twists_options(OptionReader& in) {
            .choices = {"y", "z"}});
   in.read("max_step_deg", o.max_step_deg,
           {.doc = "a frame-to-frame turn of a joint above this is counted (steps_over_max_step)",
-           .unit = "deg", .min = 0, .max = 360, .min_exclusive = true});
+           .unit = "deg", .min = 0, .max = 180, .min_exclusive = true});  // no turn is larger
   in.read("export", o.export_template,
           {.doc = "file template (.npz or .json), as `output` plus {animation} and {skin}; "
                   "empty: figures only"});

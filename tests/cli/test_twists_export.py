@@ -406,7 +406,8 @@ class StageAndVerb(unittest.TestCase):
     def test_bad_options_name_the_option(self):
         d = harness.fresh_dir(TMP, "bad")
         for flags, option in ((["--reference", "bind"], "--reference"), (["--fps", "-1"], "--fps"),
-                              (["--up", "x"], "--up"), (["--max-step-deg", "0"], "--max-step-deg")):
+                              (["--up", "x"], "--up"), (["--max-step-deg", "0"], "--max-step-deg"),
+                              (["--max-step-deg", "180.5"], "--max-step-deg")):  # no turn is above 180 deg
             r = run(["twists", "export", CMU, d / "x.npz", *flags])
             self.assertEqual(r.returncode, 2, (flags, r.stderr))
             self.assertIn(option, r.stderr)

@@ -8,6 +8,7 @@
 
 #include "skelpipe/io/array_file.h"
 #include "skelpipe/io/asset_files.h"
+#include "skelpipe/io/atomic_file.h"
 #include "skelpipe/model/hierarchy.h"
 #include "skelpipe/pipeline/inputs.h"
 #include "skelpipe/sample/pose.h"
@@ -225,7 +226,20 @@ class TwistsStage final : public Stage {
                                          job.input_base, ctx.config_dir, reads, writes);
       if (!planned) return planned.error().at(file);
       exports = std::move(*planned);
+      if (ctx.claims) {  // the other jobs of the run: their inputs, outputs, exports; the report
+        std::vector<NamedFile> claimed;
+        for (const TwistsExport& e : exports)
+          claimed.push_back({e.path, "twists export of animations[" + std::to_string(e.animation) + "] skins[" +
+                                         std::to_string(e.skin) + "]"});
+        if (Status c = ctx.claims->claim(job.input, claimed); !c) return c.error().at("export").at(file);
+      }
     }
+    struct Pending {
+      std::filesystem::path path;
+      std::string bytes;
+      std::string where;
+    };
+    std::vector<Pending> pending;  // the export files, written together at the end
     const double height = skeleton_height(scene);
     ClipFrames frames;  // reused clip to clip
     PoseCoordinates coords;
@@ -251,15 +265,23 @@ class TwistsStage final : public Stage {
         for (const TwistsExport& e : exports) {
           if (e.animation != a || e.skin != s) continue;
           const std::vector<NamedArray> arrays = pose_export_arrays(*k, coords, *times, options_.up);
-          // Its folder is made as an output's is.
-          std::error_code ec;
-          std::filesystem::create_directories(e.path.parent_path(), ec);
-          if (ec) return fail(where, ": export ", e.path.string(), ": cannot make its folder: ", ec.message());
-          if (Status w = io::write_array_file(e.path, arrays); !w) return w.error().at(where);
+          auto bytes = io::array_file_bytes(e.path, arrays);
+          if (!bytes) return bytes.error().at(where);
+          pending.push_back({e.path, std::move(*bytes), where});
           ctx.report.figures.push_back({at + "exported", 1, "", e.path.string()});
         }
       }
     }
+    // Every clip is checked before anything is written, and the stage's files are one unit: a
+    // failed stage leaves none of them. Their folders are made as an output's is.
+    std::vector<io::PendingFile> files;
+    for (const Pending& p : pending) {
+      std::error_code ec;
+      std::filesystem::create_directories(p.path.parent_path(), ec);
+      if (ec) return fail(p.where, ": export ", p.path.string(), ": cannot make its folder: ", ec.message());
+      files.push_back({p.path, std::span<const char>(p.bytes.data(), p.bytes.size())});
+    }
+    if (Status w = io::write_files_atomic(files); !w) return w.error().at(file);
     return Status::ok();
   }
 
@@ -331,7 +353,7 @@ Result<TwistsOptions> read_twists_options(OptionReader& in) {
            .choices = {"y", "z"}});
   in.read("max_step_deg", o.max_step_deg,
           {.doc = "a frame-to-frame turn of a joint above this is counted (steps_over_max_step)",
-           .unit = "deg", .min = 0, .max = 360, .min_exclusive = true});
+           .unit = "deg", .min = 0, .max = 180, .min_exclusive = true});  // no turn is larger
   in.read("export", o.export_template,
           {.doc = "file template (.npz or .json), as `output` plus {animation} and {skin}; "
                   "empty: figures only"});
@@ -355,13 +377,13 @@ StageInfo twists_stage_info() {
           [](OptionReader& in) -> Result<std::unique_ptr<Stage>> {
             auto o = read_twists_options(in);
             if (!o) return o.error();
-            // A pipeline runs over a batch, and the runner's plan knows nothing of exports: a
-            // name that does not depend on the input would be written by every input in turn.
+            // A pipeline runs over a batch: a name without the input's file name would be the
+            // same for every input ({dir} alone is "." for all inputs of one folder). What still
+            // clashes (equal stems in two folders) is refused at run time by the run's claims.
             const std::string& tpl = o->export_template;
-            if (!tpl.empty() && !has_placeholder(tpl, "stem") && !has_placeholder(tpl, "name") &&
-                !has_placeholder(tpl, "dir"))
-              return in.error("export", "must name the input ({stem}, {name} or {dir}), so that the "
-                                        "inputs of a batch never share an export file; got \"" + tpl + "\"");
+            if (!tpl.empty() && !has_placeholder(tpl, "stem") && !has_placeholder(tpl, "name"))
+              return in.error("export", "must name the input ({stem} or {name}), so that the inputs of "
+                                        "a batch never share an export file; got \"" + tpl + "\"");
             return make_twists_stage(std::move(*o));
           }};
 }

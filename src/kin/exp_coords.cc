@@ -7,9 +7,10 @@
 
 namespace skelpipe {
 
-Vec3 nearest_rotation_vector(const So3& r, const Vec3& previous) {
+Vec3 nearest_rotation_vector(const So3& r, const Vec3& previous) { return nearest_representative(r.log(), previous); }
+
+Vec3 nearest_representative(const Vec3& v, const Vec3& previous) {
   constexpr double kTwoPi = 2 * std::numbers::pi;
-  const Vec3 v = r.log();
   const double theta = glm::length(v);
   if (theta == 0) {
     const double p = glm::length(previous);

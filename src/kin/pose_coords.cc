@@ -141,8 +141,11 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
       const std::size_t o = out.at(t, j);
       out.offset[o] = offset;
       const So3 aligned = to_reference(PoseReference::world_aligned, rest[j], local);
-      out.rotvec[o] = previous[j] = nearest_rotation_vector(
-          reference == PoseReference::world_aligned ? aligned : to_reference(reference, rest[j], local), previous[j]);
+      const Vec3 aligned_log = aligned.log();  // the spatial twist's rotation too (below)
+      out.rotvec[o] = previous[j] =
+          reference == PoseReference::world_aligned
+              ? nearest_representative(aligned_log, previous[j])
+              : nearest_rotation_vector(to_reference(reference, rest[j], local), previous[j]);
       // The identity reference's vector is the local twist's: computed once when they coincide.
       const Vec3 w = previous_identity[j] =
           reference == PoseReference::identity ? out.rotvec[o] : nearest_rotation_vector(local, previous_identity[j]);
@@ -156,7 +159,8 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
         out.spatial_twist[o] = Se3(m_rot, c - m_rot * rest[j].centre).log();
       } else {
         out.spatial_twist[o] =
-            Se3(aligned, rest[j].parent_frame * offset + rest[j].parent_centre - aligned * rest[j].centre).log();
+            Se3(aligned, rest[j].parent_frame * offset + rest[j].parent_centre - aligned * rest[j].centre)
+                .log(aligned_log);
       }
     }
   }

@@ -67,8 +67,9 @@ std::optional<Se3> Se3::from_rigid_matrix(const Mat4& m, double tolerance) {
   return split->motion;
 }
 
-Twist Se3::log() const {
-  const Vec3 w = rotation.log();
+Twist Se3::log() const { return log(rotation.log()); }
+
+Twist Se3::log(const Vec3& w) const {
   // V^-1 = J_l(w)^-1, applied with cross products; |w| <= pi.
   const double c = so3_left_jacobian_inverse_coefficient(std::hypot(w.x, w.y, w.z));
   const Vec3 wp = glm::cross(w, translation);

@@ -23,5 +23,8 @@ namespace skelpipe {
 // are singular (a spinning joint whose axis drifts jumps there by up to 2 pi): continuous in
 // angle about a fixed axis, never isometric.
 Vec3 nearest_rotation_vector(const So3& r, const Vec3& previous);
+// The same from r's principal rotation vector (r.log(), |principal| <= pi), for a caller that
+// needs that vector anyway (pose_coordinates: the spatial twist is its SE(3) logarithm).
+Vec3 nearest_representative(const Vec3& principal, const Vec3& previous);
 
 }  // namespace skelpipe

@@ -63,6 +63,9 @@ class Se3 {
   // v = V^-1 t with V^-1 = I - hat(w)/2 + (1 - (t/2) cot(t/2))/t^2 hat(w)^2 (series below
   // kSeriesBelow). At t = pi the sign of w is that of So3::log().
   Twist log() const;
+  // The same, given w = rotation.log() already (a caller that needs w itself saves the second
+  // logarithm).
+  Twist log(const Vec3& rotation_log) const;
 
   Mat4 matrix() const;
   Se3 inverse() const;                      // (R^T, -R^T t)

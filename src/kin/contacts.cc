@@ -31,6 +31,7 @@ void effector_speeds(std::span<const double> times, std::span<const Vec3> positi
 
 Contacts detect_contacts(std::span<const double> times, std::span<const Vec3> positions, const Vec3& up,
                          double rig_height, const ContactDetection& detection) {
+  assert(detection.exit_factor >= 1 && "a contact is left above its entry thresholds");
   Contacts out;
   const std::size_t n = times.size();
   if (n == 0) return out;
@@ -53,11 +54,10 @@ Contacts detect_contacts(std::span<const double> times, std::span<const Vec3> po
     in = false;
   };
   for (std::size_t f = 0; f < n; ++f) {
+    if (in && (speed[f] > leave_speed || height[f] > leave_height)) close(f - 1);
     if (!in && speed[f] <= out.max_speed_mps && height[f] <= out.max_height_m) {
       in = true;
       current.first = f;
-    } else if (in && (speed[f] > leave_speed || height[f] > leave_height)) {
-      close(f - 1);
     }
   }
   if (in) close(n - 1);

@@ -66,7 +66,10 @@ void IkSolver::build_jacobian(std::span<const IkJoint> joints, std::span<const I
                               const IkSettings& settings) {
   const Eigen::Index cols = 3 * static_cast<Eigen::Index>(joints.size());
   jacobian_.setZero(residual_.size(), cols);
+  point_columns_.resize(std::max(point_columns_.size(), targets.size()));
+  frame_columns_.resize(std::max(frame_columns_.size(), targets.size()));
   Eigen::Index row = 0;
+  std::size_t target = 0;
   for (const IkTarget& t : targets) {
     // The effector's chain, root first: every joint whose turn moves it (itself included: its
     // own turn moves no origin but turns its frame).
@@ -80,18 +83,23 @@ void IkSolver::build_jacobian(std::span<const IkJoint> joints, std::span<const I
     }
     const ChainDofs dofs{false, chain_, BallParametrisation::increment};
     const double w = std::sqrt(t.weight);
-    point_jacobian(dofs, world_[static_cast<std::size_t>(t.joint)].translation, point_columns_);
+    // One buffer per target: chains of different lengths would otherwise resize one buffer back
+    // and forth, allocating every iteration.
+    auto& point_columns = point_columns_[target];
+    point_jacobian(dofs, world_[static_cast<std::size_t>(t.joint)].translation, point_columns);
     for (std::size_t i = 0; i < chain_index_.size(); ++i)
-      jacobian_.block<3, 3>(row, 3 * chain_index_[i]) = w * point_columns_.middleCols<3>(3 * static_cast<Eigen::Index>(i));
+      jacobian_.block<3, 3>(row, 3 * chain_index_[i]) = w * point_columns.middleCols<3>(3 * static_cast<Eigen::Index>(i));
     row += 3;
     if (t.orientation) {
-      frame_jacobian(dofs, frame_columns_);
+      auto& frame_columns = frame_columns_[target];
+      frame_jacobian(dofs, frame_columns);
       const double wo = w * settings.orientation_length_m;
       for (std::size_t i = 0; i < chain_index_.size(); ++i)
         jacobian_.block<3, 3>(row, 3 * chain_index_[i]) =
-            wo * frame_columns_.block<3, 3>(3, 3 * static_cast<Eigen::Index>(i));
+            wo * frame_columns.block<3, 3>(3, 3 * static_cast<Eigen::Index>(i));
       row += 3;
     }
+    ++target;
   }
 }
 
@@ -143,12 +151,13 @@ IkResult IkSolver::solve_dls(std::span<IkJoint> joints, std::span<const IkTarget
       }
       if (largest > settings.max_step_rad) step_ *= settings.max_step_rad / largest;
       trial_rotations_.resize(joints.size());
+      trial_limited_.resize(joints.size());
       for (std::size_t j = 0; j < joints.size(); ++j) {
         trial_rotations_[j] = joints[j].rotation;
         const Vec3 d = to_glm(Eigen::Vector3d(step_.segment<3>(3 * static_cast<Eigen::Index>(j))));
         const So3& parent = parent_frame(joints, world_, j).rotation;
         joints[j].rotation = So3::exp(parent.inverse() * d) * joints[j].rotation;
-        if (project_onto_limit(joints[j])) joints[j].hit_limit = true;
+        trial_limited_[j] = project_onto_limit(joints[j]);
       }
       const double trial_cost = evaluate(joints, targets, settings, trial_world_, trial_residual_);
       if (trial_cost < cost) {
@@ -157,6 +166,8 @@ IkResult IkSolver::solve_dls(std::span<IkJoint> joints, std::span<const IkTarget
         cost = trial_cost;
         std::swap(world_, trial_world_);
         residual_.swap(trial_residual_);
+        for (std::size_t j = 0; j < joints.size(); ++j)
+          if (trial_limited_[j]) joints[j].hit_limit = true;  // only steps that are kept count
         lambda = std::max(lambda / 3, 1e-15);
         // The step no longer changes anything (a target out of reach, held at the closest point).
         stalled = largest < 1e-12 || gain <= 1e-15 * cost;
@@ -207,14 +218,18 @@ double solve_two_bone(std::span<IkJoint> joints, int hip, int knee, int effector
   const Vec3 u = reach > 1e-12 ? to_target / reach : glm::normalize(c - a);
   const double d = std::clamp(reach, std::abs(l1 - l2), l1 + l2);
   // The knee's side of the hip-target line, in the plane through hip, target and knee.
-  Vec3 side = (b - a) - glm::dot(b - a, u) * u;
+  auto across = [&u](const Vec3& v) { return v - glm::dot(v, u) * u; };  // v's part off the hip-target line
+  Vec3 side = across(b - a);
   if (glm::length(side) < 1e-9 * std::max(l1, 1e-12)) {
-    Vec3 bend = glm::cross(b - a, c - b);  // the current bend plane's normal
-    side = glm::length(bend) > 1e-12 * l1 * l2 ? glm::cross(bend, u) : pole - glm::dot(pole, u) * u;
+    // The knee on the hip-target line: its side of the current hip-effector line, else the pole.
+    const Vec3 hip_effector = glm::length(c - a) > 1e-12 ? glm::normalize(c - a) : u;
+    const Vec3 bent = (b - a) - glm::dot(b - a, hip_effector) * hip_effector;
+    side = glm::length(across(bent)) > 1e-9 * std::max(l1, 1e-12) ? across(bent) : across(pole);
   }
   side = glm::normalize(side);
   // Law of cosines: the angle at the hip between the hip-target line and the thigh.
-  const double cos_hip = std::clamp((l1 * l1 + d * d - l2 * l2) / (2 * l1 * d), -1.0, 1.0);
+  // (d = 0: equal bones folded onto the hip; any angle reaches, and 90 deg keeps the knee to its side.)
+  const double cos_hip = d > 0 ? std::clamp((l1 * l1 + d * d - l2 * l2) / (2 * l1 * d), -1.0, 1.0) : 0.0;
   const Vec3 knee_at = a + l1 * (cos_hip * u + std::sqrt(1 - cos_hip * cos_hip) * side);
   const Vec3 effector_at = a + d * u;
   // Hip: the smallest turn that carries the thigh onto hip -> new knee; then the knee: the

@@ -274,29 +274,33 @@ void OptionReader::read_value(std::string_view name, T& value, OptionType type, 
       one.where = given->where;
       if (given->items.empty()) given->elements = {one};
     }
+    // `[]` would read as `all` (no restriction), the opposite of what an empty list of frames
+    // seems to say: refused, so that `all` is only ever written as the word.
+    if (given->elements.empty()) return errors_.push_back(fail(at, "an empty list of ranges; write `all` for no restriction"));
     T parsed;
     for (std::size_t i = 0; i < given->elements.size(); ++i) {
       const OptionSource::Value& e = given->elements[i];
+      const std::string item_at = (e.where.empty() ? given->where : e.where) + ": " + subject(name) + ": ";
       std::vector<std::string> ends = e.items;
       if (e.kind == OptionSource::Value::Kind::scalar && !e.null) {
         const std::size_t colon = e.text.find(':');
         if (colon != std::string::npos) ends = {e.text.substr(0, colon), e.text.substr(colon + 1)};
       }
       if (ends.size() != 2) {
-        errors_.push_back(fail(at, "item ", i + 1, ": expected a range [first, last] (or first:last)"));
+        errors_.push_back(fail(item_at, "item ", i + 1, ": expected a range [first, last] (or first:last)"));
         return;
       }
       NumberRange r;
       for (int k = 0; k < 2; ++k) {
         auto v = read_number(ends[static_cast<std::size_t>(k)], false, spec);
         if (!v) {
-          errors_.push_back(fail(at, "item ", i + 1, ": ", v.error().message()));
+          errors_.push_back(fail(item_at, "item ", i + 1, ": ", v.error().message()));
           return;
         }
         (k ? r.last : r.first) = *v;
       }
       if (r.last < r.first) {
-        errors_.push_back(fail(at, "item ", i + 1, ": the range [", ends[0], ", ", ends[1], "] ends before it begins"));
+        errors_.push_back(fail(item_at, "item ", i + 1, ": the range [", ends[0], ", ", ends[1], "] ends before it begins"));
         return;
       }
       parsed.push_back(r);

@@ -163,6 +163,30 @@ TEST(TwoBoneIk, AStraightLegBendsTowardsThePole) {
   EXPECT_NEAR(position(joints, 1).x, 0, 1e-12);
 }
 
+TEST(TwoBoneIk, AThighOnTheHipTargetLineKeepsTheKneeOnItsSide) {
+  // The thigh points straight at the target; the knee stands out +Z from the hip-foot line. The
+  // knee must stay on that side (a flip would hyperextend it).
+  std::vector<IkJoint> joints = leg(-0.6);  // knee bent: the foot comes forward (+Z)
+  const Vec3 hip = position(joints, 0), knee = position(joints, 1), foot = position(joints, 2);
+  const Vec3 target = hip + 0.8 * glm::normalize(knee - hip);  // on the thigh's line
+  auto off_line = [&](const Vec3& p, const Vec3& from, const Vec3& to) {
+    const Vec3 d = glm::normalize(to - from);
+    return (p - from) - glm::dot(p - from, d) * d;
+  };
+  const double before = glm::dot(off_line(knee, hip, foot), Vec3(0, 0, 1));
+  ASSERT_LT(before, 0) << "the knee stands out backwards from the hip-foot line as bent";
+  solve_two_bone(joints, 0, 1, 2, target, Vec3(0, 0, 1));
+  EXPECT_LT(glm::length(position(joints, 2) - target), 1e-12);
+  EXPECT_LT(glm::dot(off_line(position(joints, 1), hip, target), Vec3(0, 0, 1)), 0) << "same side as before";
+}
+
+TEST(TwoBoneIk, ATargetAtTheHipWithEqualBonesStaysFinite) {
+  std::vector<IkJoint> joints = leg(-0.3);
+  solve_two_bone(joints, 0, 1, 2, position(joints, 0), Vec3(0, 0, 1));
+  for (const IkJoint& j : joints) EXPECT_TRUE(std::isfinite(j.rotation.quat().w) && std::isfinite(j.rotation.quat().x));
+  EXPECT_LT(glm::length(position(joints, 2) - position(joints, 0)), 1e-9);
+}
+
 TEST(IkSolver, AnUnreachableTargetEndsAtTheClosestPoint) {
   std::vector<IkJoint> joints = arm({0.5, 0.4});
   joints[1].rotation = So3::from_angle_axis(0.5, Vec3(0, 0, 1));

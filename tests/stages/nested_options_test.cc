@@ -254,16 +254,22 @@ TEST(RangeOptions, ReadFromYamlPairsFlagsAndTheWordAll) {
 }
 
 TEST(RangeOptions, RefuseWhatIsNoRange) {
-  for (const char* bad : {"frames: [12, 30]", "frames: [[30, 12]]", "frames: [[1, 2, 3]]", "frames: [[-1, 2]]",
-                          "frames: [[a, 2]]", "frames: { a: 1 }"}) {
-    SCOPED_TRACE(bad);
-    YamlOptionSource source("p.yaml", YAML::Load(bad), "p.yaml:1:1");
+  struct Case {
+    const char* yaml;
+    const char* position;  // the faulty item's, or the option's
+  };
+  for (const Case& c : {Case{"frames: [12, 30]", "1:10"}, Case{"frames: [[0, 1], [30, 12]]", "1:18"},
+                        Case{"frames: [[1, 2, 3]]", "1:10"}, Case{"frames: [[-1, 2]]", "1:10"},
+                        Case{"frames: [[a, 2]]", "1:10"}, Case{"frames: { a: 1 }", "1:9"}, Case{"frames: []", "1:9"}}) {
+    SCOPED_TRACE(c.yaml);
+    YamlOptionSource source("p.yaml", YAML::Load(c.yaml), "p.yaml:1:1");
     OptionReader in(&source, "ik");
     std::vector<NumberRange> frames;
     in.read("frames", frames, {.doc = "frames", .min = 0});
     const std::vector<Error> errors = in.all_errors();
     ASSERT_EQ(errors.size(), 1u);
-    EXPECT_EQ(errors[0].message().rfind("p.yaml:1:9: stage 'ik': option 'frames': ", 0), 0u) << errors[0].message();
+    EXPECT_EQ(errors[0].message().rfind("p.yaml:" + std::string(c.position) + ": stage 'ik': option 'frames': ", 0), 0u)
+        << errors[0].message();
   }
 }
 

@@ -29,7 +29,7 @@ struct ContactDetection {
   std::optional<double> max_speed_mps;   // nullopt: automatic (above)
   std::optional<double> max_height_m;    // nullopt: automatic
   double min_duration_s = 0.1;
-  double exit_factor = 1.5;              // leave above this times a threshold
+  double exit_factor = 1.5;              // leave above this times a threshold; >= 1
 };
 
 struct ContactInterval {

@@ -40,7 +40,7 @@ struct IkJoint {
   Vec3 offset{0.0};              // t_j: the joint's origin in its parent's frame (world units)
   So3 rotation;                  // R_j: in: the start (warm start: last frame's); out: the solution
   std::optional<IkLimit> limit;  // enforced after every step (see solve_dls)
-  bool hit_limit = false;        // out: a limit clamped this joint in the last solve
+  bool hit_limit = false;        // out: a limit clamped this joint in a step the last solve kept
 };
 
 struct IkTarget {
@@ -94,21 +94,22 @@ class IkSolver {
 
   std::vector<Se3> world_, trial_world_;
   std::vector<So3> trial_rotations_;
+  std::vector<char> trial_limited_;  // a limit clamped the joint in the step being tried
   std::vector<BallJoint> chain_;
   std::vector<int> chain_index_;
   Eigen::VectorXd residual_, trial_residual_, step_, rhs_;
   Eigen::MatrixXd jacobian_, normal_;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> point_columns_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> frame_columns_;
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> point_columns_;  // per target
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> frame_columns_;
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
 };
 
 // The analytic two-bone solution: joints `hip`, `knee` = a child of hip, `effector` = a child of
 // knee (direct children, so the three are one serial chain). The knee bends in the plane through
 // the hip, the target and the knee's current position, on the knee's current side of the
-// hip-target line (when the knee lies on that line, the plane through the current hip, knee and
-// effector; for a straight leg as well, the plane containing `pole`, a world direction the knee
-// should point towards). The distance from hip to effector is clamped to what the two bones
+// hip-target line (when the knee lies on that line: on the side the knee stands out from the
+// current hip-effector line; for a straight leg as well, towards `pole`, a world direction the
+// knee should point towards). The distance from hip to effector is clamped to what the two bones
 // reach, so an unreachable target ends with the leg straight towards it. Hip and knee turn by
 // the smallest rotations that place knee and effector; with `orientation`, the effector's own
 // rotation is then set so that its frame has that world rotation. Returns the distance left

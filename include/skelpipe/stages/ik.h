@@ -1,0 +1,198 @@
+// Stage `ik`: foot locking, reach targets and joint limits, solved per frame with damped least
+// squares (kin/ik_solver.h, KINEMATICS.md "Jacobians and inverse kinematics") or the analytic
+// two-bone solution, written back as new rotation keys of the joints that moved.
+//
+// For each selected animation (`animations`, default all) of the skin (`skin`, default the first
+// skin whose joints hold the first constraint's effector):
+//   frames     `fps` > 0: 0, 1/fps, ... up to the clip's last key (twists_times()); `fps` 0: the key
+//              times of every channel that moves a joint of a chain (its own or a node's above
+//              it). The clip is sampled once at these frames (sample_clip).
+//   chains     each constraint's chain: the joints from `chain_root` down to `effector` (joints by
+//              name or node index; chain_root must be the effector or an ancestor of it). Only the
+//              chain's joints turn for it.
+//   lock_contacts  contacts: detect_contacts (kin/contacts.h: hysteresis, `auto` thresholds from
+//              the rig's height and the clip; the thresholds used are in the report) on the
+//              effector's world track of the source clip, or the intervals of `frames` (frame
+//              indices, inclusive). During a contact the effector holds its position averaged
+//              over the interval (horizontally and in height: the plane it stands on is the
+//              horizontal plane at its mean height) and, with `orientation`, its world rotation at
+//              the interval's middle frame. Over `blend_s` before the first and after the last
+//              frame the target eases from the source track to the held one (weight w =
+//              smoothstep of the time into the window; target = lerp / slerp(source, held, w)).
+//              Outside contacts and windows the constraint is inactive. Where two windows of one
+//              effector overlap, the contact of the larger w holds.
+//   reach      target: `node` (that node's world position, and rotation with `orientation`, per
+//              frame), `position` [x, y, z] (world), or `joint` (that joint's world track; with
+//              `time_s`, its pose at that one time: "the effector's pose from another frame").
+//              Active at every frame (`frames: all`) or at the frames inside the ranges of
+//              `frames` (seconds).
+//   solve      all constraints active at a frame solve together: one IkSolver::solve_dls problem
+//              whose joints are the union of their chains (each joint's parent the nearest
+//              ancestor in the union; the rest of the skeleton is a fixed frame), built from the
+//              sampled frame, each target with its `weight`. Warm start: the previous frame's
+//              solution when that frame was solved with the same joints, else the source pose.
+//              `solver.method: two_bone` solves each active constraint alone with
+//              solve_two_bone (its chain must be exactly hip, knee, effector; the pole is the
+//              chain root's parent frame's +Z, glTF's forward, used only for a straight leg).
+//   limits     per joint, Euler angles in `sequence` (math/euler.h), degrees; enforced by
+//              projection (IkJoint::limit: clamped after every step, solved on from there). A
+//              solved frame's start pose is projected too, so every solved frame of a limited
+//              joint is within its limits; frames no constraint is active at keep the source's
+//              rotation whatever it is.
+//   root       `adjust_height`: the chain roots' nearest common ancestor joint (the hips) is
+//              lowered along +Y, as little as needed for the planted feet to be reachable
+//              (L. Kovar, J. Schreiner, M. Gleicher, "Footskate cleanup for motion capture
+//              editing", SCA 2002): per frame the largest drop d >= 0 over the active
+//              lock_contacts constraints with |target - (hip - d up)| <= kIkReachMargin x the
+//              chain's length (hip = the chain root's source position), then smoothed in time
+//              (a running maximum over +-h, then a running mean over +-h, h = the largest blend_s
+//              or 0.1 s: never below the per-frame need), and written as the root's translation
+//              channel at the frames.
+//   write-back only joints whose rotation changed at some frame get a new rotation channel
+//              (LINEAR, at the frames, through finish_keys / set_channel); at frames where they
+//              were not solved its keys are the source's samples (equal to float32 rounding).
+//              Every other channel is left as it was (byte for byte). Source channels that were
+//              STEP or CUBICSPLINE are replaced by LINEAR keys at the frames.
+//
+// Report (IkReport; stage figures "animations[i].constraints[c].NAME" and "animations[i].NAME",
+// see ik_report_figures):
+//   frames_constrained   frames at which the constraint was active (w > 0)
+//   residual_{before,after}_{max,mean}_m  |effector - target| over those frames, in the source
+//                        pose / after solving (the target there, eased in windows)
+//   slide_{before,after}_m  lock_contacts: over the contacts, the largest horizontal (orthogonal
+//                        to +Y) distance of the effector from where it is at the contact's first
+//                        frame; the max over contacts. Before: the source; after: the output.
+//   skating_ratio_{before,after}  lock_contacts: the fraction of all frames at which the
+//                        effector is below 5 cm above the floor (contacts' floor_m) and moves
+//                        horizontally faster than 0.5 m/s (central differences, as
+//                        effector_speeds); both thresholds scaled by H / 1.8 m, H the rig's
+//                        height (skeleton_height), so a rig in centimetres is measured alike.
+//   frames_out_of_reach  active frames whose residual after solving exceeds
+//                        kIkOutOfReachFactor x solver.tolerance_m
+//   max_speed_mps, max_height_m  lock_contacts: the contact thresholds used
+//   iterations_mean / iterations_max  per solved frame (dls steps tried; two_bone: 0)
+//   joints_at_limit      joints a limit clamped at some frame
+// Warnings (IkWarning, code IK_UNREACHABLE): one per contiguous run of out-of-reach frames of
+// one constraint, at the run's first frame, "effector LeftFoot, 3.2 cm short" (the largest
+// residual of the run). `strict`: apply_ik fails instead, naming the same.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "skelpipe/error.h"
+#include "skelpipe/kin/contacts.h"
+#include "skelpipe/math/euler.h"
+#include "skelpipe/math/types.h"
+#include "skelpipe/model/scene.h"
+#include "skelpipe/stages/option_reader.h"
+#include "skelpipe/stages/stage.h"
+
+namespace skelpipe {
+
+// A frame counts as out of reach when the distance left exceeds this times solver.tolerance_m.
+inline constexpr double kIkOutOfReachFactor = 10;
+// root.adjust_height keeps a planted leg's hip-to-target distance within this part of its length.
+inline constexpr double kIkReachMargin = 0.99;
+
+enum class IkMethod { dls, two_bone };
+
+struct IkSolverOptions {
+  IkMethod method = IkMethod::dls;
+  int max_iterations = 30;
+  double tolerance_m = 1e-4;
+  double max_step_deg = 45;
+};
+
+enum class IkConstraintKind { lock_contacts, reach };
+enum class IkTargetKind { node, position, joint };
+
+struct IkConstraint {
+  IkConstraintKind kind = IkConstraintKind::lock_contacts;
+  std::string effector;    // joint name or node index
+  std::string chain_root;  // joint name or node index; the effector itself or an ancestor
+  double weight = 1.0;
+  bool orientation = false;  // lock_contacts default true (set by the reader)
+  // lock_contacts
+  ContactDetection detect;                  // max_speed_mps / max_height_m nullopt: auto
+  std::vector<NumberRange> contact_frames;  // given: these frame intervals, no detection
+  double blend_s = 0.1;
+  // reach
+  IkTargetKind target = IkTargetKind::position;
+  std::string target_name;                  // node (name or index) / joint (name or node index)
+  Vec3 target_position{0.0};
+  std::optional<double> target_time_s;      // joint: its pose at this time, not its track
+  std::vector<NumberRange> frames_s;        // empty: every frame
+};
+
+struct IkJointLimit {
+  std::string joint;  // name or node index
+  EulerSequence sequence{{0, 1, 2}, true};
+  Vec3 min_deg{0.0}, max_deg{0.0};
+};
+
+struct IkOptions {
+  IkSolverOptions solver;
+  std::vector<IkConstraint> constraints;
+  std::vector<IkJointLimit> limits;
+  bool adjust_height = false;  // root.adjust_height
+  bool strict = false;
+  std::vector<std::string> animations;  // names or indices; empty: all
+  double fps = 0;                       // 0: the key times of the channels moving the chains
+  std::string skin;                     // name or index; empty: see the header
+};
+
+struct IkConstraintReport {
+  IkConstraintKind kind = IkConstraintKind::lock_contacts;
+  std::string effector;  // the joint's name
+  std::size_t frames_constrained = 0, frames_out_of_reach = 0, contacts = 0;
+  double residual_before_max_m = 0, residual_before_mean_m = 0;
+  double residual_after_max_m = 0, residual_after_mean_m = 0;
+  double slide_before_m = 0, slide_after_m = 0;               // lock_contacts
+  double skating_ratio_before = 0, skating_ratio_after = 0;   // lock_contacts
+  double max_speed_mps = 0, max_height_m = 0;                 // lock_contacts: thresholds used
+};
+
+struct IkAnimationReport {
+  std::size_t animation = 0;
+  std::string name;
+  std::size_t frames = 0, frames_solved = 0;
+  double iterations_mean = 0;
+  int iterations_max = 0;
+  int joints_at_limit = 0;
+  double root_drop_max_m = 0;              // root.adjust_height
+  std::vector<std::string> moved_joints;   // names of the joints given new rotation channels
+  std::vector<IkConstraintReport> constraints;
+};
+
+struct IkWarning {
+  std::string code;     // "IK_UNREACHABLE"
+  std::string path;     // "animations[0]"
+  std::string message;  // "effector LeftFoot, 3.2 cm short"
+  std::optional<double> time_s;
+};
+
+struct IkReport {
+  std::vector<IkAnimationReport> animations;
+  std::vector<IkWarning> warnings;
+};
+
+// Solves and writes back, as the header says. Errors (nothing is changed then): a joint that is
+// not a joint of the skin (with a did-you-mean), a chain_root that is not the effector or an
+// ancestor of it, a two_bone chain that is not three joints, contact frames outside the clip, a
+// limit on a joint in no chain, an unknown node target, and with `strict` an unreachable target.
+Result<IkReport> apply_ik(Scene& scene, const IkOptions& options);
+
+// The report as stage figures (names in the header).
+void ik_report_figures(const IkReport& report, StageReport& out);
+
+// The stage's options, each declared once (`skelpipe stages ik`); the verb reads its flags
+// through the same declarations.
+Result<IkOptions> read_ik_options(OptionReader& in);
+std::unique_ptr<Stage> make_ik_stage(IkOptions options);
+StageInfo ik_stage_info();
+
+}  // namespace skelpipe

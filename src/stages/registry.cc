@@ -1,5 +1,7 @@
 #include "skelpipe/stages/stage.h"
 
+#include "skelpipe/stages/ik.h"
+
 namespace skelpipe {
 
 std::string report_node_name(const Scene& scene, NodeId node) {
@@ -24,7 +26,8 @@ std::vector<std::string> StageRegistry::names() const {
 
 void register_builtin_stages(StageRegistry& registry) {
   for (StageInfo info : {load_stage_info(), validate_stage_info(), resample_stage_info(),
-                         reduce_stage_info(), twists_stage_info(), passthrough_stage_info(), write_stage_info()})
+                         reduce_stage_info(), twists_stage_info(), ik_stage_info(),
+                         passthrough_stage_info(), write_stage_info()})
     registry.add(std::move(info));
 }
 

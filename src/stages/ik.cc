@@ -197,10 +197,11 @@ Result<Plan> make_plan(const Scene& scene, const IkOptions& o) {
     p.limit[static_cast<std::size_t>(slot)] = IkLimit{lim.sequence, lim.min_deg * kRadPerDeg, lim.max_deg * kRadPerDeg};
   }
   if (o.adjust_height) {
-    // The nearest common ancestor joint of the chain roots (a chain root itself when it is one).
+    // The nearest joint above every chain root (the hips above two legs; never a chain root
+    // itself, which would pull a hip out of its socket).
     auto ancestors = [&](int j) {
       std::vector<int> up;
-      for (; j >= 0; j = sk.parent[static_cast<std::size_t>(j)]) up.push_back(j);
+      for (j = sk.parent[static_cast<std::size_t>(j)]; j >= 0; j = sk.parent[static_cast<std::size_t>(j)]) up.push_back(j);
       return up;
     };
     std::vector<int> common = ancestors(p.constraints.front().root);

@@ -39,7 +39,7 @@
 //              solved frame's start pose is projected too, so every solved frame of a limited
 //              joint is within its limits; frames no constraint is active at keep the source's
 //              rotation whatever it is.
-//   root       `adjust_height`: the chain roots' nearest common ancestor joint (the hips) is
+//   root       `adjust_height`: the nearest joint above every chain root (the hips) is
 //              lowered along +Y, as little as needed for the planted feet to be reachable
 //              (L. Kovar, J. Schreiner, M. Gleicher, "Footskate cleanup for motion capture
 //              editing", SCA 2002): per frame the largest drop d >= 0 over the active

@@ -1,0 +1,507 @@
+// The `ik` stage on a small built scene: a pelvis with two two-bone legs, moved forward by a root
+// translation that makes planted feet slide. Measured by sampling the output clip again
+// (sample_clip), never from the stage's own figures, except where a figure is what is tested.
+#include "skelpipe/stages/ik.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "skelpipe/math/euler.h"
+#include "skelpipe/math/so3.h"
+#include "skelpipe/model/written_keys.h"
+#include "skelpipe/sample/clip_frames.h"
+#include "stages/yaml_options.h"
+#include "support/scene_builder.h"
+
+namespace skelpipe {
+namespace {
+
+using testing::SceneBuilder;
+using testing::trs;
+
+constexpr double kFps = 30;
+constexpr std::size_t kFrames = 61;  // 2 s
+constexpr double kSlideM = 0.1;      // the pelvis moves this far forward (+X) over the clip
+
+struct Legs {
+  Scene scene;
+  NodeId pelvis, spine, prop;
+  NodeId up[2], leg[2], foot[2];  // left, right
+};
+
+Quat about_x(double rad) { return So3::from_angle_axis(rad, Vec3(1, 0, 0)).quat(); }
+
+// Pelvis at 0.85 m, legs of 2 x 0.45 m bent at the knee (hip -20 deg, knee +40 deg about X), so
+// the feet stand at the floor; the pelvis slides 0.1 m forward with the legs' rotations still, so
+// the feet slide with it. A spine with its own rotation keys and an unrelated prop node.
+Legs legs(double slide_m = kSlideM) {
+  SceneBuilder b;
+  Legs out;
+  out.pelvis = b.node("Pelvis", NodeId(), trs(Vec3(0, 0.85, 0)));
+  out.spine = b.node("Spine", out.pelvis, trs(Vec3(0, 0.1, 0)));
+  const char* side[2] = {"Left", "Right"};
+  for (int s = 0; s < 2; ++s) {
+    out.up[s] = b.node(std::string(side[s]) + "UpLeg", out.pelvis, trs(Vec3(s == 0 ? 0.1 : -0.1, 0, 0), about_x(-0.35)));
+    out.leg[s] = b.node(std::string(side[s]) + "Leg", out.up[s], trs(Vec3(0, -0.45, 0), about_x(0.7)));
+    out.foot[s] = b.node(std::string(side[s]) + "Foot", out.leg[s], trs(Vec3(0, -0.45, 0), about_x(-0.35)));
+  }
+  out.prop = b.node("Prop", NodeId(), trs(Vec3(0.3, 0.2, 0.4)));
+  b.skin("body", {out.pelvis, out.spine, out.up[0], out.leg[0], out.foot[0], out.up[1], out.leg[1], out.foot[1]});
+  Animation& a = b.animation("walk");
+  const std::vector<double> times = testing::frame_times(kFrames, kFps);
+  std::vector<double> pelvis, spine;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    const double u = static_cast<double>(f) / static_cast<double>(kFrames - 1);
+    pelvis.insert(pelvis.end(), {slide_m * u, 0.85, 0});
+    const Quat q = So3::from_angle_axis(0.2 * std::sin(6 * u), Vec3(0, 1, 0)).quat();
+    spine.insert(spine.end(), {q.x, q.y, q.z, q.w});
+  }
+  SceneBuilder::channel(a, out.pelvis, Path::translation, testing::linear(times, pelvis, 3));
+  SceneBuilder::channel(a, out.spine, Path::rotation, testing::linear(times, spine, 4));
+  out.scene = b.build();
+  return out;
+}
+
+IkConstraint lock(const std::string& foot, const std::string& root, std::vector<NumberRange> frames = {}) {
+  IkConstraint c;
+  c.kind = IkConstraintKind::lock_contacts;
+  c.effector = foot;
+  c.chain_root = root;
+  c.orientation = true;
+  c.contact_frames = std::move(frames);
+  return c;
+}
+
+IkOptions two_feet(std::vector<NumberRange> left = {{15, 45}}, std::vector<NumberRange> right = {{10, 50}}) {
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", std::move(left)), lock("RightFoot", "RightUpLeg", std::move(right))};
+  return o;
+}
+
+ClipFrames sampled(const Scene& scene, std::vector<NodeId> nodes) {
+  ClipFrames out;
+  const std::vector<double> t = testing::frame_times(kFrames, kFps);
+  sample_clip(scene, &scene.animations[0], t, nodes, out);
+  return out;
+}
+
+double max_horizontal_slide(const ClipFrames& c, std::size_t node, std::size_t first, std::size_t last) {
+  double worst = 0;
+  const Vec3 start = c.world_position[c.at(first, node)];
+  for (std::size_t f = first; f <= last; ++f) {
+    const Vec3 d = c.world_position[c.at(f, node)] - start;
+    worst = std::max(worst, std::hypot(d.x, d.z));
+  }
+  return worst;
+}
+
+const Channel* channel_of(const Animation& a, NodeId node, Path path) {
+  for (const Channel& c : a.channels)
+    if (c.node == node && c.path == path) return &c;
+  return nullptr;
+}
+
+// The left foot reaching `target` (a joint's track, or its pose at one time).
+IkConstraint left_foot_reach(IkTargetKind kind) {
+  IkConstraint c;
+  c.kind = IkConstraintKind::reach;
+  c.effector = "LeftFoot";
+  c.chain_root = "LeftUpLeg";
+  c.target = kind;
+  return c;
+}
+
+TEST(Ik, LockingBothFeetHoldsThemWithinAMillimetreDuringTheirContacts) {
+  Legs s = legs();
+  const ClipFrames before = sampled(s.scene, {s.foot[0], s.foot[1]});
+  ASSERT_GT(max_horizontal_slide(before, 0, 15, 45), 0.04) << "the source slides: the test means something";
+  auto report = apply_ik(s.scene, two_feet());
+  ASSERT_TRUE(report) << report.error().message();
+  const ClipFrames after = sampled(s.scene, {s.foot[0], s.foot[1]});
+  EXPECT_LE(max_horizontal_slide(after, 0, 15, 45), 1e-3);
+  EXPECT_LE(max_horizontal_slide(after, 1, 10, 50), 1e-3);
+  ASSERT_EQ(report->animations.size(), 1u);
+  const IkAnimationReport& a = report->animations[0];
+  ASSERT_EQ(a.constraints.size(), 2u);
+  EXPECT_EQ(a.constraints[0].frames_constrained, 31u + 4u)
+      << "31 contact frames and 2 blend frames on each side (the window's first frame, 0.1 s out, has w = 0)";
+  EXPECT_GT(a.constraints[0].slide_before_m, 0.04);
+  EXPECT_LE(a.constraints[0].slide_after_m, 1e-3);
+  EXPECT_EQ(a.constraints[0].frames_out_of_reach, 0u);
+  EXPECT_TRUE(report->warnings.empty());
+}
+
+TEST(Ik, JointsOutsideTheChainsKeepTheirChannelsByteForByte) {
+  Legs s = legs();
+  const Animation source = s.scene.animations[0];
+  auto report = apply_ik(s.scene, two_feet());
+  ASSERT_TRUE(report) << report.error().message();
+  const Animation& out = s.scene.animations[0];
+  for (NodeId n : {s.pelvis, s.spine})
+    for (Path p : {Path::translation, Path::rotation}) {
+      const Channel* was = channel_of(source, n, p);
+      const Channel* is = channel_of(out, n, p);
+      ASSERT_EQ(was == nullptr, is == nullptr);
+      if (was) {
+        EXPECT_EQ(source.samplers[static_cast<std::size_t>(was->sampler)], out.samplers[static_cast<std::size_t>(is->sampler)]);
+      }
+    }
+  EXPECT_EQ(channel_of(out, s.prop, Path::rotation), nullptr);
+  // The legs' joints turned and got channels.
+  EXPECT_NE(channel_of(out, s.up[0], Path::rotation), nullptr);
+  EXPECT_NE(channel_of(out, s.leg[0], Path::rotation), nullptr);
+}
+
+TEST(Ik, OnlyJointsThatTurnGetNewChannels) {
+  // Without orientation nothing asks the feet themselves to turn: hips and knees do.
+  Legs s = legs();
+  IkOptions o = two_feet();
+  for (IkConstraint& c : o.constraints) c.orientation = false;
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const Animation& out = s.scene.animations[0];
+  for (int side = 0; side < 2; ++side) {
+    EXPECT_NE(channel_of(out, s.up[side], Path::rotation), nullptr);
+    EXPECT_NE(channel_of(out, s.leg[side], Path::rotation), nullptr);
+    EXPECT_EQ(channel_of(out, s.foot[side], Path::rotation), nullptr);
+  }
+  std::vector<std::string> moved = report->animations[0].moved_joints;
+  std::sort(moved.begin(), moved.end());
+  EXPECT_EQ(moved, (std::vector<std::string>{"LeftLeg", "LeftUpLeg", "RightLeg", "RightUpLeg"}));
+}
+
+TEST(Ik, FramesOutsideContactsAndBlendWindowsAreLeftAsTheyWere) {
+  Legs s = legs();
+  const Scene source = s.scene;
+  // Left foot only: contact frames 20..40, blend 0.1 s (3 frames) on each side.
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{20, 40}})};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const std::vector<NodeId> nodes = {s.up[0], s.leg[0], s.foot[0], s.up[1], s.leg[1], s.foot[1]};
+  const ClipFrames was = sampled(source, nodes), is = sampled(s.scene, nodes);
+  double outside = 0, inside = 0;
+  for (std::size_t f = 0; f < kFrames; ++f)
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      const double d = glm::length(was.world_position[was.at(f, k)] - is.world_position[is.at(f, k)]);
+      const bool constrained = f >= 17 && f <= 43 && k < 3;
+      (constrained ? inside : outside) = std::max(constrained ? inside : outside, d);
+    }
+  EXPECT_LT(outside, 1e-6) << "float32 rounding of the keys at most";
+  EXPECT_GT(inside, 0.01) << "the locked frames did move";
+  EXPECT_EQ(channel_of(s.scene.animations[0], s.up[1], Path::rotation), nullptr) << "the right leg was not touched";
+}
+
+TEST(Ik, AReachTargetFromAnotherFrameConvergesToATenthOfAMillimetre) {
+  Legs s = legs();
+  const double t = 1.0;
+  const ClipFrames before = sampled(s.scene, {s.foot[0]});
+  const Vec3 goal = before.world_position[before.at(30, 0)];  // frame 30 is t = 1 s
+  IkOptions o;
+  IkConstraint c = left_foot_reach(IkTargetKind::joint);
+  c.target_name = "LeftFoot";
+  c.target_time_s = t;
+  o.constraints = {c};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const ClipFrames after = sampled(s.scene, {s.foot[0]});
+  double worst = 0, moved = 0;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    worst = std::max(worst, glm::length(after.world_position[after.at(f, 0)] - goal));
+    moved = std::max(moved, glm::length(before.world_position[before.at(f, 0)] - goal));
+  }
+  EXPECT_GT(moved, 0.04);
+  EXPECT_LE(worst, 1e-4);
+  EXPECT_EQ(report->animations[0].constraints[0].frames_constrained, kFrames);
+  EXPECT_TRUE(report->warnings.empty());
+}
+
+IkOptions unreachable(bool strict) {
+  IkOptions o;
+  IkConstraint c = left_foot_reach(IkTargetKind::position);
+  c.target_position = Vec3(0.1, -2, 0);  // 2.85 m below the hip at rest; the leg is 0.9 m
+  c.frames_s = {{0.5, 1.0}, {1.5, 1.6}};
+  o.constraints = {c};
+  o.strict = strict;
+  return o;
+}
+
+TEST(Ik, AnUnreachableTargetEndsAtTheClosestPointAndIsReportedOncePerRunWithTheDistance) {
+  Legs s = legs();
+  auto report = apply_ik(s.scene, unreachable(false));
+  ASSERT_TRUE(report) << report.error().message();
+  ASSERT_EQ(report->warnings.size(), 2u) << "one per contiguous run";
+  const IkWarning& w = report->warnings[0];
+  EXPECT_EQ(w.code, "IK_UNREACHABLE");
+  EXPECT_EQ(w.path, "animations[0]");
+  ASSERT_TRUE(w.time_s);
+  EXPECT_NEAR(*w.time_s, 0.5, 1e-9);
+  // The straight leg points at the target: it ends 0.9 m from the hip, the rest is short.
+  const ClipFrames after = sampled(s.scene, {s.up[0], s.foot[0]});
+  const std::size_t f = 20;  // t = 0.667 s
+  const Vec3 hip = after.world_position[after.at(f, 0)], foot = after.world_position[after.at(f, 1)];
+  const Vec3 target(0.1, -2, 0);
+  EXPECT_NEAR(glm::length(foot - hip), 0.9, 1e-4);
+  EXPECT_NEAR(glm::dot(glm::normalize(foot - hip), glm::normalize(target - hip)), 1, 1e-6);
+  // The first run (0.5 .. 1 s): its largest distance left, in the message.
+  double short_by = 0;
+  for (std::size_t g = 15; g <= 30; ++g)
+    short_by = std::max(short_by, glm::length(target - after.world_position[after.at(g, 0)]) - 0.9);
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "effector LeftFoot, %.2g cm short", 100 * short_by);
+  EXPECT_EQ(w.message, expected);
+  double worst = short_by;  // and the second run, 1.5 .. 1.6 s (frames 45 .. 48)
+  for (std::size_t g = 45; g <= 48; ++g)
+    worst = std::max(worst, glm::length(target - after.world_position[after.at(g, 0)]) - 0.9);
+  EXPECT_NEAR(report->animations[0].constraints[0].residual_after_max_m, worst, 1e-4);
+  EXPECT_EQ(report->animations[0].constraints[0].frames_out_of_reach,
+            report->animations[0].constraints[0].frames_constrained);
+}
+
+TEST(Ik, StrictTurnsAnUnreachableTargetIntoAnErrorAndLeavesTheSceneAsItWas) {
+  Legs s = legs();
+  const Scene source = s.scene;
+  auto report = apply_ik(s.scene, unreachable(true));
+  ASSERT_FALSE(report);
+  const std::string m = report.error().message();
+  EXPECT_NE(m.find("IK_UNREACHABLE at t=0.5 s"), std::string::npos) << m;
+  EXPECT_NE(m.find("effector LeftFoot"), std::string::npos) << m;
+  EXPECT_EQ(s.scene.animations[0], source.animations[0]);
+}
+
+TEST(Ik, JointLimitsHoldAtEverySolvedFrame) {
+  Legs s = legs();
+  IkOptions o = two_feet({{0, 60}}, {{0, 60}});
+  // The hip (at rest -20.05 deg about X) may swing about X only within [-19, -15] deg, and
+  // hardly about Y and Z.
+  IkJointLimit lim;
+  lim.joint = "LeftUpLeg";
+  lim.sequence = *EulerSequence::parse("XYZ");
+  lim.min_deg = Vec3(-19, -0.5, -0.5);
+  lim.max_deg = Vec3(-15, 0.5, 0.5);
+  o.limits = {lim};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  EXPECT_GE(report->animations[0].joints_at_limit, 1);
+  const ClipFrames after = sampled(s.scene, {s.up[0]});
+  const double eps = 1e-4;  // float32 keys
+  double lowest = 1e9, highest = -1e9;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    const EulerDecomposition e = so3_to_euler(lim.sequence, So3::from_quat(after.rotation[after.at(f, 0)]));
+    const Vec3 deg = e.angles * (180 / std::numbers::pi);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_GE(deg[i], lim.min_deg[i] - eps) << "frame " << f << " angle " << i;
+      EXPECT_LE(deg[i], lim.max_deg[i] + eps) << "frame " << f << " angle " << i;
+    }
+    lowest = std::min(lowest, deg[0]);
+    highest = std::max(highest, deg[0]);
+  }
+  EXPECT_LT(lowest, -18.99) << "the limit was needed (the source pose is beyond it)";
+}
+
+TEST(Ik, JointLimitsHoldEvenWhereTheTargetNeedsNoStep) {
+  // The foot reaching its own track: nothing to solve, but the source hip (-20.05 deg about X)
+  // is beyond the limit, so the solved frames are still brought within it.
+  Legs s = legs();
+  IkOptions o;
+  IkConstraint c = left_foot_reach(IkTargetKind::joint);
+  c.target_name = "LeftFoot";
+  c.frames_s = {{0.5, 1.0}};
+  o.constraints = {c};
+  IkJointLimit lim;
+  lim.joint = "LeftUpLeg";
+  lim.min_deg = Vec3(-19, -180, -180);
+  lim.max_deg = Vec3(0, 180, 180);
+  o.limits = {lim};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const ClipFrames after = sampled(s.scene, {s.up[0]});
+  for (std::size_t f = 15; f <= 30; ++f) {
+    const EulerDecomposition e = so3_to_euler(lim.sequence, So3::from_quat(after.rotation[after.at(f, 0)]));
+    EXPECT_GE(e.angles[0] * 180 / std::numbers::pi, -19 - 1e-4) << "frame " << f;
+  }
+}
+
+// The knee's bend angle: fixed by the hip-foot distance (law of cosines), whatever the solver.
+double knee_bend(const ClipFrames& c, std::size_t f) {
+  const Vec3 hip = c.world_position[c.at(f, 0)], knee = c.world_position[c.at(f, 1)], foot = c.world_position[c.at(f, 2)];
+  return std::acos(glm::dot(glm::normalize(knee - hip), glm::normalize(foot - knee)));
+}
+
+TEST(Ik, TwoBoneAndDlsAgreeOnTheFeetAndTheKneeBends) {
+  Legs dls = legs(), two_bone = legs();
+  IkOptions o = two_feet();
+  o.solver.tolerance_m = 1e-6;
+  o.solver.max_iterations = 100;
+  ASSERT_TRUE(apply_ik(dls.scene, o));
+  o.solver.method = IkMethod::two_bone;
+  auto r = apply_ik(two_bone.scene, o);
+  ASSERT_TRUE(r) << r.error().message();
+  const ClipFrames a = sampled(dls.scene, {dls.up[0], dls.leg[0], dls.foot[0]});
+  const ClipFrames b = sampled(two_bone.scene, {two_bone.up[0], two_bone.leg[0], two_bone.foot[0]});
+  for (std::size_t f = 15; f <= 45; ++f) {
+    EXPECT_LT(glm::length(a.world_position[a.at(f, 2)] - b.world_position[b.at(f, 2)]), 1e-5) << "frame " << f;
+    EXPECT_NEAR(knee_bend(a, f), knee_bend(b, f), 1e-4) << "frame " << f;
+  }
+}
+
+TEST(Ik, TwoBoneNeedsAThreeJointChain) {
+  Legs s = legs();
+  IkOptions o;
+  o.solver.method = IkMethod::two_bone;
+  o.constraints = {lock("LeftFoot", "Pelvis", {{0, 10}})};
+  auto r = apply_ik(s.scene, o);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("needs a hip-knee-ankle chain of 3 joints"), std::string::npos)
+      << r.error().message();
+}
+
+TEST(Ik, AJointThatIsNotInTheSkinIsNamedWithASuggestion) {
+  Legs s = legs();
+  IkOptions o;
+  o.constraints = {lock("LeftFot", "LeftUpLeg")};
+  auto r = apply_ik(s.scene, o);
+  ASSERT_FALSE(r);
+  const std::string m = r.error().message();
+  EXPECT_NE(m.find("constraints[0].lock_contacts.effector: \"LeftFot\" is not a joint of skin 0 \"body\""),
+            std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean \"LeftFoot\""), std::string::npos) << m;
+  o.constraints = {lock("LeftFoot", "Prop")};
+  r = apply_ik(s.scene, o);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("chain_root: \"Prop\" is not a joint"), std::string::npos) << r.error().message();
+}
+
+TEST(Ik, AChainRootThatIsNotAnAncestorOfTheEffectorIsRefused) {
+  Legs s = legs();
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "RightUpLeg")};
+  auto r = apply_ik(s.scene, o);
+  ASSERT_FALSE(r);
+  const std::string m = r.error().message();
+  EXPECT_NE(m.find("constraints[0].lock_contacts.chain_root: \"RightUpLeg\" is not an ancestor of the effector "
+                   "\"LeftFoot\""),
+            std::string::npos) << m;
+  EXPECT_NE(m.find("\"LeftLeg\", \"LeftUpLeg\", \"Pelvis\""), std::string::npos) << m;
+}
+
+TEST(Ik, JointsByNodeIndexWork) {
+  Legs a = legs(), b = legs();
+  ASSERT_TRUE(apply_ik(a.scene, two_feet()));
+  IkOptions o = two_feet();
+  o.constraints[0].effector = std::to_string(b.foot[0].value);
+  o.constraints[0].chain_root = std::to_string(b.up[0].value);
+  ASSERT_TRUE(apply_ik(b.scene, o));
+  EXPECT_EQ(a.scene.animations[0], b.scene.animations[0]);
+}
+
+TEST(Ik, AdjustHeightLowersTheRootJustEnoughForPlantedFeetOutOfReach) {
+  // The pelvis travels 0.8 m during the contact (frames 15..45): at its ends the held foot lies
+  // 0.4 m behind / ahead of the hip, 0.8457 m below it: 0.9355 m away, beyond the 0.9 m leg.
+  // Within reach (0.99 x 0.9 m) the hip must come down to sqrt(0.891^2 - 0.4^2) = 0.7962 m above
+  // the foot: a drop of 0.0495 m.
+  const double slide = 1.6;
+  Legs s = legs(slide);
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{15, 45}})};
+  Scene plain = s.scene;
+  auto without = apply_ik(plain, o);
+  ASSERT_TRUE(without) << without.error().message();
+  EXPECT_GT(without->animations[0].constraints[0].frames_out_of_reach, 0u);
+  EXPECT_EQ(without->animations[0].root_drop_max_m, 0);
+  o.adjust_height = true;
+  auto adjusted = apply_ik(s.scene, o);
+  ASSERT_TRUE(adjusted) << adjusted.error().message();
+  EXPECT_EQ(adjusted->animations[0].constraints[0].frames_out_of_reach, 0u);
+  const ClipFrames pelvis = sampled(s.scene, {s.pelvis});
+  const double hip_height = 0.9 * std::cos(0.35);  // the bent leg's hip-foot height
+  const double needed = hip_height - std::sqrt(0.891 * 0.891 - 0.4 * 0.4);
+  double lowest = 1e9;
+  for (std::size_t f = 0; f < kFrames; ++f) lowest = std::min(lowest, pelvis.world_position[pelvis.at(f, 0)].y);
+  EXPECT_NEAR(0.85 - lowest, needed, 2e-3) << "as little as needed";
+  EXPECT_NEAR(adjusted->animations[0].root_drop_max_m, 0.85 - lowest, 1e-6);
+  EXPECT_EQ(pelvis.world_position[pelvis.at(0, 0)].y, as_float(0.85)) << "far from the contact the root stays";
+  EXPECT_NEAR(pelvis.world_position[pelvis.at(0, 0)].x, 0, 1e-7) << "only the height changes";
+  const ClipFrames foot = sampled(s.scene, {s.foot[0]});
+  EXPECT_LE(max_horizontal_slide(foot, 0, 15, 45), 1e-3);
+}
+
+TEST(IkOptions, AnUnknownKeyInsideAConstraintIsNamedAtItsPositionWithASuggestion) {
+  YamlOptionSource source("p.yaml",
+                          YAML::Load("constraints:\n"
+                                     "  - lock_contacts:\n"
+                                     "      effector: LeftFoot\n"
+                                     "      chain_root: LeftUpLeg\n"
+                                     "      blend: 0.2\n"),
+                          "p.yaml:1:1");
+  OptionReader in(&source, "ik");
+  auto o = read_ik_options(in);
+  ASSERT_FALSE(o);
+  const std::string m = o.error().message();
+  EXPECT_EQ(m.rfind("p.yaml:5:7: ", 0), 0u) << m;
+  EXPECT_NE(m.find("constraints[0].lock_contacts.blend"), std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean 'blend_s'"), std::string::npos) << m;
+}
+
+TEST(IkOptions, TheIssuesExampleReads) {
+  YamlOptionSource source(
+      "p.yaml",
+      YAML::Load("solver: { method: dls, max_iterations: 30, tolerance_m: 1.0e-4, max_step_deg: 45 }\n"
+                 "constraints:\n"
+                 "  - lock_contacts:\n"
+                 "      effector: LeftFoot\n"
+                 "      chain_root: LeftUpLeg\n"
+                 "      detect: { max_speed_mps: auto, max_height_m: 0.07, min_duration_s: 0.1 }\n"
+                 "      orientation: true\n"
+                 "      blend_s: 0.1\n"
+                 "  - reach:\n"
+                 "      effector: RightHand\n"
+                 "      chain_root: RightShoulder\n"
+                 "      target: { node: Prop }\n"
+                 "      frames: all\n"
+                 "      weight: 1.0\n"
+                 "limits:\n"
+                 "  - { joint: LeftLeg, sequence: XYZ, min_deg: [0, -5, -5], max_deg: [150, 5, 5] }\n"
+                 "root: { adjust_height: false }\n"
+                 "strict: false\n"),
+      "p.yaml:1:1");
+  OptionReader in(&source, "ik");
+  auto o = read_ik_options(in);
+  ASSERT_TRUE(o) << o.error().message();
+  ASSERT_EQ(o->constraints.size(), 2u);
+  EXPECT_EQ(o->constraints[0].kind, IkConstraintKind::lock_contacts);
+  EXPECT_FALSE(o->constraints[0].detect.max_speed_mps);
+  ASSERT_TRUE(o->constraints[0].detect.max_height_m);
+  EXPECT_DOUBLE_EQ(*o->constraints[0].detect.max_height_m, 0.07);
+  EXPECT_EQ(o->constraints[1].kind, IkConstraintKind::reach);
+  EXPECT_EQ(o->constraints[1].target, IkTargetKind::node);
+  EXPECT_EQ(o->constraints[1].target_name, "Prop");
+  EXPECT_FALSE(o->constraints[1].orientation);
+  ASSERT_EQ(o->limits.size(), 1u);
+  EXPECT_EQ(o->limits[0].max_deg, Vec3(150, 5, 5));
+}
+
+TEST(IkOptions, AThresholdThatIsNeitherAutoNorANumberIsRefused) {
+  YamlOptionSource source("p.yaml",
+                          YAML::Load("constraints:\n"
+                                     "  - lock_contacts: { effector: A, chain_root: B, detect: { max_speed_mps: fast } }\n"),
+                          "p.yaml:1:1");
+  OptionReader in(&source, "ik");
+  auto o = read_ik_options(in);
+  ASSERT_FALSE(o);
+  EXPECT_NE(o.error().message().find("constraints[0].lock_contacts.detect.max_speed_mps"), std::string::npos)
+      << o.error().message();
+  EXPECT_NE(o.error().message().find("expected auto or a number"), std::string::npos) << o.error().message();
+}
+
+}  // namespace
+}  // namespace skelpipe

@@ -17,6 +17,11 @@ void print_warnings(const io::Asset& asset) {
     std::cerr << "warning: " << asset.path.string() << ": " << w << "\n";
 }
 
+void print_warnings(const StageReport& report, const std::filesystem::path& file) {
+  for (const StageWarning& w : report.warnings)
+    std::cerr << to_string(w.severity) << ": " << file.string() << ": " << w.text() << "\n";
+}
+
 std::optional<io::Asset> load(const std::string& path) {
   auto asset = io::read_gltf(path);
   if (!asset) {

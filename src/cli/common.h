@@ -11,6 +11,7 @@
 
 #include "skelpipe/error.h"
 #include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/stages/stage.h"
 #include "skelpipe/util/counted.h"  // counted(): "1 file", "2 files"
 #include "skelpipe/util/file_identity.h"
 
@@ -20,6 +21,8 @@ namespace skelpipe::cli {
 void print_error(const Error& error);
 // Prints each warning as "warning: FILE: MESSAGE" on stderr.
 void print_warnings(const io::Asset& asset);
+// Prints each of a stage's warnings as "SEVERITY: FILE: TEXT" (StageWarning::text()) on stderr.
+void print_warnings(const StageReport& report, const std::filesystem::path& file);
 
 // Reads a glTF file; on failure prints the error and returns nullopt.
 std::optional<io::Asset> load(const std::string& path);

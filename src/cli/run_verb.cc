@@ -18,6 +18,7 @@
 #include "skelpipe/io/asset_files.h"
 #include "skelpipe/io/atomic_file.h"
 #include "skelpipe/pipeline/runner.h"
+#include "skelpipe/stages/validate.h"
 
 namespace skelpipe::cli {
 namespace {
@@ -164,16 +165,17 @@ class Progress {
   }
 
  private:
-  // What a `validate` stage found, as `skelpipe validate` prints it: "FILE: SEVERITY: PATH: MESSAGE
-  // [CODE]" (the stage reports "SEVERITY: ..." lines, stages/validate.h); infos with -v only, and
-  // under -q only errors.
+  // Every stage's warnings: what a `validate` stage found as `skelpipe validate` prints it, "FILE:
+  // SEVERITY: PATH: MESSAGE [CODE]"; the others' as "FILE: SEVERITY: TEXT" (StageWarning::text()).
+  // Infos with -v only, and under -q only errors.
   void print_findings(const FileResult& r) {
     for (const StageTiming& s : r.stages) {
-      if (s.stage != "validate") continue;
-      for (const std::string& line : s.report.warnings) {
-        const bool info = line.rfind("info: ", 0) == 0, error = line.rfind("error: ", 0) == 0;
-        if ((info && !verbose_) || (quiet_ && !error)) continue;
+      for (const StageWarning& w : s.report.warnings) {
+        if ((w.severity == Severity::info && !verbose_) || (quiet_ && w.severity != Severity::error)) continue;
         clear_bar();
+        const std::string line = s.stage == "validate"
+                                     ? finding_text(Finding{w.code, w.severity, w.path, w.message})
+                                     : std::string(to_string(w.severity)) + ": " + w.text();
         std::fprintf(stderr, "%s: %s\n", r.input.string().c_str(), line.c_str());
       }
     }

@@ -115,7 +115,7 @@ VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string descrip
       print_error(s.error());
       return kExitDataError;
     }
-    for (const std::string& w : report.warnings) std::cerr << "warning: " << w << "\n";
+    print_warnings(report, args->in);
     auto written = io::write_gltf(*job.asset, args->out);
     if (!written) {
       print_error(written.error());

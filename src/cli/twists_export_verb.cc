@@ -108,7 +108,7 @@ VerbRun add_twists_export_verb(CLI::App& twists) {
       print_error(s.error());
       return kExitDataError;
     }
-    for (const std::string& w : report.warnings) std::cerr << "warning: " << w << "\n";
+    print_warnings(report, args->in);
     for (const Figure& f : report.figures) {
       constexpr std::string_view kExported = "exported";
       if (f.name.size() < kExported.size() || f.name.compare(f.name.size() - kExported.size(), kExported.size(), kExported) != 0)

@@ -394,8 +394,15 @@ std::string report_json(const Pipeline& pipeline, const RunSummary& summary) {
         figures[f.name] = f.value;
         if (!f.label.empty()) labels[f.name] = f.label;
       }
-      json stage = {{"stage", s.stage}, {"seconds", s.seconds}, {"figures", figures},
-                    {"warnings", s.report.warnings}};
+      json warnings = json::array();
+      for (const StageWarning& w : s.report.warnings)
+        warnings.push_back({{"code", w.code},
+                            {"severity", to_string(w.severity)},
+                            {"path", w.path},
+                            {"time_s", w.time_s ? json(*w.time_s) : json(nullptr)},
+                            {"message", w.message},
+                            {"text", w.text()}});
+      json stage = {{"stage", s.stage}, {"seconds", s.seconds}, {"figures", figures}, {"warnings", warnings}};
       if (!labels.empty()) stage["labels"] = labels;  // "worst_node": the node's name
       stages.push_back(std::move(stage));
     }

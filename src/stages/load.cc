@@ -9,7 +9,7 @@ class LoadStage final : public Stage {
   Status run(Job& job, RunContext& ctx) const override {
     auto asset = io::read_gltf(job.input);
     if (!asset) return asset.error();
-    for (const std::string& w : asset->warnings) ctx.report.warnings.push_back(w);
+    for (const std::string& w : asset->warnings) ctx.report.warn("READ_WARNING", "", w);
     job.asset = std::move(*asset);
     return Status::ok();
   }

@@ -906,7 +906,7 @@ class ReduceStage final : public Stage {
       auto r = reduce_clip(scene, a, options_);
       const std::string where = "animations[" + std::to_string(i) + "] \"" + a.name + "\"";
       if (!r) return r.error().at(job.input.string() + ": " + where);
-      const std::string at = "animations[" + std::to_string(i) + "].";
+      const std::string clip_path = "animations[" + std::to_string(i) + "]", at = clip_path + ".";
       for (Path p : {Path::translation, Path::rotation, Path::scale, Path::weights}) {
         before[p] += r->keys_before[p];
         after[p] += r->keys_after[p];
@@ -930,19 +930,20 @@ class ReduceStage final : public Stage {
       if (options_.drop_rest) figure(at + "rest_channels_dropped", static_cast<double>(r->rest_tracks_dropped));
       figure(at + "keys_restored", static_cast<double>(r->keys_restored));
       if (!r->within_tolerance)
-        ctx.report.warnings.push_back(
-            fail(job.input.string(), ": ", where, ": measured error ", r->max_error_m, " m (weights ",
-                 r->max_weight_error, ") stays above the tolerance ", r->tolerance_m,
-                 " m with every key kept (float32 precision)")
-                .message());
+        ctx.report.warn("REDUCE_ABOVE_TOLERANCE", clip_path,
+                        fail("\"", a.name, "\": measured error ", r->max_error_m, " m (weights ",
+                             r->max_weight_error, ") stays above the tolerance ", r->tolerance_m,
+                             " m with every key kept (float32 precision)")
+                            .message());
       // Flattening a cubic curve into LINEAR keys within the tolerance can take more keys than the
       // curve had: say so, and what keeps the curve instead.
       const bool cubic = std::any_of(a.samplers.begin(), a.samplers.end(), [](const Sampler& s) {
         return s.interpolation == Interpolation::cubic_spline;
       });
       if (cubic && !options_.keep_cubic && r->keys_after.total() > r->keys_before.total())
-        ctx.report.warnings.push_back(
-            job.input.string() + ": " + where + ": flattening CUBICSPLINE to LINEAR within the tolerance takes " +
+        ctx.report.warn(
+            "REDUCE_CUBIC_TAKES_MORE_KEYS", clip_path,
+            "\"" + a.name + "\": flattening CUBICSPLINE to LINEAR within the tolerance takes " +
             std::to_string(r->keys_after.total()) + " keys, more than the " +
             std::to_string(r->keys_before.total()) + " of the source; keep_cubic (--keep-cubic) keeps the curves");
       max_error = std::max(max_error, r->max_error_m);

@@ -1,6 +1,23 @@
 #include "skelpipe/stages/stage.h"
 
+#include <cstdio>
+
 namespace skelpipe {
+
+std::string StageWarning::text() const {
+  std::string out = code;
+  if (time_s) {
+    char at[48];
+    std::snprintf(at, sizeof at, " at t=%.6g s", *time_s);
+    out += at;
+  }
+  if (!path.empty()) out += ", " + path;
+  return out + ": " + message;
+}
+
+void StageReport::warn(std::string code, std::string path, std::string message, std::optional<double> time_s) {
+  warnings.push_back({std::move(code), Severity::warning, std::move(path), time_s, std::move(message)});
+}
 
 std::string report_node_name(const Scene& scene, NodeId node) {
   if (!node.valid() || static_cast<std::size_t>(node.value) >= scene.nodes.size()) return {};

@@ -261,7 +261,7 @@ class TwistsStage final : public Stage {
         pose_coordinates(*k, frames, options_.reference, height, coords);
         std::string at = "animations[" + std::to_string(a) + "].";
         if (skins->size() > 1) at += "skins[" + std::to_string(s) + "].";
-        report(scene, clip, *k, coords, *times, at, where, ctx.report);
+        report(scene, clip, *k, coords, *times, at, "animations[" + std::to_string(a) + "]", ctx.report);
         for (const TwistsExport& e : exports) {
           if (e.animation != a || e.skin != s) continue;
           const std::vector<NamedArray> arrays = pose_export_arrays(*k, coords, *times, options_.up);
@@ -288,7 +288,7 @@ class TwistsStage final : public Stage {
  private:
   // The figures and warnings of the header for one clip of one skeleton.
   void report(const Scene& scene, const Animation& clip, const Skeleton& k, const PoseCoordinates& c,
-              std::span<const double> times, const std::string& at, const std::string& where,
+              std::span<const double> times, const std::string& at, const std::string& path,
               StageReport& out) const {
     const std::vector<JointMotion> motion = joint_motion(clip, k, c, times, options_.max_step_deg);
     out.figures.push_back({at + "frames", static_cast<double>(c.frames)});
@@ -318,13 +318,15 @@ class TwistsStage final : public Stage {
       out.figures.push_back({jt + "steps_over_max_step", static_cast<double>(motion[j].steps_over_max_step), "", name});
     }
     for (int j : c.translated)
-      out.warnings.push_back(where + ": " + joint_where(scene, k, static_cast<std::size_t>(j)) +
-                             ": its offset from its parent joint is animated; the twists carry it in "
-                             "`offsets` and as a prismatic part of its spatial twist, not in `poses`");
+      out.warn("TWISTS_TRANSLATED_JOINT", path,
+               "\"" + clip.name + "\": " + joint_where(scene, k, static_cast<std::size_t>(j)) +
+                   ": its offset from its parent joint is animated; the twists carry it in "
+                   "`offsets` and as a prismatic part of its spatial twist, not in `poses`");
     for (int j : c.scaled)
-      out.warnings.push_back(where + ": " + joint_where(scene, k, static_cast<std::size_t>(j)) +
-                             ": scaled (its own scale or a node's above it leaves its rest value); scale is "
-                             "not a rigid motion and is left out of the twists");
+      out.warn("TWISTS_SCALED_JOINT", path,
+               "\"" + clip.name + "\": " + joint_where(scene, k, static_cast<std::size_t>(j)) +
+                   ": scaled (its own scale or a node's above it leaves its rest value); scale is "
+                   "not a rigid motion and is left out of the twists");
   }
 
   TwistsOptions options_;

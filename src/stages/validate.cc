@@ -81,7 +81,7 @@ class ValidateStage final : public Stage {
     ctx.report.figures.push_back({"errors", static_cast<double>(v.count(Severity::error)), ""});
     ctx.report.figures.push_back({"warnings", static_cast<double>(v.count(Severity::warning)), ""});
     ctx.report.figures.push_back({"infos", static_cast<double>(v.count(Severity::info)), ""});
-    for (const Finding& f : v.findings) ctx.report.warnings.push_back(finding_text(f));
+    for (const Finding& f : v.findings) ctx.report.warnings.push_back({f.code, f.severity, f.path, std::nullopt, f.message});
     if (!fail_on_ || v.passed(*fail_on_)) return Status::ok();
     const auto first = std::find_if(v.findings.begin(), v.findings.end(),
                                     [&](const Finding& f) { return f.severity >= *fail_on_; });

@@ -15,7 +15,7 @@ class WriteStage final : public Stage {
     auto written = io::write_gltf(*job.asset, job.output);
     if (!written) return written.error();
     ctx.report.figures.push_back({"bytes_written", static_cast<double>(written->bytes), "B"});
-    for (const std::string& w : written->warnings) ctx.report.warnings.push_back(w);
+    for (const std::string& w : written->warnings) ctx.report.warn("WRITE_WARNING", "", w);
     return Status::ok();
   }
 };

@@ -297,10 +297,16 @@ class StageAndVerb(unittest.TestCase):
             moved = sorted({js["nodes"][c["target"]["node"]]["name"] for c in a["channels"]
                             if c["target"]["path"] == "translation" and c["target"]["node"] != root})
             self.assertEqual(moved, ["b_Hip_01"])
-            got = [w for w in stage["warnings"] if f'animations[{i}] "{a["name"]}"' in w]
+            got = [w for w in stage["warnings"] if w["path"] == f"animations[{i}]"]
             self.assertEqual(len(got), 1, stage["warnings"])
-            self.assertIn('"b_Hip_01"', got[0])
-            self.assertIn("offset from its parent joint is animated", got[0])
+            self.assertEqual((got[0]["code"], got[0]["severity"], got[0]["time_s"]),
+                             ("TWISTS_TRANSLATED_JOINT", "warning", None))
+            self.assertIn(f'"{a["name"]}"', got[0]["message"])
+            self.assertIn('"b_Hip_01"', got[0]["message"])
+            self.assertIn("offset from its parent joint is animated", got[0]["message"])
+            self.assertEqual(got[0]["text"], f'TWISTS_TRANSLATED_JOINT, animations[{i}]: {got[0]["message"]}')
+            # `run` prints it too (every stage's warnings, not only validate's findings).
+            self.assertIn(f'{d / "fox.glb"}: warning: {got[0]["text"]}', r.stderr)
 
     def test_export_that_would_replace_the_input_is_refused(self):
         d = harness.fresh_dir(TMP, "clash")

@@ -2012,7 +2012,8 @@ class Stage(Case):
         self.assertIn("bad.gltf", r.err)
         stage = [s for s in files["bad.gltf"]["stages"] if s["stage"] == "validate"][0]
         self.assertGreaterEqual(stage["figures"]["errors"], 1)
-        self.assertTrue(any("ACCESSOR_WEIGHTS_NON_NORMALIZED" in w for w in stage["warnings"]))
+        self.assertTrue(any(w["code"] == "ACCESSOR_WEIGHTS_NON_NORMALIZED" and w["severity"] == "error"
+                            and w["path"] == "meshes[0].primitives[0].attributes.WEIGHTS_0" for w in stage["warnings"]), stage["warnings"])
         good = [s for s in files["good.gltf"]["stages"] if s["stage"] == "validate"][0]
         self.assertEqual(good["figures"]["errors"], 0)
         self.assertEqual([s["stage"] for s in files["bad.gltf"]["stages"]], ["load", "validate"],

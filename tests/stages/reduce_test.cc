@@ -641,11 +641,12 @@ TEST(ReduceStage, SaysWhenFlatteningACubicTakesMoreKeysThanItHad) {
     StageReport report;
     RunContext ctx{report, "."};
     ASSERT_TRUE((*stage)->run(job, ctx));
-    const bool warned = std::any_of(report.warnings.begin(), report.warnings.end(), [](const std::string& w) {
-      return w.find("flattening CUBICSPLINE to LINEAR") != std::string::npos &&
-             w.find("--keep-cubic") != std::string::npos;
+    const bool warned = std::any_of(report.warnings.begin(), report.warnings.end(), [](const StageWarning& w) {
+      return w.code == "REDUCE_CUBIC_TAKES_MORE_KEYS" && w.path == "animations[0]" &&
+             w.message.find("flattening CUBICSPLINE to LINEAR") != std::string::npos &&
+             w.message.find("--keep-cubic") != std::string::npos;
     });
-    EXPECT_EQ(warned, !keep) << ::testing::PrintToString(report.warnings);
+    EXPECT_EQ(warned, !keep) << (report.warnings.empty() ? "" : report.warnings[0].text());
   }
 }
 

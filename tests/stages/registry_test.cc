@@ -230,5 +230,17 @@ TEST(WriteStage, FailsWithoutALoadedScene) {
   EXPECT_FALSE(std::filesystem::exists(job.output));
 }
 
+TEST(StageWarning, TextNamesCodeTimePathAndMessage) {
+  StageReport report;
+  report.warn("IK_UNREACHABLE", "animations[0]", "effector LeftFoot, 3.2 cm short", 1.25);
+  report.warn("READ_WARNING", "", "GLB: 4 bytes after the last chunk");
+  ASSERT_EQ(report.warnings.size(), 2u);
+  EXPECT_EQ(report.warnings[0].severity, Severity::warning);
+  EXPECT_EQ(report.warnings[0].time_s, 1.25);
+  EXPECT_EQ(report.warnings[0].text(), "IK_UNREACHABLE at t=1.25 s, animations[0]: effector LeftFoot, 3.2 cm short");
+  EXPECT_FALSE(report.warnings[1].time_s);
+  EXPECT_EQ(report.warnings[1].text(), "READ_WARNING: GLB: 4 bytes after the last chunk");
+}
+
 }  // namespace
 }  // namespace skelpipe

@@ -436,7 +436,8 @@ TEST(ValidateStage, FailOnDecidesWhetherTheFileStops) {
   ASSERT_TRUE(lenient);
   EXPECT_TRUE((*lenient)->run(job, ctx));  // a warning does not stop a file under fail_on: error
   ASSERT_FALSE(report.warnings.empty());
-  EXPECT_NE(report.warnings[0].find("ROTATION_STEP_TOO_LARGE"), std::string::npos) << report.warnings[0];
+  EXPECT_EQ(report.warnings[0].code, "ROTATION_STEP_TOO_LARGE") << report.warnings[0].text();
+  EXPECT_EQ(report.warnings[0].severity, Severity::warning);
 
   auto strict = make_stage({{"fail_on", "warning"}});
   ASSERT_TRUE(strict);

@@ -13,6 +13,7 @@
 
 #include "skelpipe/error.h"
 #include "skelpipe/io/gltf_reader.h"
+#include "skelpipe/model/finding.h"
 #include "skelpipe/stages/option_reader.h"
 #include "skelpipe/util/write_claims.h"
 
@@ -42,9 +43,26 @@ struct Figure {
 // invalid id (nothing measured).
 std::string report_node_name(const Scene& scene, NodeId node);
 
+// What a stage warns about in one file, as data: `skelpipe run` prints text() (or, for `validate`,
+// the finding's own line), `run --report` keeps every field, and a stage with a `strict` option
+// turns its own warnings into an error.
+struct StageWarning {
+  std::string code;                     // UPPER_SNAKE: "IK_UNREACHABLE"; validate: the check's code
+  Severity severity = Severity::warning;
+  std::string path;                     // glTF path: "animations[0]", "nodes[4]"; empty: the file
+  std::optional<double> time_s;         // the clip time it is about, when there is one
+  std::string message;                  // names the node, joint, key where there are some
+  // "IK_UNREACHABLE at t=1.25 s, animations[0]: effector LeftFoot, 3.2 cm short" (without the
+  // severity, which the printer puts first: "warning: FILE: TEXT").
+  std::string text() const;
+  bool operator==(const StageWarning&) const = default;
+};
+
 struct StageReport {
   std::vector<Figure> figures;
-  std::vector<std::string> warnings;  // each names the file's glTF path it is about
+  std::vector<StageWarning> warnings;
+  // A warning of severity `warning`.
+  void warn(std::string code, std::string path, std::string message, std::optional<double> time_s = std::nullopt);
 };
 
 struct RunContext {

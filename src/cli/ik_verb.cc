@@ -79,12 +79,9 @@ VerbRun add_ik_verb(CLI::App& app) {
       print_error(report.error().at(args->in));
       return kExitDataError;
     }
-    for (const IkWarning& w : report->warnings) {
-      char t[64];
-      std::snprintf(t, sizeof t, "%.4g", w.time_s.value_or(0));
-      std::cerr << "warning: " << args->in << ": " << w.code << " at t=" << t << " s, " << w.path << ": " << w.message
-                << "\n";
-    }
+    StageReport stage_report;
+    stage_report.warnings = report->warnings;
+    print_warnings(stage_report, args->in);
     auto written = io::write_gltf(*asset, args->out);
     if (!written) {
       print_error(written.error());

@@ -168,12 +168,8 @@ struct IkAnimationReport {
   std::vector<IkConstraintReport> constraints;
 };
 
-struct IkWarning {
-  std::string code;     // "IK_UNREACHABLE"
-  std::string path;     // "animations[0]"
-  std::string message;  // "effector LeftFoot, 3.2 cm short"
-  std::optional<double> time_s;
-};
+// code "IK_UNREACHABLE", path "animations[0]", message "effector LeftFoot, 3.2 cm short", time_s.
+using IkWarning = StageWarning;
 
 struct IkReport {
   std::vector<IkAnimationReport> animations;

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli/common.h"
+#include "cli/numbers.h"
 #include "cli/stage_verb.h"
 #include "skelpipe/io/gltf_writer.h"
 #include "skelpipe/stages/ik.h"
@@ -31,8 +32,9 @@ VerbRun add_ik_verb(CLI::App& app) {
                   "contacts, turning the joints from CHAIN_ROOT down to it; repeatable")
       ->type_name("EFFECTOR:ROOT")
       ->required();
-  cmd->add_option("--blend-s", args->blend_s, "ease in and out of each contact over this time (s); default 0.1")
-      ->type_name("SECONDS");
+  add_number_option(*cmd, "--blend-s", args->blend_s,
+                    {.doc = "ease in and out of each contact over this time; default 0.1", .unit = "s", .min = 0,
+                     .max = 60});
   cmd->add_flag("--no-orientation", args->no_orientation, "hold the feet's positions only, not their rotations");
   args->flags = add_stage_flags(*cmd, info);
   cmd->footer(
@@ -51,10 +53,6 @@ VerbRun add_ik_verb(CLI::App& app) {
     auto options = read_ik_options(reader);
     if (!options) {
       print_error(options.error());
-      return kExitUsageError;
-    }
-    if (!(args->blend_s >= 0 && args->blend_s <= 60)) {
-      print_error(fail("ik: --blend-s: must be >= 0, <= 60, got ", args->blend_s));
       return kExitUsageError;
     }
     for (const std::string& lock : args->locks) {

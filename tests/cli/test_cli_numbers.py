@@ -116,6 +116,21 @@ FLAGS = {
     ("reduce", "--max-gap-s"): {
         "argv": lambda v: ["reduce", ARM, out_path("d.glb"), "--max-gap-s", v],
         "valid": {"0": "no cap on the gap between kept keys"}},
+    ("ik", "--fps"): {
+        "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--fps", v],
+        "valid": {"0": "the key times of the channels that move the chain"}},
+    ("ik", "--blend-s"): {
+        "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--blend-s", v],
+        "valid": {"0": "no easing in and out of contacts"}},
+    ("ik", "--solver.max-iterations"): {
+        "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--solver.max-iterations", v],
+        "valid": {}},
+    ("ik", "--solver.tolerance-m"): {
+        "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--solver.tolerance-m", v],
+        "valid": {}},
+    ("ik", "--solver.max-step-deg"): {
+        "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--solver.max-step-deg", v],
+        "valid": {}},
     ("reduce", "--weights-tolerance"): {
         "argv": lambda v: ["reduce", ARM, out_path("d.glb"), "--weights-tolerance", v],
         "valid": {}},

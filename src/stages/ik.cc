@@ -272,9 +272,11 @@ void project(IkJoint& j) {
   j.hit_limit = true;
 }
 
+// "3.2 cm", "9.37 m": centimetres below a metre, where a foot's shortfall usually lies.
 std::string distance_text(double d) {
   char text[64];
-  std::snprintf(text, sizeof text, "%.2g cm", d * 100);
+  if (d >= 1) std::snprintf(text, sizeof text, "%.3g m", d);
+  else std::snprintf(text, sizeof text, "%.2g cm", d * 100);
   return text;
 }
 
@@ -283,7 +285,8 @@ std::string distance_text(double d) {
 Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip, const Plan& plan,
                                        std::span<const double> times, const ClipFrames& frames,
                                        std::span<const int> effector_slot, std::span<const int> target_slot,
-                                       double height, const std::string& where) {
+                                       std::span<const int> chain_root_slot, bool trim_unreachable, double height,
+                                       const std::string& where) {
   const std::size_t F = times.size();
   std::vector<Track> tracks(plan.constraints.size());
   std::vector<Vec3> p(F);
@@ -310,10 +313,42 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
         std::sort(tr.contacts.intervals.begin(), tr.contacts.intervals.end(),
                   [](const ContactInterval& a, const ContactInterval& b) { return a.first < b.first; });
       }
-      for (const ContactInterval& i : tr.contacts.intervals) {
-        Vec3 held(0.0);
-        for (std::size_t f = i.first; f <= i.last; ++f) held += p[f];
-        held /= static_cast<double>(i.last - i.first + 1);
+      for (ContactInterval i : tr.contacts.intervals) {
+        auto mean = [&] {
+          Vec3 sum(0.0);
+          for (std::size_t f = i.first; f <= i.last; ++f) sum += p[f];
+          return sum / static_cast<double>(i.last - i.first + 1);
+        };
+        Vec3 held = mean();
+        if (trim_unreachable && spec.contact_frames.empty()) {
+          // A detected contact that runs into the lift-off (or starts before the landing) holds
+          // the foot on the ground while the hip is already too far: the leg cannot follow and
+          // would snap straight and back. Its ends are trimmed to where the held point is
+          // within reach of the source hip, and the lock eases out from there.
+          const double reach = kIkReachMargin * plan.constraints[c].length;
+          const auto rs = static_cast<std::size_t>(chain_root_slot[c]);
+          auto reachable = [&](std::size_t f) { return glm::length(held - frames.world_position[frames.at(f, rs)]) <= reach; };
+          for (int pass = 0; pass < 4 && i.first <= i.last; ++pass) {
+            const ContactInterval was = i;
+            while (i.first <= i.last && !reachable(i.first)) ++i.first;
+            while (i.last >= i.first && i.last > 0 && !reachable(i.last)) --i.last;
+            if (i.first > i.last || (i.first == was.first && i.last == was.last)) break;
+            held = mean();
+          }
+          if (i.first > i.last || !reachable(i.first) || !reachable(i.last)) continue;  // nowhere to hold it
+        }
+        // In a blend window the eased target may still be out of the hip's reach (the hip
+        // moves on while the held point stays): the weight is lowered until it is not (the
+        // source, w = 0, always is), so the lock eases out instead of snapping the leg straight.
+        auto reachable_weight = [&](std::size_t f, double w, const Vec3& goal) {
+          const Vec3 hip = frames.world_position[frames.at(f, static_cast<std::size_t>(chain_root_slot[c]))];
+          const double reach = std::max(kIkReachMargin * plan.constraints[c].length, glm::length(p[f] - hip));
+          auto fits = [&](double x) { return glm::length(p[f] + x * (goal - p[f]) - hip) <= reach; };
+          if (fits(w)) return w;
+          double lo = 0, hi = w;
+          for (int k = 0; k < 30; ++k) (fits((lo + hi) / 2) ? lo : hi) = (lo + hi) / 2;
+          return lo;
+        };
         const So3 held_rotation = source_rotation((i.first + i.last) / 2);
         const double t0 = times[i.first], t1 = times[i.last];
         for (std::size_t f = 0; f < F; ++f) {
@@ -321,6 +356,7 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
           if (f >= i.first && f <= i.last) w = 1;
           else if (spec.blend_s > 0 && times[f] < t0) w = smoothstep((times[f] - (t0 - spec.blend_s)) / spec.blend_s);
           else if (spec.blend_s > 0 && times[f] > t1) w = smoothstep((t1 + spec.blend_s - times[f]) / spec.blend_s);
+          if (trim_unreachable && w > 0 && w < 1) w = reachable_weight(f, w, held);
           if (w <= tr.w[f]) continue;  // another contact holds this frame more
           tr.w[f] = w;
           tr.position[f] = p[f] + w * (held - p[f]);
@@ -450,7 +486,8 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   ClipFrames frames;
   sample_clip(scene, &clip, times, slots.nodes, frames, {.world_matrices = plan.root >= 0, .world_rotations = true});
 
-  auto tracks_or = make_tracks(scene, clip, plan, times, frames, effector_slot, target_slot, height, where);
+  auto tracks_or = make_tracks(scene, clip, plan, times, frames, effector_slot, target_slot, chain_root_slot,
+                               !o.adjust_height, height, where);
   if (!tracks_or) return tracks_or.error();
   const std::vector<Track>& tracks = *tracks_or;
   std::vector<double> drop(F, 0.0);
@@ -462,8 +499,8 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   for (std::size_t f = 0; f < F; ++f)
     for (std::size_t u = 0; u < U; ++u) local[f * U + u] = frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))];
   std::vector<IkJoint> problem(U);
-  std::vector<So3> source_rotation(U), previous(U);
-  std::vector<int> problem_of(U, -1), parent_in_problem(U, -1), previous_parent(U, -2), joint_of(U, -1);
+  std::vector<So3> source_rotation(U);
+  std::vector<int> problem_of(U, -1), joint_of(U, -1);
   std::vector<char> active_joint(U, 0), limited(U, 0);
   std::vector<IkTarget> targets(C);
   std::vector<std::size_t> target_constraint(C);
@@ -474,7 +511,6 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   settings.tolerance_m = o.solver.tolerance_m;
   settings.max_step_rad = o.solver.max_step_deg * kRadPerDeg;
   settings.orientation_length_m = kOrientationLengthM * height / kHumanHeightM;
-  bool previous_solved = false;
   long long iterations = 0;
   for (std::size_t f = 0; f < F; ++f) {
     std::fill(active_joint.begin(), active_joint.end(), 0);
@@ -484,10 +520,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       for (int j : plan.constraints[c].chain) active_joint[static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(j)])] = 1;
       target_constraint[nt++] = c;
     }
-    if (nt == 0) {
-      previous_solved = false;
-      continue;
-    }
+    if (nt == 0) continue;
     const Vec3 shift = -drop[f] * kUp;
     std::size_t n = 0;
     for (std::size_t u = 0; u < U; ++u) {
@@ -518,8 +551,6 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
         J.rotation = local_rotation;
       }
       source_rotation[u] = J.rotation;
-      parent_in_problem[u] = parent;
-      if (previous_solved && previous_parent[u] == parent) J.rotation = previous[u];  // warm start
       project(J);
       J.hit_limit = false;
       problem_of[u] = static_cast<int>(n);
@@ -558,14 +589,11 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       const auto u = static_cast<std::size_t>(joint_of[i]);
       const IkJoint& J = problem[i];
       if (J.hit_limit) limited[u] = 1;
-      previous[u] = J.rotation;
       if (J.rotation.quat() == source_rotation[u].quat()) continue;  // not turned: the source's key
       // local' = local R_source^-1 R': the nodes between the joint and its problem parent stay.
       const std::size_t e = frames.at(f, static_cast<std::size_t>(joint_slot[u]));
       local[f * U + u] = (So3::from_quat(frames.rotation[e]) * source_rotation[u].inverse() * J.rotation).quat();
     }
-    for (std::size_t u = 0; u < U; ++u) previous_parent[u] = problem_of[u] >= 0 ? parent_in_problem[u] : -2;
-    previous_solved = true;
     ++rep.frames_solved;
   }
   rep.iterations_mean = rep.frames_solved ? static_cast<double>(iterations) / static_cast<double>(rep.frames_solved) : 0;

@@ -257,7 +257,7 @@ TEST(Ik, AnUnreachableTargetEndsAtTheClosestPointAndIsReportedOncePerRunWithTheD
   for (std::size_t g = 15; g <= 30; ++g)
     short_by = std::max(short_by, glm::length(target - after.world_position[after.at(g, 0)]) - 0.9);
   char expected[64];
-  std::snprintf(expected, sizeof expected, "effector LeftFoot, %.2g cm short", 100 * short_by);
+  std::snprintf(expected, sizeof expected, "effector LeftFoot, %.3g m short", short_by);  // metres above 1 m
   EXPECT_EQ(w.message, expected);
   double worst = short_by;  // and the second run, 1.5 .. 1.6 s (frames 45 .. 48)
   for (std::size_t g = 45; g <= 48; ++g)

@@ -20,7 +20,15 @@
 //              frame the target eases from the source track to the held one (weight w =
 //              smoothstep of the time into the window; target = lerp / slerp(source, held, w)).
 //              Outside contacts and windows the constraint is inactive. Where two windows of one
-//              effector overlap, the contact of the larger w holds.
+//              effector overlap, the contact of the larger w holds. Without root.adjust_height,
+//              detected contacts (not given `frames`) are fitted to the leg: their ends are
+//              trimmed while the held point is beyond kIkReachMargin x the chain's length from the
+//              chain root's source position (a contact running into the lift-off or starting
+//              before the landing, where the leg would snap straight), the held point taken again
+//              over what is left; and in the blend windows w is lowered, where needed, to the
+//              largest value whose eased target is within that reach (or within the source's own
+//              hip distance), so the lock eases out instead of straining the leg. The figures
+//              (slide, contacts) are over the contacts as detected.
 //   reach      target: `node` (that node's world position, and rotation with `orientation`, per
 //              frame), `position` [x, y, z] (world), or `joint` (that joint's world track; with
 //              `time_s`, its pose at that one time: "the effector's pose from another frame").
@@ -29,8 +37,12 @@
 //   solve      all constraints active at a frame solve together: one IkSolver::solve_dls problem
 //              whose joints are the union of their chains (each joint's parent the nearest
 //              ancestor in the union; the rest of the skeleton is a fixed frame), built from the
-//              sampled frame, each target with its `weight`. Warm start: the previous frame's
-//              solution when that frame was solved with the same joints, else the source pose.
+//              sampled frame, each target with its `weight`, started from the frame's source
+//              pose. (Not from the previous frame's solution: a warm start carries the solution's
+//              drift in the chains' null space along, so that when the target has eased back to
+//              the source track the pose has not, and the first unsolved frame snaps back: 128
+//              rad/s at a knee of CMU_01_01. From the source, the solution is the smallest
+//              correction of each frame, and goes to the source pose with the target.)
 //              `solver.method: two_bone` solves each active constraint alone with
 //              solve_two_bone (its chain must be exactly hip, knee, effector; the pole is the
 //              chain root's parent frame's +Z, glTF's forward, used only for a straight leg).

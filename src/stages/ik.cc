@@ -340,9 +340,16 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
         // In a blend window the eased target may still be out of the hip's reach (the hip
         // moves on while the held point stays): the weight is lowered until it is not (the
         // source, w = 0, always is), so the lock eases out instead of snapping the leg straight.
+        // The reach allowed there: no farther from the hip than the source foot is, or than the
+        // held point is at the contact's nearest end (so the leg's stretch eases between the
+        // two, and never beyond kIkReachMargin: near full extension the knee turns fast).
+        auto hip_at = [&](std::size_t f) {
+          return frames.world_position[frames.at(f, static_cast<std::size_t>(chain_root_slot[c]))];
+        };
         auto reachable_weight = [&](std::size_t f, double w, const Vec3& goal) {
-          const Vec3 hip = frames.world_position[frames.at(f, static_cast<std::size_t>(chain_root_slot[c]))];
-          const double reach = std::max(kIkReachMargin * plan.constraints[c].length, glm::length(p[f] - hip));
+          const Vec3 hip = hip_at(f);
+          const double edge = glm::length(goal - hip_at(f < i.first ? i.first : i.last));
+          const double reach = std::max(std::min(kIkReachMargin * plan.constraints[c].length, edge), glm::length(p[f] - hip));
           auto fits = [&](double x) { return glm::length(p[f] + x * (goal - p[f]) - hip) <= reach; };
           if (fits(w)) return w;
           double lo = 0, hi = w;
@@ -356,10 +363,12 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
           if (f >= i.first && f <= i.last) w = 1;
           else if (spec.blend_s > 0 && times[f] < t0) w = smoothstep((times[f] - (t0 - spec.blend_s)) / spec.blend_s);
           else if (spec.blend_s > 0 && times[f] > t1) w = smoothstep((t1 + spec.blend_s - times[f]) / spec.blend_s);
-          if (trim_unreachable && w > 0 && w < 1) w = reachable_weight(f, w, held);
           if (w <= tr.w[f]) continue;  // another contact holds this frame more
           tr.w[f] = w;
-          tr.position[f] = p[f] + w * (held - p[f]);
+          // The position eases in as far as the leg reaches; the orientation, which no reach
+          // limits, keeps the smooth w.
+          const double wp = trim_unreachable && w < 1 ? reachable_weight(f, w, held) : w;
+          tr.position[f] = p[f] + wp * (held - p[f]);
           if (tr.oriented)
             tr.orientation[f] =
                 w == 1 ? held_rotation

@@ -435,6 +435,36 @@ TEST(Ik, AdjustHeightLowersTheRootJustEnoughForPlantedFeetOutOfReach) {
   EXPECT_LE(max_horizontal_slide(foot, 0, 15, 45), 1e-3);
 }
 
+TEST(Ik, ADetectedContactIsTrimmedToWhereTheLegReachesTheHeldPoint) {
+  // The feet slide at 0.8 m/s all clip long, below a 1 m/s threshold: one contact of 61 frames
+  // whose mean lies 0.8 m from the hip at either end, where no 0.9 m leg reaches it. The lock
+  // holds where the held point is within reach of the hip (|dx| <= 0.28 m, frames 20..40) and
+  // eases out from there; nothing is left out of reach and the far ends keep the source pose.
+  Legs s = legs(1.6);
+  const Scene source = s.scene;
+  IkOptions o;
+  IkConstraint c = lock("LeftFoot", "LeftUpLeg");
+  c.detect.max_speed_mps = 1.0;
+  c.detect.max_height_m = 0.1;
+  o.constraints = {c};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const IkConstraintReport& r = report->animations[0].constraints[0];
+  EXPECT_EQ(r.contacts, 1u);
+  EXPECT_EQ(r.frames_out_of_reach, 0u);
+  EXPECT_TRUE(report->warnings.empty());
+  const ClipFrames after = sampled(s.scene, {s.foot[0]}), before = sampled(source, {s.foot[0]});
+  EXPECT_LE(max_horizontal_slide(after, 0, 23, 37), 1e-3) << "held in the middle";
+  // Easing in and out, the leg never stretches beyond 0.99 of its length.
+  const ClipFrames hip = sampled(s.scene, {s.up[0]});
+  for (std::size_t f = 0; f < kFrames; ++f)
+    EXPECT_LE(glm::length(after.world_position[after.at(f, 0)] - hip.world_position[hip.at(f, 0)]), 0.891 + 1e-5)
+        << "frame " << f;
+  for (std::size_t f : {std::size_t{0}, std::size_t{5}, std::size_t{55}, std::size_t{60}})
+    EXPECT_LT(glm::length(after.world_position[after.at(f, 0)] - before.world_position[before.at(f, 0)]), 1e-6)
+        << "frame " << f << " is far from the held frames";
+}
+
 TEST(IkOptions, AnUnknownKeyInsideAConstraintIsNamedAtItsPositionWithASuggestion) {
   YamlOptionSource source("p.yaml",
                           YAML::Load("constraints:\n"

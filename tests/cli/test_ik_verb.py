@@ -1,0 +1,106 @@
+#!/usr/bin/python3
+"""`skelpipe ik` smoke test (issue 13): the verb's flags, its printout and exit codes on PAB_Walk
+(41 frames), checked with the independent sampler tests/acceptance/gltf_reference.py. The
+acceptance measurements (skated clips, pops, limits against scipy) are test_ik_acceptance.py's.
+
+- Both feet locked with --root.adjust-height: exit 0, one summary line per constraint with the
+  slide before -> after; sampled independently, the left ankle drifts less than 1 mm horizontally
+  over the clip's first contact, and every joint outside the two legs (the hips too, which only
+  move in height) has the input's local rotations at every key.
+- A bad --lock, an unknown joint (with a did-you-mean), a chain root that is not an ancestor: exit
+  2, 1, 1, each naming what is wrong, nothing written. --strict on an unreachable lock: exit 1.
+
+    SKELPIPE_BIN=build/src/skelpipe /usr/bin/python3 tests/cli/test_ik_verb.py
+"""
+
+import os
+import pathlib
+import re
+import subprocess
+import sys
+import unittest
+
+import numpy as np
+
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "support"))
+sys.path.insert(0, str(HERE.parent / "acceptance"))
+import harness  # noqa: E402
+import gltf_reference as R  # noqa: E402
+
+BIN = os.environ.get("SKELPIPE_BIN", "")
+CORPUS = pathlib.Path(os.environ.get("SKELPIPE_CORPUS_DIR", HERE.parent.parent.parent / "shared" / "corpus"))
+PAB = CORPUS / "PAB_Walk" / "PAB_Walk.glb"
+TMP = None
+LEGS = {"LeftUpLeg", "LeftLeg", "LeftFoot", "RightUpLeg", "RightLeg", "RightFoot"}
+
+
+def run(args):
+    return subprocess.run([BIN] + [str(a) for a in args], capture_output=True, text=True, timeout=300,
+                          cwd=TMP)
+
+
+class IkVerb(unittest.TestCase):
+    def test_locking_prints_the_slide_and_moves_only_the_legs(self):
+        out = pathlib.Path(TMP) / "locked.glb"
+        r = run(["ik", PAB, out, "--lock", "LeftFoot:LeftUpLeg", "--lock", "RightFoot:RightUpLeg",
+                 "--root.adjust-height"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        lines = re.findall(r"constraints\[(\d)\] (\w+): \d+ contacts, slide ([\d.e+-]+) m -> ([\d.e+-]+) m, "
+                           r"(\d+) frames out of reach", r.stdout)
+        self.assertEqual([(c, name) for c, name, *_ in lines], [("0", "LeftFoot"), ("1", "RightFoot")], r.stdout)
+        for _, _, before, after, unreachable in lines:
+            self.assertGreater(float(before), 10 * float(after), r.stdout)
+            self.assertEqual(unreachable, "0", r.stdout)
+        src, dst = R.Gltf(str(PAB)), R.Gltf(str(out))
+        times = src.key_times(0, "plain")
+        joints = src.skins[0]["joints"]
+        a, b = src.pose(0, times, joints), dst.pose(0, times, joints)
+        for j in joints:
+            name = src.nodes[j].get("name")
+            if name in LEGS:
+                continue
+            qa, qb = np.asarray(a[j]["local_rotation"]), np.asarray(b[j]["local_rotation"])
+            d = np.minimum(np.abs(qa - qb).max(axis=1), np.abs(qa + qb).max(axis=1)).max()
+            self.assertLess(d, 1e-7, f"{name} turned")
+        # The first left contact (t = 0.03 .. 0.17 s in the clean clip): the ankle holds still.
+        foot = next(j for j in joints if src.nodes[j].get("name") == "LeftFoot")
+        p = np.asarray(b[foot]["world_position"])
+        inside = (times >= 0.05) & (times <= 0.15)
+        drift = np.linalg.norm((p[inside] - p[inside][0])[:, [0, 2]], axis=1).max()
+        self.assertLess(drift, 1e-3)
+
+    def test_bad_locks_and_joints_are_refused(self):
+        out = pathlib.Path(TMP) / "bad.glb"
+        for lock, code, words in (("LeftFoot", 2, "expected EFFECTOR:CHAIN_ROOT"),
+                                  ("LeftFot:LeftUpLeg", 1, 'did you mean "LeftFoot"'),
+                                  ("LeftFoot:RightUpLeg", 1, "is not an ancestor of the effector")):
+            r = run(["ik", PAB, out, "--lock", lock])
+            self.assertEqual(r.returncode, code, (lock, r.stderr))
+            self.assertIn(words, r.stderr)
+            self.assertFalse(out.exists())
+        r = run(["ik", PAB, out, "--lock", "LeftFoot:LeftUpLeg", "--solver.method", "two_bone", "--lock",
+                 "Lefthand:Spine"])
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("two_bone needs a hip-knee-ankle chain of 3 joints", r.stderr)
+
+    def test_strict_fails_where_a_warning_would_be_printed(self):
+        out = pathlib.Path(TMP) / "strict.glb"
+        # Only the knee may turn: the ankle stays on a sphere about it, and the held point, nearer
+        # than the shin's length at some frames, is out of its reach there (a warning)...
+        lock = ["ik", PAB, out, "--lock", "LeftFoot:LeftLeg", "--root.adjust-height"]
+        r = run(lock)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertRegex(r.stderr, r"warning: .*IK_UNREACHABLE at t=[\d.]+ s, animations\[0\]: effector LeftFoot, "
+                                   r"[\d.]+ cm short")
+        out.unlink()
+        # ... and with --strict an error, nothing written.
+        r = run(lock + ["--strict"])
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("IK_UNREACHABLE at t=", r.stderr)
+        self.assertIn("effector LeftFoot", r.stderr)
+        self.assertIn("strict", r.stderr)
+        self.assertFalse(out.exists())
+
+if __name__ == "__main__":
+    sys.exit(harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_ik_verb_"))

@@ -338,23 +338,21 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
           if (i.first > i.last || !reachable(i.first) || !reachable(i.last)) continue;  // nowhere to hold it
         }
         // In a blend window the eased target may still be out of the hip's reach (the hip
-        // moves on while the held point stays): the weight is lowered until it is not (the
-        // source, w = 0, always is), so the lock eases out instead of snapping the leg straight.
+        // moves on while the held point stays): it is pulled along the line to the hip onto the
+        // reach allowed (the source, w = 0, is always within it), so the lock eases out instead
+        // of snapping the leg straight; the target still moves continuously with w.
         // The reach allowed there: no farther from the hip than the source foot is, or than the
         // held point is at the contact's nearest end (so the leg's stretch eases between the
         // two, and never beyond kIkReachMargin: near full extension the knee turns fast).
         auto hip_at = [&](std::size_t f) {
           return frames.world_position[frames.at(f, static_cast<std::size_t>(chain_root_slot[c]))];
         };
-        auto reachable_weight = [&](std::size_t f, double w, const Vec3& goal) {
+        auto within_reach = [&](std::size_t f, const Vec3& eased) {
           const Vec3 hip = hip_at(f);
-          const double edge = glm::length(goal - hip_at(f < i.first ? i.first : i.last));
+          const double edge = glm::length(held - hip_at(f < i.first ? i.first : i.last));
           const double reach = std::max(std::min(kIkReachMargin * plan.constraints[c].length, edge), glm::length(p[f] - hip));
-          auto fits = [&](double x) { return glm::length(p[f] + x * (goal - p[f]) - hip) <= reach; };
-          if (fits(w)) return w;
-          double lo = 0, hi = w;
-          for (int k = 0; k < 30; ++k) (fits((lo + hi) / 2) ? lo : hi) = (lo + hi) / 2;
-          return lo;
+          const double d = glm::length(eased - hip);
+          return d <= reach ? eased : hip + (reach / d) * (eased - hip);
         };
         const So3 held_rotation = source_rotation((i.first + i.last) / 2);
         const double t0 = times[i.first], t1 = times[i.last];
@@ -365,10 +363,10 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
           else if (spec.blend_s > 0 && times[f] > t1) w = smoothstep((t1 + spec.blend_s - times[f]) / spec.blend_s);
           if (w <= tr.w[f]) continue;  // another contact holds this frame more
           tr.w[f] = w;
-          // The position eases in as far as the leg reaches; the orientation, which no reach
-          // limits, keeps the smooth w.
-          const double wp = trim_unreachable && w < 1 ? reachable_weight(f, w, held) : w;
-          tr.position[f] = p[f] + wp * (held - p[f]);
+          // The position eases in as far as the leg reaches (within_reach); the orientation,
+          // which no reach limits, as the smooth w says.
+          const Vec3 eased = p[f] + w * (held - p[f]);
+          tr.position[f] = trim_unreachable && w < 1 ? within_reach(f, eased) : eased;
           if (tr.oriented)
             tr.orientation[f] =
                 w == 1 ? held_rotation

@@ -25,12 +25,12 @@
 //              trimmed while the held point is beyond kIkReachMargin x the chain's length from the
 //              chain root's source position (a contact running into the lift-off or starting
 //              before the landing, where the leg would snap straight), the held point taken again
-//              over what is left; and in the blend windows the position's w is lowered, where
-//              needed, to the largest value whose eased target is no farther from the hip than
-//              the held point is at the contact's nearest end (at most kIkReachMargin x the
-//              length) or the source foot is, so the lock eases out instead of straining the leg
-//              (near full extension the knee turns fast); the orientation keeps the smooth w. The
-//              figures (slide, contacts) are over the contacts as detected.
+//              over what is left; and in the blend windows an eased target farther from the
+//              hip than the held point is at the contact's nearest end (at most kIkReachMargin x
+//              the length), and than the source foot is, is pulled towards the hip onto that
+//              distance, so the lock eases out instead of straining the leg (near full extension
+//              the knee turns fast) and the target still moves continuously. The figures (slide,
+//              contacts) are over the contacts as detected.
 //   reach      target: `node` (that node's world position, and rotation with `orientation`, per
 //              frame), `position` [x, y, z] (world), or `joint` (that joint's world track; with
 //              `time_s`, its pose at that one time: "the effector's pose from another frame").

@@ -233,7 +233,8 @@ struct Track {
   std::vector<Vec3> position;
   std::vector<So3> orientation;   // used when `oriented`
   bool oriented = false;
-  Contacts contacts;              // lock_contacts
+  Contacts contacts;              // lock_contacts: as detected (or given)
+  std::vector<ContactInterval> held;  // the intervals held (detected ones fitted to the leg)
 };
 
 // Horizontal speeds, central differences (one-sided at the ends), as effector_speeds does.
@@ -245,9 +246,9 @@ void horizontal_speeds(std::span<const double> t, std::span<const Vec3> p, std::
   }
 }
 
-double slide(const Contacts& c, std::span<const Vec3> p) {
+double slide(std::span<const ContactInterval> intervals, std::span<const Vec3> p) {
   double worst = 0;
-  for (const ContactInterval& i : c.intervals)
+  for (const ContactInterval& i : intervals)
     for (std::size_t f = i.first; f <= i.last; ++f)
       worst = std::max(worst, glm::length(horizontal(p[f] - p[i.first])));
   return worst;
@@ -354,6 +355,7 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
           const double d = glm::length(eased - hip);
           return d <= reach ? eased : hip + (reach / d) * (eased - hip);
         };
+        tr.held.push_back(i);
         const So3 held_rotation = source_rotation((i.first + i.last) / 2);
         const double t0 = times[i.first], t1 = times[i.last];
         for (std::size_t f = 0; f < F; ++f) {
@@ -695,11 +697,11 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       cr.residual_after_mean_m /= static_cast<double>(cr.frames_constrained);
     }
     if (cr.kind == IkConstraintKind::lock_contacts) {
-      cr.contacts = tr.contacts.intervals.size();
+      cr.contacts = tr.held.size();
       cr.max_speed_mps = tr.contacts.max_speed_mps;
       cr.max_height_m = tr.contacts.max_height_m;
-      cr.slide_before_m = slide(tr.contacts, before_track);
-      cr.slide_after_m = slide(tr.contacts, after_track);
+      cr.slide_before_m = slide(tr.held, before_track);
+      cr.slide_after_m = slide(tr.held, after_track);
       cr.skating_ratio_before = skating_ratio(times, before_track, tr.contacts.floor_m, scale);
       cr.skating_ratio_after = skating_ratio(times, after_track, tr.contacts.floor_m, scale);
     }

@@ -30,7 +30,7 @@
 //              the length), and than the source foot is, is pulled towards the hip onto that
 //              distance, so the lock eases out instead of straining the leg (near full extension
 //              the knee turns fast) and the target still moves continuously. The figures (slide,
-//              contacts) are over the contacts as detected.
+//              contacts) are over the contacts as held (so fitted).
 //   reach      target: `node` (that node's world position, and rotation with `orientation`, per
 //              frame), `position` [x, y, z] (world), or `joint` (that joint's world track; with
 //              `time_s`, its pose at that one time: "the effector's pose from another frame").
@@ -73,7 +73,8 @@
 //   frames_constrained   frames at which the constraint was active (w > 0)
 //   residual_{before,after}_{max,mean}_m  |effector - target| over those frames, in the source
 //                        pose / after solving (the target there, eased in windows)
-//   slide_{before,after}_m  lock_contacts: over the contacts, the largest horizontal (orthogonal
+//   contacts             lock_contacts: the contacts held
+//   slide_{before,after}_m  lock_contacts: over the contacts held, the largest horizontal (orthogonal
 //                        to +Y) distance of the effector from where it is at the contact's first
 //                        frame; the max over contacts. Before: the source; after: the output.
 //   skating_ratio_{before,after}  lock_contacts: the fraction of all frames at which the

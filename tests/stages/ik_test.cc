@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <new>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -21,6 +24,26 @@
 #include "skelpipe/sample/clip_frames.h"
 #include "stages/yaml_options.h"
 #include "support/scene_builder.h"
+
+// Counts heap allocations while `g_counting` is set, to check that solving allocates nothing per
+// frame (as tests/sample/pose_test.cc does for sampling; the replacement affects only this binary).
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return ::operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace skelpipe {
 namespace {
@@ -43,7 +66,7 @@ Quat about_x(double rad) { return So3::from_angle_axis(rad, Vec3(1, 0, 0)).quat(
 // Pelvis at 0.85 m, legs of 2 x 0.45 m bent at the knee (hip -20 deg, knee +40 deg about X), so
 // the feet stand at the floor; the pelvis slides 0.1 m forward with the legs' rotations still, so
 // the feet slide with it. A spine with its own rotation keys and an unrelated prop node.
-Legs legs(double slide_m = kSlideM) {
+Legs legs(double slide_m = kSlideM, std::size_t frames = kFrames) {
   SceneBuilder b;
   Legs out;
   out.pelvis = b.node("Pelvis", NodeId(), trs(Vec3(0, 0.85, 0)));
@@ -57,10 +80,10 @@ Legs legs(double slide_m = kSlideM) {
   out.prop = b.node("Prop", NodeId(), trs(Vec3(0.3, 0.2, 0.4)));
   b.skin("body", {out.pelvis, out.spine, out.up[0], out.leg[0], out.foot[0], out.up[1], out.leg[1], out.foot[1]});
   Animation& a = b.animation("walk");
-  const std::vector<double> times = testing::frame_times(kFrames, kFps);
+  const std::vector<double> times = testing::frame_times(frames, kFps);
   std::vector<double> pelvis, spine;
-  for (std::size_t f = 0; f < kFrames; ++f) {
-    const double u = static_cast<double>(f) / static_cast<double>(kFrames - 1);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const double u = static_cast<double>(f) / static_cast<double>(frames - 1);
     pelvis.insert(pelvis.end(), {slide_m * u, 0.85, 0});
     const Quat q = So3::from_angle_axis(0.2 * std::sin(6 * u), Vec3(0, 1, 0)).quat();
     spine.insert(spine.end(), {q.x, q.y, q.z, q.w});
@@ -159,6 +182,27 @@ TEST(Ik, JointsOutsideTheChainsKeepTheirChannelsByteForByte) {
   // The legs' joints turned and got channels.
   EXPECT_NE(channel_of(out, s.up[0], Path::rotation), nullptr);
   EXPECT_NE(channel_of(out, s.leg[0], Path::rotation), nullptr);
+}
+
+TEST(Ik, SolvingAllocatesNothingPerFrame) {
+  // Two contacts (with their blend windows) ending 15 and 10 frames before the end of a clip of
+  // 61 and of 601 frames: the heap allocations of apply_ik (per clip: sampling, tracks, keys)
+  // must not grow with the frames solved.
+  auto allocations = [](std::size_t frames) {
+    Legs s = legs(kSlideM, frames);
+    const double last = static_cast<double>(frames - 1);
+    IkOptions o = two_feet({{15, last - 15}}, {{10, last - 10}});
+    g_allocations = 0;
+    g_counting = true;
+    auto report = apply_ik(s.scene, o);
+    g_counting = false;
+    EXPECT_TRUE(report);
+    EXPECT_GE(report->animations[0].frames_solved, frames - 24);
+    return g_allocations.load();
+  };
+  const long short_clip = allocations(61), long_clip = allocations(601);
+  EXPECT_EQ(long_clip, short_clip);
+  EXPECT_GT(short_clip, 0) << "the counter counts";
 }
 
 TEST(Ik, OnlyJointsThatTurnGetNewChannels) {

@@ -6,9 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -23,27 +20,8 @@
 #include "skelpipe/model/written_keys.h"
 #include "skelpipe/sample/clip_frames.h"
 #include "stages/yaml_options.h"
+#include "support/count_allocations.h"
 #include "support/scene_builder.h"
-
-// Counts heap allocations while `g_counting` is set, to check that solving allocates nothing per
-// frame (as tests/sample/pose_test.cc does for sampling; the replacement affects only this binary).
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return ::operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace skelpipe {
 namespace {

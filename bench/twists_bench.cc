@@ -30,6 +30,7 @@ struct Clip {
   Skeleton skeleton;
   std::vector<double> times;
   ClipFrames frames;
+  ClipFrameParts parts;  // what pose_coordinates() needs of the clip (pose_coordinate_parts)
   PoseCoordinates coords;
   double height = 0;
   std::string error;
@@ -52,7 +53,8 @@ const Clip& clip() {
     c.skeleton = std::move(*k);
     c.times = c.scene.animations[0].key_times();
     c.height = skeleton_height(c.scene);
-    sample_clip(c.scene, &c.scene.animations[0], c.times, c.skeleton.nodes, c.frames);
+    c.parts = pose_coordinate_parts(c.scene, &c.scene.animations[0], c.skeleton);
+    sample_clip(c.scene, &c.scene.animations[0], c.times, c.skeleton.nodes, c.frames, c.parts);
     pose_coordinates(c.skeleton, c.frames, PoseReference::world_aligned, c.height, c.coords);
     return c;
   }();
@@ -75,7 +77,7 @@ void BM_SampleClip(benchmark::State& state) {
   SKIP_ON_ERROR(c);
   ClipFrames frames;
   for (auto _ : state) {
-    sample_clip(c.scene, &c.scene.animations[0], c.times, c.skeleton.nodes, frames);
+    sample_clip(c.scene, &c.scene.animations[0], c.times, c.skeleton.nodes, frames, c.parts);
     benchmark::DoNotOptimize(frames.world_rotation.data());
   }
   count(state, c);
@@ -100,7 +102,7 @@ void BM_Twists(benchmark::State& state) {  // what the stage computes per clip
   ClipFrames frames;
   PoseCoordinates coords;
   for (auto _ : state) {
-    sample_clip(c.scene, &c.scene.animations[0], c.times, c.skeleton.nodes, frames);
+    sample_clip(c.scene, &c.scene.animations[0], c.times, c.skeleton.nodes, frames, c.parts);
     pose_coordinates(c.skeleton, frames, PoseReference::world_aligned, c.height, coords);
     benchmark::DoNotOptimize(coords.spatial_twist.data());
   }

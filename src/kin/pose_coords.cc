@@ -1,6 +1,7 @@
 #include "skelpipe/kin/pose_coords.h"
 
 #include <cmath>
+#include <utility>
 
 #include <glm/geometric.hpp>
 
@@ -20,17 +21,35 @@ So3 rest_local_rotation(const Skeleton& k, std::size_t joint) {
   return rest_rotation(k, k.parent[joint]).inverse() * rest_rotation(k, static_cast<int>(joint));
 }
 
-// Whether the world matrix `w` scales like `rest` does, uniformly per axis and without shear:
-// axes of the same lengths as at rest, still perpendicular (kRestOffsetTolerance, relative). A
-// scale anywhere above the joint (its own, an armature's, a helper node's), animated or making
-// the frame shear, breaks it.
-bool same_similarity(const Mat4& w, const Mat4& rest) {
-  const Vec3 c[3] = {Vec3(w[0]), Vec3(w[1]), Vec3(w[2])};
+// The squared lengths a world matrix's axes may have for its joint to count as unscaled: within
+// kRestOffsetTolerance (relative) of the rest world matrix's axes.
+struct AxisBounds {
+  Vec3 min_sq{0.0}, max_sq{0.0};
+};
+AxisBounds axis_bounds(const Mat4& rest) {
+  AxisBounds b;
   for (int i = 0; i < 3; ++i) {
-    const double len = glm::length(c[i]), rest_len = glm::length(Vec3(rest[i]));
-    if (std::abs(len - rest_len) > kRestOffsetTolerance * rest_len) return false;
-    for (int k = i + 1; k < 3; ++k)
-      if (std::abs(glm::dot(c[i], c[k])) > kRestOffsetTolerance * len * glm::length(c[k])) return false;
+    const double len = glm::length(Vec3(rest[i]));
+    b.min_sq[i] = (len * (1 - kRestOffsetTolerance)) * (len * (1 - kRestOffsetTolerance));
+    b.max_sq[i] = (len * (1 + kRestOffsetTolerance)) * (len * (1 + kRestOffsetTolerance));
+  }
+  return b;
+}
+
+// Whether the world matrix `w` scales like its rest matrix does, uniformly per axis and without
+// shear: axes of the same lengths as at rest, still perpendicular (kRestOffsetTolerance,
+// relative: |a_i . a_k| <= tol |a_i| |a_k|). A scale anywhere above the joint (its own, an
+// armature's, a helper node's), animated or making the frame shear, breaks it. Squared, so that a
+// joint-frame takes no square root.
+bool same_similarity(const Mat4& w, const AxisBounds& rest) {
+  const Vec3 c[3] = {Vec3(w[0]), Vec3(w[1]), Vec3(w[2])};
+  const Vec3 len_sq(glm::dot(c[0], c[0]), glm::dot(c[1], c[1]), glm::dot(c[2], c[2]));
+  for (int i = 0; i < 3; ++i)
+    if (len_sq[i] < rest.min_sq[i] || len_sq[i] > rest.max_sq[i]) return false;
+  constexpr double kTolSq = kRestOffsetTolerance * kRestOffsetTolerance;
+  for (auto [i, k] : {std::pair{0, 1}, std::pair{0, 2}, std::pair{1, 2}}) {
+    const double d = glm::dot(c[i], c[k]);
+    if (d * d > kTolSq * len_sq[i] * len_sq[k]) return false;
   }
   return true;
 }
@@ -42,6 +61,7 @@ struct JointRest {
   So3 parent_frame, local, world_inverse;
   So3 aligned_right;  // R_rest_j^-1 A_rest_p^-1: Q_j(world_aligned) = A_rest_p R_j aligned_right
   Vec3 centre{0.0}, offset{0.0}, parent_centre{0.0};
+  AxisBounds axes;    // of the rest world matrix (same_similarity)
 };
 
 JointRest joint_rest(const Skeleton& k, std::size_t j) {
@@ -52,6 +72,7 @@ JointRest joint_rest(const Skeleton& k, std::size_t j) {
   r.world_inverse = rest_rotation(k, static_cast<int>(j)).inverse();
   r.centre = rest_centre(k, j);
   r.aligned_right = r.local.inverse() * r.parent_frame.inverse();
+  r.axes = axis_bounds(k.rest_world[j]);
   if (p >= 0) {
     r.parent_centre = rest_centre(k, static_cast<std::size_t>(p));
     r.offset = r.parent_frame.inverse() * (r.centre - r.parent_centre);
@@ -122,7 +143,7 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
       const auto j = static_cast<std::size_t>(jj);
       const int p = k.parent[j];
       const std::size_t e = f.at(t, j);
-      const So3 a = world[j] = So3::from_quat(f.world_rotation[e].normalized());
+      const So3 a = world[j] = So3::from_quat(f.world_rotation[e]);  // normalised by from_quat
       const Vec3 c = f.world_position[e];
       So3 local = a;
       Vec3 offset = c;
@@ -131,13 +152,16 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
         const So3 ap_inv = world[static_cast<std::size_t>(p)].inverse();  // k.order: the parent came first
         local = ap_inv * a;
         offset = ap_inv * (c - f.world_position[pe]);
-        if (glm::length(offset - rest[j].offset) > offset_tol) translated[j] = 1;
+        const Vec3 moved = offset - rest[j].offset;
+        if (!translated[j] && glm::dot(moved, moved) > offset_tol * offset_tol) translated[j] = 1;
       }
-      const Vec3 s = f.scale[e];
-      if (std::abs(s.x - 1) > kRestOffsetTolerance || std::abs(s.y - 1) > kRestOffsetTolerance ||
-          std::abs(s.z - 1) > kRestOffsetTolerance)
-        scaled[j] = 1;
-      if (!f.model_T_node.empty() && !same_similarity(f.model_T_node[e], k.rest_world[j])) scaled[j] = 1;
+      if (!scaled[j]) {  // once found, a joint is not checked again
+        const Vec3 s = f.scale[e];
+        if (std::abs(s.x - 1) > kRestOffsetTolerance || std::abs(s.y - 1) > kRestOffsetTolerance ||
+            std::abs(s.z - 1) > kRestOffsetTolerance)
+          scaled[j] = 1;
+        if (!f.model_T_node.empty() && !same_similarity(f.model_T_node[e], rest[j].axes)) scaled[j] = 1;
+      }
       const std::size_t o = out.at(t, j);
       out.offset[o] = offset;
       const So3 aligned = to_reference(PoseReference::world_aligned, rest[j], local);
@@ -168,6 +192,45 @@ void pose_coordinates(const Skeleton& k, const ClipFrames& f, PoseReference refe
     if (translated[j]) out.translated.push_back(static_cast<int>(j));
     if (scaled[j]) out.scaled.push_back(static_cast<int>(j));
   }
+}
+
+namespace {
+
+// Whether scale channel `c` of `clip` can change its node's scale: a key (for CUBICSPLINE, a key
+// or a tangent) leaves the node's rest scale by more than kRestOffsetTolerance (relative). Blender
+// writes a scale channel of ones on every bone of a mocap clip; those change nothing.
+bool scale_moves(const Scene& scene, const Animation& clip, const Channel& c) {
+  const Node& node = scene.node(c.node);
+  if (node.matrix || c.sampler < 0 || static_cast<std::size_t>(c.sampler) >= clip.samplers.size()) return true;
+  const Sampler& s = clip.samplers[static_cast<std::size_t>(c.sampler)];
+  if (s.components != 3) return true;
+  const bool cubic = s.interpolation == Interpolation::cubic_spline;
+  for (std::size_t k = 0; k < s.key_count(); ++k) {
+    const double* key = s.values.data() + k * s.stride();
+    for (int i = 0; i < 3; ++i) {
+      const double rest = node.scale[i];
+      if (std::abs(s.value(k)[static_cast<std::size_t>(i)] - rest) > kRestOffsetTolerance * std::abs(rest)) return true;
+      if (cubic && (key[i] != 0 || key[6 + i] != 0)) return true;  // in- and out-tangents
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+ClipFrameParts pose_coordinate_parts(const Scene& scene, const Animation* clip, const Skeleton& k) {
+  ClipFrameParts parts{.world_matrices = false, .world_rotations = true};
+  if (!clip) return parts;
+  std::vector<char> at_or_above(scene.nodes.size(), 0);  // a joint, or a node above one
+  for (NodeId n : k.nodes)
+    for (NodeId up = n; up.valid() && !at_or_above[static_cast<std::size_t>(up.value)];
+         up = scene.node(up).parent)
+      at_or_above[static_cast<std::size_t>(up.value)] = 1;
+  for (const Channel& c : clip->channels)
+    if (c.path == Path::scale && c.node.valid() && static_cast<std::size_t>(c.node.value) < at_or_above.size() &&
+        at_or_above[static_cast<std::size_t>(c.node.value)] && scale_moves(scene, *clip, c))
+      parts.world_matrices = true;
+  return parts;
 }
 
 void poe_motions(const Skeleton& k, const PoseCoordinates& coords, std::size_t frame,

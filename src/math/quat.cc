@@ -7,57 +7,6 @@
 
 namespace skelpipe {
 
-Quat Quat::xyzw(double x_, double y_, double z_, double w_) {
-  Quat q;
-  q.x = x_;
-  q.y = y_;
-  q.z = z_;
-  q.w = w_;
-  return q;
-}
-
-Quat Quat::identity() { return Quat{}; }
-
-// norm() sits on the sampling hot path (three calls per slerp) and hypot is several times slower
-// than a square root, so the sum of squares is used whenever it cannot have under- or overflowed;
-// only extreme magnitudes take the careful path.
-double Quat::norm() const {
-  const double n2 = x * x + y * y + z * z + w * w;
-  if (n2 > 1e-290 && n2 < 1e290) return std::sqrt(n2);
-  return std::hypot(std::hypot(x, y), std::hypot(z, w));
-}
-
-Quat Quat::normalized() const {
-  const double n = norm();
-  SKELPIPE_ASSERT(n > 0, "Quat::normalized: zero quaternion");
-  return xyzw(x / n, y / n, z / n, w / n);
-}
-
-Quat Quat::conjugate() const { return xyzw(-x, -y, -z, w); }
-
-Quat Quat::operator-() const { return xyzw(-x, -y, -z, -w); }
-
-double dot(const Quat& a, const Quat& b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
-
-Quat operator*(const Quat& a, const Quat& b) {
-  return Quat::xyzw(a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-                    a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-                    a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-                    a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z);
-}
-
-bool operator==(const Quat& a, const Quat& b) {
-  return a.x == b.x && a.y == b.y && a.z == b.z && a.w == b.w;
-}
-
-Vec3 rotate(const Quat& q, const Vec3& v) {
-  // q v q* expanded for unit q = (u, w): v + 2w (u x v) + 2 u x (u x v). 15 multiplies fewer
-  // than two Hamilton products, and no temporary quaternion.
-  const Vec3 u(q.x, q.y, q.z);
-  const Vec3 t = 2.0 * glm::cross(u, v);
-  return v + q.w * t + glm::cross(u, t);
-}
-
 static double distance4(const Quat& a, const Quat& b, double sign) {
   const double dx = a.x - sign * b.x, dy = a.y - sign * b.y, dz = a.z - sign * b.z,
                dw = a.w - sign * b.w;

@@ -70,8 +70,9 @@ std::optional<Se3> Se3::from_rigid_matrix(const Mat4& m, double tolerance) {
 Twist Se3::log() const { return log(rotation.log()); }
 
 Twist Se3::log(const Vec3& w) const {
-  // V^-1 = J_l(w)^-1, applied with cross products; |w| <= pi.
-  const double c = so3_left_jacobian_inverse_coefficient(std::hypot(w.x, w.y, w.z));
+  // V^-1 = J_l(w)^-1, applied with cross products; |w| <= pi. glm::length, not hypot (several
+  // times slower): a |w| small enough to underflow its square takes the coefficient's series.
+  const double c = so3_left_jacobian_inverse_coefficient(glm::length(w));
   const Vec3 wp = glm::cross(w, translation);
   return {translation - 0.5 * wp + c * glm::cross(w, wp), w};
 }

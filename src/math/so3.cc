@@ -71,7 +71,10 @@ So3 So3::from_matrix(const Mat3& r) {
 
 Vec3 So3::log() const {
   const Quat q = q_.w < 0 ? -q_ : q_;
-  const double s = std::hypot(q.x, q.y, q.z);  // sin(theta/2), no underflow for tiny angles
+  // s = sin(theta/2). The squares underflow only for angles below ~1e-145 rad: there hypot
+  // (several times slower than the square root) keeps s exact.
+  const double s_sq = q.x * q.x + q.y * q.y + q.z * q.z;
+  const double s = s_sq > 1e-280 ? std::sqrt(s_sq) : std::hypot(q.x, q.y, q.z);
   if (s == 0) return Vec3(0.0);
   // theta = 2 atan2(s, w) is well conditioned for every angle, including pi (w -> 0). And
   // atan2(s, w) / s keeps full relative precision as s -> 0, since atan2 of a tiny argument is
@@ -82,14 +85,8 @@ Vec3 So3::log() const {
 
 Mat3 So3::matrix() const { return to_matrix(q_); }
 
-So3 So3::inverse() const { return So3(q_.conjugate()); }
 
-So3 So3::operator*(const So3& rhs) const {
-  // Renormalise so long products (a chain, an integration) never drift off the unit sphere.
-  return So3((q_ * rhs.q_).normalized());
-}
 
-Vec3 So3::operator*(const Vec3& v) const { return rotate(q_, v); }
 
 double So3::angle() const { return 2.0 * std::atan2(std::hypot(q_.x, q_.y, q_.z), std::abs(q_.w)); }
 

@@ -257,7 +257,7 @@ class TwistsStage final : public Stage {
         if (joint_frames > kMaxTwistsJointFrames)
           return fail(where, ": ", times->size(), " frames x ", k->size(), " joints would make ", joint_frames,
                       " joint-frames; at most ", kMaxTwistsJointFrames, " are allowed (a lower fps?)");
-        sample_clip(scene, &clip, *times, k->nodes, frames);
+        sample_clip(scene, &clip, *times, k->nodes, frames, pose_coordinate_parts(scene, &clip, *k));
         pose_coordinates(*k, frames, options_.reference, height, coords);
         std::string at = "animations[" + std::to_string(a) + "].";
         if (skins->size() > 1) at += "skins[" + std::to_string(s) + "].";

@@ -160,7 +160,11 @@ TEST(PoseCoordinates, ListsAnimatedOffsetsAndScales) {
   const std::vector<double> times = {0.0, 0.5, 1.0};
   PoseCoordinates coords;
   ClipFrames frames;
-  sample_clip(scene, &scene.animations[0], times, k->nodes, frames);
+  // World matrices are needed only where a scale channel reaches a joint (the helper above spine).
+  const ClipFrameParts stretch_parts = pose_coordinate_parts(scene, &scene.animations[0], *k);
+  EXPECT_FALSE(stretch_parts.world_matrices);
+  EXPECT_TRUE(stretch_parts.world_rotations);
+  sample_clip(scene, &scene.animations[0], times, k->nodes, frames, stretch_parts);
   pose_coordinates(*k, frames, PoseReference::identity, 1.0, coords);
   EXPECT_EQ(coords.translated, (std::vector<int>{2}));
   EXPECT_TRUE(coords.scaled.empty());
@@ -170,7 +174,28 @@ TEST(PoseCoordinates, ListsAnimatedOffsetsAndScales) {
   EXPECT_VEC3_NEAR(m[2] * Vec3(k->rest_world[2][3]), frames.world_position[frames.at(2, 2)], 1e-15 * 4);
   EXPECT_GT(glm::length(coords.spatial_twist[coords.at(2, 2)].v), 0.04);
 
-  sample_clip(scene, &scene.animations[1], times, k->nodes, frames);
+  const ClipFrameParts grow_parts = pose_coordinate_parts(scene, &scene.animations[1], *k);
+  EXPECT_TRUE(grow_parts.world_matrices);
+  {
+    // A scale channel that only repeats the rest scale (Blender's ones) needs no world matrices;
+    // its last key off by 1e-5 does.
+    testing::SceneBuilder held_b;
+    const NodeId root = held_b.node("root", NodeId(), testing::trs(Vec3(0, 1, 0)));
+    const NodeId tip = held_b.node("tip", root, testing::trs(Vec3(0, 0.5, 0)));
+    held_b.skin_at_rest("body", {root, tip});
+    Animation& held = held_b.animation("held");
+    held_b.channel(held, tip, Path::scale, testing::linear({0, 1}, testing::vec3_values({Vec3(1.0), Vec3(1.0)}), 3));
+    Animation& off = held_b.animation("off");
+    held_b.channel(off, root, Path::scale,
+                   testing::linear({0, 1}, testing::vec3_values({Vec3(1.0), Vec3(1.0, 1.0, 1.00001)}), 3));
+    const Scene held_scene = held_b.build();
+    auto held_k = make_skeleton(held_scene, 0);
+    ASSERT_TRUE(held_k);
+    EXPECT_FALSE(pose_coordinate_parts(held_scene, &held_scene.animations[0], *held_k).world_matrices);
+    EXPECT_TRUE(pose_coordinate_parts(held_scene, &held_scene.animations[1], *held_k).world_matrices);
+    EXPECT_FALSE(pose_coordinate_parts(held_scene, nullptr, *held_k).world_matrices);
+  }
+  sample_clip(scene, &scene.animations[1], times, k->nodes, frames, grow_parts);
   pose_coordinates(*k, frames, PoseReference::identity, 1.0, coords);
   EXPECT_EQ(coords.scaled, (std::vector<int>{1, 2}));
   EXPECT_EQ(coords.translated, (std::vector<int>{1, 2}));  // the scale moves them, too

@@ -66,9 +66,19 @@ inline constexpr double kRestOffsetTolerance = 1e-6;
 
 // The coordinates of `frames`, which must have been sampled for skeleton.nodes with world
 // rotations (sample_clip() with ClipFrameParts::world_rotations). `height` scales the offset
-// tolerance (skeleton_height()).
+// tolerance (skeleton_height()). With world matrices in `frames`, a joint is also `scaled` when
+// its world matrix stops scaling as at rest (a scale above it, or shear).
 void pose_coordinates(const Skeleton& skeleton, const ClipFrames& frames, PoseReference reference,
                       double height, PoseCoordinates& out);
+
+// The parts of sample_clip() that pose_coordinates() needs for `skeleton` playing `clip` (null:
+// the rest pose): world rotations always; world matrices only when a scale channel of `clip`
+// that leaves its node's rest scale (by more than kRestOffsetTolerance, relative; a CUBICSPLINE
+// tangent that is not 0) targets a joint or a node above one. Without one, every joint's world
+// matrix scales as at rest (glTF animates nothing else that scales), so reading a 128-byte matrix
+// per joint and frame would find nothing: that read was a third of pose_coordinates() on a mocap
+// clip (Blender writes a scale channel of ones on every bone).
+ClipFrameParts pose_coordinate_parts(const Scene& scene, const Animation* clip, const Skeleton& skeleton);
 
 // Every joint's world motion from rest at `frame` by the product of exponentials of the spatial
 // twists, M_j = exp(zeta_root) ... exp(xi_j), in skeleton order (`motion` is resized, so a loop

@@ -60,6 +60,14 @@ class So3 {
 };
 
 // Same rotation within tol (quaternion distance up to sign; see same_rotation(Quat, ...)).
+// Inline: composition and rotation sit in every per-frame loop.
+inline So3 So3::inverse() const { return So3(q_.conjugate()); }
+inline So3 So3::operator*(const So3& rhs) const {
+  // Renormalise so long products (a chain, an integration) never drift off the unit sphere.
+  return So3((q_ * rhs.q_).normalized());
+}
+inline Vec3 So3::operator*(const Vec3& v) const { return rotate(q_, v); }
+
 bool same_rotation(const So3& a, const So3& b, double tol);
 
 // Angle in [0, pi] and unit axis. By convention the identity (angle exactly 0) has axis (1, 0, 0);

@@ -6,5 +6,6 @@ foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE skelpipe::core benchmark::benchmark skelpipe_warnings)
-  target_compile_definitions(${name} PRIVATE SKELPIPE_CORPUS_DIR="${SKELPIPE_CORPUS_DIR}")
+  target_compile_definitions(${name} PRIVATE SKELPIPE_CORPUS_DIR="${SKELPIPE_CORPUS_DIR}"
+                                           SKELPIPE_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/bench-data")
 endforeach()

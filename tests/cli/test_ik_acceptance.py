@@ -5,17 +5,21 @@
 1. Foot locking. tests/tools/skate_clip.py makes each walk skate as a retarget does (the root's
    horizontal path 15% shorter about its first key): PAB_Walk, CMU_01_01 (1.5-4.5 s: a hop and
    the landing the body rolls forward over) and Fox's Walk (an in-place walk, made to travel first by
-   skate_clip.py --travel: that is its clean walk). The clean clip is the same tool with factor 0.
+   skate_clip.py --travel: that is its clean walk). The clean clip is the same tool with factor 0
+   (checked: the skate moves the root's horizontal path by exactly the factor and nothing else).
    `skelpipe ik SKATED OUT --lock FOOT:UPLEG --lock FOOT:UPLEG` (each rig's own joint names), then:
-     - contacts of the CLEAN clip, found here (per foot: horizontal speed (over +-50 ms) below 0.02 H/s and height
-       above the foot's lowest point below 0.03 H for at least 3 frames; H the rig's size) make
+     - contacts of the CLEAN clip, found here (per foot: horizontal speed over +-50 ms below
+       0.02 H/s and height above the foot's lowest point below 0.03 H for at least 3 frames; H
+       the rig's size, skeleton_height) make
        the skated input slide by more than 10 mm (the precondition: the skate is real), and the
        output by at most 1 mm (at every key time and midpoint inside each contact: the largest
        horizontal distance from the foot's position at the contact's first frame);
      - joints outside the locked chains keep their local TRS, and those that are not below a
        chain their world position (to float32 rounding);
      - away from the foot's contacts and blend windows (0.1 s, the default blend_s) the foot's
-       chain and everything below it moves by at most 1 mm;
+       chain and everything below it moves by at most 1 mm; "contacts" generously: every frame of
+       the stage's input where the foot is below 0.5 H/s and 0.1 H (the stage's automatic
+       thresholds, with their hysteresis, may reach that far);
      - bone lengths (parent-child world distances) are unchanged;
      - no joint's maximum local angular speed (between consecutive key times) rises by more
        than 10%.
@@ -64,6 +68,8 @@ CONTACT_SPEED = 0.02    # x H per second
 CONTACT_HEIGHT = 0.03   # x H above the foot's lowest point
 CONTACT_FRAMES = 3
 SPEED_WINDOW_S = 0.05
+LOOSE_SPEED = 0.5       # x H per second: a foot slower than this might be planted for the stage
+LOOSE_HEIGHT = 0.1      # x H
 BLEND_S = 0.1           # the stage's default blend_s
 MM = 1e-3
 SLIDE_BEFORE_MIN = 10 * MM
@@ -132,10 +138,10 @@ def horizontal(p):
     return p[..., [0, 2]]
 
 
-def contacts(times, world, size):
-    """[(first, last)] frame intervals where the foot's horizontal speed is below CONTACT_SPEED x
-    size per second and its height above its lowest point below CONTACT_HEIGHT x size, for at
-    least CONTACT_FRAMES frames. The speed is a central difference over +-SPEED_WINDOW_S (at least
+def contacts(times, world, size, speed_max=None, height_max=None, min_frames=None):
+    """[(first, last)] frame intervals where the foot's horizontal speed is below speed_max x
+    size per second and its height above its lowest point below height_max x size, for at
+    least min_frames frames (defaults: CONTACT_SPEED, CONTACT_HEIGHT, CONTACT_FRAMES). The speed is a central difference over +-SPEED_WINDOW_S (at least
     one frame; clamped at the ends), so that mocap jitter at 120 Hz does not read as motion."""
     n = len(times)
     m = max(1, int(round(SPEED_WINDOW_S / float(np.median(np.diff(times))))))
@@ -143,14 +149,17 @@ def contacts(times, world, size):
     h = horizontal(world)
     speed = np.linalg.norm(h[hi] - h[lo], axis=1) / (times[hi] - times[lo])
     height = world[:, 1] - world[:, 1].min()
-    on = (speed < CONTACT_SPEED * size) & (height < CONTACT_HEIGHT * size)
+    speed_max = CONTACT_SPEED if speed_max is None else speed_max
+    height_max = CONTACT_HEIGHT if height_max is None else height_max
+    min_frames = CONTACT_FRAMES if min_frames is None else min_frames
+    on = (speed < speed_max * size) & (height < height_max * size)
     out, k = [], 0
     while k < len(on):
         if on[k]:
             e = k
             while e + 1 < len(on) and on[e + 1]:
                 e += 1
-            if e - k + 1 >= CONTACT_FRAMES:
+            if e - k + 1 >= min_frames:
                 out.append((k, e))
             k = e + 1
         else:
@@ -209,6 +218,25 @@ class FootLocking(unittest.TestCase):
             cls.made[c.name] = dict(clean=g0, skated=g1, out=g2, anim=anim, times=times,
                                     size=size, unit=unit, feet=feet, info=info, stderr=p.stderr)
 
+    def test_the_skate_shortens_the_root_path_and_changes_nothing_else(self):
+        for name, m in self.made.items():
+            with self.subTest(clip=name):
+                g0, g1, anim = m["clean"], m["skated"], m["anim"]
+                root = m["info"]["animations"][0]["root"]
+                ts = R.keys_with_midpoints(m["times"])
+                a, b = g0.pose(anim, ts, [root]), g1.pose(anim, ts, [root])
+                p0, p1 = a[root]["world_position"], b[root]["world_position"]
+                d0, d1 = p0 - p0[0], p1 - p1[0]
+                tol = 1e-5 * m["size"]  # float32 keys
+                self.assertLessEqual(float(np.abs(horizontal(d1) - (1 - SKATE_FACTOR) * horizontal(d0)).max()), tol)
+                self.assertLessEqual(float(np.abs(d1[:, 1] - d0[:, 1]).max()), tol)
+                self.assertGreater(float(np.linalg.norm(horizontal(d0), axis=1).max()), 0.2 * m["size"])
+                joints = [j for j in g0.skins[0]["joints"] if j != root]
+                a, b = g0.pose(anim, ts, joints), g1.pose(anim, ts, joints)
+                for j in joints:
+                    for k in ("local_translation", "local_rotation", "local_scale"):
+                        self.assertTrue(np.array_equal(a[j][k], b[j][k]), f"node {j} {k}")
+
     def test_clean_contacts_found_and_the_skated_input_slides(self):
         for name, m in self.made.items():
             with self.subTest(clip=name):
@@ -255,9 +283,13 @@ class FootLocking(unittest.TestCase):
                 g1, g2, anim, times = m["skated"], m["out"], m["anim"], m["times"]
                 worst, checked = 0.0, 0
                 for f in m["feet"]:
+                    # The stage detects its contacts on its input with its own (looser) thresholds:
+                    # every frame of the skated input where the foot might count as planted, with
+                    # its blend window, is "near".
+                    world = g1.pose(anim, times, [f["node"]])[f["node"]]["world_position"]
                     near = np.zeros(len(times), dtype=bool)
-                    for t0, t1 in f["spans"]:
-                        near |= (times >= t0 - BLEND_S) & (times <= t1 + BLEND_S)
+                    for a, b in contacts(times, world, m["size"], LOOSE_SPEED, LOOSE_HEIGHT, 1):
+                        near |= (times >= times[a] - BLEND_S) & (times <= times[b] + BLEND_S)
                     away = times[~near]
                     if away.shape[0] == 0:
                         continue

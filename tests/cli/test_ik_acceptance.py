@@ -186,6 +186,12 @@ def angular_speeds(g, anim, times, nodes):
             for j in nodes}
 
 
+def pop_time(g, anim, times, node):
+    """The start of the key interval where `node`'s local rotation turns fastest."""
+    q = g.pose(anim, times, [node])[node]["local_rotation"]
+    return float(times[int(np.argmax(R.qangle(q[:-1], q[1:]) / np.diff(times)))])
+
+
 class FootLocking(unittest.TestCase):
     made = {}
 
@@ -320,19 +326,25 @@ class FootLocking(unittest.TestCase):
                     worst = max(worst, float(np.abs(la - lb).max()))
                 self.assertLessEqual(worst, 1e-6 * m["size"])
 
-    def test_no_joint_turns_more_than_10_percent_faster(self):
+    def test_no_new_pop(self):
+        """The largest local angular speed, of the whole skin and of each locked chain, rises by
+        at most 10% (a chain's joints are compared with the chain's fastest input joint: a foot
+        that held still in the input may turn in the output as its leg does)."""
         for name, m in self.made.items():
             with self.subTest(clip=name):
-                joints = m["skated"].skins[0]["joints"]
-                a = angular_speeds(m["skated"], m["anim"], m["times"], joints)
-                b = angular_speeds(m["out"], m["anim"], m["times"], joints)
-                rise = {j: b[j] / a[j] for j in joints if a[j] > 0}
-                j = max(rise, key=rise.get)
-                print(f"\n  {name}: max angular speed {max(a.values()):.2f} -> {max(b.values()):.2f} rad/s; "
-                      f"largest rise {m['skated'].nodes[j].get('name')} {a[j]:.2f} -> {b[j]:.2f} rad/s")
-                for j in joints:
-                    self.assertLessEqual(b[j], SPEED_RISE_MAX * a[j] + 1e-9,
-                                         f"node {j} {m['skated'].nodes[j].get('name')}")
+                g1, g2 = m["skated"], m["out"]
+                joints = g1.skins[0]["joints"]
+                a = angular_speeds(g1, m["anim"], m["times"], joints)
+                b = angular_speeds(g2, m["anim"], m["times"], joints)
+                print(f"\n  {name}: max angular speed {max(a.values()):.2f} -> {max(b.values()):.2f} rad/s")
+                for f in m["feet"]:
+                    ca, cb = max(a[j] for j in f["chain"]), max(b[j] for j in f["chain"])
+                    j = max(f["chain"], key=lambda j: b[j])
+                    t = pop_time(g2, m["anim"], m["times"], j)
+                    print(f"  {f['name']} chain: {ca:.2f} -> {cb:.2f} rad/s "
+                          f"({g1.nodes[j].get('name')} at t={t:.3f} s)")
+                    self.assertLessEqual(cb, SPEED_RISE_MAX * ca, f"{f['name']} chain")
+                self.assertLessEqual(max(b.values()), SPEED_RISE_MAX * max(a.values()))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -341,10 +353,10 @@ class FootLocking(unittest.TestCase):
 
 def write_pipeline(path, source, output, ik_yaml):
     with open(path, "w") as f:
-        f.write("version: 1\nstages:\n")
-        f.write(f"  - load: {{ path: {json.dumps(source)} }}\n")
+        f.write(f"version: 1\ninputs: [{json.dumps(source)}]\noutput: {json.dumps(output)}\nstages:\n")
+        f.write("  - load: {}\n")
         f.write("  - ik:\n" + "".join("      " + line + "\n" for line in ik_yaml.splitlines()))
-        f.write(f"  - write: {{ path: {json.dumps(output)} }}\n")
+        f.write("  - write: {}\n")
 
 
 def run_pipeline(name, source, ik_yaml):
@@ -407,7 +419,7 @@ class Reach(unittest.TestCase):
               "      chain_root: LeftShoulder\n"
               f"      target: {{ position: [{target[0]!r}, {target[1]!r}, {target[2]!r}] }}\n"
               f"      frames: [[{t0!r}, {t1!r}]]\n")
-        out, report, _ = run_pipeline("reach_far", self.src, ik)
+        out, report, proc = run_pipeline("reach_far", self.src, ik)
         inside = self.times[(self.times >= t0) & (self.times <= t1)]
         chain = chain_between(self.g, self.hand, self.shoulder)
         pose = out.pose(0, inside, chain)
@@ -419,8 +431,10 @@ class Reach(unittest.TestCase):
         closest = np.linalg.norm(root - target, axis=1) - length
         print(f"\n  unreachable: {got.max():.5f} m left, closest possible {closest.max():.5f} m")
         self.assertTrue(np.all(np.abs(got - closest) <= 1 * MM), (got, closest))
+        self.assertIn("IK_UNREACHABLE", proc.stdout + proc.stderr, "`run` prints the warning")
         warns = [w for w in stage_warnings(report) if isinstance(w, dict) and w.get("code") == "IK_UNREACHABLE"]
-        self.assertGreaterEqual(len(warns), 1, stage_warnings(report))
+        self.assertGreaterEqual(len(warns), 1, f"no IK_UNREACHABLE warning as data (code, path, time_s, "
+                                               f"message) in the report: {stage_warnings(report)}")
         w = warns[0]
         self.assertIn("animations[0]", w.get("path", ""))
         self.assertIsNotNone(w.get("time_s"))

@@ -6,7 +6,12 @@
 //                         (three-joint chains).
 //   BM_LockFeet_Stress    the stress clip of ../shared/bench/gen_stress.py (100 joints, 60 s at
 //                         120 Hz, 7,200 frames); foot_L:upleg_L, foot_R:upleg_R (five-joint chains:
-//                         upleg, upleg_twist, leg, leg_twist, foot).
+//                         upleg, upleg_twist, leg, leg_twist, foot). Its synthetic feet swing
+//                         all the time, so automatic detection finds contacts at few frames.
+//   BM_LockFeet_Stress_EveryFrame  the same with the contacts given as frames: 6-frame contacts
+//                         every 12 frames, the feet alternating, so that with the blend windows
+//                         (0.1 s = 12 frames) both legs are solved at every frame: the two-leg
+//                         problem's cost per frame on the 100-joint rig.
 // Each iteration locks a fresh copy of the loaded scene (the copy is not timed).
 //
 // The inputs are made once into bench-data/ (or $SKELPIPE_BENCH_DATA):
@@ -103,6 +108,20 @@ void BM_LockFeet_Stress(benchmark::State& state) {
   lock(state, in);
 }
 BENCHMARK(BM_LockFeet_Stress)->Unit(benchmark::kMillisecond);
+
+void BM_LockFeet_Stress_EveryFrame(benchmark::State& state) {
+  static const Input in = [] {
+    Input i = load(data_file("stress.glb"), lock_feet("foot_L", "upleg_L", "foot_R", "upleg_R"));
+    if (!i.error.empty()) return i;
+    const std::size_t frames = i.scene.animations.at(0).key_times().size();
+    for (std::size_t c = 0; c < 2; ++c)
+      for (std::size_t f = 6 * c; f + 5 < frames; f += 12)
+        i.options.constraints[c].contact_frames.push_back({double(f), double(f + 5)});
+    return i;
+  }();
+  lock(state, in);
+}
+BENCHMARK(BM_LockFeet_Stress_EveryFrame)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

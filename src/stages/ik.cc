@@ -197,10 +197,11 @@ Result<Plan> make_plan(const Scene& scene, const IkOptions& o) {
     p.limit[static_cast<std::size_t>(slot)] = IkLimit{lim.sequence, lim.min_deg * kRadPerDeg, lim.max_deg * kRadPerDeg};
   }
   if (o.adjust_height) {
-    // The nearest common ancestor joint of the chain roots (a chain root itself when it is one).
+    // The nearest joint above every chain root (the hips above two legs; never a chain root
+    // itself, which would pull a hip out of its socket).
     auto ancestors = [&](int j) {
       std::vector<int> up;
-      for (; j >= 0; j = sk.parent[static_cast<std::size_t>(j)]) up.push_back(j);
+      for (j = sk.parent[static_cast<std::size_t>(j)]; j >= 0; j = sk.parent[static_cast<std::size_t>(j)]) up.push_back(j);
       return up;
     };
     std::vector<int> common = ancestors(p.constraints.front().root);
@@ -629,8 +630,8 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     bool in_run = false;
     auto close_run = [&] {
       if (!in_run) return;
-      warnings.push_back({"IK_UNREACHABLE", "animations[" + std::to_string(a) + "]",
-                          "effector " + cr.effector + ", " + distance_text(run_worst) + " short", times[run_first]});
+      warnings.push_back({"IK_UNREACHABLE", Severity::warning, "animations[" + std::to_string(a) + "]",
+                          times[run_first], "effector " + cr.effector + ", " + distance_text(run_worst) + " short"});
       in_run = false;
     };
     for (std::size_t f = 0; f < F; ++f) {
@@ -692,10 +693,7 @@ Result<IkReport> apply_ik(Scene& scene, const IkOptions& options) {
     solved.push_back(std::move(out));
   }
   if (options.strict && !report.warnings.empty()) {
-    const IkWarning& w = report.warnings.front();
-    char t[64];
-    std::snprintf(t, sizeof t, "%.4g", w.time_s.value_or(0));
-    return fail(w.code, " at t=", t, " s, ", w.path, ": ", w.message, " (strict: an unreachable target fails the file",
+    return fail(report.warnings.front().text(), " (strict: an unreachable target fails the file",
                 report.warnings.size() > 1 ? "; " + std::to_string(report.warnings.size() - 1) + " more" : std::string(),
                 ")");
   }
@@ -747,11 +745,7 @@ class IkStage final : public Stage {
     auto report = apply_ik(job.asset->scene, options_);
     if (!report) return report.error().at(job.input.string());
     ik_report_figures(*report, ctx.report);
-    for (const IkWarning& w : report->warnings) {
-      char t[64];
-      std::snprintf(t, sizeof t, "%.4g", w.time_s.value_or(0));
-      ctx.report.warnings.push_back(w.code + " at t=" + t + " s, " + w.path + ": " + w.message);
-    }
+    ctx.report.warnings.insert(ctx.report.warnings.end(), report->warnings.begin(), report->warnings.end());
     return Status::ok();
   }
 

@@ -441,7 +441,7 @@ class Reach(unittest.TestCase):
         self.assertGreaterEqual(w["time_s"], t0 - 1e-6)
         self.assertLessEqual(w["time_s"], t1 + 1e-6)
         self.assertIn("Lefthand", w.get("message", ""))
-        m = re.search(r"([0-9.]+)\s*(mm|cm|m)\b", w.get("message", ""))
+        m = re.search(r"([0-9.]+(?:[eE][-+]?[0-9]+)?)\s*(mm|cm|m)\b", w.get("message", ""))
         self.assertIsNotNone(m, w)
         said = float(m.group(1)) * {"mm": 1e-3, "cm": 1e-2, "m": 1.0}[m.group(2)]
         self.assertAlmostEqual(said, float(got.max()), delta=0.02 * float(got.max()), msg=w)

@@ -18,6 +18,11 @@ const Se3& parent_frame(std::span<const IkJoint> joints, const std::vector<Se3>&
 
 Eigen::Index rows_of(const IkTarget& t) { return t.orientation ? 6 : 3; }
 
+// A rotation's angle within [0, pi], as So3::angle, for the orientation error.
+double orientation_error(const So3& target, const So3& current) { return (target * current.inverse()).angle(); }
+
+}  // namespace
+
 // Clamps joint j's Euler angles into its limit; true when it had to.
 bool project_onto_limit(IkJoint& j) {
   if (!j.limit) return false;
@@ -27,11 +32,6 @@ bool project_onto_limit(IkJoint& j) {
   j.rotation = euler_to_so3(j.limit->sequence, clamped);
   return true;
 }
-
-// A rotation's angle within [0, pi], as So3::angle, for the orientation error.
-double orientation_error(const So3& target, const So3& current) { return (target * current.inverse()).angle(); }
-
-}  // namespace
 
 void ik_world_frames(std::span<const IkJoint> joints, std::vector<Se3>& world) {
   world.resize(joints.size());

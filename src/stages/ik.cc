@@ -235,16 +235,8 @@ struct Track {
   bool oriented = false;
   Contacts contacts;              // lock_contacts: as detected (or given)
   std::vector<ContactInterval> held;  // the intervals held (detected ones fitted to the leg)
+  std::size_t frames_trimmed = 0, contacts_dropped = 0;  // detected contacts' frames not held
 };
-
-// Horizontal speeds, central differences (one-sided at the ends), as effector_speeds does.
-void horizontal_speeds(std::span<const double> t, std::span<const Vec3> p, std::vector<double>& v) {
-  v.assign(p.size(), 0.0);
-  for (std::size_t f = 0; f < p.size() && p.size() > 1; ++f) {
-    const std::size_t a = f == 0 ? 0 : f - 1, b = f + 1 == p.size() ? f : f + 1;
-    v[f] = t[b] > t[a] ? glm::length(horizontal(p[b] - p[a])) / (t[b] - t[a]) : 0.0;
-  }
-}
 
 double slide(std::span<const ContactInterval> intervals, std::span<const Vec3> p) {
   double worst = 0;
@@ -256,8 +248,10 @@ double slide(std::span<const ContactInterval> intervals, std::span<const Vec3> p
 
 double skating_ratio(std::span<const double> t, std::span<const Vec3> p, double floor, double scale) {
   if (p.empty()) return 0;
+  std::vector<Vec3> flat(p.size());
+  for (std::size_t f = 0; f < p.size(); ++f) flat[f] = horizontal(p[f]);
   std::vector<double> v;
-  horizontal_speeds(t, p, v);
+  effector_speeds(t, flat, v);  // central differences, one-sided at the ends
   std::size_t skating = 0;
   for (std::size_t f = 0; f < p.size(); ++f)
     if (glm::dot(p[f], kUp) - floor < kSkateHeightM * scale && v[f] > kSkateSpeedMps * scale) ++skating;
@@ -265,12 +259,7 @@ double skating_ratio(std::span<const double> t, std::span<const Vec3> p, double 
 }
 
 void project(IkJoint& j) {
-  if (!j.limit) return;
-  const EulerDecomposition e = so3_to_euler(j.limit->sequence, j.rotation);
-  const Vec3 clamped = glm::clamp(e.angles, j.limit->min_rad, j.limit->max_rad);
-  if (clamped == e.angles) return;
-  j.rotation = euler_to_so3(j.limit->sequence, clamped);
-  j.hit_limit = true;
+  if (project_onto_limit(j)) j.hit_limit = true;
 }
 
 // "3.2 cm", "9.37 m": centimetres below a metre, where a foot's shortfall usually lies.
@@ -287,7 +276,8 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
                                        std::span<const double> times, const ClipFrames& frames,
                                        std::span<const int> effector_slot, std::span<const int> target_slot,
                                        std::span<const int> chain_root_slot, bool trim_unreachable, double height,
-                                       const std::string& where) {
+                                       const std::string& where, const std::string& path,
+                                       std::vector<IkWarning>& warnings) {
   const std::size_t F = times.size();
   std::vector<Track> tracks(plan.constraints.size());
   std::vector<Vec3> p(F);
@@ -314,6 +304,12 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
         std::sort(tr.contacts.intervals.begin(), tr.contacts.intervals.end(),
                   [](const ContactInterval& a, const ContactInterval& b) { return a.first < b.first; });
       }
+      // The contacts held: each detected one fitted to the leg, its held point and rotation.
+      std::vector<Vec3> held_position;
+      std::vector<So3> held_rotation;
+      const double reach_m = kIkReachMargin * plan.constraints[c].length;
+      const auto rs = static_cast<std::size_t>(chain_root_slot[c]);
+      auto hip_at = [&](std::size_t f) { return frames.world_position[frames.at(f, rs)]; };
       for (ContactInterval i : tr.contacts.intervals) {
         auto mean = [&] {
           Vec3 sum(0.0);
@@ -326,9 +322,13 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
           // the foot on the ground while the hip is already too far: the leg cannot follow and
           // would snap straight and back. Its ends are trimmed to where the held point is
           // within reach of the source hip, and the lock eases out from there.
-          const double reach = kIkReachMargin * plan.constraints[c].length;
-          const auto rs = static_cast<std::size_t>(chain_root_slot[c]);
-          auto reachable = [&](std::size_t f) { return glm::length(held - frames.world_position[frames.at(f, rs)]) <= reach; };
+          const ContactInterval detected = i;
+          double beyond = 0;  // the farthest the held point was beyond the reach at a trimmed end
+          auto reachable = [&](std::size_t f) {
+            const double d = glm::length(held - hip_at(f)) - reach_m;
+            if (d > 0) beyond = std::max(beyond, d);
+            return d <= 0;
+          };
           for (int pass = 0; pass < 4 && i.first <= i.last; ++pass) {
             const ContactInterval was = i;
             while (i.first <= i.last && !reachable(i.first)) ++i.first;
@@ -336,43 +336,93 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
             if (i.first > i.last || (i.first == was.first && i.last == was.last)) break;
             held = mean();
           }
-          if (i.first > i.last || !reachable(i.first) || !reachable(i.last)) continue;  // nowhere to hold it
+          const bool dropped = i.first > i.last || !reachable(i.first) || !reachable(i.last);
+          const std::size_t kept = dropped ? 0 : i.last - i.first + 1;
+          if (kept < detected.last - detected.first + 1) {
+            tr.frames_trimmed += detected.last - detected.first + 1 - kept;
+            char text[160];
+            if (dropped)
+              std::snprintf(text, sizeof text, "effector %s, contact at frames %zu..%zu dropped: nowhere in it is the "
+                            "held point within the leg's reach (%s beyond it)",
+                            plan.k.names[static_cast<std::size_t>(plan.constraints[c].effector)].c_str(),
+                            detected.first, detected.last, distance_text(beyond).c_str());
+            else
+              std::snprintf(text, sizeof text, "effector %s, contact at frames %zu..%zu trimmed to %zu..%zu: the held "
+                            "point was %s beyond the leg's reach",
+                            plan.k.names[static_cast<std::size_t>(plan.constraints[c].effector)].c_str(),
+                            detected.first, detected.last, i.first, i.last, distance_text(beyond).c_str());
+            warnings.push_back({"IK_CONTACT_TRIMMED", Severity::warning, path, times[detected.first], text});
+          }
+          if (dropped) {
+            ++tr.contacts_dropped;
+            continue;
+          }
         }
-        // In a blend window the eased target may still be out of the hip's reach (the hip
-        // moves on while the held point stays): it is pulled along the line to the hip onto the
-        // reach allowed (the source, w = 0, is always within it), so the lock eases out instead
-        // of snapping the leg straight; the target still moves continuously with w.
-        // The reach allowed there: no farther from the hip than the source foot is, or than the
-        // held point is at the contact's nearest end (so the leg's stretch eases between the
-        // two, and never beyond kIkReachMargin: near full extension the knee turns fast).
-        auto hip_at = [&](std::size_t f) {
-          return frames.world_position[frames.at(f, static_cast<std::size_t>(chain_root_slot[c]))];
-        };
-        auto within_reach = [&](std::size_t f, const Vec3& eased) {
-          const Vec3 hip = hip_at(f);
-          const double edge = glm::length(held - hip_at(f < i.first ? i.first : i.last));
-          const double reach = std::max(std::min(kIkReachMargin * plan.constraints[c].length, edge), glm::length(p[f] - hip));
-          const double d = glm::length(eased - hip);
-          return d <= reach ? eased : hip + (reach / d) * (eased - hip);
-        };
         tr.held.push_back(i);
-        const So3 held_rotation = source_rotation((i.first + i.last) / 2);
-        const double t0 = times[i.first], t1 = times[i.last];
+        held_position.push_back(held);
+        held_rotation.push_back(source_rotation((i.first + i.last) / 2));
+      }
+      // Outside the contacts the target is the source track plus each contact's correction at
+      // its nearer end (held - source there; the rotation's likewise), eased by w = smoothstep
+      // of the time into its blend window, and summed over the windows that overlap. A window
+      // stops at the neighbouring contact (it is shortened to the gap), so the target meets each
+      // contact's held point continuously.
+      const std::size_t H = tr.held.size();
+      for (std::size_t h = 0; h < H; ++h) {
+        const ContactInterval& i = tr.held[h];
+        for (std::size_t f = i.first; f <= i.last; ++f) {
+          tr.w[f] = 1;
+          tr.position[f] = held_position[h];
+          if (tr.oriented) tr.orientation[f] = held_rotation[h];
+        }
+      }
+      if (spec.blend_s > 0 && H > 0) {
+        std::vector<char> inside(F, 0);
+        for (const ContactInterval& i : tr.held)
+          for (std::size_t f = i.first; f <= i.last; ++f) inside[f] = 1;
         for (std::size_t f = 0; f < F; ++f) {
-          double w = 0;
-          if (f >= i.first && f <= i.last) w = 1;
-          else if (spec.blend_s > 0 && times[f] < t0) w = smoothstep((times[f] - (t0 - spec.blend_s)) / spec.blend_s);
-          else if (spec.blend_s > 0 && times[f] > t1) w = smoothstep((t1 + spec.blend_s - times[f]) / spec.blend_s);
-          if (w <= tr.w[f]) continue;  // another contact holds this frame more
-          tr.w[f] = w;
-          // The position eases in as far as the leg reaches (within_reach); the orientation,
-          // which no reach limits, as the smooth w says.
-          const Vec3 eased = p[f] + w * (held - p[f]);
-          tr.position[f] = trim_unreachable && w < 1 ? within_reach(f, eased) : eased;
-          if (tr.oriented)
-            tr.orientation[f] =
-                w == 1 ? held_rotation
-                       : So3::from_quat(slerp(source_rotation(f).quat(), held_rotation.quat(), w));
+          if (inside[f]) continue;
+          Vec3 correction(0.0);
+          So3 turn;
+          double w_max = 0;
+          std::size_t edge_max = 0;
+          // The contacts just before and just after frame f (the only ones whose windows reach it).
+          const auto next = static_cast<std::size_t>(
+              std::upper_bound(tr.held.begin(), tr.held.end(), f,
+                               [](std::size_t g, const ContactInterval& i) { return g < i.first; }) -
+              tr.held.begin());
+          for (std::size_t h : {next - 1, next}) {
+            if (h >= H) continue;  // next - 1 wraps when there is none before
+            const ContactInterval& i = tr.held[h];
+            const bool before = f < i.first;
+            const std::size_t edge = before ? i.first : i.last;
+            double blend = spec.blend_s;
+            if (before && h > 0) blend = std::min(blend, times[i.first] - times[tr.held[h - 1].last]);
+            if (!before && h + 1 < H) blend = std::min(blend, times[tr.held[h + 1].first] - times[i.last]);
+            const double into = before ? times[f] - (times[i.first] - blend) : times[i.last] + blend - times[f];
+            const double w = blend > 0 ? smoothstep(into / blend) : 0;
+            if (w <= 0) continue;
+            correction += w * (held_position[h] - p[edge]);
+            if (tr.oriented) turn = So3::exp(w * (held_rotation[h] * source_rotation(edge).inverse()).log()) * turn;
+            if (w > w_max) w_max = w, edge_max = edge;
+          }
+          if (w_max <= 0) continue;
+          tr.w[f] = w_max;
+          Vec3 eased = p[f] + correction;
+          if (trim_unreachable) {
+            // An eased target still beyond the hip's reach (the hip moves on while the
+            // correction stays) is pulled along the line to the hip onto the reach allowed: no
+            // farther than the source foot is, or than the held point is at the contact's
+            // nearer end, and never beyond kIkReachMargin (near full extension the knee turns
+            // fast). The lock eases out instead of snapping the leg straight.
+            const Vec3 hip = hip_at(f);
+            const double at_edge = glm::length(tr.position[edge_max] - hip_at(edge_max));
+            const double reach = std::max(std::min(reach_m, at_edge), glm::length(p[f] - hip));
+            const double d = glm::length(eased - hip);
+            if (d > reach) eased = hip + (reach / d) * (eased - hip);
+          }
+          tr.position[f] = eased;
+          if (tr.oriented) tr.orientation[f] = turn * source_rotation(f);
         }
       }
     } else {
@@ -457,6 +507,25 @@ Sampler new_keys(const std::vector<double>& times, int components) {
   return s;
 }
 
+// Before set_channel replaces the channel of (node, path): a STEP or CUBICSPLINE source channel
+// becomes LINEAR keys at the frames, which changes the motion between its keys; said so.
+void warn_interpolation(const Scene& scene, const Animation& clip, std::size_t a, NodeId node, Path path,
+                        std::vector<IkWarning>& warnings) {
+  for (std::size_t c = 0; c < clip.channels.size(); ++c) {
+    const Channel& ch = clip.channels[c];
+    if (ch.node != node || ch.path != path || ch.sampler < 0 || static_cast<std::size_t>(ch.sampler) >= clip.samplers.size())
+      continue;
+    const Interpolation in = clip.samplers[static_cast<std::size_t>(ch.sampler)].interpolation;
+    if (in == Interpolation::linear) continue;
+    warnings.push_back({"IK_INTERPOLATION_CHANGED", Severity::warning,
+                        "animations[" + std::to_string(a) + "].channels[" + std::to_string(c) + "]", std::nullopt,
+                        "node \"" + scene.node(node).name + "\" " + (path == Path::rotation ? "rotation" : "translation") +
+                            ": " + (in == Interpolation::step ? "STEP" : "CUBICSPLINE") +
+                            " keys replaced by LINEAR keys at the solved frames (the motion between the source's "
+                            "keys changes)"});
+  }
+}
+
 // One animation: solve, write into `out` (a copy of the clip), report.
 Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Plan& plan, const IkOptions& o,
                                      double height, Animation& out, std::vector<IkWarning>& warnings) {
@@ -471,7 +540,16 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   Skeleton moving;
   for (int j : plan.joints) moving.nodes.push_back(k.nodes[static_cast<std::size_t>(j)]);
   if (plan.root >= 0) moving.nodes.push_back(k.nodes[static_cast<std::size_t>(plan.root)]);
-  auto times_or = twists_times(scene, clip, moving, o.fps);
+  // With fps: resample's grid and the clip's end key (an off-grid end is kept: the clip's
+  // duration stays, and the end pose is solved too).
+  Result<std::vector<double>> times_or = std::vector<double>{};
+  if (o.fps > 0) {
+    ResampleOptions grid;
+    grid.fps = o.fps;
+    times_or = resample_times(clip, grid);
+  } else {
+    times_or = twists_times(scene, clip, moving, o.fps);
+  }
   if (!times_or) return times_or.error().at(where);
   const std::vector<double> times = std::move(*times_or);
   const std::size_t F = times.size();
@@ -496,7 +574,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   sample_clip(scene, &clip, times, slots.nodes, frames, {.world_matrices = plan.root >= 0, .world_rotations = true});
 
   auto tracks_or = make_tracks(scene, clip, plan, times, frames, effector_slot, target_slot, chain_root_slot,
-                               !o.adjust_height, height, where);
+                               !o.adjust_height, height, where, "animations[" + std::to_string(a) + "]", warnings);
   if (!tracks_or) return tracks_or.error();
   const std::vector<Track>& tracks = *tracks_or;
   std::vector<double> drop(F, 0.0);
@@ -529,7 +607,12 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       for (int j : plan.constraints[c].chain) active_joint[static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(j)])] = 1;
       target_constraint[nt++] = c;
     }
-    if (nt == 0) continue;
+    // A limited joint is projected at every frame, solved or not (limits hold in the output).
+    bool any_limited = false;
+    for (std::size_t u = 0; u < U; ++u)
+      if (plan.limit[u]) active_joint[u] = 1, any_limited = true;
+    if (nt == 0 && !any_limited) continue;
+    bool clamped_start = false;
     const Vec3 shift = -drop[f] * kUp;
     std::size_t n = 0;
     for (std::size_t u = 0; u < U; ++u) {
@@ -561,6 +644,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       }
       source_rotation[u] = J.rotation;
       project(J);
+      if (J.hit_limit) limited[u] = 1, clamped_start = true;  // the start pose clamped counts too
       J.hit_limit = false;
       problem_of[u] = static_cast<int>(n);
       joint_of[n] = static_cast<int>(u);
@@ -575,7 +659,10 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
                             plan.constraints[c].spec->weight};
     }
     const std::span<IkJoint> joints(problem.data(), n);
-    if (o.solver.method == IkMethod::dls) {
+    if (nt == 0) {
+      // Nothing to solve: the limited joints' source rotations, projected.
+      if (clamped_start) ++rep.frames_clamped_unsolved;
+    } else if (o.solver.method == IkMethod::dls) {
       const IkResult r = solver.solve_dls(joints, std::span<const IkTarget>(targets.data(), nt), settings);
       iterations += r.iterations;
       rep.iterations_max = std::max(rep.iterations_max, r.iterations);
@@ -603,10 +690,14 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       const std::size_t e = frames.at(f, static_cast<std::size_t>(joint_slot[u]));
       local[f * U + u] = (So3::from_quat(frames.rotation[e]) * source_rotation[u].inverse() * J.rotation).quat();
     }
-    ++rep.frames_solved;
+    if (nt > 0) ++rep.frames_solved;
   }
   rep.iterations_mean = rep.frames_solved ? static_cast<double>(iterations) / static_cast<double>(rep.frames_solved) : 0;
-  for (char l : limited) rep.joints_at_limit += l;
+  for (std::size_t u = 0; u < U; ++u)
+    if (limited[u]) {
+      ++rep.joints_at_limit;
+      rep.limited_joints.push_back(k.names[static_cast<std::size_t>(plan.joints[u])]);
+    }
 
   // Write-back: the joints that turned at some frame, and the root's translation.
   for (std::size_t u = 0; u < U; ++u) {
@@ -621,6 +712,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     }
     finish_keys(s.values, 4, true);
     const auto j = static_cast<std::size_t>(plan.joints[u]);
+    warn_interpolation(scene, clip, a, k.nodes[j], Path::rotation, warnings);
     set_channel(out, k.nodes[j], Path::rotation, std::move(s));
     rep.moved_joints.push_back(k.names[j]);
   }
@@ -639,6 +731,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       s.values[3 * f] = t.x, s.values[3 * f + 1] = t.y, s.values[3 * f + 2] = t.z;
     }
     finish_keys(s.values, 3, false);
+    warn_interpolation(scene, clip, a, k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, warnings);
     set_channel(out, k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, std::move(s));
   }
 
@@ -698,6 +791,8 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     }
     if (cr.kind == IkConstraintKind::lock_contacts) {
       cr.contacts = tr.held.size();
+      cr.contact_frames_trimmed = tr.frames_trimmed;
+      cr.contacts_dropped = tr.contacts_dropped;
       cr.max_speed_mps = tr.contacts.max_speed_mps;
       cr.max_height_m = tr.contacts.max_height_m;
       cr.slide_before_m = slide(tr.held, before_track);
@@ -729,10 +824,14 @@ Result<IkReport> apply_ik(Scene& scene, const IkOptions& options) {
     report.animations.push_back(std::move(*rep));
     solved.push_back(std::move(out));
   }
-  if (options.strict && !report.warnings.empty()) {
-    return fail(report.warnings.front().text(), " (strict: an unreachable target fails the file",
-                report.warnings.size() > 1 ? "; " + std::to_string(report.warnings.size() - 1) + " more" : std::string(),
-                ")");
+  if (options.strict) {
+    std::vector<const IkWarning*> unreachable;
+    for (const IkWarning& w : report.warnings)
+      if (w.code == "IK_UNREACHABLE") unreachable.push_back(&w);
+    if (!unreachable.empty())
+      return fail(unreachable.front()->text(), " (strict: an unreachable target fails the file",
+                  unreachable.size() > 1 ? "; " + std::to_string(unreachable.size() - 1) + " more" : std::string(),
+                  ")");
   }
   for (std::size_t i = 0; i < animations->size(); ++i) scene.animations[(*animations)[i]] = std::move(solved[i]);
   return report;
@@ -745,7 +844,12 @@ void ik_report_figures(const IkReport& report, StageReport& out) {
     out.figures.push_back({at + "frames_solved", static_cast<double>(a.frames_solved)});
     out.figures.push_back({at + "iterations_mean", a.iterations_mean});
     out.figures.push_back({at + "iterations_max", static_cast<double>(a.iterations_max)});
-    out.figures.push_back({at + "joints_at_limit", static_cast<double>(a.joints_at_limit)});
+    {
+      std::string names;
+      for (const std::string& n : a.limited_joints) names += (names.empty() ? "" : ", ") + n;
+      out.figures.push_back({at + "joints_at_limit", static_cast<double>(a.joints_at_limit), "", names});
+    }
+    out.figures.push_back({at + "frames_clamped_unsolved", static_cast<double>(a.frames_clamped_unsolved)});
     out.figures.push_back({at + "joints_moved", static_cast<double>(a.moved_joints.size())});
     if (a.root_drop_max_m > 0) out.figures.push_back({at + "root_drop_max_m", a.root_drop_max_m, "m"});
     for (std::size_t c = 0; c < a.constraints.size(); ++c) {
@@ -760,6 +864,8 @@ void ik_report_figures(const IkReport& report, StageReport& out) {
       add("frames_out_of_reach", static_cast<double>(r.frames_out_of_reach));
       if (r.kind == IkConstraintKind::lock_contacts) {
         add("contacts", static_cast<double>(r.contacts));
+        add("contact_frames_trimmed", static_cast<double>(r.contact_frames_trimmed));
+        add("contacts_dropped", static_cast<double>(r.contacts_dropped));
         add("slide_before_m", r.slide_before_m, "m");
         add("slide_after_m", r.slide_after_m, "m");
         add("skating_ratio_before", r.skating_ratio_before);

@@ -353,6 +353,122 @@ TEST(Ik, JointLimitsHoldEvenWhereTheTargetNeedsNoStep) {
   }
 }
 
+TEST(Ik, JointLimitsHoldAtFramesWhereNothingIsSolved) {
+  // The left foot is locked over frames 20..40 only; the right leg's chain is in a reach
+  // constraint that is never active (its times lie after the clip). The right hip's source pose
+  // (-20.05 deg about X) is beyond its limit [-19, -15]: it is clamped at every frame, solved or
+  // not, and the clamps of those start poses are counted and named.
+  Legs s = legs();
+  IkOptions o;
+  IkConstraint never = left_foot_reach(IkTargetKind::position);
+  never.effector = "RightFoot";
+  never.chain_root = "RightUpLeg";
+  never.frames_s = {{10, 11}};
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{20, 40}}), never};
+  IkJointLimit lim;
+  lim.joint = "RightUpLeg";
+  lim.min_deg = Vec3(-19, -180, -180);
+  lim.max_deg = Vec3(-15, 180, 180);
+  o.limits = {lim};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const IkAnimationReport& a = report->animations[0];
+  EXPECT_EQ(a.constraints[1].frames_constrained, 0u);
+  EXPECT_EQ(a.joints_at_limit, 1);
+  EXPECT_EQ(a.limited_joints, std::vector<std::string>{"RightUpLeg"});
+  EXPECT_EQ(a.frames_clamped_unsolved, kFrames - a.constraints[0].frames_constrained);
+  const ClipFrames after = sampled(s.scene, {s.up[1]});
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    const EulerDecomposition e = so3_to_euler(lim.sequence, So3::from_quat(after.rotation[after.at(f, 0)]));
+    EXPECT_GE(e.angles[0] * 180 / std::numbers::pi, -19 - 1e-4) << "frame " << f;
+  }
+}
+
+// The ease between two contacts of one foot is continuous: at every frame the foot's step is at
+// most the source's step plus that of the eased corrections (held - source at each contact's
+// nearer end, weighted by smoothstep of the time into its window, summed over the windows).
+TEST(Ik, EasingBetweenTwoContactsOfOneFootIsContinuous) {
+  Legs s = legs(1.6);  // the feet slide 27 mm per frame
+  const Scene source = s.scene;
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{0, 8}, {14, 22}})};
+  o.constraints[0].blend_s = 0.2;  // 6 frames: the windows fill the gap between the contacts
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const ClipFrames was = sampled(source, {s.foot[0]}), is = sampled(s.scene, {s.foot[0]});
+  auto src = [&](std::size_t f) { return was.world_position[was.at(f, 0)]; };
+  auto out = [&](std::size_t f) { return is.world_position[is.at(f, 0)]; };
+  auto held = [&](std::size_t first, std::size_t last) {
+    Vec3 sum(0.0);
+    for (std::size_t f = first; f <= last; ++f) sum += src(f);
+    return sum / static_cast<double>(last - first + 1);
+  };
+  const double c_a = glm::length(held(0, 8) - src(8)), c_b = glm::length(held(14, 22) - src(14));
+  const double c_b_after = glm::length(held(14, 22) - src(22));
+  ASSERT_GT(c_a, 0.05) << "the corrections are large: the test means something";
+  auto ease = [](double u) {
+    u = std::clamp(u, 0.0, 1.0);
+    return u * u * (3 - 2 * u);
+  };
+  const double dt = 1 / kFps, blend = 0.2;
+  double worst_excess = -1;
+  for (std::size_t f = 8; f + 1 < kFrames; ++f) {
+    const double t = static_cast<double>(f) * dt, t1 = t + dt;
+    const double dwa = std::abs(ease((8 * dt + blend - t1) / blend) - ease((8 * dt + blend - t) / blend));
+    const double dwb = std::abs(ease((t1 - (14 * dt - blend)) / blend) - ease((t - (14 * dt - blend)) / blend));
+    const double dwc = std::abs(ease((22 * dt + blend - t1) / blend) - ease((22 * dt + blend - t) / blend));
+    const bool before_b = f < 14;
+    const double bound = glm::length(src(f + 1) - src(f)) +
+                         (before_b ? dwa * c_a + dwb * c_b : (f >= 22 ? dwc * c_b_after : 0.0));
+    const double step = glm::length(out(f + 1) - out(f));
+    EXPECT_LE(step, bound + 1e-3) << "frames " << f << ".." << f + 1;
+    worst_excess = std::max(worst_excess, step - bound);
+  }
+  EXPECT_LT(worst_excess, 1e-3);
+  EXPECT_LE(max_horizontal_slide(is, 0, 14, 22), 1e-3) << "the second contact is held";
+}
+
+TEST(Ik, WithFpsTheClipsEndKeyIsKeptAndSolved) {
+  // 60 frames at 30 fps end at 59/30 s, off the 24 fps grid: the new keys end there too.
+  Legs s = legs(kSlideM, 60);
+  const double end = s.scene.animations[0].end_time();
+  IkOptions o;
+  o.fps = 24;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{30, 48}})};  // 48: the end key (47 / 24 < end)
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  EXPECT_EQ(report->animations[0].frames, 49u);
+  const Animation& a = s.scene.animations[0];
+  const Channel* knee = channel_of(a, s.leg[0], Path::rotation);
+  ASSERT_NE(knee, nullptr);
+  EXPECT_NEAR(a.samplers[static_cast<std::size_t>(knee->sampler)].times.back(), end, 1e-6) << "float32 time";
+  EXPECT_NEAR(a.end_time(), end, 1e-6);
+  ClipFrames c;
+  const std::vector<double> t = {30.0 / 24, end};
+  sample_clip(s.scene, &a, t, std::vector<NodeId>{s.foot[0]}, c);
+  const Vec3 d = c.world_position[c.at(1, 0)] - c.world_position[c.at(0, 0)];
+  EXPECT_LE(std::hypot(d.x, d.z), 1e-3) << "the foot is held at the end key too";
+}
+
+TEST(Ik, AStepSourceChannelReplacedByLinearKeysIsWarnedAbout) {
+  Legs s = legs();
+  Animation& a = s.scene.animations[0];
+  const Quat q0 = about_x(-0.35), q1 = about_x(-0.30);
+  SceneBuilder::channel(a, s.up[0], Path::rotation,
+                        testing::step({0, 1}, {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w}, 4));
+  const std::size_t channel = a.channels.size() - 1;
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{15, 45}})};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  std::vector<IkWarning> changed;
+  for (const IkWarning& w : report->warnings)
+    if (w.code == "IK_INTERPOLATION_CHANGED") changed.push_back(w);
+  ASSERT_EQ(changed.size(), 1u);
+  EXPECT_EQ(changed[0].path, "animations[0].channels[" + std::to_string(channel) + "]");
+  EXPECT_NE(changed[0].message.find("\"LeftUpLeg\" rotation: STEP"), std::string::npos) << changed[0].message;
+}
+
 // The knee's bend angle: fixed by the hip-foot distance (law of cosines), whatever the solver.
 double knee_bend(const ClipFrames& c, std::size_t f) {
   const Vec3 hip = c.world_position[c.at(f, 0)], knee = c.world_position[c.at(f, 1)], foot = c.world_position[c.at(f, 2)];
@@ -474,7 +590,19 @@ TEST(Ik, ADetectedContactIsTrimmedToWhereTheLegReachesTheHeldPoint) {
   const IkConstraintReport& r = report->animations[0].constraints[0];
   EXPECT_EQ(r.contacts, 1u);
   EXPECT_EQ(r.frames_out_of_reach, 0u);
-  EXPECT_TRUE(report->warnings.empty());
+  // The trimming is reported: the frames left out, and one warning at the detected contact's
+  // start naming the effector, the frames and how far beyond the reach the held point was.
+  EXPECT_EQ(r.contacts_dropped, 0u);
+  EXPECT_GE(r.contact_frames_trimmed, 61u - 21u - 2u);
+  EXPECT_LE(r.contact_frames_trimmed, 61u - 21u + 2u);
+  ASSERT_EQ(report->warnings.size(), 1u);
+  const IkWarning& w = report->warnings[0];
+  EXPECT_EQ(w.code, "IK_CONTACT_TRIMMED");
+  ASSERT_TRUE(w.time_s.has_value());
+  EXPECT_DOUBLE_EQ(*w.time_s, 0.0);
+  EXPECT_NE(w.message.find("LeftFoot"), std::string::npos) << w.message;
+  EXPECT_NE(w.message.find("frames 0..60 trimmed to"), std::string::npos) << w.message;
+  EXPECT_NE(w.message.find("cm beyond"), std::string::npos) << w.message;
   const ClipFrames after = sampled(s.scene, {s.foot[0]}), before = sampled(source, {s.foot[0]});
   EXPECT_LE(max_horizontal_slide(after, 0, 23, 37), 1e-3) << "held in the middle";
   // Easing in and out, the leg never stretches beyond 0.99 of its length.

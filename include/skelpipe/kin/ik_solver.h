@@ -43,6 +43,10 @@ struct IkJoint {
   bool hit_limit = false;        // out: a limit clamped this joint in a step the last solve kept
 };
 
+// Clamps joint j's Euler angles into its limit (the projection solve_dls applies after every
+// step); true when it had to. A joint without a limit is left as it is.
+bool project_onto_limit(IkJoint& j);
+
 struct IkTarget {
   int joint = -1;                   // the effector: its origin is to reach `position`
   Vec3 position{0.0};

@@ -4,7 +4,8 @@
 //
 // For each selected animation (`animations`, default all) of the skin (`skin`, default the first
 // skin whose joints hold the first constraint's effector):
-//   frames     `fps` > 0: 0, 1/fps, ... up to the clip's last key (twists_times()); `fps` 0: the key
+//   frames     `fps` > 0: 0, 1/fps, ... and the clip's last key (resample_times(): an off-grid
+//              end is kept, so the clip keeps its duration and its end pose is solved); `fps` 0: the key
 //              times of every channel that moves a joint of a chain (its own or a node's above
 //              it). The clip is sampled once at these frames (sample_clip).
 //   chains     each constraint's chain: the joints from `chain_root` down to `effector` (joints by
@@ -17,10 +18,15 @@
 //              over the interval (horizontally and in height: the plane it stands on is the
 //              horizontal plane at its mean height) and, with `orientation`, its world rotation at
 //              the interval's middle frame. Over `blend_s` before the first and after the last
-//              frame the target eases from the source track to the held one (weight w =
-//              smoothstep of the time into the window; target = lerp / slerp(source, held, w)).
-//              Outside contacts and windows the constraint is inactive. Where two windows of one
-//              effector overlap, the contact of the larger w holds. Without root.adjust_height,
+//              frame the correction eases in and out: the target is the source track plus the
+//              contact's correction at its nearer end e (e = the first frame before the contact,
+//              the last after it), weighted by w = smoothstep of the time into the window:
+//              target = p(f) + w (held - p(e)), rotation exp(w log(R_held R_src(e)^-1)) R_src(f).
+//              A window stops at the neighbouring contact of the same effector (it is shortened
+//              to the gap), and where the windows of two contacts overlap their corrections are
+//              summed, so the target is continuous: its step from frame to frame is at most the
+//              source's plus the eased corrections'. Outside contacts and windows the constraint
+//              is inactive (w = 0). Without root.adjust_height,
 //              detected contacts (not given `frames`) are fitted to the leg: their ends are
 //              trimmed while the held point is beyond kIkReachMargin x the chain's length from the
 //              chain root's source position (a contact running into the lift-off or starting
@@ -29,8 +35,11 @@
 //              hip than the held point is at the contact's nearest end (at most kIkReachMargin x
 //              the length), and than the source foot is, is pulled towards the hip onto that
 //              distance, so the lock eases out instead of straining the leg (near full extension
-//              the knee turns fast) and the target still moves continuously. The figures (slide,
-//              contacts) are over the contacts as held (so fitted).
+//              the knee turns fast). The figures (slide, contacts) are over the contacts as held
+//              (so fitted); the frames trimmed and the contacts dropped (nowhere within reach)
+//              are counted (contact_frames_trimmed, contacts_dropped) and each trimmed or dropped
+//              contact gives a warning IK_CONTACT_TRIMMED at its detected first frame, naming the
+//              frames and how far beyond the reach the held point was.
 //   reach      target: `node` (that node's world position, and rotation with `orientation`, per
 //              frame), `position` [x, y, z] (world), or `joint` (that joint's world track; with
 //              `time_s`, its pose at that one time: "the effector's pose from another frame").
@@ -49,10 +58,12 @@
 //              solve_two_bone (its chain must be exactly hip, knee, effector; the pole is the
 //              chain root's parent frame's +Z, glTF's forward, used only for a straight leg).
 //   limits     per joint, Euler angles in `sequence` (math/euler.h), degrees; enforced by
-//              projection (IkJoint::limit: clamped after every step, solved on from there). A
-//              solved frame's start pose is projected too, so every solved frame of a limited
-//              joint is within its limits; frames no constraint is active at keep the source's
-//              rotation whatever it is.
+//              projection (project_onto_limit, kin/ik_solver.h: clamped after every step, solved
+//              on from there). A limited joint's source rotation is projected at every frame,
+//              solved or not (the start pose of a solve; the output itself where no constraint
+//              is active), so every output frame of a limited joint is within its limits. The
+//              limit applies to the joint's rotation relative to its nearest ancestor among the
+//              chains' joints (its local rotation when that is its parent, or it has none).
 //   root       `adjust_height`: the nearest joint above every chain root (the hips) is
 //              lowered along +Y, as little as needed for the planted feet to be reachable
 //              (L. Kovar, J. Schreiner, M. Gleicher, "Footskate cleanup for motion capture
@@ -66,7 +77,9 @@
 //              (LINEAR, at the frames, through finish_keys / set_channel); at frames where they
 //              were not solved its keys are the source's samples (equal to float32 rounding).
 //              Every other channel is left as it was (byte for byte). Source channels that were
-//              STEP or CUBICSPLINE are replaced by LINEAR keys at the frames.
+//              STEP or CUBICSPLINE are replaced by LINEAR keys at the frames, which changes the
+//              motion between the source's keys: each gives a warning IK_INTERPOLATION_CHANGED
+//              (path animations[i].channels[c], naming the node; no time).
 //
 // Report (IkReport; stage figures "animations[i].constraints[c].NAME" and "animations[i].NAME",
 // see ik_report_figures):
@@ -86,10 +99,14 @@
 //                        kIkOutOfReachFactor x solver.tolerance_m
 //   max_speed_mps, max_height_m  lock_contacts: the contact thresholds used
 //   iterations_mean / iterations_max  per solved frame (dls steps tried; two_bone: 0)
-//   joints_at_limit      joints a limit clamped at some frame
-// Warnings (IkWarning, code IK_UNREACHABLE): one per contiguous run of out-of-reach frames of
-// one constraint, at the run's first frame, "effector LeftFoot, 3.2 cm short" (the largest
-// residual of the run). `strict`: apply_ik fails instead, naming the same.
+//   joints_at_limit      joints a limit clamped at some frame (in a step or in the start /
+//                        source pose), their names as the figure's label (limited_joints)
+//   frames_clamped_unsolved  frames where nothing was solved but a limit clamped the source
+//   contact_frames_trimmed, contacts_dropped  lock_contacts: see lock_contacts
+// Warnings (IkWarning): IK_UNREACHABLE, one per contiguous run of out-of-reach frames of one
+// constraint, at the run's first frame, "effector LeftFoot, 3.2 cm short" (the largest
+// residual of the run); `strict`: apply_ik fails instead, naming the same. IK_CONTACT_TRIMMED
+// and IK_INTERPOLATION_CHANGED (above) stay warnings under strict.
 #pragma once
 
 #include <cstddef>
@@ -164,6 +181,7 @@ struct IkConstraintReport {
   IkConstraintKind kind = IkConstraintKind::lock_contacts;
   std::string effector;  // the joint's name
   std::size_t frames_constrained = 0, frames_out_of_reach = 0, contacts = 0;
+  std::size_t contact_frames_trimmed = 0, contacts_dropped = 0;  // lock_contacts, detected contacts
   double residual_before_max_m = 0, residual_before_mean_m = 0;
   double residual_after_max_m = 0, residual_after_mean_m = 0;
   double slide_before_m = 0, slide_after_m = 0;               // lock_contacts
@@ -178,6 +196,8 @@ struct IkAnimationReport {
   double iterations_mean = 0;
   int iterations_max = 0;
   int joints_at_limit = 0;
+  std::vector<std::string> limited_joints;  // their names
+  std::size_t frames_clamped_unsolved = 0;  // frames nothing was solved at where a limit clamped
   double root_drop_max_m = 0;              // root.adjust_height
   std::vector<std::string> moved_joints;   // names of the joints given new rotation channels
   std::vector<IkConstraintReport> constraints;

@@ -18,6 +18,8 @@ VerbRun add_ik_verb(CLI::App& app) {
     std::string in, out;
     std::vector<std::string> locks;
     double blend_s = 0.1;
+    double max_speed_mps = 0, max_height_m = 0, min_duration_s = 0;
+    CLI::Option *max_speed = nullptr, *max_height = nullptr, *min_duration = nullptr;
     bool no_orientation = false;
     std::shared_ptr<StageFlags> flags;
   };
@@ -35,13 +37,26 @@ VerbRun add_ik_verb(CLI::App& app) {
   add_number_option(*cmd, "--blend-s", args->blend_s,
                     {.doc = "ease in and out of each contact over this time; default 0.1", .unit = "s", .min = 0,
                      .max = 60});
+  args->max_speed = add_number_option(
+      *cmd, "--max-speed-mps", args->max_speed_mps,
+      {.doc = "contact detection: enter a contact below this speed; default auto (from the rig's height and the clip)",
+       .unit = "m/s", .min = 0, .min_exclusive = true});
+  args->max_height = add_number_option(
+      *cmd, "--max-height-m", args->max_height_m,
+      {.doc = "contact detection: enter a contact below this height above the clip's lowest point; default auto",
+       .unit = "m", .min = 0, .min_exclusive = true});
+  args->min_duration = add_number_option(
+      *cmd, "--min-duration-s", args->min_duration_s,
+      {.doc = "contact detection: shorter contacts are dropped; default the stage's", .unit = "s", .min = 0,
+       .max = 3600});
   cmd->add_flag("--no-orientation", args->no_orientation, "hold the feet's positions only, not their rotations");
   args->flags = add_stage_flags(*cmd, info);
   cmd->footer(
       "Each --lock is a lock_contacts constraint with automatic contact detection (thresholds from the rig's "
       "height and the clip); all of them solve together per frame. Only the joints that turn get new rotation "
       "keys; everything else is written as it was read. Prints per constraint the horizontal slide during "
-      "contacts before -> after and the frames out of reach. The other options (reach targets, limits, given "
+      "contacts before -> after, the frames out of reach and the contact thresholds used (--max-speed-mps, "
+      "--max-height-m and --min-duration-s apply to every --lock). The other options (reach targets, limits, given "
       "contact frames) come from a pipeline file: `skelpipe stages ik`.\n\n"
       "Examples:\n  skelpipe ik walk.glb walk_locked.glb --lock LeftFoot:LeftUpLeg --lock RightFoot:RightUpLeg\n"
       "  skelpipe ik walk.glb out.glb --lock LeftFoot:LeftUpLeg --solver.method two_bone --root.adjust-height\n"
@@ -55,23 +70,32 @@ VerbRun add_ik_verb(CLI::App& app) {
       print_error(options.error());
       return kExitUsageError;
     }
-    for (const std::string& lock : args->locks) {
-      const std::size_t colon = lock.rfind(':');
-      if (colon == std::string::npos || colon == 0 || colon + 1 == lock.size()) {
+    for (const std::string& lock : args->locks)
+      if (lock.find(':') == std::string::npos || lock.front() == ':' || lock.back() == ':') {
         print_error(fail("ik: --lock: expected EFFECTOR:CHAIN_ROOT (e.g. LeftFoot:LeftUpLeg), got \"", lock, "\""));
+        return kExitUsageError;
+      }
+    int exit_code = kExitOk;
+    auto asset = load_input(args->in, args->out, exit_code);
+    if (!asset) return exit_code;
+    // Split each --lock where both sides are joints of the file (joint names may hold ':').
+    for (const std::string& lock : args->locks) {
+      auto sides = split_ik_lock(asset->scene, lock);
+      if (!sides) {
+        print_error(sides.error().at(args->in));
         return kExitUsageError;
       }
       IkConstraint c;
       c.kind = IkConstraintKind::lock_contacts;
-      c.effector = lock.substr(0, colon);
-      c.chain_root = lock.substr(colon + 1);
+      c.effector = sides->first;
+      c.chain_root = sides->second;
       c.orientation = !args->no_orientation;
       c.blend_s = args->blend_s;
+      if (args->max_speed->count()) c.detect.max_speed_mps = args->max_speed_mps;
+      if (args->max_height->count()) c.detect.max_height_m = args->max_height_m;
+      if (args->min_duration->count()) c.detect.min_duration_s = args->min_duration_s;
       options->constraints.push_back(std::move(c));
     }
-    int exit_code = kExitOk;
-    auto asset = load_input(args->in, args->out, exit_code);
-    if (!asset) return exit_code;
     auto report = apply_ik(asset->scene, *options);
     if (!report) {
       print_error(report.error().at(args->in));
@@ -95,8 +119,10 @@ VerbRun add_ik_verb(CLI::App& app) {
       for (std::size_t c = 0; c < a.constraints.size(); ++c) {
         const IkConstraintReport& r = a.constraints[c];
         std::snprintf(line, sizeof line,
-                      "  constraints[%zu] %s: %zu contacts, slide %.4g m -> %.4g m, %zu frames out of reach\n", c,
-                      r.effector.c_str(), r.contacts, r.slide_before_m, r.slide_after_m, r.frames_out_of_reach);
+                      "  constraints[%zu] %s: %zu contacts, slide %.4g m -> %.4g m, %zu frames out of reach; "
+                      "contacts below %.3g m/s and %.3g m\n",
+                      c, r.effector.c_str(), r.contacts, r.slide_before_m, r.slide_after_m, r.frames_out_of_reach,
+                      r.max_speed_mps, r.max_height_m);
         std::cout << line;
       }
     }

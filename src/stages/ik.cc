@@ -104,6 +104,7 @@ Result<Plan> make_plan(const Scene& scene, const IkOptions& o) {
   Plan p;
   int skin = -1;
   if (!o.skin.empty()) {
+    if (scene.skins.empty()) return fail("ik: skin \"", o.skin, "\": the file has no skin (no joints to solve for)");
     const std::vector<std::string> selector{o.skin};
     auto s = select_skins(scene, selector);
     if (!s) return s.error();
@@ -209,8 +210,14 @@ Result<Plan> make_plan(const Scene& scene, const IkOptions& o) {
       const std::vector<int> mine = ancestors(r.root);
       std::erase_if(common, [&](int j) { return std::find(mine.begin(), mine.end(), j) == mine.end(); });
     }
-    if (common.empty())
-      return fail("root.adjust_height: the chain roots have no common ancestor joint to lower");
+    if (common.empty()) {
+      std::string roots;
+      for (const Resolved& r : p.constraints)
+        roots += (roots.empty() ? "\"" : ", \"") + sk.names[static_cast<std::size_t>(r.root)] + "\"";
+      return fail("root.adjust_height: the chain roots (", roots,
+                  ") have no common ancestor joint to lower (a chain root is never lowered itself; start the "
+                  "chains below the hips)");
+    }
     p.root = common.front();
   }
   return p;
@@ -793,8 +800,11 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       cr.contacts = tr.held.size();
       cr.contact_frames_trimmed = tr.frames_trimmed;
       cr.contacts_dropped = tr.contacts_dropped;
-      cr.max_speed_mps = tr.contacts.max_speed_mps;
-      cr.max_height_m = tr.contacts.max_height_m;
+      cr.detected = r.spec->contact_frames.empty();
+      if (cr.detected) {  // given frames: no threshold was used
+        cr.max_speed_mps = tr.contacts.max_speed_mps;
+        cr.max_height_m = tr.contacts.max_height_m;
+      }
       cr.slide_before_m = slide(tr.held, before_track);
       cr.slide_after_m = slide(tr.held, after_track);
       cr.skating_ratio_before = skating_ratio(times, before_track, tr.contacts.floor_m, scale);
@@ -810,6 +820,15 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
 Result<IkReport> apply_ik(Scene& scene, const IkOptions& options) {
   IkReport report;
   if (options.constraints.empty()) return report;
+  // Ranges built in code (the option reader checks its own): first after last would wrap.
+  for (std::size_t c = 0; c < options.constraints.size(); ++c) {
+    const IkConstraint& k = options.constraints[c];
+    const bool lock = k.kind == IkConstraintKind::lock_contacts;
+    for (const NumberRange& r : lock ? k.contact_frames : k.frames_s)
+      if (!(r.first <= r.last) || r.first < 0)
+        return fail(constraint_path(c, k.kind), ".frames: [", r.first, ", ", r.last,
+                    "] must be a range with 0 <= first <= last (", lock ? "frame indices" : "seconds", ")");
+  }
   auto plan = make_plan(scene, options);
   if (!plan) return plan.error();
   auto animations = select_animations(scene, options.animations);
@@ -835,6 +854,34 @@ Result<IkReport> apply_ik(Scene& scene, const IkOptions& options) {
   }
   for (std::size_t i = 0; i < animations->size(); ++i) scene.animations[(*animations)[i]] = std::move(solved[i]);
   return report;
+}
+
+Result<std::pair<std::string, std::string>> split_ik_lock(const Scene& scene, const std::string& text) {
+  auto names_joint = [&](const std::string& side) {
+    std::size_t index = 0;
+    if (parse_index(side, index)) return index < scene.nodes.size();
+    for (const Skin& skin : scene.skins)
+      for (NodeId j : skin.joints)
+        if (scene.node(j).name == side) return true;
+    return false;
+  };
+  std::vector<std::size_t> colons, joints;
+  for (std::size_t at = text.find(':'); at != std::string::npos; at = text.find(':', at + 1)) {
+    if (at == 0 || at + 1 == text.size()) continue;
+    colons.push_back(at);
+    if (names_joint(text.substr(0, at)) && names_joint(text.substr(at + 1))) joints.push_back(at);
+  }
+  auto split = [&](std::size_t at) { return std::pair{text.substr(0, at), text.substr(at + 1)}; };
+  if (joints.size() == 1) return split(joints.front());
+  if (joints.empty() && colons.size() == 1) return split(colons.front());  // apply_ik names the unknown joint
+  if (colons.empty())
+    return fail("--lock: expected EFFECTOR:CHAIN_ROOT (e.g. LeftFoot:LeftUpLeg), got \"", text, "\"");
+  std::string list;
+  for (std::size_t at : joints.empty() ? colons : joints)
+    list += (list.empty() ? "" : ", ") + ("\"" + text.substr(0, at) + "\" : \"" + text.substr(at + 1) + "\"");
+  return fail("--lock \"", text, "\": ", joints.empty() ? "no split at a ':' names two joints of the file"
+                                                     : "more than one split at a ':' names two joints",
+              " (the splits: ", list, ")");
 }
 
 void ik_report_figures(const IkReport& report, StageReport& out) {
@@ -870,8 +917,10 @@ void ik_report_figures(const IkReport& report, StageReport& out) {
         add("slide_after_m", r.slide_after_m, "m");
         add("skating_ratio_before", r.skating_ratio_before);
         add("skating_ratio_after", r.skating_ratio_after);
-        add("max_speed_mps", r.max_speed_mps, "m/s");
-        add("max_height_m", r.max_height_m, "m");
+        if (r.detected) {
+          add("max_speed_mps", r.max_speed_mps, "m/s");
+          add("max_height_m", r.max_height_m, "m");
+        }
       }
     }
   }

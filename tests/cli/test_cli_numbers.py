@@ -131,6 +131,15 @@ FLAGS = {
     ("ik", "--solver.max-step-deg"): {
         "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--solver.max-step-deg", v],
         "valid": {}},
+    ("ik", "--max-speed-mps"): {
+        "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--max-speed-mps", v],
+        "valid": {}},
+    ("ik", "--max-height-m"): {
+        "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--max-height-m", v],
+        "valid": {}},
+    ("ik", "--min-duration-s"): {
+        "argv": lambda v: ["ik", ARM, out_path("k.glb"), "--lock", "hand:shoulder", "--min-duration-s", v],
+        "valid": {"0": "no contact is too short"}},
     ("reduce", "--weights-tolerance"): {
         "argv": lambda v: ["reduce", ARM, out_path("d.glb"), "--weights-tolerance", v],
         "valid": {}},

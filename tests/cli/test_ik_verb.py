@@ -7,6 +7,8 @@ acceptance measurements (skated clips, pops, limits against scipy) are test_ik_a
   slide before -> after; sampled independently, the left ankle drifts less than 1 mm horizontally
   over the clip's first contact, and every joint outside the two legs (the hips too, which only
   move in height) has the input's local rotations at every key.
+- --max-speed-mps / --max-height-m / --min-duration-s reach every --lock's detection, and each
+  constraint's line prints the thresholds used.
 - A bad --lock, an unknown joint (with a did-you-mean), a chain root that is not an ancestor: exit
   2, 1, 1, each naming what is wrong, nothing written. --strict on an unreachable lock: exit 1.
 
@@ -83,6 +85,22 @@ class IkVerb(unittest.TestCase):
                  "Lefthand:Spine"])
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("two_bone needs a hip-knee-ankle chain of 3 joints", r.stderr)
+
+    def test_contact_thresholds_are_flags_and_printed(self):
+        out = pathlib.Path(TMP) / "thresholds.glb"
+        line = r"constraints\[0\] LeftFoot: .*; contacts below ([\d.e+-]+) m/s and ([\d.e+-]+) m"
+        r = run(["ik", PAB, out, "--lock", "LeftFoot:LeftUpLeg"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        auto = re.search(line, r.stdout)
+        self.assertIsNotNone(auto, r.stdout)
+        out.unlink()
+        r = run(["ik", PAB, out, "--lock", "LeftFoot:LeftUpLeg", "--max-speed-mps", "0.123",
+                 "--max-height-m", "0.0456", "--min-duration-s", "0.05"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        given = re.search(line, r.stdout)
+        self.assertIsNotNone(given, r.stdout)
+        self.assertEqual((given.group(1), given.group(2)), ("0.123", "0.0456"), r.stdout)
+        self.assertNotEqual(auto.groups(), given.groups())
 
     def test_strict_fails_where_a_warning_would_be_printed(self):
         out = pathlib.Path(TMP) / "strict.glb"

@@ -615,6 +615,58 @@ TEST(Ik, ADetectedContactIsTrimmedToWhereTheLegReachesTheHeldPoint) {
         << "frame " << f << " is far from the held frames";
 }
 
+TEST(Ik, ALockSplitsWhereBothSidesAreJointsOfTheFile) {
+  // Joint names with ':' (mixamo's "mixamorig:"): the split is where both sides are joints.
+  SceneBuilder b;
+  const NodeId hip = b.node("rig:UpLeg", NodeId(), trs(Vec3(0, 1, 0)));
+  const NodeId knee = b.node("rig:Leg", hip, trs(Vec3(0, -0.5, 0)));
+  const NodeId foot = b.node("rig:Foot", knee, trs(Vec3(0, -0.5, 0)));
+  b.skin("body", {hip, knee, foot});
+  const Scene scene = b.build();
+  auto s = split_ik_lock(scene, "rig:Foot:rig:UpLeg");
+  ASSERT_TRUE(s) << s.error().message();
+  EXPECT_EQ(s->first, "rig:Foot");
+  EXPECT_EQ(s->second, "rig:UpLeg");
+  auto by_index = split_ik_lock(scene, "2:0");
+  ASSERT_TRUE(by_index) << by_index.error().message();
+  EXPECT_EQ(*by_index, (std::pair<std::string, std::string>{"2", "0"}));
+  // One ':' and no joints: split there (apply_ik then names the unknown joint).
+  auto plain = split_ik_lock(scene, "Foot:UpLeg");
+  ASSERT_TRUE(plain) << plain.error().message();
+  EXPECT_EQ(plain->first, "Foot");
+  // Several ':' and no split naming two joints: refused, the candidates listed.
+  auto none = split_ik_lock(scene, "rig:Fot:rig:UpLeg");
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message().find("\"rig:Fot\" : \"rig:UpLeg\""), std::string::npos) << none.error().message();
+}
+
+TEST(Ik, ARangeBuiltInCodeWithFirstAfterLastIsRefused) {
+  Legs s = legs();
+  const Scene source = s.scene;
+  auto report = apply_ik(s.scene, two_feet({{30, 20}}));
+  ASSERT_FALSE(report);
+  EXPECT_NE(report.error().message().find("constraints[0].lock_contacts.frames: [30, 20]"), std::string::npos)
+      << report.error().message();
+  EXPECT_EQ(s.scene.animations[0], source.animations[0]);
+}
+
+TEST(Ik, GivenContactFramesReportNoThresholds) {
+  Legs s = legs();
+  IkOptions o = two_feet();
+  o.constraints[1].contact_frames.clear();  // the right foot's contacts detected
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  StageReport figures;
+  ik_report_figures(*report, figures);
+  auto has = [&](const std::string& name) {
+    return std::any_of(figures.figures.begin(), figures.figures.end(), [&](const Figure& f) { return f.name == name; });
+  };
+  EXPECT_FALSE(has("animations[0].constraints[0].max_speed_mps"));
+  EXPECT_FALSE(has("animations[0].constraints[0].max_height_m"));
+  EXPECT_TRUE(has("animations[0].constraints[1].max_speed_mps"));
+  EXPECT_TRUE(has("animations[0].constraints[1].max_height_m"));
+}
+
 TEST(IkOptions, AnUnknownKeyInsideAConstraintIsNamedAtItsPositionWithASuggestion) {
   YamlOptionSource source("p.yaml",
                           YAML::Load("constraints:\n"

@@ -14,10 +14,12 @@
 //   lock_contacts  contacts: detect_contacts (kin/contacts.h: hysteresis, `auto` thresholds from
 //              the rig's height and the clip; the thresholds used are in the report) on the
 //              effector's world track of the source clip, or the intervals of `frames` (frame
-//              indices, inclusive). During a contact the effector holds its position averaged
-//              over the interval (horizontally and in height: the plane it stands on is the
-//              horizontal plane at its mean height) and, with `orientation`, its world rotation at
-//              the interval's middle frame. Over `blend_s` before the first and after the last
+//              indices, inclusive). During a contact the effector holds one point: the plain
+//              mean of its source world positions over the interval's frames (all three
+//              coordinates), so the height held is the effector joint's (the ankle's, not the
+//              sole's) mean height over the contact, neither contact detection's floor_m nor a
+//              plane fitted to the ground; and, with `orientation`, its world rotation at the
+//              interval's middle frame. Over `blend_s` before the first and after the last
 //              frame the correction eases in and out: the target is the source track plus the
 //              contact's correction at its nearer end e (e = the first frame before the contact,
 //              the last after it), weighted by w = smoothstep of the time into the window:
@@ -44,7 +46,8 @@
 //              frame), `position` [x, y, z] (world), or `joint` (that joint's world track; with
 //              `time_s`, its pose at that one time: "the effector's pose from another frame").
 //              Active at every frame (`frames: all`) or at the frames inside the ranges of
-//              `frames` (seconds).
+//              `frames` (seconds), with full weight: a reach target switches on and off at the
+//              ranges' bounds without easing (the pose may jump there).
 //   solve      all constraints active at a frame solve together: one IkSolver::solve_dls problem
 //              whose joints are the union of their chains (each joint's parent the nearest
 //              ancestor in the union; the rest of the skeleton is a fixed frame), built from the
@@ -72,7 +75,8 @@
 //              chain's length (hip = the chain root's source position), then smoothed in time
 //              (a running maximum over +-h, then a running mean over +-h, h = the largest blend_s
 //              or 0.1 s: never below the per-frame need), and written as the root's translation
-//              channel at the frames.
+//              channel at the frames. The smoothing spreads the drop up to 2h beyond the frames
+//              where a contact is active: those frames change too (the hips lower).
 //   write-back only joints whose rotation changed at some frame get a new rotation channel
 //              (LINEAR, at the frames, through finish_keys / set_channel); at frames where they
 //              were not solved its keys are the source's samples (equal to float32 rounding).
@@ -97,7 +101,8 @@
 //                        height (skeleton_height), so a rig in centimetres is measured alike.
 //   frames_out_of_reach  active frames whose residual after solving exceeds
 //                        kIkOutOfReachFactor x solver.tolerance_m
-//   max_speed_mps, max_height_m  lock_contacts: the contact thresholds used
+//   max_speed_mps, max_height_m  lock_contacts with detected contacts: the contact thresholds
+//                        used (not reported with given `frames`, where none is used)
 //   iterations_mean / iterations_max  per solved frame (dls steps tried; two_bone: 0)
 //   joints_at_limit      joints a limit clamped at some frame (in a step or in the start /
 //                        source pose), their names as the figure's label (limited_joints)
@@ -187,6 +192,7 @@ struct IkConstraintReport {
   double slide_before_m = 0, slide_after_m = 0;               // lock_contacts
   double skating_ratio_before = 0, skating_ratio_after = 0;   // lock_contacts
   double max_speed_mps = 0, max_height_m = 0;                 // lock_contacts: thresholds used
+  bool detected = false;  // lock_contacts: contacts detected (not given `frames`), the thresholds used
 };
 
 struct IkAnimationReport {
@@ -213,9 +219,15 @@ struct IkReport {
 
 // Solves and writes back, as the header says. Errors (nothing is changed then): a joint that is
 // not a joint of the skin (with a did-you-mean), a chain_root that is not the effector or an
-// ancestor of it, a two_bone chain that is not three joints, contact frames outside the clip, a
+// ancestor of it, a two_bone chain that is not three joints, contact frames outside the clip or
+// a range (frames) with first after last or below 0, a
 // limit on a joint in no chain, an unknown node target, and with `strict` an unreachable target.
 Result<IkReport> apply_ik(Scene& scene, const IkOptions& options);
+
+// The verb's --lock EFFECTOR:CHAIN_ROOT, split at the ':' where both sides name joints of the
+// scene's skins (joint names may hold ':', as "mixamorig:LeftFoot"), or node indices. With one
+// ':' and no such split, there; none or several such splits: an error listing the candidates.
+Result<std::pair<std::string, std::string>> split_ik_lock(const Scene& scene, const std::string& text);
 
 // The report as stage figures (names in the header).
 void ik_report_figures(const IkReport& report, StageReport& out);

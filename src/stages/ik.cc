@@ -13,7 +13,7 @@
 
 #include "skelpipe/kin/ik_solver.h"
 #include "skelpipe/kin/skeleton.h"
-#include "skelpipe/math/slerp.h"
+#include "skelpipe/model/hierarchy.h"
 #include "skelpipe/model/written_keys.h"
 #include "skelpipe/sample/clip_frames.h"
 #include "skelpipe/sample/pose.h"
@@ -533,9 +533,16 @@ void warn_interpolation(const Scene& scene, const Animation& clip, std::size_t a
   }
 }
 
-// One animation: solve, write into `out` (a copy of the clip), report.
+// A new channel for the clip, applied (set_channel) once every clip has been solved.
+struct NewChannel {
+  NodeId node;
+  Path path = Path::rotation;
+  Sampler sampler;
+};
+
+// One animation: solve, collect the new channels into `out`, report.
 Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Plan& plan, const IkOptions& o,
-                                     double height, Animation& out, std::vector<IkWarning>& warnings) {
+                                     double height, std::vector<NewChannel>& out, std::vector<IkWarning>& warnings) {
   const Animation& clip = scene.animations[a];
   const Skeleton& k = plan.k;
   const std::string where = "animations[" + std::to_string(a) + "] \"" + clip.name + "\"";
@@ -720,7 +727,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     finish_keys(s.values, 4, true);
     const auto j = static_cast<std::size_t>(plan.joints[u]);
     warn_interpolation(scene, clip, a, k.nodes[j], Path::rotation, warnings);
-    set_channel(out, k.nodes[j], Path::rotation, std::move(s));
+    out.push_back({k.nodes[j], Path::rotation, std::move(s)});
     rep.moved_joints.push_back(k.names[j]);
   }
   for (double d : drop) rep.root_drop_max_m = std::max(rep.root_drop_max_m, d);
@@ -739,14 +746,27 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     }
     finish_keys(s.values, 3, false);
     warn_interpolation(scene, clip, a, k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, warnings);
-    set_channel(out, k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, std::move(s));
+    out.push_back({k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, std::move(s)});
   }
 
   // The figures, measured on the written clip sampled again (float32 keys and all).
   NodeSlots effectors;
   for (const Resolved& r : plan.constraints) effectors.add(k.nodes[static_cast<std::size_t>(r.effector)]);
+  // The written clip as far as the effectors see it: only the channels of their ancestors (and
+  // themselves), with the new channels set, instead of a copy of the whole clip.
+  Animation written;
+  written.name = clip.name;
+  for (const Channel& ch : clip.channels) {
+    if (ch.sampler < 0 || static_cast<std::size_t>(ch.sampler) >= clip.samplers.size()) continue;
+    bool above = false;
+    for (NodeId e : effectors.nodes) above = above || is_ancestor_or_self(scene, ch.node, e);
+    if (!above) continue;
+    written.channels.push_back({ch.node, ch.path, static_cast<int>(written.samplers.size())});
+    written.samplers.push_back(clip.samplers[static_cast<std::size_t>(ch.sampler)]);
+  }
+  for (const NewChannel& n : out) set_channel(written, n.node, n.path, n.sampler);
   ClipFrames after;
-  sample_clip(scene, &out, times, effectors.nodes, after, {.world_matrices = false, .world_rotations = false});
+  sample_clip(scene, &written, times, effectors.nodes, after, {.world_matrices = false, .world_rotations = false});
   const double scale = height / kHumanHeightM;
   const double out_of_reach = kIkOutOfReachFactor * o.solver.tolerance_m;
   std::vector<Vec3> before_track(F), after_track(F);
@@ -835,9 +855,9 @@ Result<IkReport> apply_ik(Scene& scene, const IkOptions& options) {
   if (!animations) return animations.error();
   const double height = skeleton_height(scene);
   // Every clip is solved before any is changed: an error (or strict) leaves the scene as it was.
-  std::vector<Animation> solved;
+  std::vector<std::vector<NewChannel>> solved;
   for (std::size_t a : *animations) {
-    Animation out = scene.animations[a];
+    std::vector<NewChannel> out;
     auto rep = solve_clip(scene, a, *plan, options, height, out, report.warnings);
     if (!rep) return rep.error();
     report.animations.push_back(std::move(*rep));
@@ -852,7 +872,8 @@ Result<IkReport> apply_ik(Scene& scene, const IkOptions& options) {
                   unreachable.size() > 1 ? "; " + std::to_string(unreachable.size() - 1) + " more" : std::string(),
                   ")");
   }
-  for (std::size_t i = 0; i < animations->size(); ++i) scene.animations[(*animations)[i]] = std::move(solved[i]);
+  for (std::size_t i = 0; i < animations->size(); ++i)
+    for (NewChannel& n : solved[i]) set_channel(scene.animations[(*animations)[i]], n.node, n.path, std::move(n.sampler));
   return report;
 }
 

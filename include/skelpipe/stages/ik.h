@@ -217,7 +217,8 @@ struct IkReport {
   std::vector<IkWarning> warnings;
 };
 
-// Solves and writes back, as the header says. Errors (nothing is changed then): a joint that is
+// Solves and writes back, as the header says. Only the new channels are kept while the clips are
+// solved (and set into the scene once every clip is), never a copy of a whole clip. Errors (nothing is changed then): a joint that is
 // not a joint of the skin (with a did-you-mean), a chain_root that is not the effector or an
 // ancestor of it, a two_bone chain that is not three joints, contact frames outside the clip or
 // a range (frames) with first after last or below 0, a

@@ -16,13 +16,18 @@
        horizontal distance from the foot's position at the contact's first frame);
      - joints outside the locked chains keep their local TRS, and those that are not below a
        chain their world position (to float32 rounding);
-     - away from the foot's contacts and blend windows (0.1 s, the default blend_s) the foot's
-       chain and everything below it moves by at most 1 mm; "contacts" generously: every frame of
-       the stage's input where the foot is below 0.5 H/s and 0.1 H (the stage's automatic
-       thresholds, with their hysteresis, may reach that far);
+     - away from the foot's contacts and blend windows the foot's chain and everything below it
+       moves by at most 1 mm: the contacts are the stage's, found here on the skated input by
+       kin/contacts.h's documented rule (automatic thresholds, hysteresis, 0.1 s at least), each
+       widened by 0.1 s (the default blend_s) on both sides; at least 15% of the foot-frames must
+       be checked. 30% is out of reach on these clips: with the automatic thresholds (PAB: 0.127 m
+       and 0.68-0.75 m/s, left above 1.5x) the feet stand 56-76% of the frames, and the blend
+       windows take 3 frames (30 Hz) or 12 (CMU, 120 Hz) more each side; 28% (PAB, 23 of 82),
+       18% (CMU, 131 of 722) and 36% (Fox, 13 of 36) remain;
      - bone lengths (parent-child world distances) are unchanged;
-     - the skin's maximum local angular speed (between consecutive key times) rises by at most
-       10% (each locked chain's is printed).
+     - the maximum local angular speed (between consecutive key times) rises by at most 10%,
+       over the skin's joints (the issue's measure) and over each locked chain's joints against
+       the same chain's in the input.
    Lengths are in metres for PAB and CMU; Fox is in its own units (its rig is 121 units across),
    so every length there is scaled by H / 2.53 (PAB's H in metres).
 2. Reach (`skelpipe run` of a YAML pipeline, on the clean PAB_Walk): the left hand reaching for its
@@ -30,9 +35,11 @@
    the shoulder ends at the closest point (the arm stretched towards it: distance = |target -
    chain root| - the chain's length) and `run --report` holds the warning IK_UNREACHABLE with its
    path, time and the distance in its message.
-3. Limits (`limits:` in the YAML): a knee range that the input keeps but the unlimited locking
-   breaks is never left in the output, checked with scipy's Rotation.as_euler in the named
-   sequence (upper case: intrinsic, as math/euler.h and KINEMATICS.md say).
+3. Limits (`limits:` in the YAML), checked with scipy's Rotation.as_euler in the named sequence
+   (upper case: intrinsic, as math/euler.h and KINEMATICS.md say), never left in the output: a
+   knee range that the input keeps but the unlimited locking breaks, and a knee bend range (LeftLeg
+   Z in [-60, -20] deg) narrower than the input's (-77..-9 deg), so that frames no contact is
+   solved at must be projected too.
 
 Environment as the other Python tests (SKELPIPE_BIN, SKELPIPE_CORPUS_DIR, SKELPIPE_SOURCE_DIR).
 Ends with "N passed, M failed".
@@ -68,13 +75,12 @@ CONTACT_SPEED = 0.02    # x H per second
 CONTACT_HEIGHT = 0.03   # x H above the foot's lowest point
 CONTACT_FRAMES = 3
 SPEED_WINDOW_S = 0.05
-LOOSE_SPEED = 0.5       # x H per second: a foot slower than this might be planted for the stage
-LOOSE_HEIGHT = 0.1      # x H
 BLEND_S = 0.1           # the stage's default blend_s
 MM = 1e-3
 SLIDE_BEFORE_MIN = 10 * MM
 SLIDE_AFTER_MAX = 1 * MM
 STILL_MAX = 1 * MM
+AWAY_SHARE_MIN = 0.15  # of the foot-frames: what the stage's contacts leave on these walks (see the docstring)
 SPEED_RISE_MAX = 1.10
 F32_REL = 4 * 2.0 ** -23
 
@@ -164,6 +170,30 @@ def contacts(times, world, size, speed_max=None, height_max=None, min_frames=Non
             k = e + 1
         else:
             k += 1
+    return out
+
+
+def stage_contacts(times, world, size):
+    """[(first, last)] the contacts the stage finds on its input with its automatic thresholds,
+    by kin/contacts.h's documented rule (computed here, not read from the stage): speed a central
+    difference of the 3D position over one frame (one-sided at the ends), height above the foot's
+    lowest point; thresholds max(0.1 H/s, a quarter of the 90th percentile speed, nearest rank) and
+    max(0.05 H, a quarter of the 90th percentile height); a contact starts below both and lasts
+    while neither exceeds 1.5x its threshold; kept if it lasts at least 0.1 s."""
+    n = len(times)
+    hi, lo = np.minimum(np.arange(n) + 1, n - 1), np.maximum(np.arange(n) - 1, 0)
+    speed = np.linalg.norm(world[hi] - world[lo], axis=1) / (times[hi] - times[lo])
+    height = world[:, 1] - world[:, 1].min()
+    rank = lambda v: float(np.sort(v)[int(0.9 * (n - 1) + 0.5)])  # noqa: E731
+    v_max, h_max = max(0.1 * size, 0.25 * rank(speed)), max(0.05 * size, 0.25 * rank(height))
+    out, first = [], None
+    for f in range(n + 1):
+        if first is not None and (f == n or speed[f] > 1.5 * v_max or height[f] > 1.5 * h_max):
+            if times[f - 1] - times[first] + 1e-9 >= 0.1:
+                out.append((first, f - 1))
+            first = None
+        if f < n and first is None and speed[f] <= v_max and height[f] <= h_max:
+            first = f
     return out
 
 
@@ -287,16 +317,14 @@ class FootLocking(unittest.TestCase):
         for name, m in self.made.items():
             with self.subTest(clip=name):
                 g1, g2, anim, times = m["skated"], m["out"], m["anim"], m["times"]
-                worst, checked = 0.0, 0
+                worst, checked, total = 0.0, 0, 0
                 for f in m["feet"]:
-                    # The stage detects its contacts on its input with its own (looser) thresholds:
-                    # every frame of the skated input where the foot might count as planted, with
-                    # its blend window, is "near".
                     world = g1.pose(anim, times, [f["node"]])[f["node"]]["world_position"]
                     near = np.zeros(len(times), dtype=bool)
-                    for a, b in contacts(times, world, m["size"], LOOSE_SPEED, LOOSE_HEIGHT, 1):
-                        near |= (times >= times[a] - BLEND_S) & (times <= times[b] + BLEND_S)
+                    for a, b in stage_contacts(times, world, m["size"]):
+                        near |= (times >= times[a] - BLEND_S - 1e-6) & (times <= times[b] + BLEND_S + 1e-6)
                     away = times[~near]
+                    total += len(times)
                     if away.shape[0] == 0:
                         continue
                     nodes = sorted(below(g1, f["chain"]))
@@ -305,9 +333,9 @@ class FootLocking(unittest.TestCase):
                         d = float(np.linalg.norm(a[j]["world_position"] - b[j]["world_position"], axis=1).max())
                         worst = max(worst, d)
                     checked += away.shape[0]
-                print(f"\n  {name}: {checked} foot-frames away from contacts, largest move "
-                      f"{worst / m['unit'] * 1e3:.4f} mm")
-                self.assertGreater(checked, 0)
+                print(f"\n  {name}: {checked} of {total} foot-frames ({100 * checked / total:.0f}%) away from "
+                      f"contacts and blend windows, largest move {worst / m['unit'] * 1e3:.4f} mm")
+                self.assertGreaterEqual(checked, AWAY_SHARE_MIN * total)
                 self.assertLessEqual(worst, STILL_MAX * m["unit"])
 
     def test_bone_lengths_are_unchanged(self):
@@ -327,9 +355,9 @@ class FootLocking(unittest.TestCase):
                 self.assertLessEqual(worst, 1e-6 * m["size"])
 
     def test_no_new_pop(self):
-        """The largest local angular speed of the skin's joints rises by at most 10% (the issue's
-        measure). Each locked chain's fastest joint is printed beside its input's: a pop of a leg
-        hides under a faster arm in this measure, though the ones seen so far did not."""
+        """The largest local angular speed rises by at most 10%: over the skin (the issue's measure)
+        and over each locked chain against the same chain in the input (a leg's pop hides under a
+        faster arm in the skin's maximum)."""
         for name, m in self.made.items():
             with self.subTest(clip=name):
                 g1, g2 = m["skated"], m["out"]
@@ -337,13 +365,17 @@ class FootLocking(unittest.TestCase):
                 a = angular_speeds(g1, m["anim"], m["times"], joints)
                 b = angular_speeds(g2, m["anim"], m["times"], joints)
                 print(f"\n  {name}: max angular speed {max(a.values()):.2f} -> {max(b.values()):.2f} rad/s")
+                self.assertLessEqual(max(b.values()), SPEED_RISE_MAX * max(a.values()))
                 for f in m["feet"]:
                     ca, cb = max(a[j] for j in f["chain"]), max(b[j] for j in f["chain"])
                     j = max(f["chain"], key=lambda j: b[j])
                     t = pop_time(g2, m["anim"], m["times"], j)
-                    print(f"  {f['name']} chain: {ca:.2f} -> {cb:.2f} rad/s "
+                    print(f"  {f['name']} chain: {ca:.2f} -> {cb:.2f} rad/s, x{cb / ca:.3f} "
                           f"({g1.nodes[j].get('name')} at t={t:.3f} s)")
-                self.assertLessEqual(max(b.values()), SPEED_RISE_MAX * max(a.values()))
+                    with self.subTest(chain=f["name"]):
+                        self.assertLessEqual(cb, SPEED_RISE_MAX * ca,
+                                             f"{f['name']} chain {ca:.2f} -> {cb:.2f} rad/s "
+                                             f"({g1.nodes[j].get('name')} at t={t:.3f} s)")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -489,6 +521,37 @@ class Limits(unittest.TestCase):
               f"{e_free[:, axis].min():.2f}..{e_free[:, axis].max():.2f}, limited "
               f"{e_out[:, axis].min():.2f}..{e_out[:, axis].max():.2f}")
         self.assertEqual(bad.tolist(), [], f"frames outside the limits at t={times[bad]}")
+
+
+    def test_a_knee_range_narrower_than_the_input_holds_at_every_frame(self):
+        """LeftLeg bends about its Z only (X and Y are 0 in PAB_Walk) over -77..-9 deg; a limit
+        Z in [-60, -20] deg is left by the input on both sides, at frames a contact is solved and
+        at frames none is: the output is inside it at every key and midpoint."""
+        src = os.path.join(CORPUS, "PAB_Walk", "PAB_Walk.glb")
+        skated = os.path.join(TMP, "knee_skated.glb")
+        skate(src, skated, SKATE_FACTOR, [])
+        g = R.Gltf(skated)
+        knee = node_by_name(g, "LeftLeg")
+        lo, hi = np.array([-1.0, -1.0, -60.0]), np.array([1.0, 1.0, -20.0])
+        e_in = self.euler_deg(g, 0, R.keys_with_midpoints(g.key_times(0)), knee)
+        self.assertLess(float(e_in[:, 2].min()), lo[2] - 5, "the input must go below the range")
+        self.assertGreater(float(e_in[:, 2].max()), hi[2] + 5, "the input must go above the range")
+        self.assertTrue(np.all((e_in[:, :2] >= lo[:2]) & (e_in[:, :2] <= hi[:2])))
+        fmt = lambda v: "[" + ", ".join(f"{x:.6f}" for x in v) + "]"  # noqa: E731
+        out, _, _ = run_pipeline(
+            "knee_limited", skated,
+            "constraints:\n"
+            "  - lock_contacts: { effector: LeftFoot, chain_root: LeftUpLeg }\n"
+            "  - lock_contacts: { effector: RightFoot, chain_root: RightUpLeg }\n"
+            "limits:\n"
+            f"  - {{ joint: LeftLeg, sequence: {self.SEQ}, min_deg: {fmt(lo)}, max_deg: {fmt(hi)} }}\n")
+        ts = R.keys_with_midpoints(out.key_times(0))
+        e_out = self.euler_deg(out, 0, ts, knee)
+        tol = 1e-3  # deg: float32 keys
+        bad = np.flatnonzero(np.any((e_out < lo - tol) | (e_out > hi + tol), axis=1))
+        print(f"\n  knee limit Z [{lo[2]:.0f}, {hi[2]:.0f}] deg: input {e_in[:, 2].min():.2f}..{e_in[:, 2].max():.2f}, "
+              f"output {e_out[:, 2].min():.2f}..{e_out[:, 2].max():.2f}, {len(bad)} of {len(ts)} times outside")
+        self.assertEqual(bad.tolist(), [], f"outside the limit at t={ts[bad]}: Z {e_out[bad, 2]}")
 
 
 if __name__ == "__main__":

@@ -18,12 +18,13 @@
        chain their world position (to float32 rounding);
      - away from the foot's contacts and blend windows the foot's chain and everything below it
        moves by at most 1 mm: the contacts are the stage's, found here on the skated input by
-       kin/contacts.h's documented rule (automatic thresholds, hysteresis, 0.1 s at least), each
-       widened by 0.1 s (the default blend_s) on both sides; at least 15% of the foot-frames must
-       be checked. 30% is out of reach on these clips: with the automatic thresholds (PAB: 0.127 m
-       and 0.68-0.75 m/s, left above 1.5x) the feet stand 56-76% of the frames, and the blend
-       windows take 3 frames (30 Hz) or 12 (CMU, 120 Hz) more each side; 28% (PAB, 23 of 82),
-       18% (CMU, 131 of 722) and 36% (Fox, 13 of 36) remain;
+       kin/contacts.h's documented rule (automatic thresholds, hysteresis, 0.1 s at least; the
+       thresholds must be those the verb prints), each widened by 0.1 s (the default blend_s) on
+       both sides; at least 15% of the foot-frames must be checked. 30% is out of reach on these
+       clips: with the automatic thresholds (PAB: 0.68-0.75 m/s and 0.0915 m, left above 1.5x)
+       the feet stand 56-76% of the frames, and the blend windows take 3 frames (30 Hz) or 12
+       (CMU, 120 Hz) more each side; 28% (PAB, 23 of 82), 18% (CMU, 131 of 722) and 39% (Fox,
+       14 of 36) remain;
      - bone lengths (parent-child world distances) are unchanged;
      - the maximum local angular speed (between consecutive key times) rises by at most 10%,
        over the skin's joints (the issue's measure) and over each locked chain's joints against
@@ -173,19 +174,34 @@ def contacts(times, world, size, speed_max=None, height_max=None, min_frames=Non
     return out
 
 
-def stage_contacts(times, world, size):
-    """[(first, last)] the contacts the stage finds on its input with its automatic thresholds,
-    by kin/contacts.h's documented rule (computed here, not read from the stage): speed a central
-    difference of the 3D position over one frame (one-sided at the ends), height above the foot's
-    lowest point; thresholds max(0.1 H/s, a quarter of the 90th percentile speed, nearest rank) and
-    max(0.05 H, a quarter of the 90th percentile height); a contact starts below both and lasts
-    while neither exceeds 1.5x its threshold; kept if it lasts at least 0.1 s."""
+def rig_height(g):
+    """sample/pose.h's skeleton_height, the H of the stage's automatic thresholds: the +Y extent of
+    every skin's joints in the rest pose, or the diagonal of their box when the extent is below a
+    tenth of it (a flat rig); 1 when that is zero. (gltf_reference's skeleton_height, the size the
+    tolerances here scale with, is the diagonal.)"""
+    joints = sorted({j for s in g.skins for j in s["joints"]})
+    p = g.pose(None, np.zeros(1), joints)
+    pts = np.array([p[j]["world_position"][0] for j in joints])
+    extent = pts.max(axis=0) - pts.min(axis=0)
+    diagonal = float(np.linalg.norm(extent))
+    h = float(extent[1]) if extent[1] >= 0.1 * diagonal else diagonal
+    return h if h > 0 else 1.0
+
+
+def stage_contacts(times, world, rig_h):
+    """([(first, last)], max_speed, max_height): the contacts the stage finds on its input with
+    its automatic thresholds, by kin/contacts.h's documented rule (computed here, not read from
+    the stage): speed a central difference of the 3D position over one frame (one-sided at the
+    ends), height above the foot's lowest point; thresholds max(0.1 H/s, a quarter of the 90th
+    percentile speed, nearest rank) and max(0.05 H, a quarter of the 90th percentile height), H =
+    rig_height; a contact starts below both and lasts while neither exceeds 1.5x its threshold;
+    kept if it lasts at least 0.1 s."""
     n = len(times)
     hi, lo = np.minimum(np.arange(n) + 1, n - 1), np.maximum(np.arange(n) - 1, 0)
     speed = np.linalg.norm(world[hi] - world[lo], axis=1) / (times[hi] - times[lo])
     height = world[:, 1] - world[:, 1].min()
     rank = lambda v: float(np.sort(v)[int(0.9 * (n - 1) + 0.5)])  # noqa: E731
-    v_max, h_max = max(0.1 * size, 0.25 * rank(speed)), max(0.05 * size, 0.25 * rank(height))
+    v_max, h_max = max(0.1 * rig_h, 0.25 * rank(speed)), max(0.05 * rig_h, 0.25 * rank(height))
     out, first = [], None
     for f in range(n + 1):
         if first is not None and (f == n or speed[f] > 1.5 * v_max or height[f] > 1.5 * h_max):
@@ -194,7 +210,20 @@ def stage_contacts(times, world, size):
             first = None
         if f < n and first is None and speed[f] <= v_max and height[f] <= h_max:
             first = f
-    return out
+    return out, v_max, h_max
+
+
+def printed_thresholds(stdout, animation, effector):
+    """(max_speed, max_height) the verb printed for `effector` in animations[animation]."""
+    block = re.split(r"^animations\[", stdout, flags=re.M)
+    lines = [b for b in block if b.startswith(f"{animation}]")]
+    if len(lines) != 1:
+        raise AssertionError(f"no animations[{animation}] in the verb's output:\n{stdout}")
+    m = re.search(rf"^\s*constraints\[\d+\] {re.escape(effector)}:.*contacts below "
+                  rf"([0-9.eE+-]+) m/s and ([0-9.eE+-]+) m$", lines[0], flags=re.M)
+    if not m:
+        raise AssertionError(f"no thresholds of {effector} in the verb's output:\n{stdout}")
+    return float(m.group(1)), float(m.group(2))
 
 
 def slide(g, anim, node, times, spans):
@@ -252,7 +281,8 @@ class FootLocking(unittest.TestCase):
                 spans = [(times[a], times[b]) for a, b in contacts(times, world, size)]
                 feet.append(dict(name=eff, node=e, chain=chain_between(g1, e, r), spans=spans))
             cls.made[c.name] = dict(clean=g0, skated=g1, out=g2, anim=anim, times=times,
-                                    size=size, unit=unit, feet=feet, info=info, stderr=p.stderr)
+                                    size=size, unit=unit, feet=feet, info=info, stderr=p.stderr,
+                                    stdout=p.stdout, rig_height=rig_height(g1))
 
     def test_the_skate_shortens_the_root_path_and_changes_nothing_else(self):
         for name, m in self.made.items():
@@ -320,8 +350,12 @@ class FootLocking(unittest.TestCase):
                 worst, checked, total = 0.0, 0, 0
                 for f in m["feet"]:
                     world = g1.pose(anim, times, [f["node"]])[f["node"]]["world_position"]
+                    spans, v_max, h_max = stage_contacts(times, world, m["rig_height"])
+                    said = printed_thresholds(m["stdout"], anim, f["name"])
+                    self.assertAlmostEqual(v_max, said[0], delta=5e-3 * said[0], msg=f["name"])
+                    self.assertAlmostEqual(h_max, said[1], delta=5e-3 * said[1], msg=f["name"])
                     near = np.zeros(len(times), dtype=bool)
-                    for a, b in stage_contacts(times, world, m["size"]):
+                    for a, b in spans:
                         near |= (times >= times[a] - BLEND_S - 1e-6) & (times <= times[b] + BLEND_S + 1e-6)
                     away = times[~near]
                     total += len(times)

@@ -122,8 +122,9 @@ Result<Plan> make_plan(const Scene& scene, const IkOptions& o) {
   if (!k) return k.error();
   p.k = std::move(*k);
   const Skeleton& sk = p.k;
-  auto joint_length = [&](int j) {
+  auto joint_length = [&](int j) {  // the bone from j's parent joint to j; 0 for a root
     const int parent = sk.parent[static_cast<std::size_t>(j)];
+    if (parent < 0) return 0.0;
     const Vec3 a(sk.rest_world[static_cast<std::size_t>(parent)][3]), b(sk.rest_world[static_cast<std::size_t>(j)][3]);
     return glm::length(b - a);
   };

@@ -10,7 +10,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(libzip REQUIRED IMPORTED_TARGET libzip>=1.7)  # PkgConfig::libzip
 find_package(yaml-cpp REQUIRED)            # yaml-cpp, pipeline/ only
 find_package(CLI11 REQUIRED)               # CLI11::CLI11, cli/ only
-find_package(OpenMesh QUIET)               # mesh/ only (later stages)
+find_package(OpenMesh REQUIRED)            # OpenMeshCore, mesh/ only
 if(SKELPIPE_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -28,6 +28,7 @@ skelpipe_module_tests(model)
 skelpipe_module_tests(io nlohmann_json::nlohmann_json PkgConfig::libzip)  # libzip: hand-made .npz archives
 skelpipe_module_tests(sample)
 skelpipe_module_tests(kin nlohmann_json::nlohmann_json)
+skelpipe_module_tests(mesh OpenMeshCore)  # OpenMesh: tests read the files back with its readers
 skelpipe_module_tests(stages)
 skelpipe_module_tests(pipeline nlohmann_json::nlohmann_json)
 

@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "skelpipe/stages/option_reader.h"
+#include "skelpipe/util/file_template.h"
 
 namespace skelpipe {
 namespace {
@@ -117,27 +118,9 @@ std::vector<std::filesystem::path> input_paths(std::span<const InputFile> inputs
 
 Result<std::filesystem::path> output_path(std::string_view tpl, const std::filesystem::path& input,
                                           const std::filesystem::path& base) {
-  std::string out;
-  for (std::size_t i = 0; i < tpl.size(); ++i) {
-    if (tpl[i] != '{') {
-      out.push_back(tpl[i]);
-      continue;
-    }
-    std::size_t close = tpl.find('}', i);
-    if (close == std::string_view::npos) return fail("output \"", tpl, "\": unclosed '{'");
-    std::string_view key = tpl.substr(i + 1, close - i - 1);
-    if (key == "stem") out += input.stem().string();
-    else if (key == "name") out += input.filename().string();
-    else if (key == "ext") out += input.extension().string().substr(input.has_extension() ? 1 : 0);
-    else if (key == "dir") {
-      std::filesystem::path dir = input.parent_path().lexically_normal().lexically_relative(base.lexically_normal());
-      out += dir.empty() ? std::string(".") : dir.string();
-    } else {
-      return fail("output \"", tpl, "\": unknown placeholder {", key, "} (use {stem}, {name}, {ext}, {dir})");
-    }
-    i = close;
-  }
-  return std::filesystem::path(out);
+  auto out = fill_file_template(tpl, input, base);
+  if (!out) return out.error().at("output");
+  return out;
 }
 
 Status check_output_extension(std::string_view tpl, std::string_view what) {

@@ -10,9 +10,10 @@
 #include "skelpipe/io/asset_files.h"
 #include "skelpipe/io/atomic_file.h"
 #include "skelpipe/model/hierarchy.h"
-#include "skelpipe/pipeline/inputs.h"
 #include "skelpipe/sample/pose.h"
 #include "skelpipe/stages/resample.h"
+#include "skelpipe/stages/side_files.h"
+#include "skelpipe/util/file_template.h"
 
 namespace skelpipe {
 namespace {
@@ -23,29 +24,6 @@ std::string quoted_list(std::size_t count, auto&& name_of) {
   std::string list;
   for (std::size_t i = 0; i < count; ++i) list += (i ? ", " : "") + std::to_string(i) + " \"" + name_of(i) + "\"";
   return list;
-}
-
-// A name as a file name's part: [A-Za-z0-9._-] kept, the rest '_'; the index when nothing of it
-// would be left ("", "." and "..").
-std::string file_name_part(const std::string& name, std::size_t index) {
-  std::string out;
-  for (char ch : name) {
-    const bool keep = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
-                      ch == '.' || ch == '_' || ch == '-';
-    out.push_back(keep ? ch : '_');
-  }
-  if (out.empty() || out == "." || out == "..") return std::to_string(index);
-  return out;
-}
-
-bool has_placeholder(std::string_view tpl, std::string_view key) {
-  return tpl.find("{" + std::string(key) + "}") != std::string_view::npos;
-}
-
-std::string replace_all(std::string text, std::string_view key, const std::string& value) {
-  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + value.size()))
-    text.replace(at, key.size(), value);
-  return text;
 }
 
 std::string joint_where(const Scene& scene, const Skeleton& k, std::size_t j) {
@@ -156,23 +134,13 @@ Status check_twists_template(std::string_view tpl) {
   };
   if (!ends_with(".npz") && !ends_with(".json"))
     return fail("must end in .npz or .json, got \"", tpl, "\"");
-  for (std::size_t i = 0; i < tpl.size(); ++i) {
-    if (tpl[i] != '{') continue;
-    const std::size_t close = tpl.find('}', i);
-    if (close == std::string_view::npos) return fail("\"", tpl, "\": unclosed '{'");
-    const std::string_view key = tpl.substr(i + 1, close - i - 1);
-    if (key != "stem" && key != "name" && key != "ext" && key != "dir" && key != "animation" && key != "skin")
-      return fail("\"", tpl, "\": unknown placeholder {", key,
-                  "} (use {stem}, {name}, {ext}, {dir}, {animation}, {skin})");
-    i = close;
-  }
-  return Status::ok();
+  constexpr std::string_view kKeys[] = {"animation", "skin"};
+  return check_file_template(tpl, kKeys);
 }
 
-Result<std::vector<TwistsExport>> plan_twists_exports(
-    std::string_view tpl, const Scene& scene, std::span<const std::size_t> animations, std::span<const int> skins,
-    const std::filesystem::path& input, const std::filesystem::path& input_base,
-    const std::filesystem::path& base_dir, std::span<const NamedFile> reads, std::span<const NamedFile> writes) {
+Result<std::vector<TwistsExport>> plan_twists_exports(std::string_view tpl, const Scene& scene,
+                                                      std::span<const std::size_t> animations,
+                                                      std::span<const int> skins, SideFiles& files) {
   if (Status s = check_twists_template(tpl); !s) return s.error().at("export");
   if (animations.size() > 1 && !has_placeholder(tpl, "animation"))
     return fail("export: \"", tpl, "\" makes one file, but ", animations.size(), " animations are selected (",
@@ -182,24 +150,28 @@ Result<std::vector<TwistsExport>> plan_twists_exports(
     return fail("export: \"", tpl, "\" makes one file, but ", skins.size(), " skins are selected (",
                 quoted_list(skins.size(), [&](std::size_t i) { return scene.skins[static_cast<std::size_t>(skins[i])].name; }),
                 "): put {skin} in the name, or select one skin");
-  const std::filesystem::path abs_input = std::filesystem::absolute(input);
-  const std::filesystem::path abs_base =
-      input_base.empty() ? abs_input.parent_path() : std::filesystem::absolute(input_base);
   std::vector<TwistsExport> out;
-  std::vector<NamedFile> all_writes(writes.begin(), writes.end());
   for (std::size_t a : animations)
     for (int s : skins) {
-      std::string filled = replace_all(std::string(tpl), "{animation}", file_name_part(scene.animations[a].name, a));
-      filled = replace_all(std::move(filled), "{skin}",
-                           file_name_part(scene.skins[static_cast<std::size_t>(s)].name, static_cast<std::size_t>(s)));
-      auto path = output_path(filled, abs_input, abs_base);
-      if (!path) return path.error().at("export");
-      const std::filesystem::path file = (path->is_relative() ? base_dir / *path : *path).lexically_normal();
-      out.push_back({a, s, file});
-      all_writes.push_back({file, "twists export of animations[" + std::to_string(a) + "] skins[" +
-                                      std::to_string(s) + "]"});
+      const TemplateValue values[] = {
+          {"animation", file_name_part(scene.animations[a].name, a)},
+          {"skin", file_name_part(scene.skins[static_cast<std::size_t>(s)].name, static_cast<std::size_t>(s))}};
+      auto file = files.plan(tpl, values, "twists export of animations[" + std::to_string(a) + "] skins[" +
+                                              std::to_string(s) + "]");
+      if (!file) return file.error().at("export");
+      out.push_back({a, s, *file});
     }
-  if (auto clash = find_write_clash(reads, all_writes)) return fail("export: ", *clash);
+  return out;
+}
+
+Result<std::vector<TwistsExport>> plan_twists_exports(
+    std::string_view tpl, const Scene& scene, std::span<const std::size_t> animations, std::span<const int> skins,
+    const std::filesystem::path& input, const std::filesystem::path& input_base,
+    const std::filesystem::path& base_dir, std::span<const NamedFile> reads, std::span<const NamedFile> writes) {
+  SideFiles files(input, input_base, base_dir, {reads.begin(), reads.end()}, {writes.begin(), writes.end()});
+  auto out = plan_twists_exports(tpl, scene, animations, skins, files);
+  if (!out) return out;
+  if (Status s = files.check(nullptr); !s) return s.error().at("export");
   return out;
 }
 
@@ -218,28 +190,14 @@ class TwistsStage final : public Stage {
     auto animations = select_animations(scene, options_.animations);
     if (!animations) return animations.error().at(file);
     std::vector<TwistsExport> exports;
+    SideFiles files = SideFiles::from_job(job, ctx);
     if (!options_.export_template.empty()) {
-      const std::vector<NamedFile> reads = io::asset_files(*job.asset);
-      const std::vector<NamedFile> writes =
-          job.output.empty() ? std::vector<NamedFile>{} : io::output_files(*job.asset, job.output);
-      auto planned = plan_twists_exports(options_.export_template, scene, *animations, *skins, job.input,
-                                         job.input_base, ctx.config_dir, reads, writes);
+      auto planned = plan_twists_exports(options_.export_template, scene, *animations, *skins, files);
       if (!planned) return planned.error().at(file);
       exports = std::move(*planned);
-      if (ctx.claims) {  // the other jobs of the run: their inputs, outputs, exports; the report
-        std::vector<NamedFile> claimed;
-        for (const TwistsExport& e : exports)
-          claimed.push_back({e.path, "twists export of animations[" + std::to_string(e.animation) + "] skins[" +
-                                         std::to_string(e.skin) + "]"});
-        if (Status c = ctx.claims->claim(job.input, claimed); !c) return c.error().at("export").at(file);
-      }
+      // The other jobs of the run: their inputs, outputs, exports; the report.
+      if (Status c = files.check(ctx.claims); !c) return c.error().at("export").at(file);
     }
-    struct Pending {
-      std::filesystem::path path;
-      std::string bytes;
-      std::string where;
-    };
-    std::vector<Pending> pending;  // the export files, written together at the end
     const double height = skeleton_height(scene);
     ClipFrames frames;  // reused clip to clip
     PoseCoordinates coords;
@@ -267,21 +225,14 @@ class TwistsStage final : public Stage {
           const std::vector<NamedArray> arrays = pose_export_arrays(*k, coords, *times, options_.up);
           auto bytes = io::array_file_bytes(e.path, arrays);
           if (!bytes) return bytes.error().at(where);
-          pending.push_back({e.path, std::move(*bytes), where});
+          files.add(e.path, std::move(*bytes));
           ctx.report.figures.push_back({at + "exported", 1, "", e.path.string()});
         }
       }
     }
     // Every clip is checked before anything is written, and the stage's files are one unit: a
-    // failed stage leaves none of them. Their folders are made as an output's is.
-    std::vector<io::PendingFile> files;
-    for (const Pending& p : pending) {
-      std::error_code ec;
-      std::filesystem::create_directories(p.path.parent_path(), ec);
-      if (ec) return fail(p.where, ": export ", p.path.string(), ": cannot make its folder: ", ec.message());
-      files.push_back({p.path, std::span<const char>(p.bytes.data(), p.bytes.size())});
-    }
-    if (Status w = io::write_files_atomic(files); !w) return w.error().at(file);
+    // failed stage leaves none of them.
+    if (Status w = files.write(); !w) return w.error().at(file);
     return Status::ok();
   }
 

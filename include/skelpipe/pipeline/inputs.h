@@ -34,11 +34,7 @@ Result<std::vector<InputFile>> expand_inputs(std::span<const std::string> entrie
 // The paths alone, in order.
 std::vector<std::filesystem::path> input_paths(std::span<const InputFile> inputs);
 
-// Fills an output template: {stem} (file name without extension), {name} (file name), {ext}
-// (extension without the dot), {dir} (the input's folder relative to `base`: "." for a file in
-// the base itself, "a/b" two levels down; so `out/{dir}/{stem}.glb` mirrors the input tree).
-// Unknown placeholders are an error. `input` and `base` are in the same form (both absolute, or
-// both relative to one folder).
+// Fills an output template (util/file_template.h: {stem}, {name}, {ext}, {dir}, nothing else).
 Result<std::filesystem::path> output_path(std::string_view output_template,
                                           const std::filesystem::path& input,
                                           const std::filesystem::path& base);

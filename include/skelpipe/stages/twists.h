@@ -57,6 +57,7 @@
 #include "skelpipe/kin/pose_export.h"
 #include "skelpipe/kin/skeleton.h"
 #include "skelpipe/model/scene.h"
+#include "skelpipe/stages/side_files.h"
 #include "skelpipe/stages/stage.h"
 #include "skelpipe/util/file_identity.h"
 
@@ -114,6 +115,12 @@ Result<std::vector<TwistsExport>> plan_twists_exports(
     std::string_view export_template, const Scene& scene, std::span<const std::size_t> animations,
     std::span<const int> skins, const std::filesystem::path& input, const std::filesystem::path& input_base,
     const std::filesystem::path& base_dir, std::span<const NamedFile> reads, std::span<const NamedFile> writes);
+
+// The same, planned into `files` (stages/side_files.h): checked and claimed with the job's other
+// side files.
+Result<std::vector<TwistsExport>> plan_twists_exports(std::string_view export_template, const Scene& scene,
+                                                      std::span<const std::size_t> animations,
+                                                      std::span<const int> skins, SideFiles& files);
 
 // Checks a template before any file is read: known placeholders, .npz or .json.
 Status check_twists_template(std::string_view export_template);

@@ -38,10 +38,22 @@ MeshPoser::MeshPoser(const Scene& scene, std::vector<SkinnedMesh> meshes, Skinni
   normals_ = normals_ && vertices_ > 0;
 }
 
+std::string MeshPoser::vertex_path(std::size_t v) const {
+  for (const SkinnedMesh& m : meshes_)
+    for (const MeshPrimitive& p : m.primitives) {
+      if (v < p.vertex_count())
+        return "meshes[" + std::to_string(p.mesh) + "].primitives[" + std::to_string(p.primitive) + "] vertex " +
+               std::to_string(v);
+      v -= p.vertex_count();
+    }
+  return "vertex " + std::to_string(v) + " (none)";
+}
+
 Status MeshPoser::pose(const ClipFrames& frames, std::size_t f, std::vector<Vec3>& positions,
-                       std::vector<Vec3>& normals) {
+                       std::vector<Vec3>* normals) {
   positions.resize(vertices_);
-  normals.resize(normals_ ? vertices_ : 0);
+  const bool with_normals = normals && normals_;
+  if (normals) normals->resize(with_normals ? vertices_ : 0);
   std::size_t at = 0;
   for (std::size_t m = 0; m < meshes_.size(); ++m) {
     const SkinnedMesh& mesh = meshes_[m];
@@ -65,12 +77,12 @@ Status MeshPoser::pose(const ClipFrames& frames, std::size_t f, std::vector<Vec3
       const std::size_t n = p.vertex_count();
       SkinningJob job{.matrices = matrices_,
                       .positions = p.positions,
-                      .normals = normals_ ? std::span<const Vec3>(p.normals) : std::span<const Vec3>(),
+                      .normals = with_normals ? std::span<const Vec3>(p.normals) : std::span<const Vec3>(),
                       .sets = p.influences.sets,
                       .joints = p.influences.joints,
                       .weights = p.influences.weights,
                       .out_positions = std::span<Vec3>(positions).subspan(at, n),
-                      .out_normals = normals_ ? std::span<Vec3>(normals).subspan(at, n) : std::span<Vec3>()};
+                      .out_normals = with_normals ? std::span<Vec3>(*normals).subspan(at, n) : std::span<Vec3>()};
       if (method_ == SkinningMethod::dqs) skin_dqs(job, dqs_);
       else skin_lbs(job);
       at += n;

@@ -102,7 +102,7 @@ class PoseMeshStage final : public Stage {
       const std::string at = poses[i].clip ? "animations[" + std::to_string(poses[i].animation) + "]." : "rest.";
       std::size_t written = 0;
       for (std::size_t k = i; k < end; ++k) {
-        if (Status s = poser.pose(frames, k - i, positions, normals); !s)
+        if (Status s = poser.pose(frames, k - i, positions, &normals); !s)
           return s.error().at(poses[k].clip ? "animations[" + std::to_string(poses[k].animation) + "]" : "rest pose").at(file);
         MeshFileReport made;
         auto bytes = mesh_file_bytes(options_.format, {.positions = positions, .normals = normals, .vertex_error = {}, .triangles = poser.triangles()},

@@ -12,6 +12,7 @@
 #include "skelpipe/model/written_keys.h"
 #include "skelpipe/sample/clip_frames.h"
 #include "skelpipe/sample/error_metric.h"
+#include "skelpipe/stages/vertex_error_report.h"
 #include "skelpipe/sample/pose.h"
 #include "skelpipe/sample/sampler.h"
 
@@ -893,6 +894,8 @@ class ReduceStage final : public Stage {
     Scene& scene = job.asset->scene;
     auto selected = select_animations(scene, animations_);
     if (!selected) return selected.error().at(job.input.string());
+    auto probe = VertexErrorProbe::before(*job.asset, *selected);
+    if (!probe) return probe.error().at(job.input.string());
     const double height = skeleton_height(scene);
     PathKeyCounts before, after;
     double max_error = 0;
@@ -960,6 +963,7 @@ class ReduceStage final : public Stage {
     figure("keys_after", static_cast<double>(after.total()));
     figure("max_error_m", max_error, "m");
     figure("skeleton_height_m", height, "m");
+    if (Status s = probe->report(*job.asset, ctx.report); !s) return s.error().at(job.input.string());
     return Status::ok();
   }
 

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "skelpipe/error.h"
@@ -36,12 +37,16 @@ class MeshPoser {
   // into that mesh's skin.joints): where a vertex error is said to be.
   std::span<const std::uint32_t> vertex_mesh() const { return vertex_mesh_; }
   std::span<const std::uint16_t> vertex_joint() const { return vertex_joint_; }
+  // Vertex v as the file has it: "meshes[0].primitives[1] vertex 17".
+  std::string vertex_path(std::size_t v) const;
 
-  // Frame `f` of `frames` (sampled for nodes(), world matrices kept) posed into `positions` (and
-  // `normals` when has_normals(); else it is left empty), world space. Allocates nothing after
-  // the first call. Errors (DQS only): a joint matrix no rotation represents, naming the skin,
-  // joint and node.
-  Status pose(const ClipFrames& frames, std::size_t f, std::vector<Vec3>& positions, std::vector<Vec3>& normals);
+  // Frame `f` of `frames` (sampled for nodes(), world matrices kept) posed into `positions`, and
+  // into `*normals` when it is given (left empty unless has_normals()), world space. Allocates
+  // nothing after the first call. Errors (DQS only): a joint matrix no rotation represents,
+  // naming the time, skin, joint and node.
+  Status pose(const ClipFrames& frames, std::size_t f, std::vector<Vec3>& positions,
+              std::vector<Vec3>* normals = nullptr);
+  const Scene& scene() const { return *scene_; }
 
  private:
   const Scene* scene_;

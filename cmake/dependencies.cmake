@@ -8,6 +8,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE) # Eigen3::Eigen: dense Jacobians, 6x
 # binaries), and the library needs none of them.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(libzip REQUIRED IMPORTED_TARGET libzip>=1.7)  # PkgConfig::libzip
+pkg_check_modules(stb REQUIRED IMPORTED_TARGET stb)  # PkgConfig::stb: stb_image_write (PNG), io/ only
 find_package(yaml-cpp REQUIRED)            # yaml-cpp, pipeline/ only
 find_package(CLI11 REQUIRED)               # CLI11::CLI11, cli/ only
 find_package(OpenMesh REQUIRED)            # OpenMeshCore, mesh/ only

@@ -17,7 +17,7 @@ add_library(skelpipe::core ALIAS skelpipe_core)
 target_include_directories(skelpipe_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                                          PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(skelpipe_core PUBLIC skelpipe_math
-                                    PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json yaml-cpp PkgConfig::libzip OpenMeshCore
+                                    PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json yaml-cpp PkgConfig::libzip PkgConfig::stb OpenMeshCore
                                             skelpipe_warnings)
 
 # The command line. Each verb lives in its own cli/<verb>_verb.cc.

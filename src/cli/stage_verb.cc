@@ -107,7 +107,7 @@ VerbRun add_stage_verb(CLI::App& app, const StageInfo& info, std::string descrip
     int exit_code = kExitOk;
     auto asset = load_input(args->in, args->out, exit_code);
     if (!asset) return exit_code;
-    Job job{args->in, args->out, std::move(*asset), {}};
+    Job job{args->in, args->out, std::move(*asset), {}, {}};
     StageReport report;
     std::error_code ec;
     RunContext ctx{report, std::filesystem::current_path(ec)};

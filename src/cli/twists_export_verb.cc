@@ -101,7 +101,7 @@ VerbRun add_twists_export_verb(CLI::App& twists) {
       print_error(planned.error().at(args->in));
       return kExitUsageError;
     }
-    Job job{args->in, {}, std::move(*asset), {}};
+    Job job{args->in, {}, std::move(*asset), {}, {}};
     StageReport report;
     RunContext ctx{report, cwd};
     if (Status s = make_twists_stage(*options)->run(job, ctx); !s) {

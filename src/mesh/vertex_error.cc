@@ -20,6 +20,7 @@ Result<VertexError> measure_vertex_error(MeshPoser& poser, const Animation* refe
   VertexError out;
   const std::size_t V = poser.vertex_count();
   out.vertex_max_m.assign(V, 0.0);
+  out.time_max_m.assign(times.size(), 0.0);
   ClipFrames ref, cand;
   std::vector<Vec3> a, b;
   double sum = 0;
@@ -35,6 +36,7 @@ Result<VertexError> measure_vertex_error(MeshPoser& poser, const Animation* refe
         const double d = glm::length(a[v] - b[v]);
         sum += d;
         out.vertex_max_m[v] = std::max(out.vertex_max_m[v], d);
+        out.time_max_m[begin + f] = std::max(out.time_max_m[begin + f], d);
         if (d > out.max_m) {
           out.max_m = d;
           out.worst_vertex = v;

@@ -57,7 +57,7 @@ std::vector<AnimationKeys> count_keys(const Scene& scene) {
 void run_one(const Pipeline& pipeline, const std::filesystem::path& input_base, WriteClaims& claims,
              FileResult& result) {
   const auto start = Clock::now();
-  Job job{result.input, result.output, std::nullopt, input_base};
+  Job job{result.input, result.output, std::nullopt, input_base, {}};
   for (const StageInstance& stage : pipeline.stages) {
     StageTiming timing{stage.name, 0, {}};
     RunContext ctx{timing.report, pipeline.folder(), &claims};
@@ -65,7 +65,7 @@ void run_one(const Pipeline& pipeline, const std::filesystem::path& input_base, 
     Status s = stage.stage->run(job, ctx);
     timing.seconds = seconds_since(t0);
     if (stage.name == "load" && job.asset) result.keys = count_keys(job.asset->scene);
-    result.stages.push_back(std::move(timing));
+    job.done.push_back(std::move(timing));
     if (!s) {
       result.status = FileStatus::failed;
       // Every error names the file: the reader's already do, a stage's own are about the job.
@@ -75,6 +75,7 @@ void run_one(const Pipeline& pipeline, const std::filesystem::path& input_base, 
       break;
     }
   }
+  result.stages = std::move(job.done);
   if (result.status == FileStatus::planned) {
     result.status = FileStatus::ok;
     if (job.asset) {

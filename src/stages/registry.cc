@@ -4,6 +4,7 @@
 
 #include "skelpipe/stages/ik.h"
 #include "skelpipe/stages/pose_mesh.h"
+#include "skelpipe/stages/report.h"
 
 namespace skelpipe {
 
@@ -45,7 +46,7 @@ std::vector<std::string> StageRegistry::names() const {
 void register_builtin_stages(StageRegistry& registry) {
   for (StageInfo info : {load_stage_info(), validate_stage_info(), resample_stage_info(),
                          reduce_stage_info(), twists_stage_info(), ik_stage_info(),
-                         pose_mesh_stage_info(), passthrough_stage_info(), write_stage_info()})
+                         pose_mesh_stage_info(), report_stage_info(), passthrough_stage_info(), write_stage_info()})
     registry.add(std::move(info));
 }
 

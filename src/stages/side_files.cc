@@ -28,7 +28,11 @@ Result<std::filesystem::path> SideFiles::plan(std::string_view tpl, std::span<co
                                               std::string role) {
   auto path = fill_file_template(tpl, abs_input_, abs_base_, extra);
   if (!path) return path.error();
-  const std::filesystem::path file = (path->is_relative() ? base_dir_ / *path : *path).lexically_normal();
+  return plan_path(*path, std::move(role));
+}
+
+std::filesystem::path SideFiles::plan_path(const std::filesystem::path& path, std::string role) {
+  const std::filesystem::path file = (path.is_relative() ? base_dir_ / path : path).lexically_normal();
   planned_.push_back({file, std::move(role)});
   return file;
 }

@@ -127,7 +127,7 @@ TEST(LoadStage, ReadsTheInput) {
   StageRegistry r = builtin();
   auto load = make(r, "load");
   ASSERT_TRUE(load);
-  Job job{kFixtures / "two_bone_arm.gltf", {}, std::nullopt, {}};
+  Job job{kFixtures / "two_bone_arm.gltf", {}, std::nullopt, {}, {}};
   StageReport report;
   RunContext ctx{report, kFixtures};
   ASSERT_TRUE(load->run(job, ctx));
@@ -139,7 +139,7 @@ TEST(LoadStage, FailsOnAMissingFileNamingIt) {
   auto load = make(builtin(), "load");
   ASSERT_TRUE(load);
   TempDir dir;
-  Job job{dir.path() / "missing.glb", {}, std::nullopt, {}};
+  Job job{dir.path() / "missing.glb", {}, std::nullopt, {}, {}};
   StageReport report;
   RunContext ctx{report, dir.path()};
   Status s = load->run(job, ctx);
@@ -152,7 +152,7 @@ TEST(PassthroughStage, ReportsTheKeyCountAndChangesNothing) {
   auto load = make(builtin(), "load");
   auto pass = make(builtin(), "passthrough");
   ASSERT_TRUE(load && pass);
-  Job job{kFixtures / "two_bone_arm.gltf", {}, std::nullopt, {}};
+  Job job{kFixtures / "two_bone_arm.gltf", {}, std::nullopt, {}, {}};
   StageReport report;
   RunContext ctx{report, kFixtures};
   ASSERT_TRUE(load->run(job, ctx));
@@ -169,7 +169,7 @@ TEST(PassthroughStage, ReportsTheKeyCountAndChangesNothing) {
 TEST(PassthroughStage, FailsWithoutALoadedScene) {
   auto pass = make(builtin(), "passthrough");
   ASSERT_TRUE(pass);
-  Job job{"x.glb", {}, std::nullopt, {}};
+  Job job{"x.glb", {}, std::nullopt, {}, {}};
   StageReport report;
   RunContext ctx{report, "."};
   EXPECT_FALSE(pass->run(job, ctx));
@@ -180,7 +180,7 @@ TEST(WriteStage, WritesTheOutputCreatingItsFolder) {
   auto write = make(builtin(), "write");
   ASSERT_TRUE(load && write);
   TempDir dir;
-  Job job{kFixtures / "two_bone_arm.gltf", dir.path() / "a" / "b" / "arm.glb", std::nullopt, {}};
+  Job job{kFixtures / "two_bone_arm.gltf", dir.path() / "a" / "b" / "arm.glb", std::nullopt, {}, {}};
   StageReport report;
   RunContext ctx{report, kFixtures};
   ASSERT_TRUE(load->run(job, ctx));
@@ -212,7 +212,7 @@ TEST(WriteStage, FailsWithoutAnOutputPath) {
   auto load = make(builtin(), "load");
   auto write = make(builtin(), "write");
   ASSERT_TRUE(load && write);
-  Job job{kFixtures / "two_bone_arm.gltf", {}, std::nullopt, {}};
+  Job job{kFixtures / "two_bone_arm.gltf", {}, std::nullopt, {}, {}};
   StageReport report;
   RunContext ctx{report, kFixtures};
   ASSERT_TRUE(load->run(job, ctx));
@@ -223,7 +223,7 @@ TEST(WriteStage, FailsWithoutALoadedScene) {
   auto write = make(builtin(), "write");
   ASSERT_TRUE(write);
   TempDir dir;
-  Job job{"x.glb", dir.path() / "x.glb", std::nullopt, {}};
+  Job job{"x.glb", dir.path() / "x.glb", std::nullopt, {}, {}};
   StageReport report;
   RunContext ctx{report, "."};
   EXPECT_FALSE(write->run(job, ctx));

@@ -31,6 +31,7 @@ struct VertexError {
   double worst_time_s = 0;
   std::size_t samples = 0;    // times x vertices
   std::vector<double> vertex_max_m;  // per vertex, its largest error over the times
+  std::vector<double> time_max_m;    // per time, the largest error over the vertices
 };
 
 // The error of `candidate` against `reference` (both animations of the poser's scene; null: the

@@ -32,11 +32,7 @@ struct RunOptions {
 enum class FileStatus { ok, failed, skipped, planned, not_started };
 std::string_view to_string(FileStatus status);  // "ok" ... "not started"
 
-struct StageTiming {
-  std::string stage;
-  double seconds = 0;
-  StageReport report;
-};
+using StageTiming = StageRecord;
 
 struct AnimationKeys {
   std::string name;

@@ -34,6 +34,8 @@ class SideFiles {
   // The path of `tpl` filled with the input's placeholders and `extra`; `role` names the file in
   // messages ("twists export of animations[0] skins[0]").
   Result<std::filesystem::path> plan(std::string_view tpl, std::span<const TemplateValue> extra, std::string role);
+  // A file named outright (no placeholders), likewise.
+  std::filesystem::path plan_path(const std::filesystem::path& path, std::string role);
   const std::vector<NamedFile>& planned() const { return planned_; }
 
   // Refuses a planned file that would replace a file the input reads, one of the job's outputs or

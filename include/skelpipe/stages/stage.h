@@ -19,6 +19,19 @@
 
 namespace skelpipe {
 
+struct StageReport;
+
+// A curve a stage measured over a clip's timeline (IK: a foot's height before and after), for the
+// `report` stage's charts. Not in `run --report`'s JSON, which keeps figures.
+struct Series {
+  std::string name;   // "animations[0].constraints[0].foot_height_after_m": as a figure is named
+  std::string unit;   // "m"
+  std::string label;  // for people: "LeftFoot height after"
+  std::vector<double> t, y;  // times (s) and values, as many of each
+};
+
+struct StageRecord;
+
 // One file going through a pipeline.
 struct Job {
   std::filesystem::path input;
@@ -27,6 +40,9 @@ struct Job {
   // The folder the input was found under (pipeline/inputs.h InputFile::base): what {dir} of a
   // stage's own file template is relative to. Empty: the input's own folder.
   std::filesystem::path input_base;
+  // The stages run on this job so far, in order, with their reports (the `report` stage draws
+  // them). The runner appends each stage's record after it ran.
+  std::vector<StageRecord> done;
 };
 
 // Figures a stage reports for one file ("max_error_m": 4.2e-5), shown in the run report.
@@ -61,8 +77,16 @@ struct StageWarning {
 struct StageReport {
   std::vector<Figure> figures;
   std::vector<StageWarning> warnings;
+  std::vector<Series> series;
   // A warning of severity `warning`.
   void warn(std::string code, std::string path, std::string message, std::optional<double> time_s = std::nullopt);
+};
+
+// What one stage did to one job.
+struct StageRecord {
+  std::string stage;  // its YAML name: "resample"
+  double seconds = 0;
+  StageReport report;
 };
 
 struct RunContext {

@@ -10,6 +10,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "io/as_read.h"
 #include "io/copied_images.h"
 #include "io/glb_container.h"
 #include "io/source_document.h"

@@ -21,7 +21,7 @@ namespace skelpipe::io {
 
 // How one source animation maps onto its modeled Animation.
 struct AnimationOrigin {
-  std::uint64_t shape = 0;            // shape_fingerprint() of the Animation as read
+  std::uint64_t shape = 0;            // shape_fingerprint() (io/as_read.h) of the Animation as read
   std::vector<int> sampler_source;    // model sampler k came from samplers[sampler_source[k]]
   std::vector<int> channel_source;    // model channel k came from channels[channel_source[k]]
   std::vector<int> passthrough;       // channels[] indices skelpipe does not model
@@ -86,20 +86,5 @@ Result<Asset> build_asset(std::shared_ptr<SourceDocument> source, std::vector<st
 // A node's `matrix` (16 numbers, column-major, as tinygltf holds it) as a Mat4; identity when the
 // node has none.
 Mat4 node_matrix(const tinygltf::Node& node);
-
-// A 64-bit fingerprint of the structure of `animation` only: name, samplers' interpolation,
-// components and sizes, channels; no times or values.
-std::uint64_t shape_fingerprint(const Animation& animation);
-
-// True when `animation` is exactly what the reader made of animations[animation.source_index]:
-// then the writer copies the file's own animation. The structure is compared first (an animation
-// a stage rebuilt rarely has the shape it was read with); only an animation of the same shape is
-// decoded again from the document (which keeps the file's bytes) and compared key for key. The
-// reader keeps no copy or hash of what it read: hashing every key as it was read was a sixth of a
-// `resample` run on the stress clip, for a comparison that resampled clips never need.
-bool is_as_read(const SourceDocument& source, const Animation& animation);
-
-// A 64-bit hash of the bytes of `values` (XXH64), fast enough for million-key arrays.
-std::uint64_t hash_doubles(std::span<const double> values);
 
 }  // namespace skelpipe::io

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "io/accessor.h"
+#include "io/as_read.h"
 #include "io/source_document.h"
 #include "skelpipe/sample/pose.h"
 #include "support/file_bytes.h"

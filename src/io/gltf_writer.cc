@@ -405,50 +405,98 @@ Result<std::vector<unsigned char>> read_whole_file(const std::filesystem::path& 
   if (!in) return fail("cannot open ", path.string());
   return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
 }
+// The steps of write_gltf(), in the order it takes them. Each says what it takes and what it
+// leaves; errors name the output (`out_name`).
 
-
-}  // namespace
-
-Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& out) {
-  const Scene& scene = asset.scene;
-  const SourceDocument* source = asset.source.get();
+// Step 1. Refuses an output that is not .glb or .gltf, or whose files would replace a file the
+// asset was read from. Callers check this before they start (check_write, plan_run); the writer
+// refuses it again, so that no path through the code can write onto the files the asset was read
+// from. Leaves nothing.
+Status check_output(const Asset& asset, const std::filesystem::path& out) {
   const std::string out_name = out.string();
   std::string ext = out.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext != ".glb" && ext != ".gltf")
     return fail(out_name, ": output must end in .glb or .gltf");
-  const bool binary = is_glb_path(out);
-  WriteReport report;
-  // Callers check this before they start (check_write, plan_run); the writer refuses it again, so
-  // that no path through the code can write onto the files the asset was read from.
   if (auto clash = find_write_clash(asset_files(asset), output_files(asset, out))) return fail(*clash);
+  return Status::ok();
+}
 
+// Step 2. The document to patch: the file's own JSON, or for a scene built in code a new one
+// with its scenes. Nodes, skins and animations are not yet the scene's.
+json start_document(const Scene& scene, const SourceDocument* source) {
   json doc = source ? source->json : json{{"asset", {{"version", "2.0"}, {"generator", "skelpipe"}}}};
   if (!source && !scene.nodes.empty()) {
     doc["scenes"] = scenes_for(scene);
     doc["scene"] = scene.default_scene >= 0 ? scene.default_scene : 0;
   }
-  json original_anims = doc.contains("animations") ? doc["animations"] : json::array();
-  const std::size_t original_accessors = doc.contains("accessors") ? doc["accessors"].size() : 0;
-  const std::size_t original_views = doc.contains("bufferViews") ? doc["bufferViews"].size() : 0;
-  const std::vector<bool> accessors_before =
-      referenced(doc, original_accessors, [](json& d, auto&& f) { for_each_accessor_ref(d, f); });
-  const std::vector<bool> views_before =
-      referenced(doc, original_views, [](json& d, auto&& f) { for_each_view_ref(d, f); });
+  return doc;
+}
 
-  if (!doc.contains("accessors")) doc["accessors"] = json::array();
-  NewData data(doc["accessors"]);
-
-  // Nodes and skins: what a stage changed is patched into the file's own objects; a scene built in
-  // code has no objects yet, so all of it is new.
+// Step 3. Nodes and skins: what a stage changed is patched into the file's own objects; a scene
+// built in code has no objects yet, so all of it is new. Changed inverse bind matrices go to
+// `data`.
+void patch_nodes_and_skins(json& doc, const Scene& scene, const SourceDocument* source, NewData& data) {
   static const std::vector<Node> kNoNodes;
   static const std::vector<Skin> kNoSkins;
   patch_nodes(doc, scene, source ? source->nodes : kNoNodes);
   patch_skins(doc, scene, source ? source->skins : kNoSkins,
               [&data](const std::vector<Mat4>& m) { return data.add_matrices(m); });
+}
 
-  // Animations: the untouched ones verbatim, the changed ones rebuilt around their pass-through
-  // channels.
+// The JSON of animation `a`, which a stage changed: `original` (the file's animation, when `a`
+// came from one, with `origin`) with new samplers and channels, whose data is laid out in `data`,
+// and the file's pass-through channels (and their samplers) after them.
+Result<json> rebuilt_animation(const Animation& a, const AnimationOrigin* origin, json& original_anims,
+                               const Scene& scene, NewData& data, const std::string& out_name) {
+  json anim = origin ? original_anims[static_cast<std::size_t>(a.source_index)] : json::object();
+  if (!a.name.empty()) anim["name"] = a.name;
+  json samplers = json::array(), channels = json::array();
+  std::vector<std::optional<Path>> sampler_path(a.samplers.size());
+  for (std::size_t ci = 0; ci < a.channels.size(); ++ci) {
+    const Channel& c = a.channels[ci];
+    if (c.sampler < 0 || static_cast<std::size_t>(c.sampler) >= a.samplers.size() || !c.node.valid() ||
+        static_cast<std::size_t>(c.node.value) >= scene.nodes.size())
+      return fail(out_name, ": animation \"", a.name, "\" channel ", ci, " refers to sampler ", c.sampler,
+                  " of ", a.samplers.size(), " / node ", c.node.value, " of ", scene.nodes.size());
+    sampler_path[static_cast<std::size_t>(c.sampler)] = c.path;
+  }
+  for (std::size_t k = 0; k < a.samplers.size(); ++k) {
+    const Sampler& s = a.samplers[k];
+    if (s.times.empty()) return fail(out_name, ": animation \"", a.name, "\" sampler ", k, " has no keys");
+    samplers.push_back({{"input", data.add_times(s.times)},
+                        {"output", data.add_values(s, sampler_path[k])},
+                        {"interpolation", to_string(s.interpolation)}});
+  }
+  for (const Channel& c : a.channels)
+    channels.push_back({{"sampler", c.sampler},
+                        {"target", {{"node", c.node.value}, {"path", to_string(c.path)}}}});
+  if (origin) {
+    std::map<std::int64_t, std::size_t> moved;  // source sampler -> new index
+    const json& src = original_anims[static_cast<std::size_t>(a.source_index)];
+    for (int ci : origin->passthrough) {
+      json ch = src["channels"][static_cast<std::size_t>(ci)];
+      std::int64_t old = ch.value("sampler", std::int64_t{-1});
+      if (old >= 0 && static_cast<std::size_t>(old) < src["samplers"].size()) {
+        auto [it, inserted] = moved.emplace(old, samplers.size());
+        if (inserted) samplers.push_back(src["samplers"][static_cast<std::size_t>(old)]);
+        ch["sampler"] = it->second;
+      }
+      channels.push_back(std::move(ch));
+    }
+  }
+  anim["samplers"] = std::move(samplers);
+  anim["channels"] = std::move(channels);
+  return anim;
+}
+
+// Step 4. doc.animations becomes the scene's: the untouched ones verbatim (is_as_read()), the
+// changed ones rebuilt around their pass-through channels (rebuilt_animation(), new data in
+// `data`), the ones left without any channel dropped (glTF requires at least one: the clip is
+// gone, its data too). Counts the rebuilt ones in report.animations_rewritten.
+Status write_animations(json& doc, const Scene& scene, const SourceDocument* source, NewData& data,
+                        const std::string& out_name, WriteReport& report) {
+  json original_anims = doc.contains("animations") ? doc["animations"] : json::array();
   json anims = json::array();
   for (const Animation& a : scene.animations) {
     const AnimationOrigin* origin =
@@ -463,57 +511,21 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
     const bool has_channels = !a.channels.empty() || (origin && !origin->passthrough.empty());
     if (!has_channels) continue;  // glTF requires at least one channel: the clip is gone, data too
     ++report.animations_rewritten;
-    json anim = origin ? original_anims[static_cast<std::size_t>(a.source_index)] : json::object();
-    if (!a.name.empty()) anim["name"] = a.name;
-    json samplers = json::array(), channels = json::array();
-    std::vector<std::optional<Path>> sampler_path(a.samplers.size());
-    for (std::size_t ci = 0; ci < a.channels.size(); ++ci) {
-      const Channel& c = a.channels[ci];
-      if (c.sampler < 0 || static_cast<std::size_t>(c.sampler) >= a.samplers.size() || !c.node.valid() ||
-          static_cast<std::size_t>(c.node.value) >= scene.nodes.size())
-        return fail(out_name, ": animation \"", a.name, "\" channel ", ci, " refers to sampler ", c.sampler,
-                    " of ", a.samplers.size(), " / node ", c.node.value, " of ", scene.nodes.size());
-      sampler_path[static_cast<std::size_t>(c.sampler)] = c.path;
-    }
-    for (std::size_t k = 0; k < a.samplers.size(); ++k) {
-      const Sampler& s = a.samplers[k];
-      if (s.times.empty()) return fail(out_name, ": animation \"", a.name, "\" sampler ", k, " has no keys");
-      samplers.push_back({{"input", data.add_times(s.times)},
-                          {"output", data.add_values(s, sampler_path[k])},
-                          {"interpolation", to_string(s.interpolation)}});
-    }
-    for (const Channel& c : a.channels)
-      channels.push_back({{"sampler", c.sampler},
-                          {"target", {{"node", c.node.value}, {"path", to_string(c.path)}}}});
-    if (origin) {
-      std::map<std::int64_t, std::size_t> moved;  // source sampler -> new index
-      const json& src = original_anims[static_cast<std::size_t>(a.source_index)];
-      for (int ci : origin->passthrough) {
-        json ch = src["channels"][static_cast<std::size_t>(ci)];
-        std::int64_t old = ch.value("sampler", std::int64_t{-1});
-        if (old >= 0 && static_cast<std::size_t>(old) < src["samplers"].size()) {
-          auto [it, inserted] = moved.emplace(old, samplers.size());
-          if (inserted) samplers.push_back(src["samplers"][static_cast<std::size_t>(old)]);
-          ch["sampler"] = it->second;
-        }
-        channels.push_back(std::move(ch));
-      }
-    }
-    anim["samplers"] = std::move(samplers);
-    anim["channels"] = std::move(channels);
-    anims.push_back(std::move(anim));
+    auto anim = rebuilt_animation(a, origin, original_anims, scene, data, out_name);
+    if (!anim) return anim.error();
+    anims.push_back(std::move(*anim));
   }
   if (anims.empty()) doc.erase("animations");
   else doc["animations"] = std::move(anims);
+  return Status::ok();
+}
 
-  // Compact: accessors the rewritten animations no longer use, then the bufferViews behind them.
-  report.accessors_dropped = drop_unreferenced(
-      doc, "accessors", accessors_before, [](json& d, auto&& f) { for_each_accessor_ref(d, f); });
-  drop_unreferenced(doc, "bufferViews", views_before,
-                    [](json& d, auto&& f) { for_each_view_ref(d, f); });
-
-  // One buffer: every kept bufferView's bytes, then the new animation data, then (GLB) images.
-  BinLayout bin;
+// Step 6. One buffer: every kept bufferView's bytes (from the source's buffers), then the new
+// data (its accessors pointed at its view), placed in `bin`. Returns the bufferViews, renumbered
+// into that one buffer, for step 7 to append embedded images to; doc.bufferViews is set in step
+// 8. Leaves doc.accessors removed when it is empty.
+Result<json> lay_out_buffer_views(json& doc, const SourceDocument* source, NewData& data, BinLayout& bin,
+                                  const std::string& out_name) {
   json views = doc.contains("bufferViews") ? doc["bufferViews"] : json::array();
   for (json& v : views) {
     auto b = v.value("buffer", std::int64_t{-1});
@@ -533,23 +545,27 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
     views.push_back(std::move(view));
   }
   if (doc.contains("accessors") && doc["accessors"].empty()) doc.erase("accessors");
+  return views;
+}
 
-  // External images: embedded into a .glb; copied beside a .gltf (io/asset_files.h states the
-  // names), so that the output folder can be moved or shipped without the source tree.
-  const std::filesystem::path source_dir = source ? source->path.parent_path() : std::filesystem::path();
-  const std::filesystem::path out_dir = out.parent_path();
-  const std::vector<CopiedImage> copies =
-      source && !binary ? copied_images(source->json, source->path, out) : std::vector<CopiedImage>{};
-  std::vector<std::vector<unsigned char>> copy_bytes;  // of the copies that could be read
+// An image that cannot be read stays external, reachable from where the output is written.
+void keep_external(json& image, const std::filesystem::path& file, const std::filesystem::path& out_dir) {
+  std::error_code ec;
+  std::filesystem::path rel = std::filesystem::relative(
+      std::filesystem::absolute(file, ec), std::filesystem::absolute(out_dir.empty() ? "." : out_dir, ec), ec);
+  if (!ec && !rel.empty()) image["uri"] = path_to_uri(rel);
+}
+
+// Step 7a (.gltf). External images are copied beside the output (io/asset_files.h states the
+// names), so that the output folder can be moved or shipped without the source tree: `copies`
+// (copied_images()) are read into `copy_bytes`, each a file of `image_files` (spans into
+// `copy_bytes`, whose capacity is reserved here), and doc.images point at the copies. An image
+// that cannot be read stays external (a warning in `report`).
+void copy_images_beside(json& doc, const std::vector<CopiedImage>& copies,
+                        const std::filesystem::path& out_dir,
+                        std::vector<std::vector<unsigned char>>& copy_bytes,
+                        std::vector<PendingFile>& image_files, WriteReport& report) {
   copy_bytes.reserve(copies.size());  // the spans of image_files point into its elements
-  std::vector<PendingFile> image_files;
-  // An image that cannot be read stays external, reachable from where the output is written.
-  auto keep_external = [&out_dir](json& image, const std::filesystem::path& file) {
-    std::error_code ec;
-    std::filesystem::path rel = std::filesystem::relative(
-        std::filesystem::absolute(file, ec), std::filesystem::absolute(out_dir.empty() ? "." : out_dir, ec), ec);
-    if (!ec && !rel.empty()) image["uri"] = path_to_uri(rel);
-  };
   if (auto images = doc.find("images"); images != doc.end() && images->is_array()) {
     for (const CopiedImage& c : copies) {
       if (auto read = read_whole_file(c.source)) {
@@ -560,46 +576,59 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
         continue;
       }
       for (std::size_t i : c.images) {
-        keep_external((*images)[i], c.source);
+        keep_external((*images)[i], c.source, out_dir);
         report.warnings.push_back("images[" + std::to_string(i) + "].uri: \"" + (*images)[i]["uri"].get<std::string>() +
                                   "\" cannot be read; the output refers to it where it is");
       }
     }
   }
-  if (auto images = doc.find("images"); binary && images != doc.end() && images->is_array()) {
-    for (std::size_t i = 0; i < images->size(); ++i) {
-      json& image = (*images)[i];
-      if (!image.contains("uri") || !image["uri"].is_string()) continue;
-      const std::string uri = image["uri"].get<std::string>();
-      std::optional<std::vector<unsigned char>> bytes;
-      std::string mime;
-      if (is_data_uri(uri)) {
-        bytes = decode_data_uri(uri, &mime);
-        if (!bytes) return fail(out_name, ": images[", i, "].uri: malformed data URI");
+}
+
+// Step 7b (.glb). Every image given by a URI (data: or a file beside the source, `source_dir`) is
+// embedded: its bytes placed in `bin`, a bufferView for them appended to `views`, the image
+// pointed at it. A file that cannot be read stays external (a warning in `report`).
+Status embed_images(json& doc, const std::filesystem::path& source_dir, const std::filesystem::path& out_dir,
+                    BinLayout& bin, json& views, const std::string& out_name, WriteReport& report) {
+  auto images = doc.find("images");
+  if (images == doc.end() || !images->is_array()) return Status::ok();
+  for (std::size_t i = 0; i < images->size(); ++i) {
+    json& image = (*images)[i];
+    if (!image.contains("uri") || !image["uri"].is_string()) continue;
+    const std::string uri = image["uri"].get<std::string>();
+    std::optional<std::vector<unsigned char>> bytes;
+    std::string mime;
+    if (is_data_uri(uri)) {
+      bytes = decode_data_uri(uri, &mime);
+      if (!bytes) return fail(out_name, ": images[", i, "].uri: malformed data URI");
+    } else {
+      std::filesystem::path file = source_dir / uri_to_path(uri);
+      if (auto read = read_whole_file(file)) {
+        bytes = std::move(*read);
+        mime = image.value("mimeType", mime_from_extension(file));
       } else {
-        std::filesystem::path file = source_dir / uri_to_path(uri);
-        if (auto read = read_whole_file(file)) {
-          bytes = std::move(*read);
-          mime = image.value("mimeType", mime_from_extension(file));
-        } else {
-          report.warnings.push_back("images[" + std::to_string(i) + "].uri: \"" + uri +
-                                    "\" not found; the .glb refers to it by URI");
-          keep_external(image, file);
-          continue;
-        }
+        report.warnings.push_back("images[" + std::to_string(i) + "].uri: \"" + uri +
+                                  "\" not found; the .glb refers to it by URI");
+        keep_external(image, file, out_dir);
+        continue;
       }
-      const std::size_t length = bytes->size();
-      json view = {{"buffer", 0}, {"byteOffset", bin.add_owned(std::move(*bytes))}, {"byteLength", length}};
-      views.push_back(std::move(view));
-      image.erase("uri");
-      image["bufferView"] = views.size() - 1;
-      if (!mime.empty()) image["mimeType"] = mime;
     }
+    const std::size_t length = bytes->size();
+    json view = {{"buffer", 0}, {"byteOffset", bin.add_owned(std::move(*bytes))}, {"byteLength", length}};
+    views.push_back(std::move(view));
+    image.erase("uri");
+    image["bufferView"] = views.size() - 1;
+    if (!mime.empty()) image["mimeType"] = mime;
   }
+  return Status::ok();
+}
+
+// Step 8. doc.bufferViews becomes `views` and doc.buffers the one buffer of `bin` (keeping the
+// first buffer's name, extras and extensions; a .gltf's refers to `bin_path`), or neither when
+// there is nothing to hold.
+void put_buffers(json& doc, json views, const BinLayout& bin, bool binary,
+                 const std::filesystem::path& bin_path) {
   if (views.empty()) doc.erase("bufferViews");
   else doc["bufferViews"] = std::move(views);
-
-  const std::filesystem::path bin_path = std::filesystem::path(out).replace_extension(".bin");
   if (bin.empty()) {
     doc.erase("buffers");
   } else {
@@ -613,46 +642,114 @@ Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& 
     if (!binary) buffer["uri"] = path_to_uri(bin_path.filename());
     doc["buffers"] = json::array({std::move(buffer)});
   }
+}
 
-  std::string text = doc.dump(binary ? -1 : 2, ' ', false, json::error_handler_t::replace);
-  if (binary) {
-    while (text.size() % 4 != 0) text.push_back(' ');
-    const std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
-    if (total > 0xFFFFFFFFull) return fail(out_name, ": a .glb cannot exceed 4 GiB");
-    // The file's image, filled once: header, JSON chunk, BIN chunk.
-    std::unique_ptr<char[]> glb(new char[total]);  // default-initialised: every byte is written
-    char* at = glb.get();
-    auto put = [&at](std::uint32_t v) {
-      std::memcpy(at, &v, 4);
-      at += 4;
-    };
-    put(kGlbMagic);
-    put(2);
-    put(static_cast<std::uint32_t>(total));
-    put(static_cast<std::uint32_t>(text.size()));
-    put(kChunkJson);
-    std::memcpy(at, text.data(), text.size());
-    at += text.size();
-    if (!bin.empty()) {
-      put(static_cast<std::uint32_t>(bin.size()));
-      put(kChunkBin);
-      bin.write(at);
-    }
-    report.bytes = total;
-    if (Status s = write_file_atomic(out, std::span<const char>(glb.get(), total)); !s) return s.error();
-  } else {
-    text.push_back('\n');
-    std::unique_ptr<char[]> bin_bytes(new char[bin.size()]);
-    bin.write(bin_bytes.get());
-    // One atomic unit: the .bin and the copied images, then the .gltf that refers to them.
-    std::vector<PendingFile> files;
-    if (!bin.empty()) files.push_back({bin_path, std::span<const char>(bin_bytes.get(), bin.size())});
-    files.insert(files.end(), image_files.begin(), image_files.end());
-    files.push_back({out, std::span<const char>(text.data(), text.size())});
-    report.bytes = 0;
-    for (const PendingFile& f : files) report.bytes += f.bytes.size();
-    if (Status s = write_files_atomic(files); !s) return s.error();
+// Step 9 (.glb). Writes `doc` and `bin` as one GLB file, atomically; returns its size.
+Result<std::size_t> write_glb_file(const json& doc, const BinLayout& bin, const std::filesystem::path& out,
+                                   const std::string& out_name) {
+  std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
+  while (text.size() % 4 != 0) text.push_back(' ');
+  const std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+  if (total > 0xFFFFFFFFull) return fail(out_name, ": a .glb cannot exceed 4 GiB");
+  // The file's image, filled once: header, JSON chunk, BIN chunk.
+  std::unique_ptr<char[]> glb(new char[total]);  // default-initialised: every byte is written
+  char* at = glb.get();
+  auto put = [&at](std::uint32_t v) {
+    std::memcpy(at, &v, 4);
+    at += 4;
+  };
+  put(kGlbMagic);
+  put(2);
+  put(static_cast<std::uint32_t>(total));
+  put(static_cast<std::uint32_t>(text.size()));
+  put(kChunkJson);
+  std::memcpy(at, text.data(), text.size());
+  at += text.size();
+  if (!bin.empty()) {
+    put(static_cast<std::uint32_t>(bin.size()));
+    put(kChunkBin);
+    bin.write(at);
   }
+  if (Status s = write_file_atomic(out, std::span<const char>(glb.get(), total)); !s) return s.error();
+  return total;
+}
+
+// Step 9 (.gltf). Writes `doc` (indented), the .bin of `bin` and the copied images as one atomic
+// unit: the .bin and the copied images, then the .gltf that refers to them. Returns their sizes'
+// sum.
+Result<std::size_t> write_gltf_files(const json& doc, const BinLayout& bin, const std::filesystem::path& out,
+                                     const std::filesystem::path& bin_path,
+                                     const std::vector<PendingFile>& image_files) {
+  std::string text = doc.dump(2, ' ', false, json::error_handler_t::replace);
+  text.push_back('\n');
+  std::unique_ptr<char[]> bin_bytes(new char[bin.size()]);
+  bin.write(bin_bytes.get());
+  std::vector<PendingFile> files;
+  if (!bin.empty()) files.push_back({bin_path, std::span<const char>(bin_bytes.get(), bin.size())});
+  files.insert(files.end(), image_files.begin(), image_files.end());
+  files.push_back({out, std::span<const char>(text.data(), text.size())});
+  std::size_t bytes = 0;
+  for (const PendingFile& f : files) bytes += f.bytes.size();
+  if (Status s = write_files_atomic(files); !s) return s.error();
+  return bytes;
+}
+
+}  // namespace
+
+Result<WriteReport> write_gltf(const Asset& asset, const std::filesystem::path& out) {
+  const Scene& scene = asset.scene;
+  const SourceDocument* source = asset.source.get();
+  const std::string out_name = out.string();
+  const bool binary = is_glb_path(out);
+  WriteReport report;
+  if (Status s = check_output(asset, out); !s) return s.error();                            // step 1
+
+  json doc = start_document(scene, source);                                                 // step 2
+  // What the file's own objects refer to before any step changes them: step 5 drops only what
+  // was referenced then and is not any more.
+  const std::size_t original_accessors = doc.contains("accessors") ? doc["accessors"].size() : 0;
+  const std::size_t original_views = doc.contains("bufferViews") ? doc["bufferViews"].size() : 0;
+  const std::vector<bool> accessors_before =
+      referenced(doc, original_accessors, [](json& d, auto&& f) { for_each_accessor_ref(d, f); });
+  const std::vector<bool> views_before =
+      referenced(doc, original_views, [](json& d, auto&& f) { for_each_view_ref(d, f); });
+  if (!doc.contains("accessors")) doc["accessors"] = json::array();
+  NewData data(doc["accessors"]);  // new accessors are appended to doc.accessors as steps add them
+
+  patch_nodes_and_skins(doc, scene, source, data);                                          // step 3
+  if (Status s = write_animations(doc, scene, source, data, out_name, report); !s)          // step 4
+    return s.error();
+
+  // Step 5. Compact: accessors the rewritten animations no longer use, then the bufferViews
+  // behind them.
+  report.accessors_dropped = drop_unreferenced(
+      doc, "accessors", accessors_before, [](json& d, auto&& f) { for_each_accessor_ref(d, f); });
+  drop_unreferenced(doc, "bufferViews", views_before,
+                    [](json& d, auto&& f) { for_each_view_ref(d, f); });
+
+  BinLayout bin;
+  auto views = lay_out_buffer_views(doc, source, data, bin, out_name);                      // step 6
+  if (!views) return views.error();
+
+  // Step 7. External images: copied beside a .gltf, embedded into a .glb.
+  const std::filesystem::path source_dir = source ? source->path.parent_path() : std::filesystem::path();
+  const std::filesystem::path out_dir = out.parent_path();
+  const std::vector<CopiedImage> copies =
+      source && !binary ? copied_images(source->json, source->path, out) : std::vector<CopiedImage>{};
+  std::vector<std::vector<unsigned char>> copy_bytes;  // of the copies that could be read
+  std::vector<PendingFile> image_files;
+  copy_images_beside(doc, copies, out_dir, copy_bytes, image_files, report);
+  if (binary)
+    if (Status s = embed_images(doc, source_dir, out_dir, bin, *views, out_name, report); !s)
+      return s.error();
+
+  const std::filesystem::path bin_path = std::filesystem::path(out).replace_extension(".bin");
+  put_buffers(doc, std::move(*views), bin, binary, bin_path);                               // step 8
+
+  auto bytes = binary ? write_glb_file(doc, bin, out, out_name)                             // step 9
+                      : write_gltf_files(doc, bin, out, bin_path, image_files);
+  if (!bytes) return bytes.error();
+  report.bytes = *bytes;
   return report;
 }
 

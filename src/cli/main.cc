@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> names;
   for (auto add : {add_run_verb, add_check_verb, add_stages_verb, add_validate_verb, add_inspect_verb, add_sample_verb,
                    add_copy_verb, add_rotation_verb, add_resample_verb, add_reduce_verb, add_twists_verb,
-                   add_ik_verb}) {
+                   add_ik_verb, add_report_verb}) {
     VerbRun run = add(app);
     const CLI::App* cmd = app.get_subcommands({}).back();
     names.push_back(cmd->get_name());

@@ -33,6 +33,7 @@ VerbRun add_reduce_verb(CLI::App& app);    // reduce_verb.cc
 VerbRun add_validate_verb(CLI::App& app);  // validate_verb.cc
 VerbRun add_twists_verb(CLI::App& app);    // twists_verb.cc: the parent of export and import
 VerbRun add_ik_verb(CLI::App& app);        // ik_verb.cc
+VerbRun add_report_verb(CLI::App& app);    // report_verb.cc
 
 // The sub-verbs of `twists`, added to the `twists` command.
 VerbRun add_twists_export_verb(CLI::App& twists);  // twists_export_verb.cc

@@ -31,6 +31,8 @@ constexpr std::uint8_t kBefore[3] = {165, 165, 165}, kAfter[3] = {70, 130, 215};
 // The index's owner in the run's claims: one file every job of the run rewrites.
 constexpr const char* kIndexOwner = "(report index)";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Warnings a page lists (a broken file can have thousands of findings).
+constexpr std::size_t kMaxWarningRows = 200;
 
 // The times a chart samples: every key time of both versions and the midpoints, or
 // kMaxChartTimes evenly spaced ones over the clip when there are more.
@@ -128,13 +130,14 @@ std::string base64(std::string_view bytes) {
 
 class ReportStage final : public Stage {
  public:
-  explicit ReportStage(ReportOptions options) : options_(std::move(options)) {}
+  ReportStage(ReportOptions options, std::shared_ptr<const Scene> before)
+      : options_(std::move(options)), before_(std::move(before)) {}
 
   Status run(Job& job, RunContext& ctx) const override {
     const io::Asset& asset = *job.asset;
     const Scene& scene = asset.scene;
     const std::string file = job.input.string();
-    auto source = io::source_scene(asset);
+    auto source = before_ ? Result<Scene>(*before_) : io::source_scene(asset);
     if (!source) return source.error();
     auto meshes = io::read_skinned_meshes(asset);
     if (!meshes) return meshes.error();
@@ -265,10 +268,12 @@ class ReportStage final : public Stage {
   std::string stage_sections(const Job& job, IndexRow& row) const {
     std::string h = "<h2>Warnings and findings</h2>";
     std::string rows;
+    std::size_t shown = 0;
     for (const StageRecord& r : job.done)
       for (const StageWarning& w : r.report.warnings) {
         ++row.warnings;
         if (w.severity == Severity::error) ++row.errors;
+        if (++shown > kMaxWarningRows) continue;
         const char* cls = w.severity == Severity::error ? "bad" : w.severity == Severity::warning ? "warn" : "muted";
         rows += "<tr><td>" + escape(r.stage) + "</td><td class=\"" + cls + "\">" + escape(to_string(w.severity)) +
                 "</td><td>" + escape(w.code) + "</td><td>" + escape(w.path) + "</td><td class=\"n\">" +
@@ -277,6 +282,9 @@ class ReportStage final : public Stage {
     h += rows.empty() ? "<p class=\"ok\">None.</p>"
                       : "<table><tr><th>stage</th><th>severity</th><th>code</th><th>glTF path</th><th>time</th>"
                         "<th>message</th></tr>" + rows + "</table>";
+    if (shown > kMaxWarningRows)
+      h += "<p class=\"muted\">and " + std::to_string(shown - kMaxWarningRows) +
+           " more (every one is in the run report, `skelpipe run --report`).</p>";
     h += "<h2>Stages</h2>";
     for (const StageRecord& r : job.done) {
       h += "<details><summary>" + escape(r.stage) + " &middot; " + number(r.seconds) + " s &middot; " +
@@ -334,6 +342,7 @@ class ReportStage final : public Stage {
   }
 
   ReportOptions options_;
+  std::shared_ptr<const Scene> before_;
   mutable std::mutex index_mutex_;
   mutable std::map<std::string, IndexRow> rows_;  // by input, for the index
 };
@@ -362,8 +371,8 @@ Result<ReportOptions> read_report_options(OptionReader& in) {
   return o;
 }
 
-std::unique_ptr<Stage> make_report_stage(ReportOptions options) {
-  return std::make_unique<ReportStage>(std::move(options));
+std::unique_ptr<Stage> make_report_stage(ReportOptions options, std::shared_ptr<const Scene> before) {
+  return std::make_unique<ReportStage>(std::move(options), std::move(before));
 }
 
 StageInfo report_stage_info() {

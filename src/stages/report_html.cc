@@ -19,7 +19,7 @@ std::string number(double value) {
 }
 
 std::string svg_chart(std::string_view title, std::string_view unit, std::span<const Curve> curves) {
-  constexpr double W = 960, H = 240, left = 70, right = 180, top = 28, bottom = 34;
+  constexpr double W = 960, H = 240, left = 70, right = 230, top = 28, bottom = 34;
   double t1 = 0, y0 = 0, y1 = 0;
   for (const Curve& c : curves)
     for (std::size_t i = 0; i < c.t.size(); ++i) {

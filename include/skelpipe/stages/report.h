@@ -19,6 +19,7 @@
 // or {name}), the index must not (it is one file for the run). The scene is not changed.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "skelpipe/error.h"
@@ -36,7 +37,10 @@ struct ReportOptions {
 inline constexpr std::size_t kMaxChartTimes = 1500;
 
 Result<ReportOptions> read_report_options(OptionReader& in);
-std::unique_ptr<Stage> make_report_stage(ReportOptions options);
+// `before`: what the pages compare against (the file of `skelpipe report IN BEFORE`), matched
+// animation by animation by their index in the file; null: each input as its file has it.
+// Precondition: `before` has the nodes of every input (the verb checks names and count).
+std::unique_ptr<Stage> make_report_stage(ReportOptions options, std::shared_ptr<const Scene> before = nullptr);
 StageInfo report_stage_info();
 
 }  // namespace skelpipe

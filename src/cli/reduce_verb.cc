@@ -17,10 +17,13 @@ VerbRun add_reduce_verb(CLI::App& app) {
       "jump): each moved node's position and three points --shell-m from it along its axes. After "
       "reducing, the stage measures the real error and puts keys back until it is <= --tolerance-m "
       "(or --tolerance-of-height times the rig's height, its +Y extent at rest); the figures printed "
-      "are that measurement.\n\n"
+      "are that measurement. With a skinned mesh the skinned vertices are measured too, and "
+      "--tolerance-vertex-m bounds them (the joint tolerance is derived from the vertices' lever "
+      "over their joints: mesh/vertex_error.h).\n\n"
       "Examples:\n  skelpipe reduce walk.glb walk_small.glb --tolerance-m 1e-4\n"
       "  skelpipe reduce mocap.glb mocap_small.glb --tolerance-m 5e-4 --drop-rest --max-gap-s 1\n"
-      "  skelpipe reduce fox_cm.glb fox_small.glb --tolerance-of-height 1e-4",
+      "  skelpipe reduce fox_cm.glb fox_small.glb --tolerance-of-height 1e-4\n"
+      "  skelpipe reduce walk.glb walk_small.glb --tolerance-vertex-m 1e-3",
       [](const Scene& scene, const StageReport& report, std::ostream& out) {
         const double height = find_figure(report, "skeleton_height_m").value_or(1.0);
         for (std::size_t i = 0; i < scene.animations.size(); ++i) {
@@ -47,7 +50,7 @@ VerbRun add_reduce_verb(CLI::App& app) {
           }
           const double restored = find_figure(report, at + "keys_restored").value_or(0);
           if (restored > 0) out << "; " << counted(static_cast<std::size_t>(restored), "key") << " put back after measuring";
-          out << "\n";
+          out << "\n" << vertex_error_line(report, at);
           for (const char* path : {"translation", "rotation", "scale", "weights"}) {
             auto pb = find_figure(report, at + path + ".keys_before");
             auto pa = find_figure(report, at + path + ".keys_after");

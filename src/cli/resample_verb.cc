@@ -37,7 +37,7 @@ VerbRun add_resample_verb(CLI::App& app) {
             out << line;
             if (auto w = find_figure(report, at + "max_weight_error")) out << ", weights " << *w;
           }
-          out << "\n";
+          out << "\n" << vertex_error_line(report, at);
         }
       });
 }

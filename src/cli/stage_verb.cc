@@ -1,6 +1,7 @@
 #include "cli/stage_verb.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -16,6 +17,25 @@ std::optional<double> find_figure(const StageReport& report, std::string_view na
   for (const Figure& f : report.figures)
     if (f.name == name) return f.value;
   return std::nullopt;
+}
+
+std::string vertex_error_line(const StageReport& report, std::string_view at) {
+  const std::string prefix(at);
+  auto max_m = find_figure(report, prefix + "vertex_error_max_m");
+  if (!max_m) return {};
+  std::string where;
+  for (const Figure& f : report.figures)
+    if (f.name == prefix + "vertex_error_worst_vertex") where = f.label;
+  char line[512];
+  std::snprintf(line, sizeof line, "    skinned vertices: max %.4g m, mean %.3g m", *max_m,
+                find_figure(report, prefix + "vertex_error_mean_m").value_or(0));
+  std::string out = line;
+  if (*max_m > 0) {
+    std::snprintf(line, sizeof line, ", worst %s at t=%.4g s", where.c_str(),
+                  find_figure(report, prefix + "vertex_error_worst_time_s").value_or(0));
+    out += line;
+  }
+  return out + "\n";
 }
 
 namespace {

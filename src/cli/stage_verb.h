@@ -51,4 +51,9 @@ std::shared_ptr<StageFlags> add_stage_flags(
 // The value of figure `name` in `report`, if the stage reported it.
 std::optional<double> find_figure(const StageReport& report, std::string_view name);
 
+// "    skinned vertices: max 1.2e-04 m, mean 3e-06 m, worst meshes[0].primitives[0] vertex 17, joint
+// Head at t=0.5 s\n" from the vertex_error_* figures of animation prefix `at` ("animations[0].");
+// empty when the stage measured none (no skinned mesh).
+std::string vertex_error_line(const StageReport& report, std::string_view at);
+
 }  // namespace skelpipe::cli

@@ -3,8 +3,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
+
+#include <glm/geometric.hpp>
 
 #include "skelpipe/io/mesh_reader.h"
+#include "skelpipe/io/source_scene.h"
 #include "skelpipe/stages/resample.h"
 #include "skelpipe/stages/side_files.h"
 #include "skelpipe/util/file_template.h"
@@ -90,23 +94,45 @@ class PoseMeshStage final : public Stage {
                   " MiB are held for one input (fewer times, or a larger every_n_frames)");
     if (Status s = files.check(ctx.claims); !s) return s.error().at("output").at(file);
 
-    ClipFrames frames;
-    std::vector<Vec3> positions, normals;
+    // PLY carries each vertex's distance from where the file as read puts it at that time.
+    std::optional<Scene> source;
+    if (options_.format == MeshFormat::ply) {
+      auto s = io::source_scene(*job.asset);
+      if (!s) return s.error();
+      source = std::move(*s);
+    }
+    ClipFrames frames, source_frames;
+    std::vector<Vec3> positions, normals, source_positions;
+    std::vector<double> error;
     std::size_t duplicated = 0;
     for (std::size_t i = 0; i < poses.size();) {
       // The poses of one clip are sampled in one call.
       std::size_t end = i;
       std::vector<double> times;
       while (end < poses.size() && poses[end].clip == poses[i].clip) times.push_back(poses[end++].time);
-      sample_clip(scene, poses[i].clip, times, poser.nodes(), frames, {.world_matrices = true, .world_rotations = false});
+      const ClipFrameParts parts{.world_matrices = true, .world_rotations = false};
+      sample_clip(scene, poses[i].clip, times, poser.nodes(), frames, parts);
+      const Animation* as_read = nullptr;
+      if (source && poses[i].clip)
+        for (const Animation& a : source->animations)
+          if (poses[i].clip->source_index >= 0 && a.source_index == poses[i].clip->source_index) as_read = &a;
+      if (as_read) sample_clip(scene, as_read, times, poser.nodes(), source_frames, parts);
       const std::string at = poses[i].clip ? "animations[" + std::to_string(poses[i].animation) + "]." : "rest.";
       std::size_t written = 0;
       for (std::size_t k = i; k < end; ++k) {
-        if (Status s = poser.pose(frames, k - i, positions, &normals); !s)
-          return s.error().at(poses[k].clip ? "animations[" + std::to_string(poses[k].animation) + "]" : "rest pose").at(file);
+        const std::string pose_at =
+            poses[k].clip ? "animations[" + std::to_string(poses[k].animation) + "]" : std::string("rest pose");
+        if (Status s = poser.pose(frames, k - i, positions, &normals); !s) return s.error().at(pose_at).at(file);
+        error.clear();
+        if (as_read) {
+          if (Status s = poser.pose(source_frames, k - i, source_positions); !s)
+            return s.error().at(pose_at + " as read").at(file);
+          for (std::size_t v = 0; v < positions.size(); ++v) error.push_back(glm::length(positions[v] - source_positions[v]));
+        }
         MeshFileReport made;
-        auto bytes = mesh_file_bytes(options_.format, {.positions = positions, .normals = normals, .vertex_error = {}, .triangles = poser.triangles()},
-                                     &made);
+        auto bytes = mesh_file_bytes(
+            options_.format,
+            {.positions = positions, .normals = normals, .vertex_error = error, .triangles = poser.triangles()}, &made);
         if (!bytes) return bytes.error().at(poses[k].path.string()).at(file);
         duplicated = std::max(duplicated, made.vertices_duplicated);
         files.add(poses[k].path, std::move(*bytes));

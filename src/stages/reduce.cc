@@ -9,6 +9,7 @@
 
 #include "skelpipe/math/slerp.h"
 #include "skelpipe/model/hierarchy.h"
+#include "skelpipe/mesh/vertex_error.h"
 #include "skelpipe/model/written_keys.h"
 #include "skelpipe/sample/clip_frames.h"
 #include "skelpipe/sample/error_metric.h"
@@ -884,10 +885,27 @@ Result<ReduceResult> reduce_clip(const Scene& scene, const Animation& clip,
 
 namespace {
 
+}  // namespace
+
+double joint_tolerance_for_vertices(const MeshPoser& poser, double tolerance_vertex_m, double shell_m) {
+  const std::vector<double> unit(poser.scene().nodes.size(), 1.0);
+  const std::vector<double> lever = vertex_error_bound(poser, unit, shell_m);
+  const double worst = lever.empty() ? 0 : *std::max_element(lever.begin(), lever.end());
+  return worst > 0 ? tolerance_vertex_m / worst : std::numeric_limits<double>::infinity();
+}
+
+namespace {
+
 class ReduceStage final : public Stage {
  public:
-  ReduceStage(ReduceOptions options, std::vector<std::string> animations)
-      : options_(options), animations_(std::move(animations)) {}
+  // `tolerance_vertex_m` > 0: also a vertex tolerance; `joint_tolerance_given`: tolerance_m or
+  // tolerance_of_height was set (else the vertex tolerance alone decides).
+  ReduceStage(ReduceOptions options, std::vector<std::string> animations, double tolerance_vertex_m,
+              bool joint_tolerance_given)
+      : options_(options),
+        animations_(std::move(animations)),
+        tolerance_vertex_m_(tolerance_vertex_m),
+        joint_tolerance_given_(joint_tolerance_given) {}
 
   Status run(Job& job, RunContext& ctx) const override {
     if (!job.asset) return fail("reduce: no scene loaded (the pipeline must start with load)");
@@ -897,6 +915,24 @@ class ReduceStage final : public Stage {
     auto probe = VertexErrorProbe::before(*job.asset, *selected);
     if (!probe) return probe.error().at(job.input.string());
     const double height = skeleton_height(scene);
+    ReduceOptions options = options_;
+    if (tolerance_vertex_m_ > 0) {
+      if (probe->meshes().empty()) {
+        ctx.report.warn("REDUCE_NO_SKINNED_MESH", "",
+                        "tolerance_vertex_m is given, but no node has a mesh and a skin: the joint tolerance "
+                        "alone applies");
+      } else {
+        const MeshPoser poser(scene, probe->meshes(), SkinningMethod::lbs);
+        const double from_vertices = joint_tolerance_for_vertices(poser, tolerance_vertex_m_, options.shell_m);
+        double joint = std::numeric_limits<double>::infinity();
+        if (joint_tolerance_given_)
+          joint = options.tolerance_of_height > 0 ? options.tolerance_of_height * height : options.tolerance_m;
+        options.tolerance_of_height = 0;
+        options.tolerance_m = std::min(joint, from_vertices);
+        ctx.report.figures.push_back({"tolerance_vertex_m", tolerance_vertex_m_, "m"});
+        ctx.report.figures.push_back({"tolerance_from_vertices_m", from_vertices, "m"});
+      }
+    }
     PathKeyCounts before, after;
     double max_error = 0;
     std::size_t reduced = 0;
@@ -906,7 +942,7 @@ class ReduceStage final : public Stage {
     for (std::size_t i : *selected) {
       Animation& a = scene.animations[i];
       if (a.channels.empty()) continue;
-      auto r = reduce_clip(scene, a, options_);
+      auto r = reduce_clip(scene, a, options);
       const std::string where = "animations[" + std::to_string(i) + "] \"" + a.name + "\"";
       if (!r) return r.error().at(job.input.string() + ": " + where);
       const std::string clip_path = "animations[" + std::to_string(i) + "]", at = clip_path + ".";
@@ -930,7 +966,7 @@ class ReduceStage final : public Stage {
       figure(at + "worst_time_s", r->worst_time_s, "s");
       if (r->keys_before[Path::weights] > 0) figure(at + "max_weight_error", r->max_weight_error);
       figure(at + "constant_tracks", static_cast<double>(r->constant_tracks));
-      if (options_.drop_rest) figure(at + "rest_channels_dropped", static_cast<double>(r->rest_tracks_dropped));
+      if (options.drop_rest) figure(at + "rest_channels_dropped", static_cast<double>(r->rest_tracks_dropped));
       figure(at + "keys_restored", static_cast<double>(r->keys_restored));
       if (!r->within_tolerance)
         ctx.report.warn("REDUCE_ABOVE_TOLERANCE", clip_path,
@@ -943,7 +979,7 @@ class ReduceStage final : public Stage {
       const bool cubic = std::any_of(a.samplers.begin(), a.samplers.end(), [](const Sampler& s) {
         return s.interpolation == Interpolation::cubic_spline;
       });
-      if (cubic && !options_.keep_cubic && r->keys_after.total() > r->keys_before.total())
+      if (cubic && !options.keep_cubic && r->keys_after.total() > r->keys_before.total())
         ctx.report.warn(
             "REDUCE_CUBIC_TAKES_MORE_KEYS", clip_path,
             "\"" + a.name + "\": flattening CUBICSPLINE to LINEAR within the tolerance takes " +
@@ -970,6 +1006,8 @@ class ReduceStage final : public Stage {
  private:
   ReduceOptions options_;
   std::vector<std::string> animations_;
+  double tolerance_vertex_m_ = 0;
+  bool joint_tolerance_given_ = true;
 };
 
 }  // namespace
@@ -1007,11 +1045,21 @@ StageInfo reduce_stage_info() {
                             "value"});
             in.read("animations", animations,
                     {.doc = "animations to reduce, by name or index (default: all)"});
+            double tolerance_vertex_m = 0;
+            in.read("tolerance_vertex_m", tolerance_vertex_m,
+                    {.doc = "largest skinned-vertex error: the joint tolerance is made small enough to "
+                            "guarantee it (with tolerance_m too: the stricter); 0: none",
+                     .unit = "m", .min = 0});
             if (Status s = in.finish(); !s) return s.error();
+            if (tolerance_vertex_m > 0 && o.shell_m == 0)
+              return in.error("tolerance_vertex_m", "needs shell_m > 0: without the shell points the joint error "
+                                                    "does not bound rotations, so nothing bounds the vertices");
             if (in.given("tolerance_m") && in.given("tolerance_of_height"))
               return in.error("tolerance_of_height",
                               "give either tolerance_m or tolerance_of_height, not both");
-            return std::unique_ptr<Stage>(std::make_unique<ReduceStage>(o, animations));
+            const bool joint_given = in.given("tolerance_m") || in.given("tolerance_of_height");
+            return std::unique_ptr<Stage>(
+                std::make_unique<ReduceStage>(o, animations, tolerance_vertex_m, joint_given));
           }};
 }
 

@@ -11,7 +11,9 @@
 // pose (the nodes' own TRS, no animation), per selected animation. The output template is filled
 // as the pipeline's `output` is, plus {animation} (the animation's name as a file name part, or
 // its index), {time} (seconds, "0.500"; "rest" for the rest pose, whose {animation} is "rest"
-// too) and {format}; relative paths resolve as `output`'s do. A file never replaces a file the run
+// too) and {format}; relative paths resolve as `output`'s do. PLY files carry each vertex's
+// distance (m) from where the file as read puts it at that time (io/source_scene.h) as the float
+// vertex property `error`: 0 everywhere before any stage changed the clip; the rest pose has none. A file never replaces a file the run
 // reads or another output (stages/side_files.h). The scene is not changed.
 //
 // Figures per animation ("animations[i].", and "rest." for the rest pose): meshes_written,

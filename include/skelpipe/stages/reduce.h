@@ -52,6 +52,7 @@
 
 #include "skelpipe/error.h"
 #include "skelpipe/model/scene.h"
+#include "skelpipe/mesh/posed_mesh.h"
 #include "skelpipe/sample/error_metric.h"
 #include "skelpipe/stages/resample.h"
 #include "skelpipe/stages/stage.h"
@@ -69,6 +70,14 @@ struct ReduceOptions {
   bool drop_rest = false;           // remove tracks that are constant and equal to the rest pose
   bool keep_cubic = false;          // CUBICSPLINE tracks stay CUBICSPLINE (else flattened to LINEAR)
 };
+
+// The stage's `tolerance_vertex_m`: a tolerance on the skinned vertices, which the stage turns
+// into the joint tolerance that guarantees it through mesh/vertex_error.h's bound (at the measured
+// times): with F(v) = sum_i |w_i| (|1 - sum_k l_ik / s| + sum_k |l_ik| / s) the vertex's lever
+// over its joints, joint tolerance = tolerance_vertex_m / max_v F(v). The bound is a worst case (all
+// of a joint's error at its worst lever), so the vertices usually end well inside it; the stage
+// reports the vertex error it measured. For the meshes of `scene` (poser) and shell `shell_m` > 0.
+double joint_tolerance_for_vertices(const MeshPoser& poser, double tolerance_vertex_m, double shell_m);
 
 struct ReduceResult {
   Animation animation;                   // the reduced clip

@@ -30,6 +30,8 @@ class VertexErrorProbe {
   Status report(const io::Asset& asset, StageReport& out) const;
 
   bool active() const { return !before_.empty(); }
+  // The asset's skinned meshes (empty when it has none).
+  const std::vector<SkinnedMesh>& meshes() const { return meshes_; }
 
  private:
   std::vector<SkinnedMesh> meshes_;

@@ -3,6 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -66,6 +70,57 @@ struct IndexRow {
   double vertex_error = kNaN, joint_error = kNaN;
   std::size_t warnings = 0, errors = 0;
 };
+
+// Each row of the index also rides in it as a comment line, so a later run can take it back in:
+// <!-- skelpipe-index-row PAGE_HEX INPUT_HEX VERTEX JOINT WARNINGS ERRORS --> (paths hex-encoded,
+// so no byte of a name can end the comment).
+constexpr std::string_view kRowTag = "<!-- skelpipe-index-row ";
+
+std::string hex(std::string_view text) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out;
+  for (unsigned char c : text) out += {kDigits[c >> 4], kDigits[c & 15]};
+  return out.empty() ? "-" : out;
+}
+
+std::optional<std::string> unhex(std::string_view text) {
+  if (text == "-") return std::string();
+  if (text.size() % 2) return std::nullopt;
+  std::string out;
+  auto digit = [](char c) { return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1; };
+  for (std::size_t i = 0; i < text.size(); i += 2) {
+    const int hi = digit(text[i]), lo = digit(text[i + 1]);
+    if (hi < 0 || lo < 0) return std::nullopt;
+    out.push_back(static_cast<char>(hi * 16 + lo));
+  }
+  return out;
+}
+
+std::string index_row_comment(const IndexRow& r) {
+  char numbers[128];
+  std::snprintf(numbers, sizeof numbers, "%.17g %.17g %zu %zu", r.vertex_error, r.joint_error, r.warnings, r.errors);
+  return std::string(kRowTag) + hex(r.page.string()) + " " + hex(r.input) + " " + numbers + " -->\n";
+}
+
+// The rows an index file holds (none when there is no such file, or a line does not parse).
+std::vector<IndexRow> read_index_rows(const std::filesystem::path& index) {
+  std::vector<IndexRow> out;
+  std::ifstream in(index);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(kRowTag, 0) != 0) continue;
+    std::istringstream fields(line.substr(kRowTag.size()));
+    std::string page, input, vertex, joint;
+    IndexRow r;
+    if (!(fields >> page >> input >> vertex >> joint >> r.warnings >> r.errors)) continue;
+    auto p = unhex(page), i = unhex(input);
+    if (!p || !i) continue;
+    r.page = *p, r.input = *i;
+    r.vertex_error = std::strtod(vertex.c_str(), nullptr);  // "nan" reads back as NaN
+    r.joint_error = std::strtod(joint.c_str(), nullptr);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
 
 std::optional<double> figure_of(const StageReport& r, const std::string& name) {
   for (const Figure& f : r.figures)
@@ -224,7 +279,12 @@ class ReportStage final : public Stage {
          "</td></tr></table>";
     if (before) {
       const std::vector<double> times = chart_times(before, after);
-      WorldErrorMeter meter(scene, *before, after, moved_nodes(scene, after), kDefaultShellM);
+      // The nodes either version moves (a stage may have dropped a channel).
+      std::vector<NodeId> nodes = moved_nodes(scene, after), also = moved_nodes(scene, *before);
+      nodes.insert(nodes.end(), also.begin(), also.end());
+      std::sort(nodes.begin(), nodes.end());
+      nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+      WorldErrorMeter meter(scene, *before, after, std::move(nodes), kDefaultShellM);
       html::Curve joint{"joint error (max)", "#d62728", times, {}};
       for (double t : times) joint.y.push_back(meter.at(t).max_m);
       out.joint_error = joint.y.empty() ? 0 : *std::max_element(joint.y.begin(), joint.y.end());
@@ -310,9 +370,18 @@ class ReportStage final : public Stage {
            " errors)</td></tr></table>";
   }
 
-  // Adds `row` to the run's index and writes it again, worst first.
+  // Adds `row` to the run's index and writes it again, worst first. The first time in a run, the
+  // rows of the index an earlier run wrote are taken in (those whose page still exists): an input
+  // skipped as up to date keeps its row.
   Status write_index(const std::filesystem::path& index, const IndexRow& row) const {
     std::lock_guard<std::mutex> lock(index_mutex_);
+    if (!index_read_) {
+      index_read_ = true;
+      for (IndexRow& r : read_index_rows(index)) {
+        std::error_code ec;
+        if (std::filesystem::exists(r.page, ec)) rows_.emplace(r.input, std::move(r));
+      }
+    }
     rows_[row.input] = row;
     std::vector<const IndexRow*> order;
     for (const auto& [input, r] : rows_) order.push_back(&r);
@@ -335,7 +404,9 @@ class ReportStage final : public Stage {
            std::to_string(r->warnings) + "</td><td class=\"n" + (r->errors ? " bad" : "") + "\">" +
            std::to_string(r->errors) + "</td></tr>";
     }
-    h += "</table>" + html::page_end();
+    h += "</table>\n";
+    for (const IndexRow* r : order) h += index_row_comment(*r);
+    h += html::page_end();
     std::error_code ec;
     std::filesystem::create_directories(index.parent_path(), ec);
     return io::write_file_atomic(index, std::span<const char>(h.data(), h.size()));
@@ -344,6 +415,7 @@ class ReportStage final : public Stage {
   ReportOptions options_;
   std::shared_ptr<const Scene> before_;
   mutable std::mutex index_mutex_;
+  mutable bool index_read_ = false;
   mutable std::map<std::string, IndexRow> rows_;  // by input, for the index
 };
 

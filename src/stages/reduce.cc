@@ -912,17 +912,16 @@ class ReduceStage final : public Stage {
     Scene& scene = job.asset->scene;
     auto selected = select_animations(scene, animations_);
     if (!selected) return selected.error().at(job.input.string());
-    auto probe = VertexErrorProbe::before(*job.asset, *selected);
-    if (!probe) return probe.error().at(job.input.string());
+    const VertexErrorProbe probe = VertexErrorProbe::before(*job.asset, *selected, ctx.report);
     const double height = skeleton_height(scene);
     ReduceOptions options = options_;
     if (tolerance_vertex_m_ > 0) {
-      if (probe->meshes().empty()) {
+      if (probe.meshes().empty()) {
         ctx.report.warn("REDUCE_NO_SKINNED_MESH", "",
                         "tolerance_vertex_m is given, but no node has a mesh and a skin: the joint tolerance "
                         "alone applies");
       } else {
-        const MeshPoser poser(scene, probe->meshes(), SkinningMethod::lbs);
+        const MeshPoser poser(scene, probe.meshes(), SkinningMethod::lbs);
         const double from_vertices = joint_tolerance_for_vertices(poser, tolerance_vertex_m_, options.shell_m);
         double joint = std::numeric_limits<double>::infinity();
         if (joint_tolerance_given_)
@@ -999,7 +998,7 @@ class ReduceStage final : public Stage {
     figure("keys_after", static_cast<double>(after.total()));
     figure("max_error_m", max_error, "m");
     figure("skeleton_height_m", height, "m");
-    if (Status s = probe->report(*job.asset, ctx.report); !s) return s.error().at(job.input.string());
+    if (Status s = probe.report(*job.asset, ctx.report); !s) return s.error().at(job.input.string());
     return Status::ok();
   }
 

@@ -195,7 +195,10 @@ class ReportStage final : public Stage {
     auto source = before_ ? Result<Scene>(*before_) : io::source_scene(asset);
     if (!source) return source.error();
     auto meshes = io::read_skinned_meshes(asset);
-    if (!meshes) return meshes.error();
+    if (!meshes) {  // the page without the mesh's charts and pictures, and why
+      ctx.report.warn("REPORT_NO_MESH", "", "the skinned meshes cannot be read: " + meshes.error().message());
+      meshes = std::vector<SkinnedMesh>();
+    }
 
     SideFiles files = SideFiles::from_job(job, ctx);
     auto page = files.plan(options_.output, {}, "report page");

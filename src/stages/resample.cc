@@ -218,8 +218,7 @@ class ResampleStage final : public Stage {
     Scene& scene = job.asset->scene;
     auto selected = select_animations(scene, animations_);
     if (!selected) return selected.error().at(job.input.string());
-    auto probe = VertexErrorProbe::before(*job.asset, *selected);
-    if (!probe) return probe.error().at(job.input.string());
+    const VertexErrorProbe probe = VertexErrorProbe::before(*job.asset, *selected, ctx.report);
     PathKeyCounts before, after;
     std::size_t resampled = 0;
     for (std::size_t i : *selected) {
@@ -257,7 +256,7 @@ class ResampleStage final : public Stage {
     }
     ctx.report.figures.push_back({"keys_before", static_cast<double>(before.total()), ""});
     ctx.report.figures.push_back({"keys_after", static_cast<double>(after.total()), ""});
-    if (Status s = probe->report(*job.asset, ctx.report); !s) return s.error().at(job.input.string());
+    if (Status s = probe.report(*job.asset, ctx.report); !s) return s.error().at(job.input.string());
     return Status::ok();
   }
 

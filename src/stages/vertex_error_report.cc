@@ -7,10 +7,15 @@
 
 namespace skelpipe {
 
-Result<VertexErrorProbe> VertexErrorProbe::before(const io::Asset& asset, std::span<const std::size_t> selected) {
+VertexErrorProbe VertexErrorProbe::before(const io::Asset& asset, std::span<const std::size_t> selected,
+                                          StageReport& report) {
   VertexErrorProbe probe;
   auto meshes = io::read_skinned_meshes(asset);
-  if (!meshes) return meshes.error();
+  if (!meshes) {
+    // The stage's own work needs no mesh: a mesh that cannot be read costs the figure only.
+    report.warn("VERTEX_ERROR_NOT_MEASURED", "", "the skinned meshes cannot be read: " + meshes.error().message());
+    return probe;
+  }
   if (meshes->empty()) return probe;
   probe.meshes_ = std::move(*meshes);
   for (std::size_t a : selected) probe.before_.emplace_back(a, asset.scene.animations[a]);

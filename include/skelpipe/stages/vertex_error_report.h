@@ -18,8 +18,9 @@ class VertexErrorProbe {
  public:
   // Before the stage: the asset's skinned meshes and a copy of the animations `selected` (indices
   // into the scene's). An asset without a skinned mesh makes an empty probe, which copies nothing
-  // and reports nothing.
-  static Result<VertexErrorProbe> before(const io::Asset& asset, std::span<const std::size_t> selected);
+  // and reports nothing; so does one whose meshes cannot be read (a primitive without JOINTS_0,
+  // say), with the warning VERTEX_ERROR_NOT_MEASURED in `report`: the stage itself needs no mesh.
+  static VertexErrorProbe before(const io::Asset& asset, std::span<const std::size_t> selected, StageReport& report);
 
   // After the stage: per copied animation i whose keys changed, the figures
   // "animations[i].vertex_error_max_m", "vertex_error_mean_m", "vertex_error_worst_time_s", and

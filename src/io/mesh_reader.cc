@@ -1,6 +1,7 @@
 // Skinned meshes from the document (io/mesh_reader.h has the contract).
 #include "skelpipe/io/mesh_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -60,10 +61,20 @@ Result<MeshPrimitive> read_primitive(const SourceDocument& doc, int mesh, int p,
     auto it = src.attributes.find(name);
     return it == src.attributes.end() ? -1 : it->second;
   };
+  // KHR_mesh_quantization (gltfpack's output) stores positions as integers, normalized or not,
+  // and normals as normalized bytes or shorts; without it glTF allows FLOAT only.
+  const auto& used = doc.model.extensionsUsed;
+  const bool quantized = std::find(used.begin(), used.end(), "KHR_mesh_quantization") != used.end();
+  const std::initializer_list<int> float_only = {TINYGLTF_COMPONENT_TYPE_FLOAT};
+  const std::initializer_list<int> quantized_positions = {
+      TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+      TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+  const std::initializer_list<int> quantized_normals = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+                                                        TINYGLTF_COMPONENT_TYPE_SHORT};
   DecodedAccessor a;
   const int position = attribute("POSITION");
   if (Status s = read_attribute(doc, position, attribute_path(at, "POSITION", position), 3,
-                                {TINYGLTF_COMPONENT_TYPE_FLOAT}, static_cast<std::size_t>(-1), a);
+                                quantized ? quantized_positions : float_only, static_cast<std::size_t>(-1), a);
       !s)
     return s.error();
   const std::size_t count = a.count;
@@ -71,10 +82,11 @@ Result<MeshPrimitive> read_primitive(const SourceDocument& doc, int mesh, int p,
   for (std::size_t v = 0; v < count; ++v)
     out.positions[v] = Vec3(a.values[3 * v], a.values[3 * v + 1], a.values[3 * v + 2]);
   if (const int normal = attribute("NORMAL"); normal >= 0) {
-    if (Status s = read_attribute(doc, normal, attribute_path(at, "NORMAL", normal), 3,
-                                  {TINYGLTF_COMPONENT_TYPE_FLOAT}, count, a);
-        !s)
+    const std::string where = attribute_path(at, "NORMAL", normal);
+    if (Status s = read_attribute(doc, normal, where, 3, quantized ? quantized_normals : float_only, count, a); !s)
       return s.error();
+    if (a.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized)
+      return fail(where, ": integer normals must be normalized (KHR_mesh_quantization)");
     out.normals.resize(count);
     for (std::size_t v = 0; v < count; ++v)
       out.normals[v] = Vec3(a.values[3 * v], a.values[3 * v + 1], a.values[3 * v + 2]);

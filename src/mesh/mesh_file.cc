@@ -26,6 +26,37 @@ bool can_add(const TriMesh& m, const std::array<TriMesh::VertexHandle, 3>& v) {
   return true;
 }
 
+// OBJ or OFF text of `m`, in the layout OpenMesh's writers use, numbers with kMeshFileDigits
+// significant digits of the doubles. OpenMesh 9.0's OBJ and OFF writers print
+// BaseExporter::point(), a Vec3f (the double path through pointd() came in a later release), so
+// their 10 digits would be 7 good ones and float noise: 0.06 mm at 1 km, and 1e-7 relative
+// anywhere. PLY and STL are float32 by their format here and stay with OpenMesh's writers.
+std::string ascii_file(const TriMesh& m, MeshFormat format, bool normals) {
+  std::ostringstream out;
+  out.precision(kMeshFileDigits);
+  const bool obj = format == MeshFormat::obj;
+  if (obj) out << "# " << m.n_vertices() << " vertices, " << m.n_faces() << " faces\n";
+  else out << "OFF\n" << m.n_vertices() << ' ' << m.n_faces() << " 0\n";
+  for (const TriMesh::VertexHandle v : m.vertices()) {
+    const TriMesh::Point& p = m.point(v);
+    out << (obj ? "v " : "") << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+    if (obj && normals) {
+      const TriMesh::Normal& n = m.normal(v);
+      out << "vn " << n[0] << ' ' << n[1] << ' ' << n[2] << '\n';
+    }
+  }
+  for (const TriMesh::FaceHandle f : m.faces()) {
+    out << (obj ? "f" : "3");
+    for (const TriMesh::VertexHandle v : m.fv_range(f)) {
+      if (!obj) out << ' ' << v.idx();
+      else if (normals) out << ' ' << v.idx() + 1 << "//" << v.idx() + 1;  // OBJ counts from 1
+      else out << ' ' << v.idx() + 1;
+    }
+    out << '\n';
+  }
+  return std::move(out).str();
+}
+
 }  // namespace
 
 TriMesh build_trimesh(std::span<const Vec3> positions, std::span<const Vec3> normals,
@@ -128,7 +159,9 @@ Result<std::string> mesh_file_bytes(MeshFormat format, const MeshFileData& data,
     }
   }
   std::ostringstream out;
-  if (!OpenMesh::IO::write_mesh(m, out, std::string(".") + std::string(to_string(format)), options, kMeshFileDigits))
+  if (format == MeshFormat::obj || format == MeshFormat::off)
+    out << mesh::ascii_file(m, format, options.check(OpenMesh::IO::Options::VertexNormal));
+  else if (!OpenMesh::IO::write_mesh(m, out, std::string(".") + std::string(to_string(format)), options, kMeshFileDigits))
     return fail("OpenMesh could not write the ", to_string(format), " file");
   if (report) {
     report->vertices = format == MeshFormat::stl ? 3 * m.n_faces() : m.n_vertices();

@@ -1,5 +1,6 @@
-// Posed meshes as files, written through OpenMesh's IO (mesh/ is the only place that sees
-// OpenMesh; nothing of it crosses this header).
+// Posed meshes as files, built as an OpenMesh mesh and written through OpenMesh's IO, except the
+// OBJ and OFF text, which mesh_file.cc prints from that mesh (OpenMesh 9.0's ASCII writers print
+// floats). mesh/ is the only place that sees OpenMesh; nothing of it crosses this header.
 #pragma once
 
 #include <cstdint>

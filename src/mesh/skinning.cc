@@ -73,6 +73,7 @@ void skin_dqs(const SkinningJob& job, std::span<const DqsJoint> dqs) {
   for (std::size_t v = 0; v < job.positions.size(); ++v) {
     Quat br = Quat::xyzw(0, 0, 0, 0), bd = br;
     Mat3 s(0.0);
+    double weight_sum = 0;
     const Quat* first = nullptr;
     for (std::size_t k = v * per; k < (v + 1) * per; ++k) {
       double w = job.weights[k];
@@ -80,6 +81,7 @@ void skin_dqs(const SkinningJob& job, std::span<const DqsJoint> dqs) {
       const DqsJoint& d = dqs[job.joints[k]];
       if (!first) first = &d.real;
       s += w * d.stretch;
+      weight_sum += w;
       if (dot(d.real, *first) < 0) w = -w;  // the first influence's hemisphere
       add_to(br, d.real, w);
       add_to(bd, d.dual, w);
@@ -90,6 +92,11 @@ void skin_dqs(const SkinningJob& job, std::span<const DqsJoint> dqs) {
       if (normals) job.out_normals[v] = Vec3(0.0);
       continue;
     }
+    // The normalisation below divides the rigid part by the blend's norm, which renormalises the
+    // weights; the stretch blend must be divided by their sum alike, or weights that do not sum
+    // to 1 (CesiumMan's sum to 0.18 at worst) would shrink a rigid rig's vertex towards the bind
+    // origin before moving it: all S_i = I must give a rigid motion.
+    if (weight_sum != 0) s = s * (1 / weight_sum);
     const Quat c0 = scaled(br, 1 / n), ce = scaled(bd, 1 / n);
     // Translation 2 (ce c0*)'s vector part: w0 ve - we v0 + v0 x ve (Kavan et al., section 3.4);
     // the part of ce along c0 that the normalisation leaves is dropped by that formula.

@@ -264,6 +264,29 @@ TEST(SkinDqs, EqualsLbsUnderUniformAndNonUniformScale) {
   }
 }
 
+// Weights that do not sum to 1 (CesiumMan's sum to 0.18 at worst): LBS scales the blend by their
+// sum, as glTF's formula says; DQS normalises the rigid part, and divides the stretch blend by
+// the sum alike, so the vertex moves as with the weights renormalised.
+TEST(SkinDqs, RenormalisesWeightsThatDoNotSumToOne) {
+  const std::vector<Mat4> matrices = {rigid(Vec3(0.1, 0.5, -0.2), Vec3(1, 2, 3)),
+                                      rigid(Vec3(-0.3, 0.2, 0.4), Vec3(0, 1, -1)) * scaling(Vec3(1.5, 0.5, 2))};
+  Mesh scaled, normal;
+  for (const auto& [label, p] : samples::points()) {
+    const Vec3 n = glm::length(p) > 0 ? glm::normalize(p) : Vec3(0, 1, 0);
+    scaled.add(p, n, {0, 0, 0, 0}, {0.18, 0, 0, 0});
+    normal.add(p, n, {0, 0, 0, 0}, {1, 0, 0, 0});
+    scaled.add(p, n, {0, 1, 0, 0}, {0.3, 0.2, 0, 0});
+    normal.add(p, n, {0, 1, 0, 0}, {0.6, 0.4, 0, 0});
+  }
+  const Posed d = dqs(matrices, scaled), want = dqs(matrices, normal), l = lbs(matrices, scaled);
+  for (std::size_t v = 0; v < scaled.positions.size(); ++v) {
+    SCOPED_TRACE(v);
+    EXPECT_VEC3_NEAR(d.positions[v], want.positions[v], 1e-12 * (1 + glm::length(scaled.positions[v])));
+    EXPECT_VEC3_NEAR(d.normals[v], want.normals[v], 1e-12);
+  }
+  EXPECT_VEC3_NEAR(l.positions[2], 0.18 * apply(matrices[0], scaled.positions[2]), 1e-12);
+}
+
 // A joint matrix is the same whether its rotation was written as q or -q; what DQS must handle is
 // two joints whose quaternions land in opposite hemispheres. Turns of 170 and 190 deg about Z are
 // 20 deg apart, but their unit quaternions with w >= 0 have a negative dot product: blended

@@ -59,7 +59,9 @@ std::optional<std::size_t> prepare_dqs(std::span<const Mat4> matrices, std::vect
 // Dual-quaternion skinning (Kavan, Collins, Zara and O'Sullivan, "Geometric skinning with
 // approximate dual quaternion blending", ACM TOG 27(4), 2008), with scale and shear handled apart
 // from the rigid part as their section 4.3 does: the vertex is first stretched by the linear
-// blend of the S_i, then moved by the normalised blend of the rigid dual quaternions, each
+// blend of the S_i (divided by the weights' sum, as normalising divides the rigid part: weights
+// that do not sum to 1 still move a rigid rig's vertex rigidly), then moved by the normalised
+// blend of the rigid dual quaternions, each
 // taken in the hemisphere of the vertex's first influence (q and -q are one rotation, and their
 // blend must not cancel). Rigid single-influence vertices get exactly what LBS gives. `dqs`:
 // prepare_dqs() of job.matrices. A vertex whose blended rotation part is zero (all weights 0)

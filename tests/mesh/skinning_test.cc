@@ -71,6 +71,19 @@ Posed dqs(std::span<const Mat4> matrices, const Mesh& m) {
 
 Vec3 apply(const Mat4& m, const Vec3& p) { return Vec3(m * Vec4(p, 1.0)); }
 
+// A normal for a sample point: its direction, or +Y at the origin.
+Vec3 normal_at(const Vec3& p) { return glm::length(p) > 0 ? glm::normalize(p) : Vec3(0, 1, 0); }
+
+// Every vertex of `got` where `want` has it: positions within tol (relative to 1 + |bind position|),
+// normals within 1e-12.
+void expect_same_pose(const Posed& got, const Posed& want, const Mesh& m, double tol) {
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    SCOPED_TRACE(v);
+    EXPECT_VEC3_NEAR(got.positions[v], want.positions[v], tol * (1 + glm::length(m.positions[v])));
+    EXPECT_VEC3_NEAR(got.normals[v], want.normals[v], 1e-12);
+  }
+}
+
 TEST(JointMatrices, AreWorldTimesInverseBind) {
   const std::vector<Mat4> world = {rigid(Vec3(0.1, 0.2, 0.3), Vec3(1, 2, 3)), scaling(Vec3(2, 3, 4))};
   const std::vector<Mat4> ibm = {translation(Vec3(-1, 0, 0)), rotation(Vec3(0, 0, kPi / 2))};
@@ -220,7 +233,7 @@ TEST(SkinDqs, EqualsLbsForRigidSingleInfluenceVertices) {
   Mesh m;
   for (std::size_t j = 0; j < matrices.size(); ++j)
     for (const auto& [label, p] : samples::points()) {
-      const Vec3 n = glm::length(p) > 0 ? glm::normalize(p) : Vec3(0, 1, 0);
+      const Vec3 n = normal_at(p);
       // The weight on one of four slots; the others name other joints with weight 0.
       const auto k = static_cast<int>(j % 4);
       std::array<std::uint16_t, 4> js = {0, 1, 2, 3};
@@ -229,12 +242,7 @@ TEST(SkinDqs, EqualsLbsForRigidSingleInfluenceVertices) {
       ws[static_cast<std::size_t>(k)] = 1;
       m.add(p, n, js, ws);
     }
-  const Posed l = lbs(matrices, m), d = dqs(matrices, m);
-  for (std::size_t v = 0; v < m.positions.size(); ++v) {
-    SCOPED_TRACE(v);
-    EXPECT_VEC3_NEAR(d.positions[v], l.positions[v], 1e-12 * (1 + glm::length(m.positions[v])));
-    EXPECT_VEC3_NEAR(d.normals[v], l.normals[v], 1e-12);
-  }
+  expect_same_pose(dqs(matrices, m), lbs(matrices, m), m, 1e-12);
 }
 
 // Scale and shear are taken apart from the rigid part: one joint with a uniform or non-uniform
@@ -250,17 +258,12 @@ TEST(SkinDqs, EqualsLbsUnderUniformAndNonUniformScale) {
                                         motion};
     Mesh m;
     for (const auto& [label, p] : samples::points()) {
-      const Vec3 n = glm::length(p) > 0 ? glm::normalize(p) : Vec3(0, 1, 0);
+      const Vec3 n = normal_at(p);
       m.add(p, n, {0, 0, 0, 0}, {1, 0, 0, 0});
       m.add(p, n, {1, 0, 0, 0}, {1, 0, 0, 0});
       m.add(p, n, {0, 2, 0, 0}, {0.6, 0.4, 0, 0});  // same rigid part, stretch blended
     }
-    const Posed l = lbs(matrices, m), d = dqs(matrices, m);
-    for (std::size_t v = 0; v < m.positions.size(); ++v) {
-      SCOPED_TRACE(v);
-      EXPECT_VEC3_NEAR(d.positions[v], l.positions[v], 1e-11 * (1 + glm::length(m.positions[v])));
-      EXPECT_VEC3_NEAR(d.normals[v], l.normals[v], 1e-12);
-    }
+    expect_same_pose(dqs(matrices, m), lbs(matrices, m), m, 1e-11);
   }
 }
 
@@ -272,18 +275,14 @@ TEST(SkinDqs, RenormalisesWeightsThatDoNotSumToOne) {
                                       rigid(Vec3(-0.3, 0.2, 0.4), Vec3(0, 1, -1)) * scaling(Vec3(1.5, 0.5, 2))};
   Mesh scaled, normal;
   for (const auto& [label, p] : samples::points()) {
-    const Vec3 n = glm::length(p) > 0 ? glm::normalize(p) : Vec3(0, 1, 0);
+    const Vec3 n = normal_at(p);
     scaled.add(p, n, {0, 0, 0, 0}, {0.18, 0, 0, 0});
     normal.add(p, n, {0, 0, 0, 0}, {1, 0, 0, 0});
     scaled.add(p, n, {0, 1, 0, 0}, {0.3, 0.2, 0, 0});
     normal.add(p, n, {0, 1, 0, 0}, {0.6, 0.4, 0, 0});
   }
-  const Posed d = dqs(matrices, scaled), want = dqs(matrices, normal), l = lbs(matrices, scaled);
-  for (std::size_t v = 0; v < scaled.positions.size(); ++v) {
-    SCOPED_TRACE(v);
-    EXPECT_VEC3_NEAR(d.positions[v], want.positions[v], 1e-12 * (1 + glm::length(scaled.positions[v])));
-    EXPECT_VEC3_NEAR(d.normals[v], want.normals[v], 1e-12);
-  }
+  expect_same_pose(dqs(matrices, scaled), dqs(matrices, normal), scaled, 1e-12);
+  const Posed l = lbs(matrices, scaled);
   EXPECT_VEC3_NEAR(l.positions[2], 0.18 * apply(matrices[0], scaled.positions[2]), 1e-12);
 }
 

@@ -59,3 +59,18 @@ if(CMAKE_BINARY_DIR STREQUAL "${PROJECT_SOURCE_DIR}/build")
   set_tests_properties(py.test_quickstart PROPERTIES RUN_SERIAL TRUE TIMEOUT 3000
       ENVIRONMENT "SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# Every public header compiles on its own: one translation unit per header, which includes it
+# first and nothing else (issue 15). tests/scripts/test_public_headers.py checks what they expose.
+file(GLOB_RECURSE skelpipe_public_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/skelpipe/*.h)
+set(skelpipe_header_units)
+foreach(header ${skelpipe_public_headers})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${header})
+  string(MAKE_C_IDENTIFIER ${rel} unit)
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/header_units/${unit}.cc)
+  file(CONFIGURE OUTPUT ${source} CONTENT "#include \"${rel}\"  // first and alone: the header is self-contained\n")
+  list(APPEND skelpipe_header_units ${source})
+endforeach()
+add_library(skelpipe_header_units OBJECT ${skelpipe_header_units})
+target_include_directories(skelpipe_header_units PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(skelpipe_header_units PRIVATE glm::glm Eigen3::Eigen skelpipe_warnings)

@@ -93,6 +93,9 @@ Result<MeshPrimitive> read_primitive(const SourceDocument& doc, int mesh, int p,
   }
   int sets = 0;
   while (attribute("JOINTS_" + std::to_string(sets)) >= 0) ++sets;
+  // glTF 2.0 section 3.7.3.3: a skinned mesh's primitives carry JOINTS_0 and WEIGHTS_0. Without
+  // them the skinning formula puts every vertex at the origin; saying so beats drawing that.
+  if (sets == 0) return fail(at, ": no JOINTS_0 / WEIGHTS_0, yet ", user, ": nothing says how its vertices follow the joints");
   if (sets > 0) {
     Influences& inf = out.influences;
     inf.sets = sets;

@@ -5,7 +5,10 @@
 #include <map>
 #include <string>
 
+#include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
+
+#include "skelpipe/math/transform.h"
 
 namespace skelpipe {
 
@@ -38,6 +41,19 @@ MeshPoser::MeshPoser(const Scene& scene, std::vector<SkinnedMesh> meshes, Skinni
   normals_ = normals_ && vertices_ > 0;
 }
 
+namespace {
+
+// A joint matrix no rotation represents either mirrors (det < 0, well away from 0 for its size)
+// or is singular (det ~ 0, or an axis of zero length: a zero scale, as transform.h counts it).
+bool mirrors(const Mat4& m) {
+  const Mat3 a(m);
+  const double x = glm::length(a[0]), y = glm::length(a[1]), z = glm::length(a[2]);
+  if (std::min({x, y, z}) < kMinDecomposableScale) return false;
+  return glm::determinant(a) < -1e-9 * x * y * z;
+}
+
+}  // namespace
+
 std::string MeshPoser::vertex_path(std::size_t v) const {
   for (const SkinnedMesh& m : meshes_)
     for (const MeshPrimitive& p : m.primitives) {
@@ -68,7 +84,7 @@ Status MeshPoser::pose(const ClipFrames& frames, std::size_t f, std::vector<Vec3
         const NodeId node = skin.joints[*j];
         const double det = glm::determinant(Mat3(matrices_[*j]));
         return fail("t=", frames.times[f], " s: skins[", mesh.skin, "] joint ", *j, " (nodes[", node.value, "] \"",
-                    scene_->node(node).name, "\"): its joint matrix ", det < 0 ? "mirrors" : "is singular",
+                    scene_->node(node).name, "\"): its joint matrix ", mirrors(matrices_[*j]) ? "mirrors" : "is singular",
                     " (det ", det, "), which no rotation represents: dual-quaternion skinning cannot pose it "
                     "(use skinning: lbs)");
       }

@@ -18,10 +18,22 @@ namespace {
 
 constexpr std::string_view kKeys[] = {"animation", "time", "format"};
 
-std::string time_text(double t) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3f", t);
+std::string time_text(double t, int digits) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", digits, t);
   return text;
+}
+
+// The decimals {time} takes for `times` (sorted, distinct): 3 (milliseconds), or as many more as
+// keep every two of them apart (a clip above 1 kHz), at most 9.
+int time_digits(const std::vector<double>& times) {
+  for (int digits = 3; digits < 9; ++digits) {
+    bool apart = true;
+    for (std::size_t i = 1; apart && i < times.size(); ++i)
+      apart = time_text(times[i - 1], digits) != time_text(times[i], digits);
+    if (apart) return digits;
+  }
+  return 9;
 }
 
 // One posed mesh file to make: which clip (null: the rest pose) and when.
@@ -58,21 +70,21 @@ class PoseMeshStage final : public Stage {
     SideFiles files = SideFiles::from_job(job, ctx);
     const std::string format(to_string(options_.format));
     std::vector<Pose> poses;
-    auto plan = [&](const Animation* clip, std::size_t a, double t) -> Status {
+    auto plan = [&](const Animation* clip, std::size_t a, double t, int digits) -> Status {
       const bool rest = clip == nullptr;
       const TemplateValue values[] = {
           {"animation", rest ? std::string("rest") : file_name_part(clip->name, a)},
-          {"time", rest ? std::string("rest") : time_text(t)},
+          {"time", rest ? std::string("rest") : time_text(t, digits)},
           {"format", format}};
       const std::string role = rest ? std::string("posed mesh at rest")
-                                    : "posed mesh of animations[" + std::to_string(a) + "] at t=" + time_text(t) + " s";
+                                    : "posed mesh of animations[" + std::to_string(a) + "] at t=" + time_text(t, 9) + " s";
       auto path = files.plan(options_.output, values, role);
       if (!path) return path.error().at("output");
       poses.push_back({clip, a, t, *path});
       return Status::ok();
     };
     if (options_.rest)
-      if (Status s = plan(nullptr, 0, 0); !s) return s.error().at(file);
+      if (Status s = plan(nullptr, 0, 0, 3); !s) return s.error().at(file);
     for (std::size_t a : *animations) {
       const Animation& clip = scene.animations[a];
       std::vector<double> times = options_.times_s;
@@ -83,8 +95,9 @@ class PoseMeshStage final : public Stage {
       }
       std::sort(times.begin(), times.end());
       times.erase(std::unique(times.begin(), times.end()), times.end());
+      const int digits = time_digits(times);
       for (double t : times)
-        if (Status s = plan(&clip, a, t); !s) return s.error().at(file);
+        if (Status s = plan(&clip, a, t, digits); !s) return s.error().at(file);
     }
     MeshPoser poser(scene, std::move(*meshes), options_.skinning);
     const double held = static_cast<double>(poses.size()) * static_cast<double>(poser.vertex_count()) * 60.0;

@@ -522,6 +522,26 @@ class StageBehaviour(unittest.TestCase):
         stage = [s for s in rep["files"][0]["stages"] if s["stage"] == "pose_mesh"][0]
         self.assertEqual([w["code"] for w in stage["warnings"]], ["POSE_MESH_NO_SKINNED_MESH"])
 
+    def test_time_takes_as_many_decimals_as_keep_the_times_apart(self):
+        d = harness.fresh_dir(TMP, "digits")
+        r = pipeline(d, CORPUS / "Fox" / "Fox.glb",
+                     ['{ times: [0.1001, 0.1002, 0.5], animations: [Walk], output: "out/{stem}_{time}.obj" }'])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(sorted(p.name for p in (d / "out").iterdir()),
+                         ["Fox_0.1001.obj", "Fox_0.1002.obj", "Fox_0.5000.obj"])
+        d = harness.fresh_dir(TMP, "digits3")
+        r = pipeline(d, CORPUS / "Fox" / "Fox.glb", ['{ times: [0.1, 0.25], animations: [Walk], output: "out/{stem}_{time}.obj" }'])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(sorted(p.name for p in (d / "out").iterdir()), ["Fox_0.100.obj", "Fox_0.250.obj"])
+
+    def test_dqs_calls_a_zero_scale_joint_singular(self):
+        d = harness.fresh_dir(TMP, "singular")
+        r = pipeline(d, CORPUS / "UnassignedSkeleton" / "unassigned-skeleton.gltf",
+                     ['{ rest: true, skinning: dqs, output: "out/{stem}_{time}.obj" }'])
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("is singular", r.stderr)
+        self.assertNotIn("mirrors", r.stderr)
+
     def test_every_n_frames_writes_every_nth_key_time(self):
         d = harness.fresh_dir(TMP, "every_n")
         path = CORPUS / "CesiumMan" / "cesium_man.gltf"

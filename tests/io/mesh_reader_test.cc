@@ -278,6 +278,15 @@ TEST(MeshReaderErrors, JointsWithoutWeights) {
   expect_error(doc.g, {"meshes[0].primitives[0].attributes", "JOINTS_0 without WEIGHTS_0"});
 }
 
+TEST(MeshReaderErrors, ASkinnedPrimitiveWithoutJointsNamesTheSkinAndNode) {
+  // Posed by the formula, its vertices would all sit at the origin.
+  Doc doc;
+  doc.primitive(3)["attributes"].erase("JOINTS_0");
+  doc.primitive(3)["attributes"].erase("WEIGHTS_0");
+  expect_error(doc.g, {"meshes[0].primitives[3]: no JOINTS_0 / WEIGHTS_0", "skins[0] has 2 joints",
+                       "nodes[2] \"body\" draws it"});
+}
+
 TEST(MeshReaderErrors, AnIndexPastTheVertices) {
   Doc doc;
   doc.g.set(doc.indices, 4, 4);  // index 4 of a 4-vertex primitive

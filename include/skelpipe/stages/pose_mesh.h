@@ -10,8 +10,8 @@
 // n-th frame of the clip's key times from the first (`every_n_frames`), and with `rest` the rest
 // pose (the nodes' own TRS, no animation), per selected animation. The output template is filled
 // as the pipeline's `output` is, plus {animation} (the animation's name as a file name part, or
-// its index), {time} (seconds, "0.500"; "rest" for the rest pose, whose {animation} is "rest"
-// too) and {format}; relative paths resolve as `output`'s do. PLY files carry each vertex's
+// its index), {time} (seconds, "0.500": milliseconds, or as many more decimals as keep the clip's
+// times apart; "rest" for the rest pose, whose {animation} is "rest" too) and {format}; relative paths resolve as `output`'s do. PLY files carry each vertex's
 // distance (m) from where the file as read puts it at that time (io/source_scene.h) as the float
 // vertex property `error`: 0 everywhere before any stage changed the clip; the rest pose has none. A file never replaces a file the run
 // reads or another output (stages/side_files.h). The scene is not changed.

@@ -59,10 +59,14 @@ void draw_mesh(Image& image, View view, const ViewBox& box, std::span<const Vec3
                             -std::numeric_limits<double>::infinity());
   const Vec3 light = glm::normalize(Vec3(-0.4, 0.6, 1.0));  // view space: upper left, towards the camera
   for (std::size_t t = 0; t + 2 < triangles.size(); t += 3) {
-    const Vec3 a = to_pixel(positions[triangles[t]]), b = to_pixel(positions[triangles[t + 1]]),
-               c = to_pixel(positions[triangles[t + 2]]);
-    // Shading from the view-space normal (pixel y points down: flip it back).
-    const Vec3 va(a.x, -a.y, a.z), vb(b.x, -b.y, b.z), vc(c.x, -c.y, c.z);
+    const Vec3& pa = positions[triangles[t]];
+    const Vec3& pb = positions[triangles[t + 1]];
+    const Vec3& pc = positions[triangles[t + 2]];
+    const Vec3 a = to_pixel(pa), b = to_pixel(pb), c = to_pixel(pc);
+    // Shading from the normal in view coordinates, all three in metres: pixel x and y are scaled
+    // by `scale` and z is not, so a normal taken from them tilts towards the camera and every
+    // triangle gets almost the same shade.
+    const Vec3 va = view_coordinates(view, pa), vb = view_coordinates(view, pb), vc = view_coordinates(view, pc);
     const Vec3 n = glm::cross(vb - va, vc - va);
     const double len = glm::length(n);
     if (!(len > 0) || !std::isfinite(len)) continue;

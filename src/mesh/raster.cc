@@ -75,11 +75,14 @@ void draw_mesh(Image& image, View view, const ViewBox& box, std::span<const Vec3
     for (int k = 0; k < 3; ++k) colour[k] = static_cast<std::uint8_t>(std::lround(rgb[k] * shade));
     // Barycentric fill over the bounding box; area from the 2D cross product.
     const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-    if (area == 0) continue;
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x, b.x, c.x}))));
-    const int x1 = std::min(W - 1, static_cast<int>(std::ceil(std::max({a.x, b.x, c.x}))));
-    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y, b.y, c.y}))));
-    const int y1 = std::min(H - 1, static_cast<int>(std::ceil(std::max({a.y, b.y, c.y}))));
+    if (area == 0 || !std::isfinite(area)) continue;
+    // The pixel box, clipped to the image while still doubles: a corner far outside it (a
+    // triangle larger than the view, or beside it) does not fit in an int, and converting it
+    // would be undefined.
+    auto first = [](double lo, int size) { return static_cast<int>(std::clamp(std::floor(lo), 0.0, double(size))); };
+    auto last = [](double hi, int size) { return static_cast<int>(std::clamp(std::ceil(hi), -1.0, size - 1.0)); };
+    const int x0 = first(std::min({a.x, b.x, c.x}), W), x1 = last(std::max({a.x, b.x, c.x}), W);
+    const int y0 = first(std::min({a.y, b.y, c.y}), H), y1 = last(std::max({a.y, b.y, c.y}), H);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const double px = x + 0.5, py = y + 0.5;

@@ -11,7 +11,9 @@ packages=(
   libglm-dev libeigen3-dev libzip-dev libopenmesh-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-scipy
+  chromium
 )
+# chromium: tests/cli/test_report.py opens the report pages headless (console, network, screenshot).
 # Node.js runs the reference tools (Khronos glTF-Validator, three.js). A machine that already has
 # node and npm (e.g. from another repository) keeps them: Debian's npm conflicts with those builds.
 command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)

@@ -71,20 +71,11 @@ CHART_BLUE = (31, 119, 180)     # #1f77b4: the skinned-vertex error curve
 
 
 def corpus_file(asset):
-    with open(os.path.join(CORPUS, "manifest.json")) as f:
-        for a in json.load(f)["assets"]:
-            if a["name"] == asset:
-                return os.path.join(CORPUS, asset, a["main_file"])
-    raise AssertionError(f"{asset} is not in {CORPUS}/manifest.json")
+    return harness.corpus_main_file(CORPUS, asset)
 
 
 def run(argv):
-    if not os.path.isfile(BIN):
-        raise AssertionError(f"skelpipe executable not found: {BIN}")
-    p = subprocess.run(argv, capture_output=True, text=True, timeout=RUN_TIMEOUT)
-    if p.returncode != 0:
-        raise AssertionError(f"`{' '.join(argv)}` exit {p.returncode}: {p.stderr.strip()[:1500]}")
-    return p
+    return harness.run_ok(argv, RUN_TIMEOUT)
 
 
 def stem(path):

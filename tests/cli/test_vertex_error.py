@@ -30,9 +30,7 @@ SKELPIPE_CORPUS_DIR, SKELPIPE_SOURCE_DIR. `-k TEXT` selects tests. Ends with "N 
 
 import json
 import os
-import subprocess
 import sys
-import tempfile
 import unittest
 
 import numpy as np
@@ -62,20 +60,11 @@ RUN_TIMEOUT = 600
 
 
 def corpus_file(asset):
-    with open(os.path.join(CORPUS, "manifest.json")) as f:
-        for a in json.load(f)["assets"]:
-            if a["name"] == asset:
-                return os.path.join(CORPUS, asset, a["main_file"])
-    raise AssertionError(f"{asset} is not in {CORPUS}/manifest.json")
+    return harness.corpus_main_file(CORPUS, asset)
 
 
 def run(argv):
-    if not os.path.isfile(BIN):
-        raise AssertionError(f"skelpipe executable not found: {BIN}")
-    p = subprocess.run(argv, capture_output=True, text=True, timeout=RUN_TIMEOUT)
-    if p.returncode != 0:
-        raise AssertionError(f"`{' '.join(argv)}` exit {p.returncode}: {p.stderr.strip()[:1500]}")
-    return p
+    return harness.run_ok(argv, RUN_TIMEOUT)
 
 
 def run_pipeline(name, inputs, stages, write=True):

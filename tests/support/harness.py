@@ -47,6 +47,26 @@ def error_lines(stderr):
     return [line for line in stderr.splitlines() if line.startswith("error:")]
 
 
+def corpus_main_file(corpus_dir, asset):
+    """The main file of `asset` as the corpus's manifest.json names it."""
+    with open(os.path.join(corpus_dir, "manifest.json")) as f:
+        for a in json.load(f)["assets"]:
+            if a["name"] == asset:
+                return os.path.join(corpus_dir, asset, a["main_file"])
+    raise AssertionError(f"{asset} is not in {corpus_dir}/manifest.json")
+
+
+def run_ok(argv, timeout):
+    """Runs `argv` (argv[0]: an executable file); its CompletedProcess, or AssertionError naming
+    the command, its exit code and stderr when it is missing or exits non-zero."""
+    if not os.path.isfile(argv[0]):
+        raise AssertionError(f"executable not found: {argv[0]}")
+    p = subprocess.run(argv, capture_output=True, text=True, timeout=timeout)
+    if p.returncode != 0:
+        raise AssertionError(f"`{' '.join(map(str, argv))}` exit {p.returncode}: {p.stderr.strip()[:1500]}")
+    return p
+
+
 def iter_tests(suite):
     """Every test case of a (nested) unittest suite."""
     for t in suite:

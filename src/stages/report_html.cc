@@ -87,6 +87,9 @@ std::string page_begin(std::string_view title) {
          "h1{font-size:20px;margin:0 0 4px}h2{font-size:17px;margin:28px 0 8px;border-bottom:1px solid #ddd}"
          "h3{font-size:15px;margin:18px 0 6px}table{border-collapse:collapse;margin:6px 0 12px}"
          "td,th{border:1px solid #ddd;padding:3px 8px;text-align:left;vertical-align:top}"
+         // A glTF path or a message naming one is a long word: let those cells break it, or a
+         // table of them is wider than the page. Names, numbers and severities stay whole.
+         "td{overflow-wrap:anywhere}td:first-child,td.n,td.bad,td.warn,td.muted,td.ok{overflow-wrap:normal}"
          "th{background:#f4f4f4}td.n{text-align:right;font-variant-numeric:tabular-nums}"
          ".bad{color:#b00020;font-weight:600}.warn{color:#9a6700}.ok{color:#1a7f37}.muted{color:#777}"
          "svg.chart{width:100%;height:auto;display:block;margin:4px 0 10px}"

@@ -410,6 +410,10 @@ class Pages(unittest.TestCase):
         ink = float((shot[..., :3].min(axis=-1) < 235).mean())
         if ink < 0.002:
             errs.append(f"screenshot is blank: {ink:.3%} of its pixels are not white")
+        # The page is 1000 px wide, centred: in a 1100 px window nothing is drawn in the last
+        # 40 columns, unless something (a wide table) is wider than the page and cut off.
+        if (shot[:, -40:, :3].min(axis=-1) < 235).any():
+            errs.append("something is wider than the page: drawn in the window's last 40 pixel columns")
         if not (shot[:200, :, :3].min(axis=-1) < 128).any():
             errs.append("screenshot has no dark text in its top 200 pixels (no heading)")
         if charts:

@@ -352,6 +352,10 @@ class ReduceAgainstNumpy(unittest.TestCase):
             mean = f.get(f"animations[{ai}].vertex_error_mean_m")
             if mean is None or abs(mean - m.mean) > FIGURE_REL * m.mean:
                 errs.append(f"animation {ai}: reported mean {mean!r}, measured here {m.mean!r}")
+            worst_vertex = f.get(f"animations[{ai}].vertex_error_worst_vertex")
+            if (worst_vertex is None or not 0 <= int(worst_vertex) < m.vertex_max.size
+                    or abs(m.vertex_max[int(worst_vertex)] - m.max) > FIGURE_REL * m.max):
+                errs.append(f"animation {ai}: reported worst vertex {worst_vertex!r}, here {m.worst_vertex}")
             worst_time = f.get(f"animations[{ai}].vertex_error_worst_time_s")
             if worst_time is not None and abs(worst_time - m.worst_time) > 1e-9:
                 # Equal maxima at two times may be reported at either; say so only if it is not one.

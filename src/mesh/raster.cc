@@ -59,10 +59,14 @@ void draw_mesh(Image& image, View view, const ViewBox& box, std::span<const Vec3
                             -std::numeric_limits<double>::infinity());
   const Vec3 light = glm::normalize(Vec3(-0.4, 0.6, 1.0));  // view space: upper left, towards the camera
   for (std::size_t t = 0; t + 2 < triangles.size(); t += 3) {
-    const Vec3 a = to_pixel(positions[triangles[t]]), b = to_pixel(positions[triangles[t + 1]]),
-               c = to_pixel(positions[triangles[t + 2]]);
-    // Shading from the view-space normal (pixel y points down: flip it back).
-    const Vec3 va(a.x, -a.y, a.z), vb(b.x, -b.y, b.z), vc(c.x, -c.y, c.z);
+    const Vec3& pa = positions[triangles[t]];
+    const Vec3& pb = positions[triangles[t + 1]];
+    const Vec3& pc = positions[triangles[t + 2]];
+    const Vec3 a = to_pixel(pa), b = to_pixel(pb), c = to_pixel(pc);
+    // Shading from the normal in view coordinates, all three in metres: pixel x and y are scaled
+    // by `scale` and z is not, so a normal taken from them tilts towards the camera and every
+    // triangle gets almost the same shade.
+    const Vec3 va = view_coordinates(view, pa), vb = view_coordinates(view, pb), vc = view_coordinates(view, pc);
     const Vec3 n = glm::cross(vb - va, vc - va);
     const double len = glm::length(n);
     if (!(len > 0) || !std::isfinite(len)) continue;
@@ -71,11 +75,14 @@ void draw_mesh(Image& image, View view, const ViewBox& box, std::span<const Vec3
     for (int k = 0; k < 3; ++k) colour[k] = static_cast<std::uint8_t>(std::lround(rgb[k] * shade));
     // Barycentric fill over the bounding box; area from the 2D cross product.
     const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-    if (area == 0) continue;
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x, b.x, c.x}))));
-    const int x1 = std::min(W - 1, static_cast<int>(std::ceil(std::max({a.x, b.x, c.x}))));
-    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y, b.y, c.y}))));
-    const int y1 = std::min(H - 1, static_cast<int>(std::ceil(std::max({a.y, b.y, c.y}))));
+    if (area == 0 || !std::isfinite(area)) continue;
+    // The pixel box, clipped to the image while still doubles: a corner far outside it (a
+    // triangle larger than the view, or beside it) does not fit in an int, and converting it
+    // would be undefined.
+    auto first = [](double lo, int size) { return static_cast<int>(std::clamp(std::floor(lo), 0.0, double(size))); };
+    auto last = [](double hi, int size) { return static_cast<int>(std::clamp(std::ceil(hi), -1.0, size - 1.0)); };
+    const int x0 = first(std::min({a.x, b.x, c.x}), W), x1 = last(std::max({a.x, b.x, c.x}), W);
+    const int y0 = first(std::min({a.y, b.y, c.y}), H), y1 = last(std::max({a.y, b.y, c.y}), H);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const double px = x + 0.5, py = y + 0.5;

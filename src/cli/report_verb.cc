@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/common.h"
+#include "cli/numbers.h"
 #include "cli/verbs.h"
 #include "skelpipe/io/asset_files.h"
 #include "skelpipe/stages/report.h"
@@ -21,7 +22,8 @@ VerbRun add_report_verb(CLI::App& app) {
   cmd->add_option("BEFORE", args->before, "the same clip before the edit (default: IN itself, so no error curves)");
   cmd->add_option("-o,--output", args->out, "the page (.html); its contact sheets go beside it as STEM_ANIMATION.png")
       ->required();
-  cmd->add_option("--frames", args->frames, "times in each contact sheet (0: no pictures)")->check(CLI::Range(0, 24));
+  add_number_option(*cmd, "--frames", args->frames,
+                    {.doc = "times in each contact sheet (0: no pictures)", .min = 0, .max = 24});
   cmd->footer(
       "The page is self-contained (no network, no script): per animation its keys, the joint error and the "
       "skinned-vertex error of IN against BEFORE over time, a contact sheet of the skinned mesh before (grey) and "
@@ -61,7 +63,7 @@ VerbRun add_report_verb(CLI::App& app) {
     StageReport report;
     RunContext ctx{report, cwd};
     ReportOptions options{.output = args->out, .index = {}, .frames = args->frames};
-    if (Status s = make_report_stage(options, before)->run(job, ctx); !s) {
+    if (Status s = make_report_stage(options, before, args->before)->run(job, ctx); !s) {
       print_error(s.error());
       return kExitDataError;
     }

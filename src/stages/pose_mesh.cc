@@ -176,7 +176,9 @@ Result<PoseMeshOptions> read_pose_mesh_options(OptionReader& in) {
   in.read("times", o.times_s, {.doc = "clip times to pose, in seconds", .unit = "s", .min = 0});
   in.read("every_n_frames", o.every_n_frames,
           {.doc = "also every n-th of the clip's key times, from the first (0: none)", .min = 0});
-  in.read("rest", o.rest, {.doc = "also the rest pose (the nodes' own transforms, no animation)"});
+  in.read("rest", o.rest,
+          {.doc = "also the rest pose (the nodes' own transforms, no animation); without times or every_n_frames "
+                  "it is the default"});
   in.read("format", format, {.doc = "mesh file format", .choices = {"obj", "ply", "off", "stl"}});
   in.read("output", o.output,
           {.doc = "file template, as the pipeline's `output` plus {animation}, {time} (\"0.500\", or \"rest\") "
@@ -188,8 +190,11 @@ Result<PoseMeshOptions> read_pose_mesh_options(OptionReader& in) {
   if (Status s = in.finish(); !s) return s.error();
   o.format = parse_mesh_format(format).value_or(MeshFormat::obj);
   o.skinning = skinning == "dqs" ? SkinningMethod::dqs : SkinningMethod::lbs;
-  if (o.times_s.empty() && o.every_n_frames == 0 && !o.rest)
-    return in.error("times", "nothing to pose: give times, every_n_frames or rest: true");
+  // Nothing asked for: the rest pose, unless that was turned off too.
+  if (o.times_s.empty() && o.every_n_frames == 0 && !o.rest) {
+    if (in.given("rest")) return in.error("rest", "nothing to pose: give times, every_n_frames or rest: true");
+    o.rest = true;
+  }
   if (Status s = check_file_template(o.output, kKeys); !s) return in.error("output", s.error().message());
   const std::string ext = "." + format;
   const bool ends = o.output.ends_with(ext) || o.output.ends_with(".{format}");

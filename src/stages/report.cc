@@ -185,8 +185,11 @@ std::string base64(std::string_view bytes) {
 
 class ReportStage final : public Stage {
  public:
-  ReportStage(ReportOptions options, std::shared_ptr<const Scene> before)
-      : options_(std::move(options)), before_(std::move(before)) {}
+  ReportStage(ReportOptions options, std::shared_ptr<const Scene> before, std::string before_name)
+      : options_(std::move(options)),
+        before_(std::move(before)),
+        reference_name_(before_ ? before_name : "the file as read"),
+        reference_short_(before_ ? "before" : "as read") {}
 
   Status run(Job& job, RunContext& ctx) const override {
     const io::Asset& asset = *job.asset;
@@ -270,7 +273,7 @@ class ReportStage final : public Stage {
     h += "<table><tr><th>keys</th>";
     std::string values;
     if (before) {
-      h += "<th>as read</th>";
+      h += "<th>" + escape(reference_short_) + "</th>";
       values += "<td class=\"n\">" + std::to_string(count_keys(*before).total()) + "</td>";
     }
     for (const StageRecord& r : job.done)
@@ -300,8 +303,8 @@ class ReportStage final : public Stage {
       }
       h += "<p>Largest joint error " + number(out.joint_error) + " m";
       if (!std::isnan(out.vertex_error)) h += ", largest skinned-vertex error " + number(out.vertex_error) + " m";
-      h += " (now against the file as read).</p>";
-      h += html::svg_chart("error against the file as read", "m", curves);
+      h += " (now against " + escape(reference_name_) + ").</p>";
+      h += html::svg_chart("error against " + reference_name_, "m", curves);
     }
     // Curves the stages recorded for this animation, one chart per stage and unit.
     static constexpr const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
@@ -362,8 +365,8 @@ class ReportStage final : public Stage {
 
   std::string summary_table(const Job& job, const IndexRow& row) const {
     std::string h = "<table><tr><th>stages</th><td>";
-    for (std::size_t i = 0; i < job.done.size(); ++i) h += (i ? " &rarr; " : "") + escape(job.done[i].stage);
-    h += " &rarr; report</td></tr>";
+    for (const StageRecord& r : job.done) h += escape(r.stage) + " &rarr; ";
+    h += "report</td></tr><tr><th>compared against</th><td>" + escape(reference_name_) + "</td></tr>";
     auto line = [&](const char* name, double v) {
       h += std::string("<tr><th>") + name + "</th><td>" + (std::isnan(v) ? "&ndash;" : number(v) + " m") + "</td></tr>";
     };
@@ -417,6 +420,7 @@ class ReportStage final : public Stage {
 
   ReportOptions options_;
   std::shared_ptr<const Scene> before_;
+  std::string reference_name_, reference_short_;  // what the page compares against, for people
   mutable std::mutex index_mutex_;
   mutable bool index_read_ = false;
   mutable std::map<std::string, IndexRow> rows_;  // by input, for the index
@@ -446,8 +450,9 @@ Result<ReportOptions> read_report_options(OptionReader& in) {
   return o;
 }
 
-std::unique_ptr<Stage> make_report_stage(ReportOptions options, std::shared_ptr<const Scene> before) {
-  return std::make_unique<ReportStage>(std::move(options), std::move(before));
+std::unique_ptr<Stage> make_report_stage(ReportOptions options, std::shared_ptr<const Scene> before,
+                                         std::string before_name) {
+  return std::make_unique<ReportStage>(std::move(options), std::move(before), std::move(before_name));
 }
 
 StageInfo report_stage_info() {

@@ -143,6 +143,12 @@ FLAGS = {
     ("reduce", "--weights-tolerance"): {
         "argv": lambda v: ["reduce", ARM, out_path("d.glb"), "--weights-tolerance", v],
         "valid": {}},
+    ("reduce", "--tolerance-vertex-m"): {
+        "argv": lambda v: ["reduce", ARM, out_path("d.glb"), "--tolerance-vertex-m", v],
+        "valid": {"0": "no vertex tolerance (and the arm has no mesh: the joint tolerance applies)"}},
+    ("report", "--frames"): {
+        "argv": lambda v: ["report", ARM, "-o", out_path("r.html"), "--frames", v],
+        "valid": {"0": "a page without contact sheets"}},
 }
 
 

@@ -34,7 +34,8 @@ struct ViewBox {
 };
 // View coordinates of a world point: (right, up, towards the camera).
 Vec3 view_coordinates(View view, const Vec3& p);
-// The box holding every point of `positions` in `view`, grown by `margin` of its size.
+// The box holding every point of `positions` in `view` (draw_mesh leaves a 5% margin around it);
+// `empty` is true until the first finite point.
 void extend_view_box(View view, std::span<const Vec3> positions, ViewBox& box, bool& empty);
 
 // Draws the triangles into `image` (which keeps what is there where nothing is drawn): each

@@ -10,7 +10,11 @@
 // (|1 - sum_k l_k / s| + sum_k |l_k| / s) e_i. A vertex blends its joints' points with weights
 // w_i, so its error is at most
 //     sum_i |w_i| (|1 - sum_k l_ik / s| + sum_k |l_ik| / s) e_i,   l_i = IBM_i v (bind position in
-// joint i's frame). vertex_error_bound() evaluates it.
+// joint i's frame). vertex_error_bound() evaluates it. "Rigid" is the premise: a joint whose world
+// matrix is scaled (float32 scale keys of 1 +/- 1e-7, as CMU_01_01 and PAB_Walk store) breaks it
+// by about sum_i |w_i| sum_k |l_ik| times its column lengths' deviation from 1 in both versions,
+// which tests/cli/test_vertex_error.py measures (at most 2.3e-7 m on the corpus); the unit axes
+// the bound takes are the rest pose's.
 #pragma once
 
 #include <cstddef>

@@ -8,7 +8,8 @@
 // by glTF's skinning (mesh/skinning.h: the joint matrices of the node's skin; the node's own
 // transform does not enter). Poses: each time of `times` (seconds on the clip's timeline), every
 // n-th frame of the clip's key times from the first (`every_n_frames`), and with `rest` the rest
-// pose (the nodes' own TRS, no animation), per selected animation. The output template is filled
+// pose (the nodes' own TRS, no animation), per selected animation. With neither times nor
+// every_n_frames, the rest pose is the default. The output template is filled
 // as the pipeline's `output` is, plus {animation} (the animation's name as a file name part, or
 // its index), {time} (seconds, "0.500": milliseconds, or as many more decimals as keep the clip's
 // times apart; "rest" for the rest pose, whose {animation} is "rest" too) and {format}; relative paths resolve as `output`'s do. PLY files carry each vertex's

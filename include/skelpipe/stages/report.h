@@ -38,9 +38,11 @@ inline constexpr std::size_t kMaxChartTimes = 1500;
 
 Result<ReportOptions> read_report_options(OptionReader& in);
 // `before`: what the pages compare against (the file of `skelpipe report IN BEFORE`), matched
-// animation by animation by their index in the file; null: each input as its file has it.
-// Precondition: `before` has the nodes of every input (the verb checks names and count).
-std::unique_ptr<Stage> make_report_stage(ReportOptions options, std::shared_ptr<const Scene> before = nullptr);
+// animation by animation by their index in the file, and named `before_name` on the page; null:
+// each input as its file has it. Precondition: `before` has the nodes of every input (the verb
+// checks names and count).
+std::unique_ptr<Stage> make_report_stage(ReportOptions options, std::shared_ptr<const Scene> before = nullptr,
+                                         std::string before_name = {});
 StageInfo report_stage_info();
 
 }  // namespace skelpipe

@@ -2,6 +2,7 @@
 #include "skelpipe/stages/ik.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +30,8 @@ const Vec3 kUp(0, 1, 0);  // glTF's +Y
 constexpr double kSkateHeightM = 0.05, kSkateSpeedMps = 0.5, kHumanHeightM = 1.8;
 // The solver's orientation weighting (IkSettings::orientation_length_m) for a 1.8 m human.
 constexpr double kOrientationLengthM = 0.1;
+// The largest blend weight: a window's frame is never taken for a solved one (w == 1).
+const double kBelowOne = std::nextafter(1.0, 0.0);
 
 Vec3 horizontal(const Vec3& v) { return v - glm::dot(v, kUp) * kUp; }
 
@@ -235,15 +238,30 @@ struct NodeSlots {
   }
 };
 
+// One blend window's share of a frame: the contact edge whose solved displacement it eases, and
+// its weight (0 < w < 1).
+struct Ease {
+  int edge = -1;  // 2 h: held[h].first (the window before contact h), 2 h + 1: held[h].last (after it)
+  double w = 0;
+};
+
 // Per constraint and frame: how much it is active, and its target.
 struct Track {
-  std::vector<double> w;          // 0: inactive
-  std::vector<Vec3> position;
-  std::vector<So3> orientation;   // used when `oriented`
+  std::vector<double> w;          // 1: the target is solved for; (0, 1): a blend window; 0: inactive
+  std::vector<Vec3> position;     // at w == 1
+  std::vector<So3> orientation;   // at w == 1, used when `oriented`
   bool oriented = false;
+  // lock_contacts, per frame: the windows it lies in (the contact before it and the one after
+  // it at most; edge -1: none).
+  std::vector<std::array<Ease, 2>> ease;
   Contacts contacts;              // lock_contacts: as detected (or given)
   std::vector<ContactInterval> held;  // the intervals held (detected ones fitted to the leg)
   std::size_t frames_trimmed = 0, contacts_dropped = 0;  // detected contacts' frames not held
+
+  std::size_t edge_frame(int edge) const {
+    const ContactInterval& i = held[static_cast<std::size_t>(edge / 2)];
+    return edge % 2 ? i.last : i.first;
+  }
 };
 
 double slide(std::span<const ContactInterval> intervals, std::span<const Vec3> p) {
@@ -264,10 +282,6 @@ double skating_ratio(std::span<const double> t, std::span<const Vec3> p, double 
   for (std::size_t f = 0; f < p.size(); ++f)
     if (glm::dot(p[f], kUp) - floor < kSkateHeightM * scale && v[f] > kSkateSpeedMps * scale) ++skating;
   return static_cast<double>(skating) / static_cast<double>(p.size());
-}
-
-void project(IkJoint& j) {
-  if (project_onto_limit(j)) j.hit_limit = true;
 }
 
 // "3.2 cm", "9.37 m": centimetres below a metre, where a foot's shortfall usually lies.
@@ -370,11 +384,10 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
         held_position.push_back(held);
         held_rotation.push_back(source_rotation((i.first + i.last) / 2));
       }
-      // Outside the contacts the target is the source track plus each contact's correction at
-      // its nearer end (held - source there; the rotation's likewise), eased by w = smoothstep
-      // of the time into its blend window, and summed over the windows that overlap. A window
-      // stops at the neighbouring contact (it is shortened to the gap), so the target meets each
-      // contact's held point continuously.
+      // The contacts' frames hold the target. In the windows around them nothing is solved: the
+      // joints ease the displacement solved at the contact's nearer edge (solve_clip), weighted
+      // by w = smoothstep of the time into the window. A window stops at the neighbouring
+      // contact (it is shortened to the gap); where two overlap, a frame lies in both.
       const std::size_t H = tr.held.size();
       for (std::size_t h = 0; h < H; ++h) {
         const ContactInterval& i = tr.held[h];
@@ -384,53 +397,30 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
           if (tr.oriented) tr.orientation[f] = held_rotation[h];
         }
       }
+      tr.ease.assign(F, {});
       if (spec.blend_s > 0 && H > 0) {
-        std::vector<char> inside(F, 0);
-        for (const ContactInterval& i : tr.held)
-          for (std::size_t f = i.first; f <= i.last; ++f) inside[f] = 1;
         for (std::size_t f = 0; f < F; ++f) {
-          if (inside[f]) continue;
-          Vec3 correction(0.0);
-          So3 turn;
-          double w_max = 0;
-          std::size_t edge_max = 0;
+          if (tr.w[f] >= 1) continue;
           // The contacts just before and just after frame f (the only ones whose windows reach it).
           const auto next = static_cast<std::size_t>(
               std::upper_bound(tr.held.begin(), tr.held.end(), f,
                                [](std::size_t g, const ContactInterval& i) { return g < i.first; }) -
               tr.held.begin());
+          int n = 0;
           for (std::size_t h : {next - 1, next}) {
             if (h >= H) continue;  // next - 1 wraps when there is none before
             const ContactInterval& i = tr.held[h];
             const bool before = f < i.first;
-            const std::size_t edge = before ? i.first : i.last;
             double blend = spec.blend_s;
             if (before && h > 0) blend = std::min(blend, times[i.first] - times[tr.held[h - 1].last]);
             if (!before && h + 1 < H) blend = std::min(blend, times[tr.held[h + 1].first] - times[i.last]);
             const double into = before ? times[f] - (times[i.first] - blend) : times[i.last] + blend - times[f];
-            const double w = blend > 0 ? smoothstep(into / blend) : 0;
+            // Below 1 even where rounding would give 1 (w == 1 means solved).
+            const double w = blend > 0 ? std::min(smoothstep(into / blend), kBelowOne) : 0;
             if (w <= 0) continue;
-            correction += w * (held_position[h] - p[edge]);
-            if (tr.oriented) turn = So3::exp(w * (held_rotation[h] * source_rotation(edge).inverse()).log()) * turn;
-            if (w > w_max) w_max = w, edge_max = edge;
+            tr.ease[f][static_cast<std::size_t>(n++)] = {static_cast<int>(2 * h + (before ? 0 : 1)), w};
+            tr.w[f] = std::max(tr.w[f], w);
           }
-          if (w_max <= 0) continue;
-          tr.w[f] = w_max;
-          Vec3 eased = p[f] + correction;
-          if (trim_unreachable) {
-            // An eased target still beyond the hip's reach (the hip moves on while the
-            // correction stays) is pulled along the line to the hip onto the reach allowed: no
-            // farther than the source foot is, or than the held point is at the contact's
-            // nearer end, and never beyond kIkReachMargin (near full extension the knee turns
-            // fast). The lock eases out instead of snapping the leg straight.
-            const Vec3 hip = hip_at(f);
-            const double at_edge = glm::length(tr.position[edge_max] - hip_at(edge_max));
-            const double reach = std::max(std::min(reach_m, at_edge), glm::length(p[f] - hip));
-            const double d = glm::length(eased - hip);
-            if (d > reach) eased = hip + (reach / d) * (eased - hip);
-          }
-          tr.position[f] = eased;
-          if (tr.oriented) tr.orientation[f] = turn * source_rotation(f);
         }
       }
     } else {
@@ -478,7 +468,7 @@ std::vector<double> root_drops(const Plan& plan, const std::vector<Track>& track
     window = std::max(window, r.spec->blend_s);
     const double reach = kIkReachMargin * r.length;
     for (std::size_t f = 0; f < F; ++f) {
-      if (tracks[c].w[f] <= 0) continue;
+      if (tracks[c].w[f] < 1) continue;  // held frames only: nothing is solved in the windows
       const Vec3 v = tracks[c].position[f] - frames.world_position[frames.at(f, static_cast<std::size_t>(root_slot[c]))];
       if (glm::length(v) <= reach) continue;
       // The smallest d >= 0 with |v + d up| <= reach; out of reach horizontally: the closest.
@@ -602,11 +592,15 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     for (std::size_t u = 0; u < U; ++u) local[f * U + u] = frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))];
   std::vector<IkJoint> problem(U);
   std::vector<So3> source_rotation(U);
+  std::vector<Vec3> delta(U);  // per union joint: the blend windows' displacement at the frame (local)
   std::vector<int> problem_of(U, -1), joint_of(U, -1);
   std::vector<char> active_joint(U, 0), limited(U, 0);
   std::vector<IkTarget> targets(C);
   std::vector<std::size_t> target_constraint(C);
   std::vector<Se3> world;
+  // Per constraint: the displacement solved at each contact edge, per chain joint k, at
+  // [edge * chain size + k]: log(q_out q_src^-1) of the joint's local rotations there.
+  std::vector<std::vector<Vec3>> displacement(C);
   IkSolver solver;
   IkSettings settings;
   settings.max_iterations = o.solver.max_iterations;
@@ -614,19 +608,41 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   settings.max_step_rad = o.solver.max_step_deg * kRadPerDeg;
   settings.orientation_length_m = kOrientationLengthM * height / kHumanHeightM;
   long long iterations = 0;
-  for (std::size_t f = 0; f < F; ++f) {
+  // Frame f into local[f U ..]: the constraints held at f (w == 1) solved together, started from
+  // the source pose, with `blend` plus the displacements its blend windows ease (a joint's start
+  // exp(sum of w log d) q_src, local). `count`: this is the frame's final solve, counted in the
+  // figures.
+  auto solve_frame = [&](std::size_t f, bool blend, bool count) {
     std::fill(active_joint.begin(), active_joint.end(), 0);
+    std::fill(delta.begin(), delta.end(), Vec3(0.0));
     std::size_t nt = 0;
+    bool blended = false;
     for (std::size_t c = 0; c < C; ++c) {
-      if (tracks[c].w[f] <= 0) continue;
-      for (int j : plan.constraints[c].chain) active_joint[static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(j)])] = 1;
-      target_constraint[nt++] = c;
+      const Track& tr = tracks[c];
+      if (tr.w[f] <= 0) continue;
+      const std::vector<int>& chain = plan.constraints[c].chain;
+      if (tr.w[f] >= 1) {
+        for (int j : chain) active_joint[static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(j)])] = 1;
+        target_constraint[nt++] = c;
+        continue;
+      }
+      if (!blend) continue;
+      for (const Ease& e : tr.ease[f]) {
+        if (e.edge < 0) continue;
+        const Vec3* d = &displacement[c][static_cast<std::size_t>(e.edge) * chain.size()];
+        for (std::size_t i = 0; i < chain.size(); ++i) {
+          const auto u = static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(chain[i])]);
+          active_joint[u] = 1;
+          delta[u] += e.w * d[i];  // overlapping windows add in the tangent space
+        }
+        blended = true;
+      }
     }
     // A limited joint is projected at every frame, solved or not (limits hold in the output).
     bool any_limited = false;
     for (std::size_t u = 0; u < U; ++u)
       if (plan.limit[u]) active_joint[u] = 1, any_limited = true;
-    if (nt == 0 && !any_limited) continue;
+    if (nt == 0 && !blended && !any_limited) return;
     bool clamped_start = false;
     const Vec3 shift = -drop[f] * kUp;
     std::size_t n = 0;
@@ -642,6 +658,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       }
       const std::size_t e = frames.at(f, static_cast<std::size_t>(joint_slot[u]));
       const So3 world_rotation = So3::from_quat(frames.world_rotation[e]);
+      const So3 local_rotation = So3::from_quat(frames.rotation[e]);
       IkJoint& J = problem[n];
       J = IkJoint{};
       J.limit = plan.limit[u];
@@ -653,14 +670,17 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
         J.rotation = parent_rotation.inverse() * world_rotation;
       } else {
         // The node's parent frame: world = parent * local, so parent = world * local^-1.
-        const So3 local_rotation = So3::from_quat(frames.rotation[e]);
         J.base = Se3(world_rotation * local_rotation.inverse(), frames.world_position[e] + shift);
         J.rotation = local_rotation;
       }
       source_rotation[u] = J.rotation;
-      project(J);
-      if (J.hit_limit) limited[u] = 1, clamped_start = true;  // the start pose clamped counts too
-      J.hit_limit = false;
+      // The blended start: local exp(delta) q_src, seen from the problem parent (the nodes
+      // between stay): R_src q_src^-1 exp(delta) q_src.
+      if (delta[u] != Vec3(0.0)) J.rotation = J.rotation * local_rotation.inverse() * So3::exp(delta[u]) * local_rotation;
+      if (project_onto_limit(J)) {  // the start clamped counts too
+        clamped_start = true;
+        if (count) limited[u] = 1;
+      }
       problem_of[u] = static_cast<int>(n);
       joint_of[n] = static_cast<int>(u);
       ++n;
@@ -675,12 +695,14 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     }
     const std::span<IkJoint> joints(problem.data(), n);
     if (nt == 0) {
-      // Nothing to solve: the limited joints' source rotations, projected.
-      if (clamped_start) ++rep.frames_clamped_unsolved;
+      // Nothing to solve: the source (or blended) rotations, projected.
+      if (count && clamped_start) ++rep.frames_clamped_unsolved;
     } else if (o.solver.method == IkMethod::dls) {
       const IkResult r = solver.solve_dls(joints, std::span<const IkTarget>(targets.data(), nt), settings);
-      iterations += r.iterations;
-      rep.iterations_max = std::max(rep.iterations_max, r.iterations);
+      if (count) {
+        iterations += r.iterations;
+        rep.iterations_max = std::max(rep.iterations_max, r.iterations);
+      }
     } else {
       for (std::size_t t = 0; t < nt; ++t) {
         const std::vector<int>& chain = plan.constraints[target_constraint[t]].chain;
@@ -693,20 +715,69 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
                                     : world[static_cast<std::size_t>(problem[static_cast<std::size_t>(hip)].parent)];
         solve_two_bone(joints, hip, knee, foot, targets[t].position, hip_parent.rotation * Vec3(0, 0, 1),
                        targets[t].orientation);
-        for (int j : {hip, knee, foot}) project(problem[static_cast<std::size_t>(j)]);
+        for (int j : {hip, knee, foot})
+          if (project_onto_limit(problem[static_cast<std::size_t>(j)])) problem[static_cast<std::size_t>(j)].hit_limit = true;
       }
     }
     for (std::size_t i = 0; i < n; ++i) {
       const auto u = static_cast<std::size_t>(joint_of[i]);
       const IkJoint& J = problem[i];
-      if (J.hit_limit) limited[u] = 1;
+      if (count && J.hit_limit) limited[u] = 1;
       if (J.rotation.quat() == source_rotation[u].quat()) continue;  // not turned: the source's key
       // local' = local R_source^-1 R': the nodes between the joint and its problem parent stay.
       const std::size_t e = frames.at(f, static_cast<std::size_t>(joint_slot[u]));
       local[f * U + u] = (So3::from_quat(frames.rotation[e]) * source_rotation[u].inverse() * J.rotation).quat();
     }
-    if (nt > 0) ++rep.frames_solved;
+    if (count && nt > 0) ++rep.frames_solved;
+  };
+
+  // First the contact edges that blend windows ease from, solved without any blend (from the
+  // source pose, as every held frame), and their displacements; a frame in no window is final
+  // there. Then every other frame, held or blended. (Displacement mapping: M. Gleicher, "Motion
+  // editing with spacetime constraints", I3D 1997; J. Lee, S. Y. Shin, "A hierarchical approach
+  // to interactive motion editing for human-like figures", SIGGRAPH 1999.)
+  std::vector<char> done(F, 0);
+  std::vector<std::size_t> edge_frames;
+  std::vector<std::vector<char>> edge_used(C);
+  for (std::size_t c = 0; c < C; ++c) {
+    const Track& tr = tracks[c];
+    if (tr.ease.empty()) continue;
+    edge_used[c].assign(2 * tr.held.size(), 0);
+    for (std::size_t f = 0; f < F; ++f)
+      for (const Ease& e : tr.ease[f])
+        if (e.edge >= 0 && !edge_used[c][static_cast<std::size_t>(e.edge)]) {
+          edge_used[c][static_cast<std::size_t>(e.edge)] = 1;
+          edge_frames.push_back(tr.edge_frame(e.edge));
+        }
   }
+  std::sort(edge_frames.begin(), edge_frames.end());
+  edge_frames.erase(std::unique(edge_frames.begin(), edge_frames.end()), edge_frames.end());
+  auto in_a_window = [&](std::size_t f) {
+    for (const Track& tr : tracks)
+      if (tr.w[f] > 0 && tr.w[f] < 1) return true;
+    return false;
+  };
+  for (std::size_t f : edge_frames) {
+    const bool final = !in_a_window(f);
+    solve_frame(f, false, final);
+    done[f] = final;
+  }
+  for (std::size_t c = 0; c < C; ++c) {
+    if (edge_used[c].empty()) continue;
+    const std::vector<int>& chain = plan.constraints[c].chain;
+    displacement[c].assign(edge_used[c].size() * chain.size(), Vec3(0.0));
+    for (std::size_t edge = 0; edge < edge_used[c].size(); ++edge) {
+      if (!edge_used[c][edge]) continue;
+      const std::size_t f = tracks[c].edge_frame(static_cast<int>(edge));
+      for (std::size_t i = 0; i < chain.size(); ++i) {
+        const auto u = static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(chain[i])]);
+        const So3 source = So3::from_quat(frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))]);
+        displacement[c][edge * chain.size() + i] = (So3::from_quat(local[f * U + u]) * source.inverse()).log();
+      }
+    }
+  }
+  for (std::size_t f = 0; f < F; ++f)
+    if (!done[f]) solve_frame(f, true, true);
   rep.iterations_mean = rep.frames_solved ? static_cast<double>(iterations) / static_cast<double>(rep.frames_solved) : 0;
   for (std::size_t u = 0; u < U; ++u)
     if (limited[u]) {
@@ -793,7 +864,8 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       in_run = false;
     };
     for (std::size_t f = 0; f < F; ++f) {
-      if (tr.w[f] <= 0) {
+      if (tr.w[f] < 1) {
+        if (tr.w[f] > 0) ++cr.frames_blended;
         close_run();
         continue;
       }
@@ -926,6 +998,7 @@ void ik_report_figures(const IkReport& report, StageReport& out) {
       const std::string ct = at + "constraints[" + std::to_string(c) + "].";
       auto add = [&](const char* name, double v, const char* unit = "") { out.figures.push_back({ct + name, v, unit, r.effector}); };
       add("frames_constrained", static_cast<double>(r.frames_constrained));
+      if (r.kind == IkConstraintKind::lock_contacts) add("frames_blended", static_cast<double>(r.frames_blended));
       add("residual_before_max_m", r.residual_before_max_m, "m");
       add("residual_before_mean_m", r.residual_before_mean_m, "m");
       add("residual_after_max_m", r.residual_after_max_m, "m");

@@ -19,6 +19,7 @@
 #include "skelpipe/math/so3.h"
 #include "skelpipe/model/written_keys.h"
 #include "skelpipe/sample/clip_frames.h"
+#include "skelpipe/sample/pose.h"
 #include "stages/yaml_options.h"
 #include "support/count_allocations.h"
 #include "support/scene_builder.h"
@@ -41,13 +42,13 @@ struct Legs {
 
 Quat about_x(double rad) { return So3::from_angle_axis(rad, Vec3(1, 0, 0)).quat(); }
 
-// Pelvis at 0.85 m, legs of 2 x 0.45 m bent at the knee (hip -20 deg, knee +40 deg about X), so
-// the feet stand at the floor; the pelvis slides 0.1 m forward with the legs' rotations still, so
-// the feet slide with it. A spine with its own rotation keys and an unrelated prop node.
-Legs legs(double slide_m = kSlideM, std::size_t frames = kFrames) {
-  SceneBuilder b;
+// Pelvis at 0.85 m (at x = `x`), legs of 2 x 0.45 m bent at the knee (hip -20 deg, knee +40 deg
+// about X), so the feet stand at the floor; the pelvis slides `slide_m` forward with the legs'
+// rotations still, so the feet slide with it. A spine with its own rotation keys. The nodes, a
+// skin over them named `skin`, and their channels in `a`.
+Legs add_rig(SceneBuilder& b, Animation& a, const std::string& skin, double x, double slide_m, std::size_t frames) {
   Legs out;
-  out.pelvis = b.node("Pelvis", NodeId(), trs(Vec3(0, 0.85, 0)));
+  out.pelvis = b.node("Pelvis", NodeId(), trs(Vec3(x, 0.85, 0)));
   out.spine = b.node("Spine", out.pelvis, trs(Vec3(0, 0.1, 0)));
   const char* side[2] = {"Left", "Right"};
   for (int s = 0; s < 2; ++s) {
@@ -55,19 +56,26 @@ Legs legs(double slide_m = kSlideM, std::size_t frames = kFrames) {
     out.leg[s] = b.node(std::string(side[s]) + "Leg", out.up[s], trs(Vec3(0, -0.45, 0), about_x(0.7)));
     out.foot[s] = b.node(std::string(side[s]) + "Foot", out.leg[s], trs(Vec3(0, -0.45, 0), about_x(-0.35)));
   }
-  out.prop = b.node("Prop", NodeId(), trs(Vec3(0.3, 0.2, 0.4)));
-  b.skin("body", {out.pelvis, out.spine, out.up[0], out.leg[0], out.foot[0], out.up[1], out.leg[1], out.foot[1]});
-  Animation& a = b.animation("walk");
+  b.skin(skin, {out.pelvis, out.spine, out.up[0], out.leg[0], out.foot[0], out.up[1], out.leg[1], out.foot[1]});
   const std::vector<double> times = testing::frame_times(frames, kFps);
   std::vector<double> pelvis, spine;
   for (std::size_t f = 0; f < frames; ++f) {
     const double u = static_cast<double>(f) / static_cast<double>(frames - 1);
-    pelvis.insert(pelvis.end(), {slide_m * u, 0.85, 0});
+    pelvis.insert(pelvis.end(), {x + slide_m * u, 0.85, 0});
     const Quat q = So3::from_angle_axis(0.2 * std::sin(6 * u), Vec3(0, 1, 0)).quat();
     spine.insert(spine.end(), {q.x, q.y, q.z, q.w});
   }
   SceneBuilder::channel(a, out.pelvis, Path::translation, testing::linear(times, pelvis, 3));
   SceneBuilder::channel(a, out.spine, Path::rotation, testing::linear(times, spine, 4));
+  return out;
+}
+
+// The rig of add_rig in animation "walk", skin "body", and an unrelated prop node.
+Legs legs(double slide_m = kSlideM, std::size_t frames = kFrames) {
+  SceneBuilder b;
+  Animation& a = b.animation("walk");
+  Legs out = add_rig(b, a, "body", 0, slide_m, frames);
+  out.prop = b.node("Prop", NodeId(), trs(Vec3(0.3, 0.2, 0.4)));
   out.scene = b.build();
   return out;
 }
@@ -133,8 +141,9 @@ TEST(Ik, LockingBothFeetHoldsThemWithinAMillimetreDuringTheirContacts) {
   ASSERT_EQ(report->animations.size(), 1u);
   const IkAnimationReport& a = report->animations[0];
   ASSERT_EQ(a.constraints.size(), 2u);
-  EXPECT_EQ(a.constraints[0].frames_constrained, 31u + 4u)
-      << "31 contact frames and 2 blend frames on each side (the window's first frame, 0.1 s out, has w = 0)";
+  EXPECT_EQ(a.constraints[0].frames_constrained, 31u) << "the contact's frames, solved";
+  EXPECT_EQ(a.constraints[0].frames_blended, 4u)
+      << "2 blend frames on each side (the window's first frame, 0.1 s out, has w = 0)";
   EXPECT_GT(a.constraints[0].slide_before_m, 0.04);
   EXPECT_LE(a.constraints[0].slide_after_m, 1e-3);
   EXPECT_EQ(a.constraints[0].frames_out_of_reach, 0u);
@@ -384,48 +393,66 @@ TEST(Ik, JointLimitsHoldAtFramesWhereNothingIsSolved) {
   }
 }
 
-// The ease between two contacts of one foot is continuous: at every frame the foot's step is at
-// most the source's step plus that of the eased corrections (held - source at each contact's
-// nearer end, weighted by smoothstep of the time into its window, summed over the windows).
-TEST(Ik, EasingBetweenTwoContactsOfOneFootIsContinuous) {
+// In the blend windows each chain joint eases the displacement solved at the contact's nearer
+// edge e in the tangent space: q(f) = exp(sum_h w_h(f) log d_h) q_src(f), d_h = q(e_h) q_src(e_h)^-1
+// (local rotations), summed where the windows of two contacts overlap. So a joint's turn from
+// frame to frame is at most the source's plus |sum_h (w_h(f+1) - w_h(f)) log d_h|, whatever the
+// leg's extension, and the windows meet the contacts continuously.
+TEST(Ik, BlendWindowsEaseTheEdgesDisplacementsInJointSpace) {
   Legs s = legs(1.6);  // the feet slide 27 mm per frame
   const Scene source = s.scene;
   IkOptions o;
   o.constraints = {lock("LeftFoot", "LeftUpLeg", {{0, 8}, {14, 22}})};
-  o.constraints[0].blend_s = 0.2;  // 6 frames: the windows fill the gap between the contacts
+  o.constraints[0].blend_s = 0.2;  // 6 frames: the windows overlap between the contacts
   auto report = apply_ik(s.scene, o);
   ASSERT_TRUE(report) << report.error().message();
-  const ClipFrames was = sampled(source, {s.foot[0]}), is = sampled(s.scene, {s.foot[0]});
-  auto src = [&](std::size_t f) { return was.world_position[was.at(f, 0)]; };
-  auto out = [&](std::size_t f) { return is.world_position[is.at(f, 0)]; };
-  auto held = [&](std::size_t first, std::size_t last) {
-    Vec3 sum(0.0);
-    for (std::size_t f = first; f <= last; ++f) sum += src(f);
-    return sum / static_cast<double>(last - first + 1);
-  };
-  const double c_a = glm::length(held(0, 8) - src(8)), c_b = glm::length(held(14, 22) - src(14));
-  const double c_b_after = glm::length(held(14, 22) - src(22));
-  ASSERT_GT(c_a, 0.05) << "the corrections are large: the test means something";
+  const std::vector<NodeId> chain = {s.up[0], s.leg[0], s.foot[0]};
+  const ClipFrames was = sampled(source, chain), is = sampled(s.scene, chain);
+  auto src = [&](std::size_t f, std::size_t j) { return So3::from_quat(was.rotation[was.at(f, j)]); };
+  auto out = [&](std::size_t f, std::size_t j) { return So3::from_quat(is.rotation[is.at(f, j)]); };
   auto ease = [](double u) {
     u = std::clamp(u, 0.0, 1.0);
     return u * u * (3 - 2 * u);
   };
   const double dt = 1 / kFps, blend = 0.2;
-  double worst_excess = -1;
-  for (std::size_t f = 8; f + 1 < kFrames; ++f) {
-    const double t = static_cast<double>(f) * dt, t1 = t + dt;
-    const double dwa = std::abs(ease((8 * dt + blend - t1) / blend) - ease((8 * dt + blend - t) / blend));
-    const double dwb = std::abs(ease((t1 - (14 * dt - blend)) / blend) - ease((t - (14 * dt - blend)) / blend));
-    const double dwc = std::abs(ease((22 * dt + blend - t1) / blend) - ease((22 * dt + blend - t) / blend));
-    const bool before_b = f < 14;
-    const double bound = glm::length(src(f + 1) - src(f)) +
-                         (before_b ? dwa * c_a + dwb * c_b : (f >= 22 ? dwc * c_b_after : 0.0));
-    const double step = glm::length(out(f + 1) - out(f));
-    EXPECT_LE(step, bound + 1e-3) << "frames " << f << ".." << f + 1;
-    worst_excess = std::max(worst_excess, step - bound);
+  // The windows: after contact a (edge 8), before contact b (edge 14), after b (edge 22).
+  const std::size_t edge[3] = {8, 14, 22};
+  auto weight = [&](int window, std::size_t f) {
+    const double t = static_cast<double>(f) * dt;
+    if (window == 0) return f > 8 && f < 14 ? ease((8 * dt + blend - t) / blend) : 0.0;
+    if (window == 1) return f > 8 && f < 14 ? ease((t - (14 * dt - blend)) / blend) : 0.0;
+    return f > 22 ? ease((22 * dt + blend - t) / blend) : 0.0;
+  };
+  double largest_displacement = 0, worst_excess = -1, worst_mismatch = 0;
+  for (std::size_t j = 0; j < chain.size(); ++j) {
+    Vec3 d[3];
+    for (int h = 0; h < 3; ++h) {
+      d[h] = (out(edge[h], j) * src(edge[h], j).inverse()).log();
+      largest_displacement = std::max(largest_displacement, glm::length(d[h]));
+    }
+    auto eased = [&](std::size_t f) {  // at a window's frame, or the edges' own displacement
+      Vec3 a(0.0);
+      for (int h = 0; h < 3; ++h) a += f == edge[h] ? d[h] : weight(h, f) * d[h];
+      return a;
+    };
+    for (std::size_t f = 8; f + 1 < kFrames; ++f) {
+      const bool held = f <= 8 || (f >= 14 && f <= 22);
+      if (!held)  // the window's frames are the eased displacement, exactly (float32 keys)
+        worst_mismatch = std::max(worst_mismatch, (out(f, j) * (So3::exp(eased(f)) * src(f, j)).inverse()).angle());
+      const double source_step = (src(f + 1, j) * src(f, j).inverse()).angle();
+      const double step = (out(f + 1, j) * out(f, j).inverse()).angle();
+      // Held frames have their own solution; the bound is for the steps to, from and in a window.
+      if (held && (f + 1 <= 8 || (f + 1 >= 14 && f + 1 <= 22))) continue;
+      const double bound = source_step + glm::length(eased(f + 1) - eased(f));
+      EXPECT_LE(step, bound + 1e-5) << "joint " << j << ", frames " << f << ".." << f + 1;
+      worst_excess = std::max(worst_excess, step - bound);
+    }
   }
-  EXPECT_LT(worst_excess, 1e-3);
-  EXPECT_LE(max_horizontal_slide(is, 0, 14, 22), 1e-3) << "the second contact is held";
+  ASSERT_GT(largest_displacement, 0.05) << "the displacements are large: the test means something";
+  EXPECT_LT(worst_mismatch, 1e-5);
+  EXPECT_LT(worst_excess, 1e-5);
+  const ClipFrames feet = sampled(s.scene, {s.foot[0]});
+  EXPECT_LE(max_horizontal_slide(feet, 0, 14, 22), 1e-3) << "the second contact is held";
 }
 
 TEST(Ik, WithFpsTheClipsEndKeyIsKeptAndSolved) {
@@ -665,6 +692,212 @@ TEST(Ik, GivenContactFramesReportNoThresholds) {
   EXPECT_FALSE(has("animations[0].constraints[0].max_height_m"));
   EXPECT_TRUE(has("animations[0].constraints[1].max_speed_mps"));
   EXPECT_TRUE(has("animations[0].constraints[1].max_height_m"));
+}
+
+// Two constraints on the same joints, one least-squares problem: with position targets t1, t2
+// of weights w1, w2 on one effector the cost w1 |p - t1|^2 + w2 |p - t2|^2 is least at the
+// weighted mean (w1 t1 + w2 t2) / (w1 + w2), which the two-bone leg reaches.
+TEST(Ik, TwoTargetsOnOneChainMeetAtTheirWeightedMean) {
+  Legs s = legs();
+  const ClipFrames before = sampled(s.scene, {s.foot[0]});
+  const Vec3 p = before.world_position[before.at(0, 0)];
+  const Vec3 t1 = p + Vec3(0.06, 0.04, 0.0), t2 = p + Vec3(-0.04, 0.06, 0.05);
+  IkOptions o;
+  IkConstraint a = left_foot_reach(IkTargetKind::position), b = a;
+  a.target_position = t1, a.weight = 1;
+  b.target_position = t2, b.weight = 3;
+  a.frames_s = b.frames_s = {{0, 0}};  // frame 0, where p was measured
+  o.constraints = {a, b};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const ClipFrames after = sampled(s.scene, {s.foot[0]});
+  const Vec3 foot = after.world_position[after.at(0, 0)];
+  const Vec3 expected = (1.0 * t1 + 3.0 * t2) / 4.0;
+  EXPECT_LE(glm::length(foot - expected), 1e-4) << "the weighted mean";
+  EXPECT_LT(glm::length(foot - t2), glm::length(foot - t1)) << "closer to the heavier target";
+  EXPECT_EQ(report->animations[0].frames_solved, 1u) << "the two solve together, at frame 0 only";
+}
+
+// A node target is followed frame by frame: a prop circling in front of the left foot.
+TEST(Ik, AReachForANodeFollowsTheNodesTrack) {
+  Legs s = legs();
+  const ClipFrames source = sampled(s.scene, {s.foot[0]});
+  const std::vector<double> times = testing::frame_times(kFrames, kFps);
+  std::vector<double> path;
+  std::vector<Vec3> expected;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    const double angle = 2 * std::numbers::pi * static_cast<double>(f) / static_cast<double>(kFrames - 1);
+    const Vec3 p = source.world_position[source.at(f, 0)] + Vec3(0.03 * std::cos(angle), 0.05 + 0.03 * std::sin(angle), 0.02);
+    expected.push_back(Vec3(glm::vec3(p)));  // as the float32 keys hold it
+    path.insert(path.end(), {p.x, p.y, p.z});
+  }
+  SceneBuilder::channel(s.scene.animations[0], s.prop, Path::translation, testing::linear(times, path, 3));
+  IkOptions o;
+  IkConstraint c = left_foot_reach(IkTargetKind::node);
+  c.target_name = "Prop";
+  o.constraints = {c};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const ClipFrames after = sampled(s.scene, {s.foot[0]});
+  double worst = 0, moved = 0;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    worst = std::max(worst, glm::length(after.world_position[after.at(f, 0)] - expected[f]));
+    moved = std::max(moved, glm::length(after.world_position[after.at(f, 0)] - expected[0]));
+  }
+  EXPECT_LE(worst, 1e-4);
+  EXPECT_GT(moved, 0.05) << "the target moved, and the foot with it";
+  EXPECT_EQ(report->animations[0].constraints[0].frames_constrained, kFrames);
+}
+
+// Two rigs with the same joint names in one clip, skins "first" and "second".
+struct TwoRigs {
+  Scene scene;
+  Legs first, second;
+};
+
+TwoRigs two_rigs() {
+  SceneBuilder b;
+  Animation& a = b.animation("walk");
+  TwoRigs out;
+  out.first = add_rig(b, a, "first", 0, kSlideM, kFrames);
+  out.second = add_rig(b, a, "second", 2, kSlideM, kFrames);
+  out.scene = b.build();
+  return out;
+}
+
+// The channels of `a` that drive one of `nodes`, as (node, path) -> sampler.
+std::vector<std::pair<Channel, Sampler>> channels_of(const Animation& a, const Legs& rig) {
+  const NodeId nodes[] = {rig.pelvis, rig.spine, rig.up[0], rig.leg[0], rig.foot[0], rig.up[1], rig.leg[1], rig.foot[1]};
+  std::vector<std::pair<Channel, Sampler>> out;
+  for (const Channel& c : a.channels)
+    if (std::find(std::begin(nodes), std::end(nodes), c.node) != std::end(nodes))
+      out.push_back({c, a.samplers[static_cast<std::size_t>(c.sampler)]});
+  std::sort(out.begin(), out.end(), [](const auto& x, const auto& y) {
+    return std::pair(x.first.node.value, int(x.first.path)) < std::pair(y.first.node.value, int(y.first.path));
+  });
+  return out;
+}
+
+TEST(Ik, OnlyTheSelectedSkinChanges) {
+  for (const char* skin : {"second", "1", ""}) {  // by name, by index, and the default (the first)
+    TwoRigs s = two_rigs();
+    const Scene source = s.scene;
+    IkOptions o = two_feet();
+    o.skin = skin;
+    auto report = apply_ik(s.scene, o);
+    ASSERT_TRUE(report) << report.error().message();
+    const bool second = std::string(skin) != "";
+    const Legs& chosen = second ? s.second : s.first;
+    const Legs& other = second ? s.first : s.second;
+    EXPECT_EQ(channels_of(s.scene.animations[0], other), channels_of(source.animations[0], other))
+        << "skin \"" << skin << "\": the other rig's channels are bit-identical, and it has no new ones";
+    EXPECT_NE(channel_of(s.scene.animations[0], chosen.leg[0], Path::rotation), nullptr) << skin;
+    const ClipFrames after = sampled(s.scene, {chosen.foot[0]});
+    EXPECT_LE(max_horizontal_slide(after, 0, 15, 45), 1e-3) << skin;
+  }
+}
+
+TEST(Ik, OnlyTheSelectedAnimationsChange) {
+  for (const char* animation : {"walk_copy", "1"}) {
+    Legs s = legs();
+    s.scene.animations.push_back(s.scene.animations[0]);
+    s.scene.animations[1].name = "walk_copy";
+    const Scene source = s.scene;
+    IkOptions o = two_feet();
+    o.animations = {animation};
+    auto report = apply_ik(s.scene, o);
+    ASSERT_TRUE(report) << report.error().message();
+    ASSERT_EQ(report->animations.size(), 1u);
+    EXPECT_EQ(report->animations[0].animation, 1u);
+    EXPECT_EQ(s.scene.animations[0], source.animations[0]) << animation << ": the other animation is bit-identical";
+    EXPECT_NE(s.scene.animations[1], source.animations[1]) << animation;
+    EXPECT_NE(channel_of(s.scene.animations[1], s.leg[0], Path::rotation), nullptr) << animation;
+  }
+}
+
+// The skating ratio (ik.h): the fraction of the clip's frames at which the effector is below
+// 5 cm x H / 1.8 m above the floor (its lowest source height) and moves horizontally faster than
+// 0.5 m/s x H / 1.8 m (central differences, one-sided at the ends), computed here from the
+// sampled source and output tracks.
+TEST(Ik, TheSkatingRatioIsTheShareOfFramesWhereALowFootMovesFast) {
+  Legs s = legs(1.6);  // 0.8 m/s forward
+  // The pelvis bobs: the feet rise 4 cm, above the 2.6 cm threshold of this 0.95 m rig, at
+  // some frames, so that the height test decides there. From frame 40 on it stops moving forward
+  // but bobs on: near the floor the feet then move fast, but vertically (not skating).
+  Animation& a = s.scene.animations[0];
+  Sampler& pelvis = a.samplers[static_cast<std::size_t>(channel_of(a, s.pelvis, Path::translation)->sampler)];
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    pelvis.values[3 * f] = 1.6 * static_cast<double>(std::min<std::size_t>(f, 40)) / static_cast<double>(kFrames - 1);
+    pelvis.values[3 * f + 1] = 0.85 + 0.04 * std::max(0.0, std::sin(2 * std::numbers::pi * static_cast<double>(f) / 20));
+  }
+  const Scene source = s.scene;
+  IkOptions o = two_feet({{10, 16}}, {{30, 36}});
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const double scale = skeleton_height(source) / 1.8;
+  ASSERT_GT(scale, 0.5);
+  ASSERT_LT(scale, 0.55);
+  const std::vector<double> t = testing::frame_times(kFrames, kFps);
+  int rising_fast = 0;  // low frames fast in 3D but not horizontally
+  auto ratio = [&](const Scene& scene, std::size_t side, double floor, int& low_but_slow, int& fast_but_high) {
+    const ClipFrames c = sampled(scene, {s.foot[side]});
+    int skating = 0;
+    for (std::size_t f = 0; f < kFrames; ++f) {
+      const std::size_t i = f == 0 ? 0 : f - 1, j = f + 1 == kFrames ? f : f + 1;
+      const Vec3 d = c.world_position[c.at(j, 0)] - c.world_position[c.at(i, 0)];
+      const double speed = std::hypot(d.x, d.z) / (t[j] - t[i]);
+      const bool low = c.world_position[c.at(f, 0)].y - floor < 0.05 * scale, fast = speed > 0.5 * scale;
+      skating += low && fast;
+      low_but_slow += low && !fast;
+      fast_but_high += fast && !low;
+      if (f > 40 && low && !fast) rising_fast += glm::length(d) / (t[j] - t[i]) > 0.5 * scale;
+    }
+    return static_cast<double>(skating) / static_cast<double>(kFrames);
+  };
+  for (std::size_t side = 0; side < 2; ++side) {
+    const ClipFrames src = sampled(source, {s.foot[side]});
+    double floor = 1e9;
+    for (std::size_t f = 0; f < kFrames; ++f) floor = std::min(floor, src.world_position[src.at(f, 0)].y);
+    int slow_before = 0, high_before = 0, slow_after = 0, high_after = 0;
+    const double before = ratio(source, side, floor, slow_before, high_before);
+    const double after = ratio(s.scene, side, floor, slow_after, high_after);
+    const IkConstraintReport& r = report->animations[0].constraints[side];
+    EXPECT_DOUBLE_EQ(r.skating_ratio_before, before) << "side " << side;
+    EXPECT_DOUBLE_EQ(r.skating_ratio_after, after) << "side " << side;
+    EXPECT_GT(high_before, 0) << "the height test decides at some frames";
+    EXPECT_GT(slow_after, 0) << "the speed test decides at some frames (the held ones)";
+    EXPECT_GT(before, after) << "locking lowers it";
+    EXPECT_GT(after, 0);
+  }
+  EXPECT_GT(rising_fast, 0) << "the speed is horizontal: the test tells";
+}
+
+// A lock and a reach sharing the pelvis: in the lock's blend windows the pelvis and the left leg
+// ease the lock's displacements, and the reach is solved on top of that pose, so the right foot
+// reaches its target at every frame, windows included.
+TEST(Ik, AReachIsSolvedOnTopOfAnotherConstraintsBlendWindow) {
+  Legs s = legs();
+  IkOptions o;
+  IkConstraint left = lock("LeftFoot", "Pelvis", {{20, 40}});
+  IkConstraint right = left_foot_reach(IkTargetKind::joint);
+  right.effector = right.target_name = "RightFoot";
+  right.chain_root = "Pelvis";
+  right.target_time_s = 0;  // where the right foot stands at t = 0
+  o.constraints = {left, right};
+  const ClipFrames before = sampled(s.scene, {s.foot[1], s.pelvis});
+  const Vec3 goal = before.world_position[before.at(0, 0)];
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  EXPECT_EQ(report->animations[0].constraints[0].frames_blended, 4u);
+  const ClipFrames after = sampled(s.scene, {s.foot[1], s.pelvis});
+  double worst = 0, pelvis_turn = 0;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    worst = std::max(worst, glm::length(after.world_position[after.at(f, 0)] - goal));
+    const So3 turn = So3::from_quat(after.rotation[after.at(f, 1)]) * So3::from_quat(before.rotation[before.at(f, 1)]).inverse();
+    if (f >= 17 && f <= 43) pelvis_turn = std::max(pelvis_turn, turn.angle());
+  }
+  EXPECT_GT(pelvis_turn, 1e-3) << "the shared pelvis turned for the lock";
+  EXPECT_LE(worst, 1e-4);
 }
 
 TEST(IkOptions, AnUnknownKeyInsideAConstraintIsNamedAtItsPositionWithASuggestion) {

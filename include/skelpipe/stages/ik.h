@@ -20,24 +20,29 @@
 //              sole's) mean height over the contact, neither contact detection's floor_m nor a
 //              plane fitted to the ground; and, with `orientation`, its world rotation at the
 //              interval's middle frame. Over `blend_s` before the first and after the last
-//              frame the correction eases in and out: the target is the source track plus the
-//              contact's correction at its nearer end e (e = the first frame before the contact,
-//              the last after it), weighted by w = smoothstep of the time into the window:
-//              target = p(f) + w (held - p(e)), rotation exp(w log(R_held R_src(e)^-1)) R_src(f).
-//              A window stops at the neighbouring contact of the same effector (it is shortened
-//              to the gap), and where the windows of two contacts overlap their corrections are
-//              summed, so the target is continuous: its step from frame to frame is at most the
-//              source's plus the eased corrections'. Outside contacts and windows the constraint
-//              is inactive (w = 0). Without root.adjust_height,
+//              frame the correction eases in and out in joint space (a displacement map: M.
+//              Gleicher, "Motion editing with spacetime constraints", I3D 1997; J. Lee, S. Y.
+//              Shin, "A hierarchical approach to interactive motion editing for human-like
+//              figures", SIGGRAPH 1999): nothing is solved there; each joint j of the chain gets
+//              the displacement solved at the contact's nearer edge frame e (its first frame for
+//              the window before it, its last for the one after), d_j = q_j(e) q_src_j(e)^-1 of
+//              its local rotations, scaled in the tangent space by w = smoothstep of the time
+//              into the window: q_j(f) = exp(w log d_j) q_src_j(f). A window stops at the
+//              neighbouring contact of the same effector (it is shortened to the gap), and where
+//              the windows of two contacts overlap their w log d_j are summed (as are those of two
+//              constraints whose chains share the joint). So a joint turns
+//              from frame to frame by at most the source's turn plus |log d_j| x the change of w
+//              (for any leg extension: a target position eased near full extension would turn
+//              the knee without bound), and meets the contact's pose at its edge. The edges are
+//              solved first, as every held frame: from the source pose, with the constraints
+//              held there (and no other constraint's blend: a joint it shares with a window of
+//              another constraint there would get that window's share again). Outside contacts and windows the constraint is inactive (w = 0).
+//              Without root.adjust_height,
 //              detected contacts (not given `frames`) are fitted to the leg: their ends are
 //              trimmed while the held point is beyond kIkReachMargin x the chain's length from the
 //              chain root's source position (a contact running into the lift-off or starting
 //              before the landing, where the leg would snap straight), the held point taken again
-//              over what is left; and in the blend windows an eased target farther from the
-//              hip than the held point is at the contact's nearest end (at most kIkReachMargin x
-//              the length), and than the source foot is, is pulled towards the hip onto that
-//              distance, so the lock eases out instead of straining the leg (near full extension
-//              the knee turns fast). The figures (slide, contacts) are over the contacts as held
+//              over what is left. The figures (slide, contacts) are over the contacts as held
 //              (so fitted); the frames trimmed and the contacts dropped (nowhere within reach)
 //              are counted (contact_frames_trimmed, contacts_dropped) and each trimmed or dropped
 //              contact gives a warning IK_CONTACT_TRIMMED at its detected first frame, naming the
@@ -48,35 +53,40 @@
 //              Active at every frame (`frames: all`) or at the frames inside the ranges of
 //              `frames` (seconds), with full weight: a reach target switches on and off at the
 //              ranges' bounds without easing (the pose may jump there).
-//   solve      all constraints active at a frame solve together: one IkSolver::solve_dls problem
-//              whose joints are the union of their chains (each joint's parent the nearest
-//              ancestor in the union; the rest of the skeleton is a fixed frame), built from the
-//              sampled frame, each target with its `weight`, started from the frame's source
-//              pose. (Not from the previous frame's solution: a warm start carries the solution's
-//              drift in the chains' null space along, so that when the target has eased back to
-//              the source track the pose has not, and the first unsolved frame snaps back: 128
-//              rad/s at a knee of CMU_01_01. From the source, the solution is the smallest
-//              correction of each frame, and goes to the source pose with the target.)
+//   solve      all constraints held at a frame (w == 1: a contact's frames, a reach's) solve
+//              together: one IkSolver::solve_dls problem whose joints are the union of the chains
+//              of the constraints active there (held or in a blend window; each joint's parent
+//              the nearest ancestor in the union; the rest of the skeleton is a fixed frame),
+//              built from the sampled frame, each target with its `weight`, started from the
+//              frame's source pose with the blend windows' displacements applied (so a reach or
+//              the other foot's contact is solved on top of a blended pose, a shared joint
+//              included). (Not from the previous frame's solution: a warm start carries the
+//              solution's drift in the chains' null space along, so that the pose does not
+//              return to the source where the constraint ends: 128 rad/s at a knee of
+//              CMU_01_01. From the source, the solution is the smallest correction of each
+//              frame.) A frame where only blend windows are active is not solved: its blended
+//              pose, projected onto the limits, is the output.
 //              `solver.method: two_bone` solves each active constraint alone with
 //              solve_two_bone (its chain must be exactly hip, knee, effector; the pole is the
 //              chain root's parent frame's +Z, glTF's forward, used only for a straight leg).
 //   limits     per joint, Euler angles in `sequence` (math/euler.h), degrees; enforced by
 //              projection (project_onto_limit, kin/ik_solver.h: clamped after every step, solved
-//              on from there). A limited joint's source rotation is projected at every frame,
-//              solved or not (the start pose of a solve; the output itself where no constraint
-//              is active), so every output frame of a limited joint is within its limits. The
+//              on from there). A limited joint's source rotation (in a blend window: blended) is
+//              projected at every frame, solved or not (the start pose of a solve; the output
+//              itself where nothing is solved), so every output frame of a limited joint is within its limits. The
 //              limit applies to the joint's rotation relative to its nearest ancestor among the
 //              chains' joints (its local rotation when that is its parent, or it has none).
 //   root       `adjust_height`: the nearest joint above every chain root (the hips) is
 //              lowered along +Y, as little as needed for the planted feet to be reachable
 //              (L. Kovar, J. Schreiner, M. Gleicher, "Footskate cleanup for motion capture
-//              editing", SCA 2002): per frame the largest drop d >= 0 over the active
-//              lock_contacts constraints with |target - (hip - d up)| <= kIkReachMargin x the
+//              editing", SCA 2002): per frame the largest drop d >= 0 over the lock_contacts
+//              constraints held there (w == 1) with |target - (hip - d up)| <= kIkReachMargin x the
 //              chain's length (hip = the chain root's source position), then smoothed in time
 //              (a running maximum over +-h, then a running mean over +-h, h = the largest blend_s
 //              or 0.1 s: never below the per-frame need), and written as the root's translation
 //              channel at the frames. The smoothing spreads the drop up to 2h beyond the frames
-//              where a contact is active: those frames change too (the hips lower).
+//              where a contact is held: those frames change too (the hips lower; in a blend window
+//              the legs keep their eased rotations under the lowered hips).
 //   write-back only joints whose rotation changed at some frame get a new rotation channel
 //              (LINEAR, at the frames, through finish_keys / set_channel); at frames where they
 //              were not solved its keys are the source's samples (equal to float32 rounding).
@@ -87,9 +97,10 @@
 //
 // Report (IkReport; stage figures "animations[i].constraints[c].NAME" and "animations[i].NAME",
 // see ik_report_figures):
-//   frames_constrained   frames at which the constraint was active (w > 0)
-//   residual_{before,after}_{max,mean}_m  |effector - target| over those frames, in the source
-//                        pose / after solving (the target there, eased in windows)
+//   frames_constrained   frames at which the constraint's target was solved for (w == 1)
+//   frames_blended       lock_contacts: frames in its blend windows (0 < w < 1, eased, not solved)
+//   residual_{before,after}_{max,mean}_m  |effector - target| over the frames_constrained, in the
+//                        source pose / after solving
 //   contacts             lock_contacts: the contacts held
 //   slide_{before,after}_m  lock_contacts: over the contacts held, the largest horizontal (orthogonal
 //                        to +Y) distance of the effector from where it is at the contact's first
@@ -99,14 +110,15 @@
 //                        horizontally faster than 0.5 m/s (central differences, as
 //                        effector_speeds); both thresholds scaled by H / 1.8 m, H the rig's
 //                        height (skeleton_height), so a rig in centimetres is measured alike.
-//   frames_out_of_reach  active frames whose residual after solving exceeds
+//   frames_out_of_reach  frames_constrained whose residual after solving exceeds
 //                        kIkOutOfReachFactor x solver.tolerance_m
 //   max_speed_mps, max_height_m  lock_contacts with detected contacts: the contact thresholds
 //                        used (not reported with given `frames`, where none is used)
 //   iterations_mean / iterations_max  per solved frame (dls steps tried; two_bone: 0)
 //   joints_at_limit      joints a limit clamped at some frame (in a step or in the start /
 //                        source pose), their names as the figure's label (limited_joints)
-//   frames_clamped_unsolved  frames where nothing was solved but a limit clamped the source
+//   frames_clamped_unsolved  frames where nothing was solved but a limit clamped the source (or
+//                        blended) pose
 //   contact_frames_trimmed, contacts_dropped  lock_contacts: see lock_contacts
 // Warnings (IkWarning): IK_UNREACHABLE, one per contiguous run of out-of-reach frames of one
 // constraint, at the run's first frame, "effector LeftFoot, 3.2 cm short" (the largest
@@ -186,6 +198,7 @@ struct IkConstraintReport {
   IkConstraintKind kind = IkConstraintKind::lock_contacts;
   std::string effector;  // the joint's name
   std::size_t frames_constrained = 0, frames_out_of_reach = 0, contacts = 0;
+  std::size_t frames_blended = 0;  // lock_contacts: frames in a blend window (eased, not solved)
   std::size_t contact_frames_trimmed = 0, contacts_dropped = 0;  // lock_contacts, detected contacts
   double residual_before_max_m = 0, residual_before_mean_m = 0;
   double residual_after_max_m = 0, residual_after_mean_m = 0;

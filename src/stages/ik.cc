@@ -16,8 +16,10 @@
 #include "skelpipe/kin/skeleton.h"
 #include "skelpipe/model/hierarchy.h"
 #include "skelpipe/model/written_keys.h"
+#include "skelpipe/math/slerp.h"
 #include "skelpipe/sample/clip_frames.h"
 #include "skelpipe/sample/pose.h"
+#include "skelpipe/sample/sampler.h"
 #include "skelpipe/stages/resample.h"
 #include "skelpipe/stages/twists.h"
 
@@ -32,6 +34,8 @@ constexpr double kSkateHeightM = 0.05, kSkateSpeedMps = 0.5, kHumanHeightM = 1.8
 constexpr double kOrientationLengthM = 0.1;
 // The largest blend weight: a window's frame is never taken for a solved one (w == 1).
 const double kBelowOne = std::nextafter(1.0, 0.0);
+// A frame this close to a blend window's outer bound lies outside it (s).
+constexpr double kWindowBoundS = 1e-6;
 
 Vec3 horizontal(const Vec3& v) { return v - glm::dot(v, kUp) * kUp; }
 
@@ -415,9 +419,11 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
             if (before && h > 0) blend = std::min(blend, times[i.first] - times[tr.held[h - 1].last]);
             if (!before && h + 1 < H) blend = std::min(blend, times[tr.held[h + 1].first] - times[i.last]);
             const double into = before ? times[f] - (times[i.first] - blend) : times[i.last] + blend - times[f];
+            // A frame on the window's outer bound, give or take the rounding of float32 key times
+            // (blend_s a whole number of frames), is outside it: untouched, not w ~ 1e-16.
+            if (!(blend > 0) || into <= kWindowBoundS) continue;
             // Below 1 even where rounding would give 1 (w == 1 means solved).
-            const double w = blend > 0 ? std::min(smoothstep(into / blend), kBelowOne) : 0;
-            if (w <= 0) continue;
+            const double w = std::min(smoothstep(into / blend), kBelowOne);
             tr.ease[f][static_cast<std::size_t>(n++)] = {static_cast<int>(2 * h + (before ? 0 : 1)), w};
             tr.w[f] = std::max(tr.w[f], w);
           }
@@ -502,6 +508,80 @@ Sampler new_keys(const std::vector<double>& times, int components) {
   s.components = components;
   s.times = times;
   s.values.resize(static_cast<std::size_t>(components) * times.size());
+  return s;
+}
+
+// The sampler of the channel of (node, path), or null.
+const Sampler* source_sampler(const Animation& clip, NodeId node, Path path) {
+  for (const Channel& ch : clip.channels)
+    if (ch.node == node && ch.path == path && ch.sampler >= 0 && static_cast<std::size_t>(ch.sampler) < clip.samplers.size())
+      return &clip.samplers[static_cast<std::size_t>(ch.sampler)];
+  return nullptr;
+}
+
+// LINEAR keys for a channel whose source is STEP or CUBICSPLINE: `values` (`components` per
+// frame) at `times`, and, in every segment between two frames where the values are the source's
+// own samples (`untouched`), keys that keep the source's motion there: for STEP, the held value
+// just before the jump at the segment's end (kIkStepLeftFraction of the segment before it); for
+// CUBICSPLINE, points of the curve cutting the segment into 2^m equal pieces, the fewest (at most
+// kIkMaxSourceSplit) whose chords stay within `tolerance` (rad for a rotation: the angle; else the
+// distance) of the curve at their middles. Finished (finish_keys).
+Sampler keys_keeping_source(const Sampler& source, bool rotation, const std::vector<double>& times,
+                            std::span<const double> values, std::span<const char> untouched, double tolerance) {
+  const auto n = static_cast<std::size_t>(source.components);
+  Sampler s;
+  s.interpolation = Interpolation::linear;
+  s.components = source.components;
+  std::vector<double> key_times;
+  key_times.reserve(times.size());
+  s.values.reserve(n * times.size());
+  double a[4], b[4], mid[4], at[4];
+  std::size_t hint = 0;
+  auto value = [&](double t, double* out) { evaluate(source, rotation, t, std::span<double>(out, n), &hint); };
+  auto push = [&](double t, const double* v) {
+    key_times.push_back(t);
+    s.values.insert(s.values.end(), v, v + n);
+  };
+  auto chord_error = [&](const double* x, const double* y, const double* m) {
+    if (rotation) {
+      const Quat c = slerp(Quat::xyzw(x[0], x[1], x[2], x[3]), Quat::xyzw(y[0], y[1], y[2], y[3]), 0.5);
+      return (So3::from_quat(c) * So3::from_quat(Quat::xyzw(m[0], m[1], m[2], m[3])).inverse()).angle();
+    }
+    double d = 0;
+    for (std::size_t i = 0; i < n; ++i) d += (0.5 * (x[i] + y[i]) - m[i]) * (0.5 * (x[i] + y[i]) - m[i]);
+    return std::sqrt(d);
+  };
+  const std::size_t F = times.size();
+  for (std::size_t f = 0; f < F; ++f) {
+    push(times[f], &values[f * n]);
+    if (f + 1 == F || !untouched[f] || !untouched[f + 1]) continue;
+    const double t0 = times[f], t1 = times[f + 1], h = t1 - t0;
+    if (source.interpolation == Interpolation::step) {
+      const double t = as_float(t1 - kIkStepLeftFraction * h);
+      if (!(t > t0 && t < t1)) continue;
+      value(t, at);
+      if (!std::equal(at, at + n, &values[(f + 1) * n])) push(t, at);  // it jumps at t1
+      continue;
+    }
+    int pieces = 1;
+    for (; pieces < kIkMaxSourceSplit; pieces *= 2) {
+      bool close = true;
+      for (int i = 0; i < pieces && close; ++i) {
+        const double ta = t0 + h * i / pieces, tb = t0 + h * (i + 1) / pieces;
+        value(ta, a), value(tb, b), value(0.5 * (ta + tb), mid);
+        close = chord_error(a, b, mid) <= tolerance;
+      }
+      if (close) break;
+    }
+    for (int i = 1; i < pieces; ++i) {
+      const double t = as_float(t0 + h * i / pieces);
+      if (!(t > key_times.back() && t < t1)) continue;  // float32 times stay strictly increasing
+      value(t, at);
+      push(t, at);
+    }
+  }
+  finish_keys(s.values, n, rotation);
+  s.times = std::move(key_times);
   return s;
 }
 
@@ -785,19 +865,29 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       rep.limited_joints.push_back(k.names[static_cast<std::size_t>(plan.joints[u])]);
     }
 
-  // Write-back: the joints that turned at some frame, and the root's translation.
+  // Write-back: the joints that turned at some frame, and the root's translation. A STEP or
+  // CUBICSPLINE source keeps its motion between the frames where it is untouched (fps 0: the
+  // frames hold its keys; with fps the grid is asked for).
+  std::vector<char> untouched(F);
+  std::vector<double> values;
   for (std::size_t u = 0; u < U; ++u) {
     bool changed = false;
-    for (std::size_t f = 0; f < F && !changed; ++f)
-      changed = !(local[f * U + u] == frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))]);
+    for (std::size_t f = 0; f < F; ++f) {
+      untouched[f] = local[f * U + u] == frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))];
+      changed = changed || !untouched[f];
+    }
     if (!changed) continue;
+    const auto j = static_cast<std::size_t>(plan.joints[u]);
     Sampler s = new_keys(times, 4);
     for (std::size_t f = 0; f < F; ++f) {
       const Quat& q = local[f * U + u];
       s.values[4 * f] = q.x, s.values[4 * f + 1] = q.y, s.values[4 * f + 2] = q.z, s.values[4 * f + 3] = q.w;
     }
-    finish_keys(s.values, 4, true);
-    const auto j = static_cast<std::size_t>(plan.joints[u]);
+    const Sampler* source = o.fps > 0 ? nullptr : source_sampler(clip, k.nodes[j], Path::rotation);
+    if (source && source->interpolation != Interpolation::linear)
+      s = keys_keeping_source(*source, true, times, s.values, untouched, kIkSourceChordRad);
+    else
+      finish_keys(s.values, 4, true);
     warn_interpolation(scene, clip, a, k.nodes[j], Path::rotation, warnings);
     out.push_back({k.nodes[j], Path::rotation, std::move(s)});
     rep.moved_joints.push_back(k.names[j]);
@@ -807,6 +897,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     Sampler s = new_keys(times, 3);
     for (std::size_t f = 0; f < F; ++f) {
       Vec3 t = frames.translation[frames.at(f, static_cast<std::size_t>(root_slot))];
+      untouched[f] = !(drop[f] > 0);
       if (drop[f] > 0) {
         // The world drop in the parent's frame (its scale and rotation undone).
         const Mat3 parent = root_parent_slot < 0
@@ -816,7 +907,11 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       }
       s.values[3 * f] = t.x, s.values[3 * f + 1] = t.y, s.values[3 * f + 2] = t.z;
     }
-    finish_keys(s.values, 3, false);
+    const Sampler* source = o.fps > 0 ? nullptr : source_sampler(clip, k.nodes[static_cast<std::size_t>(plan.root)], Path::translation);
+    if (source && source->interpolation != Interpolation::linear)
+      s = keys_keeping_source(*source, false, times, s.values, untouched, kIkSourceChordRad * height);
+    else
+      finish_keys(s.values, 3, false);
     warn_interpolation(scene, clip, a, k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, warnings);
     out.push_back({k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, std::move(s)});
   }

@@ -477,15 +477,37 @@ TEST(Ik, WithFpsTheClipsEndKeyIsKeptAndSolved) {
   EXPECT_LE(std::hypot(d.x, d.z), 1e-3) << "the foot is held at the end key too";
 }
 
-TEST(Ik, AStepSourceChannelReplacedByLinearKeysIsWarnedAbout) {
+// The largest angle between the local rotations of `node` in the two scenes at `times`.
+double largest_turn(const Scene& a, const Scene& b, NodeId node, const std::vector<double>& times) {
+  ClipFrames x, y;
+  sample_clip(a, &a.animations[0], times, std::vector<NodeId>{node}, x);
+  sample_clip(b, &b.animations[0], times, std::vector<NodeId>{node}, y);
+  double worst = 0;
+  for (std::size_t f = 0; f < times.size(); ++f)
+    worst = std::max(worst, (So3::from_quat(x.rotation[x.at(f, 0)]) * So3::from_quat(y.rotation[y.at(f, 0)]).inverse()).angle());
+  return worst;
+}
+
+// Times every 1/480 s within [t0, t1].
+std::vector<double> dense_times(double t0, double t1) {
+  std::vector<double> t;
+  for (double u = t0; u <= t1 + 1e-12; u += 1.0 / 480) t.push_back(u);
+  return t;
+}
+
+// A STEP source becomes LINEAR keys (warned about), but outside the contact and its windows it
+// still holds each value up to its jump: a key with the held value just before each jump.
+TEST(Ik, AStepSourceIsWarnedAboutAndKeepsItsStepsOutsideTheWindows) {
   Legs s = legs();
   Animation& a = s.scene.animations[0];
-  const Quat q0 = about_x(-0.35), q1 = about_x(-0.30);
+  const Quat q0 = about_x(-0.35), q1 = about_x(-0.30), q2 = about_x(-0.40);
+  const std::vector<double> frames = testing::frame_times(kFrames, kFps);
   SceneBuilder::channel(a, s.up[0], Path::rotation,
-                        testing::step({0, 1}, {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w}, 4));
+                        testing::step({0, frames[9], frames[54]}, {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, q2.x, q2.y, q2.z, q2.w}, 4));
   const std::size_t channel = a.channels.size() - 1;
+  const Scene source = s.scene;
   IkOptions o;
-  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{15, 45}})};
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{15, 45}})};  // windows 0.4 .. 1.6 s
   auto report = apply_ik(s.scene, o);
   ASSERT_TRUE(report) << report.error().message();
   std::vector<IkWarning> changed;
@@ -494,6 +516,48 @@ TEST(Ik, AStepSourceChannelReplacedByLinearKeysIsWarnedAbout) {
   ASSERT_EQ(changed.size(), 1u);
   EXPECT_EQ(changed[0].path, "animations[0].channels[" + std::to_string(channel) + "]");
   EXPECT_NE(changed[0].message.find("\"LeftUpLeg\" rotation: STEP"), std::string::npos) << changed[0].message;
+  ASSERT_NE(channel_of(s.scene.animations[0], s.up[0], Path::rotation), nullptr);
+  // Up to 0.1 ms before each jump (the new key lies 1/30000 s before it) and after it.
+  const double before = 1e-4;
+  for (auto [t0, t1] : {std::pair{0.0, 0.3 - before}, std::pair{0.3, 0.4}, std::pair{1.6, 1.8 - before}, std::pair{1.8, 2.0}})
+    EXPECT_LT(largest_turn(source, s.scene, s.up[0], dense_times(t0, t1)), 1e-6) << t0 << " .. " << t1 << " s";
+}
+
+// A CUBICSPLINE source (the knee swinging 0.3 rad on keys 0.2 s apart) becomes LINEAR keys,
+// cut between the frames outside the contact and its windows as finely as the curve bends:
+// there it stays within the chord tolerance of the source.
+TEST(Ik, ACubicSplineSourceKeepsItsCurveOutsideTheWindows) {
+  Legs s = legs();
+  std::vector<double> times, values;
+  const std::vector<double> frames = testing::frame_times(kFrames, kFps);
+  for (std::size_t k = 0; k <= 10; ++k) {
+    const double t = frames[6 * k], w = 2 * std::numbers::pi / 0.8;  // the frames' own times
+    const double angle = 0.7 + 0.3 * std::sin(w * t), rate = 0.3 * w * std::cos(w * t);
+    const double c = std::cos(angle / 2), sn = std::sin(angle / 2);
+    times.push_back(t);
+    // In-tangent, value, out-tangent: dq/dt = angle' / 2 (cos, 0, 0, -sin).
+    const double tangent[4] = {rate / 2 * c, 0, 0, -rate / 2 * sn};
+    for (int rep = 0; rep < 3; ++rep)
+      if (rep == 1) values.insert(values.end(), {sn, 0, 0, c});
+      else values.insert(values.end(), tangent, tangent + 4);
+  }
+  SceneBuilder::channel(s.scene.animations[0], s.leg[0], Path::rotation, testing::cubic(times, values, 4));
+  // Key times in float32, as a file holds them: a window of 0.1 s then ends on a frame give or
+  // take rounding (the frame outside it stays untouched).
+  for (Sampler& sampler : s.scene.animations[0].samplers)
+    for (std::size_t k = 0; k < sampler.times.size(); ++k) sampler.times.set(k, as_float(sampler.times[k]));
+  const Scene source = s.scene;
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{20, 40}})};  // windows 17/30 .. 43/30 s
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  ASSERT_NE(channel_of(s.scene.animations[0], s.leg[0], Path::rotation), nullptr);
+  const double outside = std::max(largest_turn(source, s.scene, s.leg[0], dense_times(0, 17.0 / 30)),
+                                  largest_turn(source, s.scene, s.leg[0], dense_times(43.0 / 30, 2)));
+  EXPECT_LE(outside, kIkSourceChordRad + 1e-5) << "float32 keys";
+  // Keys at the frames alone would miss the curve by (1/30 s)^2 / 8 x 18.5 rad/s^2 there.
+  EXPECT_GT(largest_turn(source, s.scene, s.leg[0], dense_times(20.0 / 30, 40.0 / 30)), 1e-3)
+      << "the contact moved the knee: the test means something";
 }
 
 // The knee's bend angle: fixed by the hip-foot distance (law of cosines), whatever the solver.

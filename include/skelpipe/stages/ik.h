@@ -91,9 +91,16 @@
 //              (LINEAR, at the frames, through finish_keys / set_channel); at frames where they
 //              were not solved its keys are the source's samples (equal to float32 rounding).
 //              Every other channel is left as it was (byte for byte). Source channels that were
-//              STEP or CUBICSPLINE are replaced by LINEAR keys at the frames, which changes the
-//              motion between the source's keys: each gives a warning IK_INTERPOLATION_CHANGED
-//              (path animations[i].channels[c], naming the node; no time).
+//              STEP or CUBICSPLINE are replaced by LINEAR keys: each gives a warning
+//              IK_INTERPOLATION_CHANGED (path animations[i].channels[c], naming the node; no
+//              time). With `fps` 0 (the frames hold the source's keys) the keys keep the source's
+//              motion between two frames where the channel is untouched (keys_keeping_source in
+//              ik.cc): a STEP source gets a key with the held value kIkStepLeftFraction of the
+//              segment before each jump; a CUBICSPLINE segment is cut into 2^m equal pieces, the
+//              fewest (m <= log2 kIkMaxSourceSplit) whose chords stay within kIkSourceChordRad
+//              (rotation) or kIkSourceChordRad x H (the root's translation) of the curve at their
+//              middles. Between solved (or blended) frames the keys are LINEAR, so the motion
+//              there changes between the frames; with `fps` > 0 everywhere between them.
 //
 // Report (IkReport; stage figures "animations[i].constraints[c].NAME" and "animations[i].NAME",
 // see ik_report_figures):
@@ -146,6 +153,12 @@ namespace skelpipe {
 inline constexpr double kIkOutOfReachFactor = 10;
 // root.adjust_height keeps a planted leg's hip-to-target distance within this part of its length.
 inline constexpr double kIkReachMargin = 0.99;
+// A replaced CUBICSPLINE channel keeps its curve between untouched frames to this chord error
+// (rad; a translation: this x the rig's height), cut into at most kIkMaxSourceSplit pieces.
+inline constexpr double kIkSourceChordRad = 1e-4;
+inline constexpr int kIkMaxSourceSplit = 64;
+// A replaced STEP channel keeps its held value up to this part of a segment before its jump.
+inline constexpr double kIkStepLeftFraction = 1e-3;
 
 enum class IkMethod { dls, two_bone };
 

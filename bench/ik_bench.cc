@@ -8,10 +8,14 @@
 //                         120 Hz, 7,200 frames); foot_L:upleg_L, foot_R:upleg_R (five-joint chains:
 //                         upleg, upleg_twist, leg, leg_twist, foot). Its synthetic feet swing
 //                         all the time, so automatic detection finds contacts at few frames.
-//   BM_LockFeet_Stress_EveryFrame  the same with the contacts given as frames: 6-frame contacts
-//                         every 12 frames, the feet alternating, so that with the blend windows
-//                         (0.1 s = 12 frames) both legs are solved at every frame: the two-leg
-//                         problem's cost per frame on the 100-joint rig.
+//   BM_LockFeet_Stress_EveryFrame  the same with the contacts given as frames: back-to-back
+//                         6-frame contacts of each foot (the right foot's 3 frames later), so
+//                         that both legs are held, and solved together, at every frame (blend
+//                         windows, where nothing is solved, have no frame between contacts that
+//                         touch): the two-leg problem's cost per frame on the 100-joint rig.
+//   BM_LockFeet_Stress_Alternating  6-frame contacts every 12 frames, the feet alternating, so
+//                         that at every frame one leg is held (solved) and the other eases in
+//                         or out of its contact (blend windows of 0.1 s = 12 frames).
 // Each iteration locks a fresh copy of the loaded scene (the copy is not timed).
 //
 // The inputs are made once into bench-data/ (or $SKELPIPE_BENCH_DATA):
@@ -109,19 +113,29 @@ void BM_LockFeet_Stress(benchmark::State& state) {
 }
 BENCHMARK(BM_LockFeet_Stress)->Unit(benchmark::kMillisecond);
 
+// The stress clip with the feet's contacts given as frames: 6-frame contacts starting at
+// k `every` for the left foot, `offset` frames later for the right.
+Input stress_contacts(std::size_t every, std::size_t offset) {
+  Input i = load(data_file("stress.glb"), lock_feet("foot_L", "upleg_L", "foot_R", "upleg_R"));
+  if (!i.error.empty()) return i;
+  const std::size_t frames = i.scene.animations.at(0).key_times().size();
+  for (std::size_t c = 0; c < 2; ++c)
+    for (std::size_t f = offset * c; f + 5 < frames; f += every)
+      i.options.constraints[c].contact_frames.push_back({double(f), double(f + 5)});
+  return i;
+}
+
 void BM_LockFeet_Stress_EveryFrame(benchmark::State& state) {
-  static const Input in = [] {
-    Input i = load(data_file("stress.glb"), lock_feet("foot_L", "upleg_L", "foot_R", "upleg_R"));
-    if (!i.error.empty()) return i;
-    const std::size_t frames = i.scene.animations.at(0).key_times().size();
-    for (std::size_t c = 0; c < 2; ++c)
-      for (std::size_t f = 6 * c; f + 5 < frames; f += 12)
-        i.options.constraints[c].contact_frames.push_back({double(f), double(f + 5)});
-    return i;
-  }();
+  static const Input in = stress_contacts(6, 3);
   lock(state, in);
 }
 BENCHMARK(BM_LockFeet_Stress_EveryFrame)->Unit(benchmark::kMillisecond);
+
+void BM_LockFeet_Stress_Alternating(benchmark::State& state) {
+  static const Input in = stress_contacts(12, 6);
+  lock(state, in);
+}
+BENCHMARK(BM_LockFeet_Stress_Alternating)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

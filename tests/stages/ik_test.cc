@@ -129,6 +129,16 @@ IkConstraint left_foot_reach(IkTargetKind kind) {
   return c;
 }
 
+// `c` solved alone on `s` (the report into `report`), and the left foot of the result sampled.
+ClipFrames left_foot_after(Legs& s, const IkConstraint& c, IkReport& report) {
+  IkOptions o;
+  o.constraints = {c};
+  auto solved = apply_ik(s.scene, o);
+  EXPECT_TRUE(solved) << solved.error().message();
+  if (solved) report = std::move(*solved);
+  return sampled(s.scene, {s.foot[0]});
+}
+
 TEST(Ik, LockingBothFeetHoldsThemWithinAMillimetreDuringTheirContacts) {
   Legs s = legs();
   const ClipFrames before = sampled(s.scene, {s.foot[0], s.foot[1]});
@@ -237,14 +247,11 @@ TEST(Ik, AReachTargetFromAnotherFrameConvergesToATenthOfAMillimetre) {
   const double t = 1.0;
   const ClipFrames before = sampled(s.scene, {s.foot[0]});
   const Vec3 goal = before.world_position[before.at(30, 0)];  // frame 30 is t = 1 s
-  IkOptions o;
   IkConstraint c = left_foot_reach(IkTargetKind::joint);
   c.target_name = "LeftFoot";
   c.target_time_s = t;
-  o.constraints = {c};
-  auto report = apply_ik(s.scene, o);
-  ASSERT_TRUE(report) << report.error().message();
-  const ClipFrames after = sampled(s.scene, {s.foot[0]});
+  IkReport report;
+  const ClipFrames after = left_foot_after(s, c, report);
   double worst = 0, moved = 0;
   for (std::size_t f = 0; f < kFrames; ++f) {
     worst = std::max(worst, glm::length(after.world_position[after.at(f, 0)] - goal));
@@ -252,8 +259,8 @@ TEST(Ik, AReachTargetFromAnotherFrameConvergesToATenthOfAMillimetre) {
   }
   EXPECT_GT(moved, 0.04);
   EXPECT_LE(worst, 1e-4);
-  EXPECT_EQ(report->animations[0].constraints[0].frames_constrained, kFrames);
-  EXPECT_TRUE(report->warnings.empty());
+  EXPECT_EQ(report.animations.at(0).constraints[0].frames_constrained, kFrames);
+  EXPECT_TRUE(report.warnings.empty());
 }
 
 IkOptions unreachable(bool strict) {
@@ -796,13 +803,10 @@ TEST(Ik, AReachForANodeFollowsTheNodesTrack) {
     path.insert(path.end(), {p.x, p.y, p.z});
   }
   SceneBuilder::channel(s.scene.animations[0], s.prop, Path::translation, testing::linear(times, path, 3));
-  IkOptions o;
   IkConstraint c = left_foot_reach(IkTargetKind::node);
   c.target_name = "Prop";
-  o.constraints = {c};
-  auto report = apply_ik(s.scene, o);
-  ASSERT_TRUE(report) << report.error().message();
-  const ClipFrames after = sampled(s.scene, {s.foot[0]});
+  IkReport report;
+  const ClipFrames after = left_foot_after(s, c, report);
   double worst = 0, moved = 0;
   for (std::size_t f = 0; f < kFrames; ++f) {
     worst = std::max(worst, glm::length(after.world_position[after.at(f, 0)] - expected[f]));
@@ -810,7 +814,7 @@ TEST(Ik, AReachForANodeFollowsTheNodesTrack) {
   }
   EXPECT_LE(worst, 1e-4);
   EXPECT_GT(moved, 0.05) << "the target moved, and the foot with it";
-  EXPECT_EQ(report->animations[0].constraints[0].frames_constrained, kFrames);
+  EXPECT_EQ(report.animations.at(0).constraints[0].frames_constrained, kFrames);
 }
 
 // Two rigs with the same joint names in one clip, skins "first" and "second".

@@ -78,11 +78,6 @@ Result<NodeId> find_node(const Scene& scene, const std::string& text, const std:
               hint.empty() ? std::string() : " (did you mean \"" + hint + "\"?)");
 }
 
-double smoothstep(double s) {
-  s = std::clamp(s, 0.0, 1.0);
-  return s * s * (3 - 2 * s);
-}
-
 std::string constraint_path(std::size_t c, IkConstraintKind kind) {
   return "constraints[" + std::to_string(c) + "]." +
          (kind == IkConstraintKind::lock_contacts ? "lock_contacts" : "reach");
@@ -243,21 +238,31 @@ struct NodeSlots {
 };
 
 // One blend window's share of a frame: the contact edge whose solved displacement it eases, and
-// its weight (0 < w < 1).
+// its weight (0 <= w < 1; scheduled once the edge is solved).
 struct Ease {
   int edge = -1;  // 2 h: held[h].first (the window before contact h), 2 h + 1: held[h].last (after it)
   double w = 0;
 };
 
+// One blend window, between its contact edge (w = 1) and its far end `far` (w = 0), the frames
+// strictly between them its own; or, when it runs past the clip's first or last frame, `far` is
+// that frame (inside the window) and `beyond_s` > 0 the window's time past it.
+struct Window {
+  std::size_t far = 0;
+  double beyond_s = 0;
+  std::size_t frames = 0;  // frames inside
+};
+
 // Per constraint and frame: how much it is active, and its target.
 struct Track {
-  std::vector<double> w;          // 1: the target is solved for; (0, 1): a blend window; 0: inactive
+  std::vector<double> w;          // 1: the target is solved for; [0, 1): a blend window (or inactive)
   std::vector<Vec3> position;     // at w == 1
   std::vector<So3> orientation;   // at w == 1, used when `oriented`
   bool oriented = false;
   // lock_contacts, per frame: the windows it lies in (the contact before it and the one after
   // it at most; edge -1: none).
   std::vector<std::array<Ease, 2>> ease;
+  std::vector<Window> windows;    // lock_contacts, per edge (as Ease::edge)
   Contacts contacts;              // lock_contacts: as detected (or given)
   std::vector<ContactInterval> held;  // the intervals held (detected ones fitted to the leg)
   std::size_t frames_trimmed = 0, contacts_dropped = 0;  // detected contacts' frames not held
@@ -266,6 +271,8 @@ struct Track {
     const ContactInterval& i = held[static_cast<std::size_t>(edge / 2)];
     return edge % 2 ? i.last : i.first;
   }
+  // Frame f lies in a blend window (whatever its weight).
+  bool in_window(std::size_t f) const { return !ease.empty() && w[f] < 1 && ease[f][0].edge >= 0; }
 };
 
 double slide(std::span<const ContactInterval> intervals, std::span<const Vec3> p) {
@@ -390,8 +397,8 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
       }
       // The contacts' frames hold the target. In the windows around them nothing is solved: the
       // joints ease the displacement solved at the contact's nearer edge (solve_clip), weighted
-      // by w = smoothstep of the time into the window. A window stops at the neighbouring
-      // contact (it is shortened to the gap); where two overlap, a frame lies in both.
+      // by w as schedule_windows puts it, once the edges are solved. A window stops at the
+      // neighbouring contact (it is shortened to the gap); where two overlap, a frame lies in both.
       const std::size_t H = tr.held.size();
       for (std::size_t h = 0; h < H; ++h) {
         const ContactInterval& i = tr.held[h];
@@ -402,30 +409,35 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
         }
       }
       tr.ease.assign(F, {});
-      if (spec.blend_s > 0 && H > 0) {
-        for (std::size_t f = 0; f < F; ++f) {
-          if (tr.w[f] >= 1) continue;
-          // The contacts just before and just after frame f (the only ones whose windows reach it).
-          const auto next = static_cast<std::size_t>(
-              std::upper_bound(tr.held.begin(), tr.held.end(), f,
-                               [](std::size_t g, const ContactInterval& i) { return g < i.first; }) -
-              tr.held.begin());
-          int n = 0;
-          for (std::size_t h : {next - 1, next}) {
-            if (h >= H) continue;  // next - 1 wraps when there is none before
-            const ContactInterval& i = tr.held[h];
-            const bool before = f < i.first;
-            double blend = spec.blend_s;
-            if (before && h > 0) blend = std::min(blend, times[i.first] - times[tr.held[h - 1].last]);
-            if (!before && h + 1 < H) blend = std::min(blend, times[tr.held[h + 1].first] - times[i.last]);
-            const double into = before ? times[f] - (times[i.first] - blend) : times[i.last] + blend - times[f];
+      tr.windows.assign(2 * H, {});
+      for (std::size_t h = 0; h < H && spec.blend_s > 0; ++h) {
+        const ContactInterval& i = tr.held[h];
+        for (const bool before : {true, false}) {
+          double blend = spec.blend_s;
+          if (before && h > 0) blend = std::min(blend, times[i.first] - times[tr.held[h - 1].last]);
+          if (!before && h + 1 < H) blend = std::min(blend, times[tr.held[h + 1].first] - times[i.last]);
+          if (!(blend > 0)) continue;
+          const int edge = static_cast<int>(2 * h + (before ? 0 : 1));
+          const std::size_t e = tr.edge_frame(edge);
+          // The time from the window's outer bound in to frame f.
+          auto into = [&](std::size_t f) { return before ? times[f] - (times[e] - blend) : times[e] + blend - times[f]; };
+          Window& win = tr.windows[static_cast<std::size_t>(edge)];
+          for (std::size_t f = e;;) {
+            if (before ? f == 0 : f + 1 == F) {  // the window runs past the clip
+              win.far = f;
+              win.beyond_s = f == e ? 0 : into(f);
+              break;
+            }
+            f = before ? f - 1 : f + 1;
             // A frame on the window's outer bound, give or take the rounding of float32 key times
-            // (blend_s a whole number of frames), is outside it: untouched, not w ~ 1e-16.
-            if (!(blend > 0) || into <= kWindowBoundS) continue;
-            // Below 1 even where rounding would give 1 (w == 1 means solved).
-            const double w = std::min(smoothstep(into / blend), kBelowOne);
-            tr.ease[f][static_cast<std::size_t>(n++)] = {static_cast<int>(2 * h + (before ? 0 : 1)), w};
-            tr.w[f] = std::max(tr.w[f], w);
+            // (blend_s a whole number of frames), is its far end: untouched, not w ~ 1e-16.
+            if (into(f) <= kWindowBoundS) {
+              win.far = f;
+              break;
+            }
+            std::array<Ease, 2>& slot = tr.ease[f];
+            slot[slot[0].edge < 0 ? 0 : 1] = {edge, 0.0};  // at most two windows reach a frame
+            ++win.frames;
           }
         }
       }
@@ -661,7 +673,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   auto tracks_or = make_tracks(scene, clip, plan, times, frames, effector_slot, target_slot, chain_root_slot,
                                !o.adjust_height, height, where, "animations[" + std::to_string(a) + "]", warnings);
   if (!tracks_or) return tracks_or.error();
-  const std::vector<Track>& tracks = *tracks_or;
+  std::vector<Track>& tracks = *tracks_or;
   std::vector<double> drop(F, 0.0);
   if (plan.root >= 0) drop = root_drops(plan, tracks, times, frames, chain_root_slot);
 
@@ -708,7 +720,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       }
       if (!blend) continue;
       for (const Ease& e : tr.ease[f]) {
-        if (e.edge < 0) continue;
+        if (e.edge < 0 || e.w <= 0) continue;
         const Vec3* d = &displacement[c][static_cast<std::size_t>(e.edge) * chain.size()];
         for (std::size_t i = 0; i < chain.size(); ++i) {
           const auto u = static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(chain[i])]);
@@ -822,19 +834,18 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   for (std::size_t c = 0; c < C; ++c) {
     const Track& tr = tracks[c];
     if (tr.ease.empty()) continue;
-    edge_used[c].assign(2 * tr.held.size(), 0);
-    for (std::size_t f = 0; f < F; ++f)
-      for (const Ease& e : tr.ease[f])
-        if (e.edge >= 0 && !edge_used[c][static_cast<std::size_t>(e.edge)]) {
-          edge_used[c][static_cast<std::size_t>(e.edge)] = 1;
-          edge_frames.push_back(tr.edge_frame(e.edge));
-        }
+    edge_used[c].assign(tr.windows.size(), 0);
+    for (std::size_t edge = 0; edge < tr.windows.size(); ++edge)
+      if (tr.windows[edge].frames > 0) {
+        edge_used[c][edge] = 1;
+        edge_frames.push_back(tr.edge_frame(static_cast<int>(edge)));
+      }
   }
   std::sort(edge_frames.begin(), edge_frames.end());
   edge_frames.erase(std::unique(edge_frames.begin(), edge_frames.end()), edge_frames.end());
   auto in_a_window = [&](std::size_t f) {
     for (const Track& tr : tracks)
-      if (tr.w[f] > 0 && tr.w[f] < 1) return true;
+      if (tr.in_window(f)) return true;
     return false;
   };
   for (std::size_t f : edge_frames) {
@@ -855,6 +866,53 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
         displacement[c][edge * chain.size() + i] = (So3::from_quat(local[f * U + u]) * source.inverse()).log();
       }
     }
+  }
+  // The windows' weights, now that their edges' displacements are known.
+  std::vector<double> dt(F + 1), speed(F + 1), dw(F + 1);  // a window's intervals, far end first
+  for (std::size_t c = 0; c < C; ++c) {
+    Track& tr = tracks[c];
+    const std::vector<int>& chain = plan.constraints[c].chain;
+    for (std::size_t edge = 0; edge < tr.windows.size(); ++edge) {
+      const Window& win = tr.windows[edge];
+      if (win.frames == 0) continue;
+      const std::size_t e = tr.edge_frame(static_cast<int>(edge));
+      const bool after = edge % 2 == 1;
+      double angle = 0;  // D: the edge displacement's largest angle over the chain
+      for (std::size_t i = 0; i < chain.size(); ++i)
+        angle = std::max(angle, glm::length(displacement[c][edge * chain.size() + i]));
+      // The intervals from the far end to the edge; the time past the clip first, moving as the
+      // clip's outermost interval.
+      std::size_t n = win.beyond_s > 0 ? 1 : 0;
+      for (std::size_t f = win.far; f != e; f = after ? f - 1 : f + 1, ++n) {
+        const std::size_t f0 = std::min(f, after ? f - 1 : f + 1), f1 = std::max(f, after ? f - 1 : f + 1);
+        dt[n] = times[f1] - times[f0];
+        speed[n] = 0;
+        for (int j : chain) {
+          const auto slot = static_cast<std::size_t>(joint_slot[static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(j)])]);
+          const double turn =
+              (So3::from_quat(frames.rotation[frames.at(f1, slot)]) * So3::from_quat(frames.rotation[frames.at(f0, slot)]).inverse()).angle();
+          speed[n] = std::max(speed[n], turn / dt[n]);
+        }
+      }
+      if (win.beyond_s > 0) dt[0] = win.beyond_s, speed[0] = speed[1];
+      ik_release_schedule(std::span<const double>(dt.data(), n), std::span<const double>(speed.data(), n), angle,
+                          std::span<double>(dw.data(), n));
+      // w from the far end (0; past the clip, its share there) up to the edge (1).
+      double w = 0;
+      std::size_t m = 0;
+      auto set = [&](std::size_t f) {
+        for (Ease& ease : tr.ease[f])
+          if (ease.edge == static_cast<int>(edge)) ease.w = std::clamp(w, 0.0, kBelowOne);  // never taken for solved
+      };
+      if (win.beyond_s > 0) w = dw[m++], set(win.far);
+      for (std::size_t f = win.far; f != e;) {
+        f = after ? f - 1 : f + 1;
+        w += dw[m++];
+        if (f != e) set(f);
+      }
+    }
+    for (std::size_t f = 0; f < F; ++f)
+      if (tr.in_window(f)) tr.w[f] = std::max(tr.ease[f][0].w, tr.ease[f][1].w);
   }
   for (std::size_t f = 0; f < F; ++f)
     if (!done[f]) solve_frame(f, true, true);
@@ -960,7 +1018,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     };
     for (std::size_t f = 0; f < F; ++f) {
       if (tr.w[f] < 1) {
-        if (tr.w[f] > 0) ++cr.frames_blended;
+        if (tr.in_window(f)) ++cr.frames_blended;
         close_run();
         continue;
       }
@@ -1043,6 +1101,41 @@ Result<IkReport> apply_ik(Scene& scene, const IkOptions& options) {
   for (std::size_t i = 0; i < animations->size(); ++i)
     for (NewChannel& n : solved[i]) set_channel(scene.animations[(*animations)[i]], n.node, n.path, std::move(n.sampler));
   return report;
+}
+
+double ik_release_schedule(std::span<const double> dt_s, std::span<const double> speed, double angle_rad,
+                           std::span<double> dw) {
+  SKELPIPE_ASSERT(speed.size() == dt_s.size() && dw.size() == dt_s.size(), "one speed and one part per interval");
+  const std::size_t n = dt_s.size();
+  if (n == 0) return 0;
+  if (!(angle_rad > 0)) {
+    double total = 0, peak = 0;
+    for (std::size_t k = 0; k < n; ++k) total += dt_s[k], peak = std::max(peak, speed[k]);
+    for (std::size_t k = 0; k < n; ++k) dw[k] = dt_s[k] / total;
+    return peak;
+  }
+  // The level of a set A of intervals filled together, L_A = (D + sum_A s dt) / sum_A dt, is at
+  // least the true level (sum_A (L - s) dt <= sum max(0, L - s) dt), so an interval with s >= L_A
+  // gets no water; dropping those lowers L_A, and when none is left to drop it is the level. The
+  // slowest interval always stays (L_A > the mean of s over A), also under rounding. dw[k] > 0
+  // marks A meanwhile.
+  const auto slowest = static_cast<std::size_t>(std::min_element(speed.begin(), speed.end()) - speed.begin());
+  std::fill(dw.begin(), dw.end(), 1.0);
+  double level = 0;
+  for (bool dropped = true; dropped;) {
+    double time = 0, turn = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (dw[k] > 0) time += dt_s[k], turn += speed[k] * dt_s[k];
+    level = (angle_rad + turn) / time;
+    dropped = false;
+    for (std::size_t k = 0; k < n; ++k)
+      if (dw[k] > 0 && k != slowest && speed[k] >= level) dw[k] = 0, dropped = true;
+  }
+  double sum = 0;
+  for (std::size_t k = 0; k < n; ++k) sum += dw[k] = dw[k] > 0 ? std::max(0.0, (level - speed[k]) * dt_s[k] / angle_rad) : 0;
+  if (!(sum > 0)) dw[slowest] = sum = 1;  // D below the rounding of the speeds
+  for (std::size_t k = 0; k < n; ++k) dw[k] /= sum;  // 1 to rounding: make it 1
+  return level;
 }
 
 Result<std::pair<std::string, std::string>> split_ik_lock(const Scene& scene, const std::string& text) {

@@ -83,17 +83,6 @@ SLIDE_AFTER_MAX = 1 * MM
 STILL_MAX = 1 * MM
 AWAY_SHARE_MIN = 0.15  # of the foot-frames: what the stage's contacts leave on these walks (see the docstring)
 SPEED_RISE_MAX = 1.10
-# Locked chains whose own fastest joint still rises by more than SPEED_RISE_MAX, against the same
-# chain in the input (the skin's maximum, the issue's measure, holds for them). Fox's walk has 18
-# keys at 24 fps, so the default blend_s of 0.1 s is 2.4 frames: the ease out of the right hind
-# foot's contact (last frame 11, t=0.458 s) spans the key intervals 11-12, 12-13 and 13-14 (frame
-# 14 is 0.125 s out), and the knee's turn solved at frame 11 (0.183 rad about its bend axis),
-# eased back to the source in joint space, turns the way the source knee turns fastest, in 12-13:
-# 14.15 -> 16.57 rad/s (x1.171). No ease in time alone passes inside that window: spread evenly
-# over its three intervals the release still adds 0.183 rad / 3 per 1/24 s = 1.46 rad/s (x1.104).
-# Only releasing it where the source knee is slow (11-12, 2.73 rad/s) would; blend_s 0.2 s passes
-# (x1.082). Open in issue 13's note; the test prints the figure, and every other chain is asserted.
-KNOWN_CHAIN_POPS = {("Fox", "b_RightFoot02_022")}
 F32_REL = 4 * 2.0 ** -23
 
 
@@ -417,9 +406,6 @@ class FootLocking(unittest.TestCase):
                     t = pop_time(g2, m["anim"], m["times"], j)
                     print(f"  {f['name']} chain: {ca:.2f} -> {cb:.2f} rad/s, x{cb / ca:.3f} "
                           f"({g1.nodes[j].get('name')} at t={t:.3f} s)")
-                    if (name, f["name"]) in KNOWN_CHAIN_POPS:
-                        # Known and open (issue 13): printed above, held to the skin's measure.
-                        continue
                     with self.subTest(chain=f["name"]):
                         self.assertLessEqual(cb, SPEED_RISE_MAX * ca,
                                              f"{f['name']} chain {ca:.2f} -> {cb:.2f} rad/s "

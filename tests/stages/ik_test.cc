@@ -400,6 +400,32 @@ TEST(Ik, JointLimitsHoldAtFramesWhereNothingIsSolved) {
   }
 }
 
+// The weight w of a blend window at its frames from `far` (w = 0) to `edge` (w = 1), as the
+// header's schedule puts it: water filling of the edge displacement's largest angle `angle` over
+// the window's intervals, each moving at the source chain's fastest local angular speed there
+// (measured on `src`, nodes 0 .. joints - 1, by the test). Indexed by frame.
+std::vector<double> window_weights(const ClipFrames& src, std::size_t joints, std::size_t edge, std::size_t far,
+                                   double angle) {
+  const double dt = 1 / kFps;
+  const std::size_t n = edge > far ? edge - far : far - edge;
+  std::vector<double> step(n, dt), speed(n, 0.0), dw(n);
+  for (std::size_t k = 0; k < n; ++k) {  // interval k: far end first
+    const std::size_t f0 = edge > far ? far + k : far - k - 1;
+    for (std::size_t j = 0; j < joints; ++j) {
+      const So3 a = So3::from_quat(src.rotation[src.at(f0, j)]), b = So3::from_quat(src.rotation[src.at(f0 + 1, j)]);
+      speed[k] = std::max(speed[k], (b * a.inverse()).angle() / dt);
+    }
+  }
+  ik_release_schedule(step, speed, angle, dw);
+  std::vector<double> w(std::max(edge, far) + 1, 0.0);
+  double sum = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    sum += dw[k];
+    w[edge > far ? far + k + 1 : far - k - 1] = sum;
+  }
+  return w;
+}
+
 // In the blend windows each chain joint eases the displacement solved at the contact's nearer
 // edge e in the tangent space: q(f) = exp(sum_h w_h(f) log d_h) q_src(f), d_h = q(e_h) q_src(e_h)^-1
 // (local rotations), summed where the windows of two contacts overlap. So a joint's turn from
@@ -413,33 +439,35 @@ TEST(Ik, BlendWindowsEaseTheEdgesDisplacementsInJointSpace) {
   o.constraints[0].blend_s = 0.2;  // 6 frames: the windows overlap between the contacts
   auto report = apply_ik(s.scene, o);
   ASSERT_TRUE(report) << report.error().message();
+  EXPECT_EQ(report->animations[0].constraints[0].frames_blended, 10u) << "9..13, 23..27";
   const std::vector<NodeId> chain = {s.up[0], s.leg[0], s.foot[0]};
   const ClipFrames was = sampled(source, chain), is = sampled(s.scene, chain);
   auto src = [&](std::size_t f, std::size_t j) { return So3::from_quat(was.rotation[was.at(f, j)]); };
   auto out = [&](std::size_t f, std::size_t j) { return So3::from_quat(is.rotation[is.at(f, j)]); };
-  auto ease = [](double u) {
-    u = std::clamp(u, 0.0, 1.0);
-    return u * u * (3 - 2 * u);
-  };
-  const double dt = 1 / kFps, blend = 0.2;
-  // The windows: after contact a (edge 8), before contact b (edge 14), after b (edge 22).
-  const std::size_t edge[3] = {8, 14, 22};
-  auto weight = [&](int window, std::size_t f) {
-    const double t = static_cast<double>(f) * dt;
-    if (window == 0) return f > 8 && f < 14 ? ease((8 * dt + blend - t) / blend) : 0.0;
-    if (window == 1) return f > 8 && f < 14 ? ease((t - (14 * dt - blend)) / blend) : 0.0;
-    return f > 22 ? ease((22 * dt + blend - t) / blend) : 0.0;
-  };
-  double largest_displacement = 0, worst_excess = -1, worst_mismatch = 0;
-  for (std::size_t j = 0; j < chain.size(); ++j) {
-    Vec3 d[3];
-    for (int h = 0; h < 3; ++h) {
-      d[h] = (out(edge[h], j) * src(edge[h], j).inverse()).log();
-      largest_displacement = std::max(largest_displacement, glm::length(d[h]));
+  // The windows: after contact a (edge 8, far end 14), before contact b (edge 14, far end 8),
+  // after b (edge 22, far end 28: 0.2 s on).
+  const std::size_t edge[3] = {8, 14, 22}, far[3] = {14, 8, 28};
+  Vec3 d[3][3];  // [window][joint]
+  std::vector<double> weights[3];
+  double largest_displacement = 0;
+  for (int h = 0; h < 3; ++h) {
+    double angle = 0;
+    for (std::size_t j = 0; j < chain.size(); ++j) {
+      d[h][j] = (out(edge[h], j) * src(edge[h], j).inverse()).log();
+      angle = std::max(angle, glm::length(d[h][j]));
     }
+    largest_displacement = std::max(largest_displacement, angle);
+    weights[h] = window_weights(was, chain.size(), edge[h], far[h], angle);
+  }
+  auto weight = [&](int h, std::size_t f) {
+    const std::size_t lo = std::min(edge[h], far[h]), hi = std::max(edge[h], far[h]);
+    return f > lo && f < hi ? weights[h][f] : 0.0;
+  };
+  double worst_excess = -1, worst_mismatch = 0;
+  for (std::size_t j = 0; j < chain.size(); ++j) {
     auto eased = [&](std::size_t f) {  // at a window's frame, or the edges' own displacement
       Vec3 a(0.0);
-      for (int h = 0; h < 3; ++h) a += f == edge[h] ? d[h] : weight(h, f) * d[h];
+      for (int h = 0; h < 3; ++h) a += f == edge[h] ? d[h][j] : weight(h, f) * d[h][j];
       return a;
     };
     for (std::size_t f = 8; f + 1 < kFrames; ++f) {
@@ -460,6 +488,140 @@ TEST(Ik, BlendWindowsEaseTheEdgesDisplacementsInJointSpace) {
   EXPECT_LT(worst_excess, 1e-5);
   const ClipFrames feet = sampled(s.scene, {s.foot[0]});
   EXPECT_LE(max_horizontal_slide(feet, 0, 14, 22), 1e-3) << "the second contact is held";
+}
+
+// The release goes where the source chain moves slowly. The left knee turns fast (0.25 rad in a
+// frame, 7.5 rad/s) in the middle interval of the window after contact 0..8 (8..11 at 0.1 s) and
+// in the last interval of the window before contact 20..28 (17..20), and is still elsewhere; the
+// rest of the leg is still. So each window's two slow intervals take the whole edge turn D, at the
+// water level L = D / (2 dt) (below 7.5 rad/s), and the fast one none: there every joint turns as
+// the source does, and the chain's peak is the source's own. (An ease in time alone, smoothstep,
+// releases 48% and 26% of the turn in those fast intervals.)
+TEST(Ik, TheReleaseGoesIntoTheIntervalsWhereTheSourceChainIsSlow) {
+  Legs s = legs(1.6);
+  {
+    std::vector<double> knee;
+    for (std::size_t f = 0; f < kFrames; ++f) {
+      const Quat q = about_x(0.7 + (f >= 10 ? 0.25 : 0.0) + (f >= 20 ? 0.25 : 0.0));
+      knee.insert(knee.end(), {q.x, q.y, q.z, q.w});
+    }
+    SceneBuilder::channel(s.scene.animations[0], s.leg[0], Path::rotation,
+                          testing::linear(testing::frame_times(kFrames, kFps), knee, 4));
+  }
+  const Scene source = s.scene;
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{0, 8}, {20, 28}})};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const std::vector<NodeId> chain = {s.up[0], s.leg[0], s.foot[0]};
+  const ClipFrames was = sampled(source, chain), is = sampled(s.scene, chain);
+  auto turn = [](const ClipFrames& c, std::size_t f, std::size_t j) {  // joint j's local turn in f..f+1
+    return (So3::from_quat(c.rotation[c.at(f + 1, j)]) * So3::from_quat(c.rotation[c.at(f, j)]).inverse()).angle();
+  };
+  const double dt = 1 / kFps;
+  struct Window {
+    std::size_t edge, fast, slow[2];
+  };
+  for (const Window& win : {Window{8, 9, {8, 10}}, Window{20, 19, {17, 18}}}) {
+    double angle = 0;  // D
+    for (std::size_t j = 0; j < chain.size(); ++j)
+      angle = std::max(angle, (So3::from_quat(is.rotation[is.at(win.edge, j)]) *
+                               So3::from_quat(was.rotation[was.at(win.edge, j)]).inverse()).angle());
+    ASSERT_GT(angle, 0.05) << "a real turn to release at frame " << win.edge;
+    const double level = angle / (2 * dt);
+    ASSERT_LT(level, 0.25 / dt) << "the slow intervals can take it below the source's peak";
+    double source_peak = 0, peak = 0;
+    for (std::size_t j = 0; j < chain.size(); ++j) {
+      EXPECT_NEAR(turn(is, win.fast, j), turn(was, win.fast, j), 1e-5)
+          << "joint " << j << " releases nothing in the fast interval " << win.fast << ".." << win.fast + 1;
+      for (std::size_t f : {win.slow[0], win.slow[1], win.fast}) {
+        source_peak = std::max(source_peak, turn(was, f, j) / dt);
+        peak = std::max(peak, turn(is, f, j) / dt);
+      }
+    }
+    for (std::size_t f : win.slow) {
+      double fastest = 0;  // the joint with the largest displacement turns at exactly L
+      for (std::size_t j = 0; j < chain.size(); ++j) fastest = std::max(fastest, turn(is, f, j) / dt);
+      EXPECT_NEAR(fastest, level, 1e-3 * level) << "the water level in " << f << ".." << f + 1;
+    }
+    EXPECT_LE(peak, source_peak + 1e-4) << "the chain's peak in the window is the source's";
+  }
+  const ClipFrames feet = sampled(s.scene, {s.foot[0]});
+  EXPECT_LE(max_horizontal_slide(feet, 0, 0, 8), 1e-3);
+  EXPECT_LE(max_horizontal_slide(feet, 0, 20, 28), 1e-3);
+}
+
+TEST(IkReleaseSchedule, FillsTheSlowIntervalsToOneLevelAndLeavesTheFastOne) {
+  const std::vector<double> dt = {0.04, 0.02, 0.04, 0.03}, speed = {1, 10, 2, 0.5};
+  std::vector<double> dw(4);
+  const double angle = 0.1;
+  const double level = ik_release_schedule(dt, speed, angle, dw);
+  // By hand: the intervals below 10 rad/s filled together, (0.1 + 0.04 + 0.08 + 0.015) / 0.11.
+  EXPECT_NEAR(level, 0.235 / 0.11, 1e-12);
+  EXPECT_EQ(dw[1], 0) << "the fast interval releases nothing";
+  double sum = 0, peak = 0;
+  for (std::size_t k = 0; k < dt.size(); ++k) {
+    sum += dw[k];
+    const double v = speed[k] + angle * dw[k] / dt[k];
+    peak = std::max(peak, v);
+    if (dw[k] > 0) EXPECT_NEAR(v, level, 1e-12) << "interval " << k << " at the level";
+    else EXPECT_GE(speed[k], level) << "interval " << k;
+  }
+  EXPECT_NEAR(sum, 1, 1e-15);
+  EXPECT_EQ(peak, 10) << "the peak is the source's own";
+}
+
+TEST(IkReleaseSchedule, ALargeTurnFillsEveryIntervalToOneLevelAboveTheSourcesPeak) {
+  const std::vector<double> dt = {0.04, 0.02, 0.04, 0.03}, speed = {1, 10, 2, 0.5};
+  std::vector<double> dw(4);
+  const double level = ik_release_schedule(dt, speed, 1.0, dw);
+  EXPECT_NEAR(level, (1 + 0.04 + 0.2 + 0.08 + 0.015) / 0.13, 1e-12);
+  double sum = 0;
+  for (std::size_t k = 0; k < dt.size(); ++k) {
+    sum += dw[k];
+    EXPECT_NEAR(speed[k] + dw[k] / dt[k], level, 1e-12) << "interval " << k;
+  }
+  EXPECT_NEAR(sum, 1, 1e-15);
+}
+
+TEST(IkReleaseSchedule, NoOtherScheduleHasALowerPeak) {
+  const std::vector<double> dt = {0.01, 0.03, 0.02, 0.02, 0.05}, speed = {4, 0.5, 9, 3, 6};
+  std::vector<double> dw(5), other(5);
+  for (double angle : {0.01, 0.1, 0.3, 1.0}) {
+    const double level = ik_release_schedule(dt, speed, angle, dw);
+    auto peak = [&](const std::vector<double>& part) {
+      double p = 0;
+      for (std::size_t k = 0; k < dt.size(); ++k) p = std::max(p, speed[k] + angle * part[k] / dt[k]);
+      return p;
+    };
+    EXPECT_NEAR(peak(dw), std::max(level, 9.0), 1e-9) << "angle " << angle;
+    unsigned seed = 7;  // a fixed linear congruential draw of schedules (parts summing to 1)
+    for (int draw = 0; draw < 2000; ++draw) {
+      double sum = 0;
+      for (double& x : other) sum += x = static_cast<double>((seed = seed * 1103515245u + 12345u) >> 8);
+      for (double& x : other) x /= sum;
+      EXPECT_GE(peak(other), peak(dw) - 1e-12) << "angle " << angle << ", draw " << draw;
+    }
+  }
+}
+
+TEST(IkReleaseSchedule, AWindowOfOneIntervalReleasesEverythingThere) {
+  std::vector<double> dw(1);
+  EXPECT_NEAR(ik_release_schedule(std::vector<double>{0.05}, std::vector<double>{3}, 0.2, dw), 3 + 0.2 / 0.05, 1e-12);
+  EXPECT_EQ(dw[0], 1);
+}
+
+TEST(IkReleaseSchedule, NothingToReleaseSpreadsEvenlyInTime) {
+  const std::vector<double> dt = {0.01, 0.03}, speed = {2, 5};
+  std::vector<double> dw(2);
+  EXPECT_EQ(ik_release_schedule(dt, speed, 0.0, dw), 5) << "the peak, the source's";
+  EXPECT_NEAR(dw[0], 0.25, 1e-15);
+  EXPECT_NEAR(dw[1], 0.75, 1e-15);
+  // Equal speeds and a turn below their rounding: still a schedule summing to 1.
+  const std::vector<double> same = {3, 3};
+  ik_release_schedule(dt, same, 1e-300, dw);
+  EXPECT_NEAR(dw[0] + dw[1], 1, 1e-15);
+  EXPECT_TRUE(std::isfinite(dw[0]) && std::isfinite(dw[1]));
 }
 
 TEST(Ik, WithFpsTheClipsEndKeyIsKeptAndSolved) {

@@ -26,14 +26,30 @@
 //              figures", SIGGRAPH 1999): nothing is solved there; each joint j of the chain gets
 //              the displacement solved at the contact's nearer edge frame e (its first frame for
 //              the window before it, its last for the one after), d_j = q_j(e) q_src_j(e)^-1 of
-//              its local rotations, scaled in the tangent space by w = smoothstep of the time
-//              into the window: q_j(f) = exp(w log d_j) q_src_j(f). A window stops at the
-//              neighbouring contact of the same effector (it is shortened to the gap), and where
-//              the windows of two contacts overlap their w log d_j are summed (as are those of two
-//              constraints whose chains share the joint). So a joint turns
-//              from frame to frame by at most the source's turn plus |log d_j| x the change of w
-//              (for any leg extension: a target position eased near full extension would turn
-//              the knee without bound), and meets the contact's pose at its edge. The edges are
+//              its local rotations, scaled in the tangent space by a weight w of the frame:
+//              q_j(f) = exp(w(f) log d_j) q_src_j(f), w(e) = 1. A window stops at the
+//              neighbouring contact of the same effector (it is shortened to the gap); its far
+//              end is the first frame at least that time (blend_s or the gap) from e, where w = 0
+//              (the frames between are the window's). The release is put where the source moves
+//              slowly (ik_release_schedule): for the window's key intervals k (between
+//              consecutive frames from e to the far end, dt_k), s_k the source's largest local
+//              angular speed over the chain's joints in k and D = max_j |log d_j|, the part dw_k
+//              >= 0 of the release done in k (summing to 1) minimises max_k (s_k + D dw_k /
+//              dt_k), by water filling; w is its sum from the far end (0) to e (1). (A window
+//              that runs past the clip's first or last frame counts the time beyond it as one
+//              more interval, moving as the clip's outermost one: the release is not done by the
+//              clip's end, w > 0 there.) The bound: in interval k each chain joint turns at
+//              most at s_k + D dw_k / dt_k (the source's step, conjugated, keeps its angle; SO(3)'s
+//              exp does not lengthen distances), which is the water level L in every interval the
+//              window releases in and the source's own s_k (>= L) in the others; so the chain's
+//              peak in the window is at most max(L, the source's peak there), the lowest peak any
+//              schedule of the window can promise, and the source's own wherever the slow
+//              intervals can take the whole turn below it. (An ease in time alone, a
+//              smoothstep, put Fox's knee's release where the source knee is fastest.) Where
+//              the windows of two contacts overlap their w log d_j are summed (as are those of
+//              two constraints whose chains share the joint), each scheduled alone: the bound is
+//              then s_k plus the sum of their D dw_k / dt_k. Limits (below) are projected
+//              after, which the bound does not cover. The edges are
 //              solved first, as every held frame: from the source pose, with the constraints
 //              held there (and no other constraint's blend: a joint it shares with a window of
 //              another constraint there would get that window's share again). Outside contacts and windows the constraint is inactive (w = 0).
@@ -105,7 +121,8 @@
 // Report (IkReport; stage figures "animations[i].constraints[c].NAME" and "animations[i].NAME",
 // see ik_report_figures):
 //   frames_constrained   frames at which the constraint's target was solved for (w == 1)
-//   frames_blended       lock_contacts: frames in its blend windows (0 < w < 1, eased, not solved)
+//   frames_blended       lock_contacts: frames in its blend windows (eased, not solved; w < 1, and
+//                        0 where the schedule releases nothing before them)
 //   residual_{before,after}_{max,mean}_m  |effector - target| over the frames_constrained, in the
 //                        source pose / after solving
 //   contacts             lock_contacts: the contacts held
@@ -136,6 +153,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -250,6 +268,18 @@ struct IkReport {
 // a range (frames) with first after last or below 0, a
 // limit on a joint in no chain, an unknown node target, and with `strict` an unreachable target.
 Result<IkReport> apply_ik(Scene& scene, const IkOptions& options);
+
+// A blend window's release schedule (lock_contacts above). For the window's intervals k,
+// durations dt_s[k] > 0 (s) and the source chain's largest local angular speed there speed[k] >= 0
+// (rad/s), and an edge displacement of largest angle angle_rad: the parts dw[k] >= 0 of the
+// release, summing to 1, that minimise max_k (speed[k] + angle_rad dw[k] / dt_s[k]), by water
+// filling: dw[k] = max(0, (L - speed[k]) dt_s[k] / angle_rad), the level L where they sum to 1.
+// Returns L: every interval with dw[k] > 0 moves at speed[k] + angle_rad dw[k] / dt_s[k] == L,
+// every other has speed[k] >= L; the peak is max(L, max speed). angle_rad 0 (nothing to release):
+// dw[k] = dt_s[k] / sum dt_s (even in time), and it returns max speed, the peak. `dw` has the
+// size of the others; nothing is allocated.
+double ik_release_schedule(std::span<const double> dt_s, std::span<const double> speed, double angle_rad,
+                           std::span<double> dw);
 
 // The verb's --lock EFFECTOR:CHAIN_ROOT, split at the ':' where both sides name joints of the
 // scene's skins (joint names may hold ':', as "mixamorig:LeftFoot"), or node indices. With one

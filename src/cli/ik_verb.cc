@@ -56,7 +56,8 @@ VerbRun add_ik_verb(CLI::App& app) {
       "height and the clip); all of them solve together per frame. Only the joints that turn get new rotation "
       "keys; everything else is written as it was read. Prints per constraint the horizontal slide during "
       "contacts before -> after, the frames out of reach and the contact thresholds used (--max-speed-mps, "
-      "--max-height-m and --min-duration-s apply to every --lock). The other options (reach targets, limits, given "
+      "--max-height-m and --min-duration-s apply to every --lock) and, with a skinned mesh, how far the skinned "
+      "vertices moved (max, mean, where). The other options (reach targets, limits, given "
       "contact frames) come from a pipeline file: `skelpipe stages ik`.\n\n"
       "Examples:\n  skelpipe ik walk.glb walk_locked.glb --lock LeftFoot:LeftUpLeg --lock RightFoot:RightUpLeg\n"
       "  skelpipe ik walk.glb out.glb --lock LeftFoot:LeftUpLeg --solver.method two_bone --root.adjust-height\n"
@@ -96,13 +97,12 @@ VerbRun add_ik_verb(CLI::App& app) {
       if (args->min_duration->count()) c.detect.min_duration_s = args->min_duration_s;
       options->constraints.push_back(std::move(c));
     }
-    auto report = apply_ik(asset->scene, *options);
+    StageReport stage_report;
+    auto report = run_ik(*asset, *options, stage_report);
     if (!report) {
       print_error(report.error().at(args->in));
       return kExitDataError;
     }
-    StageReport stage_report;
-    stage_report.warnings = report->warnings;
     print_warnings(stage_report, args->in);
     auto written = io::write_gltf(*asset, args->out);
     if (!written) {
@@ -125,6 +125,7 @@ VerbRun add_ik_verb(CLI::App& app) {
                       r.max_speed_mps, r.max_height_m);
         std::cout << line;
       }
+      std::cout << vertex_error_line(stage_report, "animations[" + std::to_string(a.animation) + "].");
     }
     std::cout << "wrote " << args->out << " (" << written->bytes << " bytes)\n";
     return kExitOk;

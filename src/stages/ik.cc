@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <span>
+#include <tuple>
 
 #include <glm/geometric.hpp>
 
@@ -22,6 +23,7 @@
 #include "skelpipe/sample/sampler.h"
 #include "skelpipe/stages/resample.h"
 #include "skelpipe/stages/twists.h"
+#include "skelpipe/stages/vertex_error_report.h"
 
 namespace skelpipe {
 namespace {
@@ -283,15 +285,21 @@ double slide(std::span<const ContactInterval> intervals, std::span<const Vec3> p
   return worst;
 }
 
-double skating_ratio(std::span<const double> t, std::span<const Vec3> p, double floor, double scale) {
-  if (p.empty()) return 0;
+// The effector's horizontal speed (its positions' components orthogonal to +Y) at each frame:
+// central differences, one-sided at the ends (effector_speeds).
+std::vector<double> horizontal_speeds(std::span<const double> t, std::span<const Vec3> p) {
   std::vector<Vec3> flat(p.size());
   for (std::size_t f = 0; f < p.size(); ++f) flat[f] = horizontal(p[f]);
   std::vector<double> v;
-  effector_speeds(t, flat, v);  // central differences, one-sided at the ends
+  effector_speeds(t, flat, v);
+  return v;
+}
+
+double skating_ratio(std::span<const Vec3> p, std::span<const double> speed, double floor, double scale) {
+  if (p.empty()) return 0;
   std::size_t skating = 0;
   for (std::size_t f = 0; f < p.size(); ++f)
-    if (glm::dot(p[f], kUp) - floor < kSkateHeightM * scale && v[f] > kSkateSpeedMps * scale) ++skating;
+    if (glm::dot(p[f], kUp) - floor < kSkateHeightM * scale && speed[f] > kSkateSpeedMps * scale) ++skating;
   return static_cast<double>(skating) / static_cast<double>(p.size());
 }
 
@@ -651,6 +659,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   const std::vector<double> times = std::move(*times_or);
   const std::size_t F = times.size();
   rep.frames = F;
+  rep.times = times;
 
   NodeSlots slots;
   std::vector<int> joint_slot;  // per union joint
@@ -1053,8 +1062,16 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       }
       cr.slide_before_m = slide(tr.held, before_track);
       cr.slide_after_m = slide(tr.held, after_track);
-      cr.skating_ratio_before = skating_ratio(times, before_track, tr.contacts.floor_m, scale);
-      cr.skating_ratio_after = skating_ratio(times, after_track, tr.contacts.floor_m, scale);
+      cr.foot_speed_before_mps = horizontal_speeds(times, before_track);
+      cr.foot_speed_after_mps = horizontal_speeds(times, after_track);
+      cr.skating_ratio_before = skating_ratio(before_track, cr.foot_speed_before_mps, tr.contacts.floor_m, scale);
+      cr.skating_ratio_after = skating_ratio(after_track, cr.foot_speed_after_mps, tr.contacts.floor_m, scale);
+      cr.foot_height_before_m.resize(F);
+      cr.foot_height_after_m.resize(F);
+      for (std::size_t f = 0; f < F; ++f) {
+        cr.foot_height_before_m[f] = glm::dot(before_track[f], kUp) - tr.contacts.floor_m;
+        cr.foot_height_after_m[f] = glm::dot(after_track[f], kUp) - tr.contacts.floor_m;
+      }
     }
     rep.constraints.push_back(std::move(cr));
   }
@@ -1204,9 +1221,27 @@ void ik_report_figures(const IkReport& report, StageReport& out) {
           add("max_speed_mps", r.max_speed_mps, "m/s");
           add("max_height_m", r.max_height_m, "m");
         }
+        for (const auto& [name, unit, what, y] :
+             {std::tuple{"foot_height_before_m", "m", "height before", &r.foot_height_before_m},
+              std::tuple{"foot_height_after_m", "m", "height after", &r.foot_height_after_m},
+              std::tuple{"foot_speed_before_mps", "m/s", "speed before", &r.foot_speed_before_mps},
+              std::tuple{"foot_speed_after_mps", "m/s", "speed after", &r.foot_speed_after_mps}})
+          if (y->size() == a.times.size()) out.series.push_back({ct + name, unit, r.effector + " " + what, a.times, *y});
       }
     }
   }
+}
+
+Result<IkReport> run_ik(io::Asset& asset, const IkOptions& options, StageReport& out) {
+  auto selected = select_animations(asset.scene, options.animations);
+  if (!selected) return selected.error();
+  const VertexErrorProbe probe = VertexErrorProbe::before(asset, *selected, out);
+  auto report = apply_ik(asset.scene, options);
+  if (!report) return report.error();
+  ik_report_figures(*report, out);
+  out.warnings.insert(out.warnings.end(), report->warnings.begin(), report->warnings.end());
+  if (Status s = probe.report(asset, out); !s) return s.error();
+  return report;
 }
 
 namespace {
@@ -1217,10 +1252,8 @@ class IkStage final : public Stage {
 
   Status run(Job& job, RunContext& ctx) const override {
     if (!job.asset) return fail("ik: no scene loaded (the pipeline must start with load)");
-    auto report = apply_ik(job.asset->scene, options_);
+    auto report = run_ik(*job.asset, options_, ctx.report);
     if (!report) return report.error().at(job.input.string());
-    ik_report_figures(*report, ctx.report);
-    ctx.report.warnings.insert(ctx.report.warnings.end(), report->warnings.begin(), report->warnings.end());
     return Status::ok();
   }
 

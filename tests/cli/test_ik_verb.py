@@ -9,15 +9,20 @@ acceptance measurements (skated clips, pops, limits against scipy) are test_ik_a
   move in height) has the input's local rotations at every key.
 - --max-speed-mps / --max-height-m / --min-duration-s reach every --lock's detection, and each
   constraint's line prints the thresholds used.
+- The skinned-vertex error (issue 14): on PAB_Walk (skinned) `run --report` holds
+  animations[0].vertex_error_max_m > 0 for the ik stage and the verb prints its "skinned vertices"
+  line; on the same file with its mesh taken out, neither.
 - A bad --lock, an unknown joint (with a did-you-mean), a chain root that is not an ancestor: exit
   2, 1, 1, each naming what is wrong, nothing written. --strict on an unreachable lock: exit 1.
 
     SKELPIPE_BIN=build/src/skelpipe /usr/bin/python3 tests/cli/test_ik_verb.py
 """
 
+import json
 import os
 import pathlib
 import re
+import struct
 import subprocess
 import sys
 import unittest
@@ -119,6 +124,60 @@ class IkVerb(unittest.TestCase):
         self.assertIn("effector LeftFoot", r.stderr)
         self.assertIn("strict", r.stderr)
         self.assertFalse(out.exists())
+
+def without_meshes(src, dst):
+    """`src` (a GLB) with no mesh: the nodes' mesh and skin references and the meshes dropped, the
+    skins (the joints) and the binary chunk kept as they are."""
+    data = pathlib.Path(src).read_bytes()
+    json_length, = struct.unpack_from("<I", data, 12)
+    doc = json.loads(data[20:20 + json_length])
+    for node in doc["nodes"]:
+        if "mesh" in node:
+            node.pop("mesh")
+            node.pop("skin", None)
+    doc.pop("meshes")
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    rest = data[20 + json_length:]
+    pathlib.Path(dst).write_bytes(struct.pack("<4sII", b"glTF", 2, 20 + len(text) + len(rest))
+                                  + struct.pack("<I4s", len(text), b"JSON") + text + rest)
+
+
+class VertexError(unittest.TestCase):
+    def run_report(self, source, name):
+        cfg = pathlib.Path(TMP) / f"{name}.yaml"
+        cfg.write_text(f"version: 1\ninputs: [{json.dumps(str(source))}]\noutput: {json.dumps(name + '_out.glb')}\n"
+                       "stages:\n  - load: {}\n  - ik:\n      constraints:\n"
+                       "        - lock_contacts: { effector: LeftFoot, chain_root: LeftUpLeg }\n  - write: {}\n")
+        report = pathlib.Path(TMP) / f"{name}.json"
+        r = run(["run", cfg, "--report", report])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        stages = json.loads(report.read_text())["files"][0]["stages"]
+        return next(s for s in stages if s["stage"] == "ik")["figures"]
+
+    def test_ik_reports_the_skinned_vertex_error_when_there_is_a_mesh(self):
+        bare = pathlib.Path(TMP) / "PAB_Walk_no_mesh.glb"
+        without_meshes(PAB, bare)
+        self.assertEqual(len(R.Gltf(str(bare)).json.get("meshes", [])), 0)
+        skinned = self.run_report(PAB, "skinned")
+        self.assertIn("animations[0].vertex_error_max_m", skinned)
+        self.assertGreater(skinned["animations[0].vertex_error_max_m"], 0)
+        self.assertIn("animations[0].vertex_error_mean_m", skinned)
+        self.assertGreater(skinned["animations[0].constraints[0].slide_before_m"], 0, "the foot was locked")
+        plain = self.run_report(bare, "bare")
+        self.assertIn("animations[0].constraints[0].slide_before_m", plain)
+        self.assertEqual([k for k in plain if "vertex_error" in k], [])
+        line = r"^    skinned vertices: max ([\d.e+-]+) m, mean [\d.e+-]+ m, worst meshes\[0\]\.primitives\[0\] vertex \d+"
+        r = run(["ik", PAB, pathlib.Path(TMP) / "v.glb", "--lock", "LeftFoot:LeftUpLeg"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        m = re.search(line, r.stdout, flags=re.M)
+        self.assertIsNotNone(m, r.stdout)
+        self.assertAlmostEqual(float(m.group(1)), skinned["animations[0].vertex_error_max_m"],
+                               delta=1e-3 * float(m.group(1)))
+        r = run(["ik", bare, pathlib.Path(TMP) / "b.glb", "--lock", "LeftFoot:LeftUpLeg"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertNotIn("skinned vertices", r.stdout)
+
 
 if __name__ == "__main__":
     sys.exit(harness.run_module_in_tmp(sys.modules[__name__], sys.argv, "skelpipe_ik_verb_"))

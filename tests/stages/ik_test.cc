@@ -1130,6 +1130,66 @@ TEST(Ik, AReachIsSolvedOnTopOfAnotherConstraintsBlendWindow) {
   EXPECT_LE(worst, 1e-4);
 }
 
+// The stage records, per lock_contacts constraint, the foot's height above the contacts' floor
+// and its horizontal speed at every frame, before (the source) and after, for the report stage's
+// charts: measured here from the clips sampled again.
+TEST(Ik, TheStageRecordsEachFootsHeightAndSpeedBeforeAndAfter) {
+  Legs s = legs(1.6);  // the source feet slide at 0.8 m/s
+  const Scene source = s.scene;
+  Job job;
+  job.input = "legs.gltf";
+  job.asset = io::Asset{"legs.gltf", s.scene, nullptr, {}};
+  StageReport report;
+  RunContext ctx{report, {}};
+  ASSERT_TRUE(make_ik_stage(two_feet({{20, 28}}, {{16, 26}}))->run(job, ctx));  // 0.27 m of slide each: in reach
+  const std::vector<double> t = testing::frame_times(kFrames, kFps);
+  const ClipFrames was = sampled(source, {s.foot[0], s.foot[1]}), is = sampled(job.asset->scene, {s.foot[0], s.foot[1]});
+  auto series = [&](const std::string& name) -> const Series* {
+    for (const Series& x : report.series)
+      if (x.name == name) return &x;
+    ADD_FAILURE() << "no series " << name;
+    return nullptr;
+  };
+  const std::size_t contact[2][2] = {{20, 28}, {16, 26}};
+  for (std::size_t c = 0; c < 2; ++c) {
+    const std::string at = "animations[0].constraints[" + std::to_string(c) + "].";
+    const std::string foot = c == 0 ? "LeftFoot" : "RightFoot";
+    const Series* h0 = series(at + "foot_height_before_m");
+    const Series* h1 = series(at + "foot_height_after_m");
+    const Series* v0 = series(at + "foot_speed_before_mps");
+    const Series* v1 = series(at + "foot_speed_after_mps");
+    ASSERT_TRUE(h0 && h1 && v0 && v1);
+    EXPECT_EQ(h0->label, foot + " height before");
+    EXPECT_EQ(v1->label, foot + " speed after");
+    EXPECT_EQ(h1->unit, "m");
+    EXPECT_EQ(v0->unit, "m/s");
+    double floor = 1e9;
+    for (std::size_t f = 0; f < kFrames; ++f) floor = std::min(floor, was.world_position[was.at(f, c)].y);
+    for (const Series* x : {h0, h1, v0, v1}) {
+      EXPECT_EQ(x->t, t) << x->name << ": the clip's frames";
+      EXPECT_EQ(x->y.size(), kFrames) << x->name;
+    }
+    if (h1->y.size() != kFrames || v1->y.size() != kFrames || v0->y.size() != kFrames) continue;
+    double worst_height = 0, fastest_after = 0, slowest_before = 1e9;
+    for (std::size_t f = 0; f < kFrames; ++f) {
+      worst_height = std::max(worst_height, std::abs(h0->y[f] - (was.world_position[was.at(f, c)].y - floor)));
+      worst_height = std::max(worst_height, std::abs(h1->y[f] - (is.world_position[is.at(f, c)].y - floor)));
+      // Inside the contact (its end frames' central differences reach outside it).
+      if (f > contact[c][0] && f < contact[c][1]) {
+        fastest_after = std::max(fastest_after, v1->y[f]);
+        slowest_before = std::min(slowest_before, v0->y[f]);
+        const Vec3 d = is.world_position[is.at(f + 1, c)] - is.world_position[is.at(f - 1, c)];
+        EXPECT_NEAR(v1->y[f], std::hypot(d.x, d.z) / (t[f + 1] - t[f - 1]), 1e-9) << foot << " frame " << f;
+      }
+    }
+    EXPECT_LT(worst_height, 1e-9) << foot << ": height above the source's lowest point";
+    EXPECT_GT(slowest_before, 0.7) << foot << " slides in the source";
+    EXPECT_LT(fastest_after, 1e-3) << foot << " stands still after";
+  }
+  for (const Figure& f : report.figures)
+    EXPECT_EQ(f.name.find("vertex_error"), std::string::npos) << "no skinned mesh, no vertex error: " << f.name;
+}
+
 TEST(IkOptions, AnUnknownKeyInsideAConstraintIsNamedAtItsPositionWithASuggestion) {
   YamlOptionSource source("p.yaml",
                           YAML::Load("constraints:\n"

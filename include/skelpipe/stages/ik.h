@@ -144,6 +144,11 @@
 //   frames_clamped_unsolved  frames where nothing was solved but a limit clamped the source (or
 //                        blended) pose
 //   contact_frames_trimmed, contacts_dropped  lock_contacts: see lock_contacts
+//   animations[i].vertex_error_{max_m,mean_m,worst_time_s,worst_vertex}  the stage (run_ik) on an
+//                        asset with a skinned mesh: how far the edit moved the skinned vertices
+// Series (for the `report` stage's charts), per lock_contacts constraint at the frames:
+//   foot_height_{before,after}_m  the effector's height above the contacts' floor (floor_m)
+//   foot_speed_{before,after}_mps  its horizontal speed (as skating_ratio measures it)
 // Warnings (IkWarning): IK_UNREACHABLE, one per contiguous run of out-of-reach frames of one
 // constraint, at the run's first frame, "effector LeftFoot, 3.2 cm short" (the largest
 // residual of the run); `strict`: apply_ik fails instead, naming the same. IK_CONTACT_TRIMMED
@@ -237,12 +242,18 @@ struct IkConstraintReport {
   double skating_ratio_before = 0, skating_ratio_after = 0;   // lock_contacts
   double max_speed_mps = 0, max_height_m = 0;                 // lock_contacts: thresholds used
   bool detected = false;  // lock_contacts: contacts detected (not given `frames`), the thresholds used
+  // lock_contacts, per frame (IkAnimationReport::times): the effector's height above the contacts'
+  // floor (floor_m) and its horizontal speed (as skating_ratio measures it), in the source / in
+  // the written clip sampled again.
+  std::vector<double> foot_height_before_m, foot_height_after_m;
+  std::vector<double> foot_speed_before_mps, foot_speed_after_mps;
 };
 
 struct IkAnimationReport {
   std::size_t animation = 0;
   std::string name;
   std::size_t frames = 0, frames_solved = 0;
+  std::vector<double> times;  // the frames' times (s)
   double iterations_mean = 0;
   int iterations_max = 0;
   int joints_at_limit = 0;
@@ -286,8 +297,17 @@ double ik_release_schedule(std::span<const double> dt_s, std::span<const double>
 // ':' and no such split, there; none or several such splits: an error listing the candidates.
 Result<std::pair<std::string, std::string>> split_ik_lock(const Scene& scene, const std::string& text);
 
-// The report as stage figures (names in the header).
+// The report as stage figures (names in the header) and, per lock_contacts constraint, the series
+// "animations[i].constraints[c].foot_height_{before,after}_m" (unit "m", label "LeftFoot height
+// before") and "...foot_speed_{before,after}_mps" ("m/s", "LeftFoot speed after") over the frames,
+// which the `report` stage draws.
 void ik_report_figures(const IkReport& report, StageReport& out);
+
+// The stage's work on a loaded asset: apply_ik, with its figures, series and warnings put into
+// `out`, and the skinned-vertex error of the edit (stages/vertex_error_report.h: taken before,
+// reported after; the figures "animations[i].vertex_error_*" when the asset has a skinned mesh).
+// The `ik` verb and the stage both run this.
+Result<IkReport> run_ik(io::Asset& asset, const IkOptions& options, StageReport& out);
 
 // The stage's options, each declared once (`skelpipe stages ik`); the verb reads its flags
 // through the same declarations.

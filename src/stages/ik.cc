@@ -2,12 +2,14 @@
 #include "skelpipe/stages/ik.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <numbers>
 #include <span>
+#include <tuple>
 
 #include <glm/geometric.hpp>
 
@@ -15,10 +17,13 @@
 #include "skelpipe/kin/skeleton.h"
 #include "skelpipe/model/hierarchy.h"
 #include "skelpipe/model/written_keys.h"
+#include "skelpipe/math/slerp.h"
 #include "skelpipe/sample/clip_frames.h"
 #include "skelpipe/sample/pose.h"
+#include "skelpipe/sample/sampler.h"
 #include "skelpipe/stages/resample.h"
 #include "skelpipe/stages/twists.h"
+#include "skelpipe/stages/vertex_error_report.h"
 
 namespace skelpipe {
 namespace {
@@ -29,6 +34,10 @@ const Vec3 kUp(0, 1, 0);  // glTF's +Y
 constexpr double kSkateHeightM = 0.05, kSkateSpeedMps = 0.5, kHumanHeightM = 1.8;
 // The solver's orientation weighting (IkSettings::orientation_length_m) for a 1.8 m human.
 constexpr double kOrientationLengthM = 0.1;
+// The largest blend weight: a window's frame is never taken for a solved one (w == 1).
+const double kBelowOne = std::nextafter(1.0, 0.0);
+// A frame this close to a blend window's outer bound lies outside it (s).
+constexpr double kWindowBoundS = 1e-6;
 
 Vec3 horizontal(const Vec3& v) { return v - glm::dot(v, kUp) * kUp; }
 
@@ -69,11 +78,6 @@ Result<NodeId> find_node(const Scene& scene, const std::string& text, const std:
   std::string hint = did_you_mean(text, names);
   return fail(what, ": no node \"", text, "\" (by name or index)",
               hint.empty() ? std::string() : " (did you mean \"" + hint + "\"?)");
-}
-
-double smoothstep(double s) {
-  s = std::clamp(s, 0.0, 1.0);
-  return s * s * (3 - 2 * s);
 }
 
 std::string constraint_path(std::size_t c, IkConstraintKind kind) {
@@ -235,15 +239,42 @@ struct NodeSlots {
   }
 };
 
+// One blend window's share of a frame: the contact edge whose solved displacement it eases, and
+// its weight (0 <= w < 1; scheduled once the edge is solved).
+struct Ease {
+  int edge = -1;  // 2 h: held[h].first (the window before contact h), 2 h + 1: held[h].last (after it)
+  double w = 0;
+};
+
+// One blend window, between its contact edge (w = 1) and its far end `far` (w = 0), the frames
+// strictly between them its own; or, when it runs past the clip's first or last frame, `far` is
+// that frame (inside the window) and `beyond_s` > 0 the window's time past it.
+struct Window {
+  std::size_t far = 0;
+  double beyond_s = 0;
+  std::size_t frames = 0;  // frames inside
+};
+
 // Per constraint and frame: how much it is active, and its target.
 struct Track {
-  std::vector<double> w;          // 0: inactive
-  std::vector<Vec3> position;
-  std::vector<So3> orientation;   // used when `oriented`
+  std::vector<double> w;          // 1: the target is solved for; [0, 1): a blend window (or inactive)
+  std::vector<Vec3> position;     // at w == 1
+  std::vector<So3> orientation;   // at w == 1, used when `oriented`
   bool oriented = false;
+  // lock_contacts, per frame: the windows it lies in (the contact before it and the one after
+  // it at most; edge -1: none).
+  std::vector<std::array<Ease, 2>> ease;
+  std::vector<Window> windows;    // lock_contacts, per edge (as Ease::edge)
   Contacts contacts;              // lock_contacts: as detected (or given)
   std::vector<ContactInterval> held;  // the intervals held (detected ones fitted to the leg)
   std::size_t frames_trimmed = 0, contacts_dropped = 0;  // detected contacts' frames not held
+
+  std::size_t edge_frame(int edge) const {
+    const ContactInterval& i = held[static_cast<std::size_t>(edge / 2)];
+    return edge % 2 ? i.last : i.first;
+  }
+  // Frame f lies in a blend window (whatever its weight).
+  bool in_window(std::size_t f) const { return !ease.empty() && w[f] < 1 && ease[f][0].edge >= 0; }
 };
 
 double slide(std::span<const ContactInterval> intervals, std::span<const Vec3> p) {
@@ -254,20 +285,22 @@ double slide(std::span<const ContactInterval> intervals, std::span<const Vec3> p
   return worst;
 }
 
-double skating_ratio(std::span<const double> t, std::span<const Vec3> p, double floor, double scale) {
-  if (p.empty()) return 0;
+// The effector's horizontal speed (its positions' components orthogonal to +Y) at each frame:
+// central differences, one-sided at the ends (effector_speeds).
+std::vector<double> horizontal_speeds(std::span<const double> t, std::span<const Vec3> p) {
   std::vector<Vec3> flat(p.size());
   for (std::size_t f = 0; f < p.size(); ++f) flat[f] = horizontal(p[f]);
   std::vector<double> v;
-  effector_speeds(t, flat, v);  // central differences, one-sided at the ends
-  std::size_t skating = 0;
-  for (std::size_t f = 0; f < p.size(); ++f)
-    if (glm::dot(p[f], kUp) - floor < kSkateHeightM * scale && v[f] > kSkateSpeedMps * scale) ++skating;
-  return static_cast<double>(skating) / static_cast<double>(p.size());
+  effector_speeds(t, flat, v);
+  return v;
 }
 
-void project(IkJoint& j) {
-  if (project_onto_limit(j)) j.hit_limit = true;
+double skating_ratio(std::span<const Vec3> p, std::span<const double> speed, double floor, double scale) {
+  if (p.empty()) return 0;
+  std::size_t skating = 0;
+  for (std::size_t f = 0; f < p.size(); ++f)
+    if (glm::dot(p[f], kUp) - floor < kSkateHeightM * scale && speed[f] > kSkateSpeedMps * scale) ++skating;
+  return static_cast<double>(skating) / static_cast<double>(p.size());
 }
 
 // "3.2 cm", "9.37 m": centimetres below a metre, where a foot's shortfall usually lies.
@@ -370,11 +403,10 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
         held_position.push_back(held);
         held_rotation.push_back(source_rotation((i.first + i.last) / 2));
       }
-      // Outside the contacts the target is the source track plus each contact's correction at
-      // its nearer end (held - source there; the rotation's likewise), eased by w = smoothstep
-      // of the time into its blend window, and summed over the windows that overlap. A window
-      // stops at the neighbouring contact (it is shortened to the gap), so the target meets each
-      // contact's held point continuously.
+      // The contacts' frames hold the target. In the windows around them nothing is solved: the
+      // joints ease the displacement solved at the contact's nearer edge (solve_clip), weighted
+      // by w as schedule_windows puts it, once the edges are solved. A window stops at the
+      // neighbouring contact (it is shortened to the gap); where two overlap, a frame lies in both.
       const std::size_t H = tr.held.size();
       for (std::size_t h = 0; h < H; ++h) {
         const ContactInterval& i = tr.held[h];
@@ -384,53 +416,37 @@ Result<std::vector<Track>> make_tracks(const Scene& scene, const Animation& clip
           if (tr.oriented) tr.orientation[f] = held_rotation[h];
         }
       }
-      if (spec.blend_s > 0 && H > 0) {
-        std::vector<char> inside(F, 0);
-        for (const ContactInterval& i : tr.held)
-          for (std::size_t f = i.first; f <= i.last; ++f) inside[f] = 1;
-        for (std::size_t f = 0; f < F; ++f) {
-          if (inside[f]) continue;
-          Vec3 correction(0.0);
-          So3 turn;
-          double w_max = 0;
-          std::size_t edge_max = 0;
-          // The contacts just before and just after frame f (the only ones whose windows reach it).
-          const auto next = static_cast<std::size_t>(
-              std::upper_bound(tr.held.begin(), tr.held.end(), f,
-                               [](std::size_t g, const ContactInterval& i) { return g < i.first; }) -
-              tr.held.begin());
-          for (std::size_t h : {next - 1, next}) {
-            if (h >= H) continue;  // next - 1 wraps when there is none before
-            const ContactInterval& i = tr.held[h];
-            const bool before = f < i.first;
-            const std::size_t edge = before ? i.first : i.last;
-            double blend = spec.blend_s;
-            if (before && h > 0) blend = std::min(blend, times[i.first] - times[tr.held[h - 1].last]);
-            if (!before && h + 1 < H) blend = std::min(blend, times[tr.held[h + 1].first] - times[i.last]);
-            const double into = before ? times[f] - (times[i.first] - blend) : times[i.last] + blend - times[f];
-            const double w = blend > 0 ? smoothstep(into / blend) : 0;
-            if (w <= 0) continue;
-            correction += w * (held_position[h] - p[edge]);
-            if (tr.oriented) turn = So3::exp(w * (held_rotation[h] * source_rotation(edge).inverse()).log()) * turn;
-            if (w > w_max) w_max = w, edge_max = edge;
+      tr.ease.assign(F, {});
+      tr.windows.assign(2 * H, {});
+      for (std::size_t h = 0; h < H && spec.blend_s > 0; ++h) {
+        const ContactInterval& i = tr.held[h];
+        for (const bool before : {true, false}) {
+          double blend = spec.blend_s;
+          if (before && h > 0) blend = std::min(blend, times[i.first] - times[tr.held[h - 1].last]);
+          if (!before && h + 1 < H) blend = std::min(blend, times[tr.held[h + 1].first] - times[i.last]);
+          if (!(blend > 0)) continue;
+          const int edge = static_cast<int>(2 * h + (before ? 0 : 1));
+          const std::size_t e = tr.edge_frame(edge);
+          // The time from the window's outer bound in to frame f.
+          auto into = [&](std::size_t f) { return before ? times[f] - (times[e] - blend) : times[e] + blend - times[f]; };
+          Window& win = tr.windows[static_cast<std::size_t>(edge)];
+          for (std::size_t f = e;;) {
+            if (before ? f == 0 : f + 1 == F) {  // the window runs past the clip
+              win.far = f;
+              win.beyond_s = f == e ? 0 : into(f);
+              break;
+            }
+            f = before ? f - 1 : f + 1;
+            // A frame on the window's outer bound, give or take the rounding of float32 key times
+            // (blend_s a whole number of frames), is its far end: untouched, not w ~ 1e-16.
+            if (into(f) <= kWindowBoundS) {
+              win.far = f;
+              break;
+            }
+            std::array<Ease, 2>& slot = tr.ease[f];
+            slot[slot[0].edge < 0 ? 0 : 1] = {edge, 0.0};  // at most two windows reach a frame
+            ++win.frames;
           }
-          if (w_max <= 0) continue;
-          tr.w[f] = w_max;
-          Vec3 eased = p[f] + correction;
-          if (trim_unreachable) {
-            // An eased target still beyond the hip's reach (the hip moves on while the
-            // correction stays) is pulled along the line to the hip onto the reach allowed: no
-            // farther than the source foot is, or than the held point is at the contact's
-            // nearer end, and never beyond kIkReachMargin (near full extension the knee turns
-            // fast). The lock eases out instead of snapping the leg straight.
-            const Vec3 hip = hip_at(f);
-            const double at_edge = glm::length(tr.position[edge_max] - hip_at(edge_max));
-            const double reach = std::max(std::min(reach_m, at_edge), glm::length(p[f] - hip));
-            const double d = glm::length(eased - hip);
-            if (d > reach) eased = hip + (reach / d) * (eased - hip);
-          }
-          tr.position[f] = eased;
-          if (tr.oriented) tr.orientation[f] = turn * source_rotation(f);
         }
       }
     } else {
@@ -478,7 +494,7 @@ std::vector<double> root_drops(const Plan& plan, const std::vector<Track>& track
     window = std::max(window, r.spec->blend_s);
     const double reach = kIkReachMargin * r.length;
     for (std::size_t f = 0; f < F; ++f) {
-      if (tracks[c].w[f] <= 0) continue;
+      if (tracks[c].w[f] < 1) continue;  // held frames only: nothing is solved in the windows
       const Vec3 v = tracks[c].position[f] - frames.world_position[frames.at(f, static_cast<std::size_t>(root_slot[c]))];
       if (glm::length(v) <= reach) continue;
       // The smallest d >= 0 with |v + d up| <= reach; out of reach horizontally: the closest.
@@ -512,6 +528,80 @@ Sampler new_keys(const std::vector<double>& times, int components) {
   s.components = components;
   s.times = times;
   s.values.resize(static_cast<std::size_t>(components) * times.size());
+  return s;
+}
+
+// The sampler of the channel of (node, path), or null.
+const Sampler* source_sampler(const Animation& clip, NodeId node, Path path) {
+  for (const Channel& ch : clip.channels)
+    if (ch.node == node && ch.path == path && ch.sampler >= 0 && static_cast<std::size_t>(ch.sampler) < clip.samplers.size())
+      return &clip.samplers[static_cast<std::size_t>(ch.sampler)];
+  return nullptr;
+}
+
+// LINEAR keys for a channel whose source is STEP or CUBICSPLINE: `values` (`components` per
+// frame) at `times`, and, in every segment between two frames where the values are the source's
+// own samples (`untouched`), keys that keep the source's motion there: for STEP, the held value
+// just before the jump at the segment's end (kIkStepLeftFraction of the segment before it); for
+// CUBICSPLINE, points of the curve cutting the segment into 2^m equal pieces, the fewest (at most
+// kIkMaxSourceSplit) whose chords stay within `tolerance` (rad for a rotation: the angle; else the
+// distance) of the curve at their middles. Finished (finish_keys).
+Sampler keys_keeping_source(const Sampler& source, bool rotation, const std::vector<double>& times,
+                            std::span<const double> values, std::span<const char> untouched, double tolerance) {
+  const auto n = static_cast<std::size_t>(source.components);
+  Sampler s;
+  s.interpolation = Interpolation::linear;
+  s.components = source.components;
+  std::vector<double> key_times;
+  key_times.reserve(times.size());
+  s.values.reserve(n * times.size());
+  double a[4], b[4], mid[4], at[4];
+  std::size_t hint = 0;
+  auto value = [&](double t, double* out) { evaluate(source, rotation, t, std::span<double>(out, n), &hint); };
+  auto push = [&](double t, const double* v) {
+    key_times.push_back(t);
+    s.values.insert(s.values.end(), v, v + n);
+  };
+  auto chord_error = [&](const double* x, const double* y, const double* m) {
+    if (rotation) {
+      const Quat c = slerp(Quat::xyzw(x[0], x[1], x[2], x[3]), Quat::xyzw(y[0], y[1], y[2], y[3]), 0.5);
+      return (So3::from_quat(c) * So3::from_quat(Quat::xyzw(m[0], m[1], m[2], m[3])).inverse()).angle();
+    }
+    double d = 0;
+    for (std::size_t i = 0; i < n; ++i) d += (0.5 * (x[i] + y[i]) - m[i]) * (0.5 * (x[i] + y[i]) - m[i]);
+    return std::sqrt(d);
+  };
+  const std::size_t F = times.size();
+  for (std::size_t f = 0; f < F; ++f) {
+    push(times[f], &values[f * n]);
+    if (f + 1 == F || !untouched[f] || !untouched[f + 1]) continue;
+    const double t0 = times[f], t1 = times[f + 1], h = t1 - t0;
+    if (source.interpolation == Interpolation::step) {
+      const double t = as_float(t1 - kIkStepLeftFraction * h);
+      if (!(t > t0 && t < t1)) continue;
+      value(t, at);
+      if (!std::equal(at, at + n, &values[(f + 1) * n])) push(t, at);  // it jumps at t1
+      continue;
+    }
+    int pieces = 1;
+    for (; pieces < kIkMaxSourceSplit; pieces *= 2) {
+      bool close = true;
+      for (int i = 0; i < pieces && close; ++i) {
+        const double ta = t0 + h * i / pieces, tb = t0 + h * (i + 1) / pieces;
+        value(ta, a), value(tb, b), value(0.5 * (ta + tb), mid);
+        close = chord_error(a, b, mid) <= tolerance;
+      }
+      if (close) break;
+    }
+    for (int i = 1; i < pieces; ++i) {
+      const double t = as_float(t0 + h * i / pieces);
+      if (!(t > key_times.back() && t < t1)) continue;  // float32 times stay strictly increasing
+      value(t, at);
+      push(t, at);
+    }
+  }
+  finish_keys(s.values, n, rotation);
+  s.times = std::move(key_times);
   return s;
 }
 
@@ -569,6 +659,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   const std::vector<double> times = std::move(*times_or);
   const std::size_t F = times.size();
   rep.frames = F;
+  rep.times = times;
 
   NodeSlots slots;
   std::vector<int> joint_slot;  // per union joint
@@ -591,7 +682,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   auto tracks_or = make_tracks(scene, clip, plan, times, frames, effector_slot, target_slot, chain_root_slot,
                                !o.adjust_height, height, where, "animations[" + std::to_string(a) + "]", warnings);
   if (!tracks_or) return tracks_or.error();
-  const std::vector<Track>& tracks = *tracks_or;
+  std::vector<Track>& tracks = *tracks_or;
   std::vector<double> drop(F, 0.0);
   if (plan.root >= 0) drop = root_drops(plan, tracks, times, frames, chain_root_slot);
 
@@ -602,11 +693,15 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     for (std::size_t u = 0; u < U; ++u) local[f * U + u] = frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))];
   std::vector<IkJoint> problem(U);
   std::vector<So3> source_rotation(U);
+  std::vector<Vec3> delta(U);  // per union joint: the blend windows' displacement at the frame (local)
   std::vector<int> problem_of(U, -1), joint_of(U, -1);
   std::vector<char> active_joint(U, 0), limited(U, 0);
   std::vector<IkTarget> targets(C);
   std::vector<std::size_t> target_constraint(C);
   std::vector<Se3> world;
+  // Per constraint: the displacement solved at each contact edge, per chain joint k, at
+  // [edge * chain size + k]: log(q_out q_src^-1) of the joint's local rotations there.
+  std::vector<std::vector<Vec3>> displacement(C);
   IkSolver solver;
   IkSettings settings;
   settings.max_iterations = o.solver.max_iterations;
@@ -614,19 +709,41 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
   settings.max_step_rad = o.solver.max_step_deg * kRadPerDeg;
   settings.orientation_length_m = kOrientationLengthM * height / kHumanHeightM;
   long long iterations = 0;
-  for (std::size_t f = 0; f < F; ++f) {
+  // Frame f into local[f U ..]: the constraints held at f (w == 1) solved together, started from
+  // the source pose, with `blend` plus the displacements its blend windows ease (a joint's start
+  // exp(sum of w log d) q_src, local). `count`: this is the frame's final solve, counted in the
+  // figures.
+  auto solve_frame = [&](std::size_t f, bool blend, bool count) {
     std::fill(active_joint.begin(), active_joint.end(), 0);
+    std::fill(delta.begin(), delta.end(), Vec3(0.0));
     std::size_t nt = 0;
+    bool blended = false;
     for (std::size_t c = 0; c < C; ++c) {
-      if (tracks[c].w[f] <= 0) continue;
-      for (int j : plan.constraints[c].chain) active_joint[static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(j)])] = 1;
-      target_constraint[nt++] = c;
+      const Track& tr = tracks[c];
+      if (tr.w[f] <= 0) continue;
+      const std::vector<int>& chain = plan.constraints[c].chain;
+      if (tr.w[f] >= 1) {
+        for (int j : chain) active_joint[static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(j)])] = 1;
+        target_constraint[nt++] = c;
+        continue;
+      }
+      if (!blend) continue;
+      for (const Ease& e : tr.ease[f]) {
+        if (e.edge < 0 || e.w <= 0) continue;
+        const Vec3* d = &displacement[c][static_cast<std::size_t>(e.edge) * chain.size()];
+        for (std::size_t i = 0; i < chain.size(); ++i) {
+          const auto u = static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(chain[i])]);
+          active_joint[u] = 1;
+          delta[u] += e.w * d[i];  // overlapping windows add in the tangent space
+        }
+        blended = true;
+      }
     }
     // A limited joint is projected at every frame, solved or not (limits hold in the output).
     bool any_limited = false;
     for (std::size_t u = 0; u < U; ++u)
       if (plan.limit[u]) active_joint[u] = 1, any_limited = true;
-    if (nt == 0 && !any_limited) continue;
+    if (nt == 0 && !blended && !any_limited) return;
     bool clamped_start = false;
     const Vec3 shift = -drop[f] * kUp;
     std::size_t n = 0;
@@ -642,6 +759,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       }
       const std::size_t e = frames.at(f, static_cast<std::size_t>(joint_slot[u]));
       const So3 world_rotation = So3::from_quat(frames.world_rotation[e]);
+      const So3 local_rotation = So3::from_quat(frames.rotation[e]);
       IkJoint& J = problem[n];
       J = IkJoint{};
       J.limit = plan.limit[u];
@@ -653,14 +771,17 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
         J.rotation = parent_rotation.inverse() * world_rotation;
       } else {
         // The node's parent frame: world = parent * local, so parent = world * local^-1.
-        const So3 local_rotation = So3::from_quat(frames.rotation[e]);
         J.base = Se3(world_rotation * local_rotation.inverse(), frames.world_position[e] + shift);
         J.rotation = local_rotation;
       }
       source_rotation[u] = J.rotation;
-      project(J);
-      if (J.hit_limit) limited[u] = 1, clamped_start = true;  // the start pose clamped counts too
-      J.hit_limit = false;
+      // The blended start: local exp(delta) q_src, seen from the problem parent (the nodes
+      // between stay): R_src q_src^-1 exp(delta) q_src.
+      if (delta[u] != Vec3(0.0)) J.rotation = J.rotation * local_rotation.inverse() * So3::exp(delta[u]) * local_rotation;
+      if (project_onto_limit(J)) {  // the start clamped counts too
+        clamped_start = true;
+        if (count) limited[u] = 1;
+      }
       problem_of[u] = static_cast<int>(n);
       joint_of[n] = static_cast<int>(u);
       ++n;
@@ -675,12 +796,14 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     }
     const std::span<IkJoint> joints(problem.data(), n);
     if (nt == 0) {
-      // Nothing to solve: the limited joints' source rotations, projected.
-      if (clamped_start) ++rep.frames_clamped_unsolved;
+      // Nothing to solve: the source (or blended) rotations, projected.
+      if (count && clamped_start) ++rep.frames_clamped_unsolved;
     } else if (o.solver.method == IkMethod::dls) {
       const IkResult r = solver.solve_dls(joints, std::span<const IkTarget>(targets.data(), nt), settings);
-      iterations += r.iterations;
-      rep.iterations_max = std::max(rep.iterations_max, r.iterations);
+      if (count) {
+        iterations += r.iterations;
+        rep.iterations_max = std::max(rep.iterations_max, r.iterations);
+      }
     } else {
       for (std::size_t t = 0; t < nt; ++t) {
         const std::vector<int>& chain = plan.constraints[target_constraint[t]].chain;
@@ -693,20 +816,115 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
                                     : world[static_cast<std::size_t>(problem[static_cast<std::size_t>(hip)].parent)];
         solve_two_bone(joints, hip, knee, foot, targets[t].position, hip_parent.rotation * Vec3(0, 0, 1),
                        targets[t].orientation);
-        for (int j : {hip, knee, foot}) project(problem[static_cast<std::size_t>(j)]);
+        for (int j : {hip, knee, foot})
+          if (project_onto_limit(problem[static_cast<std::size_t>(j)])) problem[static_cast<std::size_t>(j)].hit_limit = true;
       }
     }
     for (std::size_t i = 0; i < n; ++i) {
       const auto u = static_cast<std::size_t>(joint_of[i]);
       const IkJoint& J = problem[i];
-      if (J.hit_limit) limited[u] = 1;
+      if (count && J.hit_limit) limited[u] = 1;
       if (J.rotation.quat() == source_rotation[u].quat()) continue;  // not turned: the source's key
       // local' = local R_source^-1 R': the nodes between the joint and its problem parent stay.
       const std::size_t e = frames.at(f, static_cast<std::size_t>(joint_slot[u]));
       local[f * U + u] = (So3::from_quat(frames.rotation[e]) * source_rotation[u].inverse() * J.rotation).quat();
     }
-    if (nt > 0) ++rep.frames_solved;
+    if (count && nt > 0) ++rep.frames_solved;
+  };
+
+  // First the contact edges that blend windows ease from, solved without any blend (from the
+  // source pose, as every held frame), and their displacements; a frame in no window is final
+  // there. Then every other frame, held or blended. (Displacement mapping: M. Gleicher, "Motion
+  // editing with spacetime constraints", I3D 1997; J. Lee, S. Y. Shin, "A hierarchical approach
+  // to interactive motion editing for human-like figures", SIGGRAPH 1999.)
+  std::vector<char> done(F, 0);
+  std::vector<std::size_t> edge_frames;
+  std::vector<std::vector<char>> edge_used(C);
+  for (std::size_t c = 0; c < C; ++c) {
+    const Track& tr = tracks[c];
+    if (tr.ease.empty()) continue;
+    edge_used[c].assign(tr.windows.size(), 0);
+    for (std::size_t edge = 0; edge < tr.windows.size(); ++edge)
+      if (tr.windows[edge].frames > 0) {
+        edge_used[c][edge] = 1;
+        edge_frames.push_back(tr.edge_frame(static_cast<int>(edge)));
+      }
   }
+  std::sort(edge_frames.begin(), edge_frames.end());
+  edge_frames.erase(std::unique(edge_frames.begin(), edge_frames.end()), edge_frames.end());
+  auto in_a_window = [&](std::size_t f) {
+    for (const Track& tr : tracks)
+      if (tr.in_window(f)) return true;
+    return false;
+  };
+  for (std::size_t f : edge_frames) {
+    const bool final = !in_a_window(f);
+    solve_frame(f, false, final);
+    done[f] = final;
+  }
+  for (std::size_t c = 0; c < C; ++c) {
+    if (edge_used[c].empty()) continue;
+    const std::vector<int>& chain = plan.constraints[c].chain;
+    displacement[c].assign(edge_used[c].size() * chain.size(), Vec3(0.0));
+    for (std::size_t edge = 0; edge < edge_used[c].size(); ++edge) {
+      if (!edge_used[c][edge]) continue;
+      const std::size_t f = tracks[c].edge_frame(static_cast<int>(edge));
+      for (std::size_t i = 0; i < chain.size(); ++i) {
+        const auto u = static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(chain[i])]);
+        const So3 source = So3::from_quat(frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))]);
+        displacement[c][edge * chain.size() + i] = (So3::from_quat(local[f * U + u]) * source.inverse()).log();
+      }
+    }
+  }
+  // The windows' weights, now that their edges' displacements are known.
+  std::vector<double> dt(F + 1), speed(F + 1), dw(F + 1);  // a window's intervals, far end first
+  for (std::size_t c = 0; c < C; ++c) {
+    Track& tr = tracks[c];
+    const std::vector<int>& chain = plan.constraints[c].chain;
+    for (std::size_t edge = 0; edge < tr.windows.size(); ++edge) {
+      const Window& win = tr.windows[edge];
+      if (win.frames == 0) continue;
+      const std::size_t e = tr.edge_frame(static_cast<int>(edge));
+      const bool after = edge % 2 == 1;
+      double angle = 0;  // D: the edge displacement's largest angle over the chain
+      for (std::size_t i = 0; i < chain.size(); ++i)
+        angle = std::max(angle, glm::length(displacement[c][edge * chain.size() + i]));
+      // The intervals from the far end to the edge; the time past the clip first, moving as the
+      // clip's outermost interval.
+      std::size_t n = win.beyond_s > 0 ? 1 : 0;
+      for (std::size_t f = win.far; f != e; f = after ? f - 1 : f + 1, ++n) {
+        const std::size_t f0 = std::min(f, after ? f - 1 : f + 1), f1 = std::max(f, after ? f - 1 : f + 1);
+        dt[n] = times[f1] - times[f0];
+        speed[n] = 0;
+        for (int j : chain) {
+          const auto slot = static_cast<std::size_t>(joint_slot[static_cast<std::size_t>(plan.slot_of[static_cast<std::size_t>(j)])]);
+          const double turn =
+              (So3::from_quat(frames.rotation[frames.at(f1, slot)]) * So3::from_quat(frames.rotation[frames.at(f0, slot)]).inverse()).angle();
+          speed[n] = std::max(speed[n], turn / dt[n]);
+        }
+      }
+      if (win.beyond_s > 0) dt[0] = win.beyond_s, speed[0] = speed[1];
+      ik_release_schedule(std::span<const double>(dt.data(), n), std::span<const double>(speed.data(), n), angle,
+                          std::span<double>(dw.data(), n));
+      // w from the far end (0; past the clip, its share there) up to the edge (1).
+      double w = 0;
+      std::size_t m = 0;
+      auto set = [&](std::size_t f) {
+        for (Ease& ease : tr.ease[f])
+          if (ease.edge == static_cast<int>(edge)) ease.w = std::clamp(w, 0.0, kBelowOne);  // never taken for solved
+      };
+      if (win.beyond_s > 0) w = dw[m++], set(win.far);
+      for (std::size_t f = win.far; f != e;) {
+        f = after ? f - 1 : f + 1;
+        w += dw[m++];
+        if (f != e) set(f);
+      }
+    }
+    for (std::size_t f = 0; f < F; ++f)
+      if (tr.in_window(f)) tr.w[f] = std::max(tr.ease[f][0].w, tr.ease[f][1].w);
+  }
+  for (std::size_t f = 0; f < F; ++f)
+    if (!done[f]) solve_frame(f, true, true);
   rep.iterations_mean = rep.frames_solved ? static_cast<double>(iterations) / static_cast<double>(rep.frames_solved) : 0;
   for (std::size_t u = 0; u < U; ++u)
     if (limited[u]) {
@@ -714,19 +932,29 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       rep.limited_joints.push_back(k.names[static_cast<std::size_t>(plan.joints[u])]);
     }
 
-  // Write-back: the joints that turned at some frame, and the root's translation.
+  // Write-back: the joints that turned at some frame, and the root's translation. A STEP or
+  // CUBICSPLINE source keeps its motion between the frames where it is untouched (fps 0: the
+  // frames hold its keys; with fps the grid is asked for).
+  std::vector<char> untouched(F);
+  std::vector<double> values;
   for (std::size_t u = 0; u < U; ++u) {
     bool changed = false;
-    for (std::size_t f = 0; f < F && !changed; ++f)
-      changed = !(local[f * U + u] == frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))]);
+    for (std::size_t f = 0; f < F; ++f) {
+      untouched[f] = local[f * U + u] == frames.rotation[frames.at(f, static_cast<std::size_t>(joint_slot[u]))];
+      changed = changed || !untouched[f];
+    }
     if (!changed) continue;
+    const auto j = static_cast<std::size_t>(plan.joints[u]);
     Sampler s = new_keys(times, 4);
     for (std::size_t f = 0; f < F; ++f) {
       const Quat& q = local[f * U + u];
       s.values[4 * f] = q.x, s.values[4 * f + 1] = q.y, s.values[4 * f + 2] = q.z, s.values[4 * f + 3] = q.w;
     }
-    finish_keys(s.values, 4, true);
-    const auto j = static_cast<std::size_t>(plan.joints[u]);
+    const Sampler* source = o.fps > 0 ? nullptr : source_sampler(clip, k.nodes[j], Path::rotation);
+    if (source && source->interpolation != Interpolation::linear)
+      s = keys_keeping_source(*source, true, times, s.values, untouched, kIkSourceChordRad);
+    else
+      finish_keys(s.values, 4, true);
     warn_interpolation(scene, clip, a, k.nodes[j], Path::rotation, warnings);
     out.push_back({k.nodes[j], Path::rotation, std::move(s)});
     rep.moved_joints.push_back(k.names[j]);
@@ -736,6 +964,7 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
     Sampler s = new_keys(times, 3);
     for (std::size_t f = 0; f < F; ++f) {
       Vec3 t = frames.translation[frames.at(f, static_cast<std::size_t>(root_slot))];
+      untouched[f] = !(drop[f] > 0);
       if (drop[f] > 0) {
         // The world drop in the parent's frame (its scale and rotation undone).
         const Mat3 parent = root_parent_slot < 0
@@ -745,7 +974,11 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       }
       s.values[3 * f] = t.x, s.values[3 * f + 1] = t.y, s.values[3 * f + 2] = t.z;
     }
-    finish_keys(s.values, 3, false);
+    const Sampler* source = o.fps > 0 ? nullptr : source_sampler(clip, k.nodes[static_cast<std::size_t>(plan.root)], Path::translation);
+    if (source && source->interpolation != Interpolation::linear)
+      s = keys_keeping_source(*source, false, times, s.values, untouched, kIkSourceChordRad * height);
+    else
+      finish_keys(s.values, 3, false);
     warn_interpolation(scene, clip, a, k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, warnings);
     out.push_back({k.nodes[static_cast<std::size_t>(plan.root)], Path::translation, std::move(s)});
   }
@@ -793,7 +1026,8 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       in_run = false;
     };
     for (std::size_t f = 0; f < F; ++f) {
-      if (tr.w[f] <= 0) {
+      if (tr.w[f] < 1) {
+        if (tr.in_window(f)) ++cr.frames_blended;
         close_run();
         continue;
       }
@@ -828,8 +1062,16 @@ Result<IkAnimationReport> solve_clip(const Scene& scene, std::size_t a, const Pl
       }
       cr.slide_before_m = slide(tr.held, before_track);
       cr.slide_after_m = slide(tr.held, after_track);
-      cr.skating_ratio_before = skating_ratio(times, before_track, tr.contacts.floor_m, scale);
-      cr.skating_ratio_after = skating_ratio(times, after_track, tr.contacts.floor_m, scale);
+      cr.foot_speed_before_mps = horizontal_speeds(times, before_track);
+      cr.foot_speed_after_mps = horizontal_speeds(times, after_track);
+      cr.skating_ratio_before = skating_ratio(before_track, cr.foot_speed_before_mps, tr.contacts.floor_m, scale);
+      cr.skating_ratio_after = skating_ratio(after_track, cr.foot_speed_after_mps, tr.contacts.floor_m, scale);
+      cr.foot_height_before_m.resize(F);
+      cr.foot_height_after_m.resize(F);
+      for (std::size_t f = 0; f < F; ++f) {
+        cr.foot_height_before_m[f] = glm::dot(before_track[f], kUp) - tr.contacts.floor_m;
+        cr.foot_height_after_m[f] = glm::dot(after_track[f], kUp) - tr.contacts.floor_m;
+      }
     }
     rep.constraints.push_back(std::move(cr));
   }
@@ -876,6 +1118,41 @@ Result<IkReport> apply_ik(Scene& scene, const IkOptions& options) {
   for (std::size_t i = 0; i < animations->size(); ++i)
     for (NewChannel& n : solved[i]) set_channel(scene.animations[(*animations)[i]], n.node, n.path, std::move(n.sampler));
   return report;
+}
+
+double ik_release_schedule(std::span<const double> dt_s, std::span<const double> speed, double angle_rad,
+                           std::span<double> dw) {
+  SKELPIPE_ASSERT(speed.size() == dt_s.size() && dw.size() == dt_s.size(), "one speed and one part per interval");
+  const std::size_t n = dt_s.size();
+  if (n == 0) return 0;
+  if (!(angle_rad > 0)) {
+    double total = 0, peak = 0;
+    for (std::size_t k = 0; k < n; ++k) total += dt_s[k], peak = std::max(peak, speed[k]);
+    for (std::size_t k = 0; k < n; ++k) dw[k] = dt_s[k] / total;
+    return peak;
+  }
+  // The level of a set A of intervals filled together, L_A = (D + sum_A s dt) / sum_A dt, is at
+  // least the true level (sum_A (L - s) dt <= sum max(0, L - s) dt), so an interval with s >= L_A
+  // gets no water; dropping those lowers L_A, and when none is left to drop it is the level. The
+  // slowest interval always stays (L_A > the mean of s over A), also under rounding. dw[k] > 0
+  // marks A meanwhile.
+  const auto slowest = static_cast<std::size_t>(std::min_element(speed.begin(), speed.end()) - speed.begin());
+  std::fill(dw.begin(), dw.end(), 1.0);
+  double level = 0;
+  for (bool dropped = true; dropped;) {
+    double time = 0, turn = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (dw[k] > 0) time += dt_s[k], turn += speed[k] * dt_s[k];
+    level = (angle_rad + turn) / time;
+    dropped = false;
+    for (std::size_t k = 0; k < n; ++k)
+      if (dw[k] > 0 && k != slowest && speed[k] >= level) dw[k] = 0, dropped = true;
+  }
+  double sum = 0;
+  for (std::size_t k = 0; k < n; ++k) sum += dw[k] = dw[k] > 0 ? std::max(0.0, (level - speed[k]) * dt_s[k] / angle_rad) : 0;
+  if (!(sum > 0)) dw[slowest] = sum = 1;  // D below the rounding of the speeds
+  for (std::size_t k = 0; k < n; ++k) dw[k] /= sum;  // 1 to rounding: make it 1
+  return level;
 }
 
 Result<std::pair<std::string, std::string>> split_ik_lock(const Scene& scene, const std::string& text) {
@@ -926,6 +1203,7 @@ void ik_report_figures(const IkReport& report, StageReport& out) {
       const std::string ct = at + "constraints[" + std::to_string(c) + "].";
       auto add = [&](const char* name, double v, const char* unit = "") { out.figures.push_back({ct + name, v, unit, r.effector}); };
       add("frames_constrained", static_cast<double>(r.frames_constrained));
+      if (r.kind == IkConstraintKind::lock_contacts) add("frames_blended", static_cast<double>(r.frames_blended));
       add("residual_before_max_m", r.residual_before_max_m, "m");
       add("residual_before_mean_m", r.residual_before_mean_m, "m");
       add("residual_after_max_m", r.residual_after_max_m, "m");
@@ -943,9 +1221,27 @@ void ik_report_figures(const IkReport& report, StageReport& out) {
           add("max_speed_mps", r.max_speed_mps, "m/s");
           add("max_height_m", r.max_height_m, "m");
         }
+        for (const auto& [name, unit, what, y] :
+             {std::tuple{"foot_height_before_m", "m", "height before", &r.foot_height_before_m},
+              std::tuple{"foot_height_after_m", "m", "height after", &r.foot_height_after_m},
+              std::tuple{"foot_speed_before_mps", "m/s", "speed before", &r.foot_speed_before_mps},
+              std::tuple{"foot_speed_after_mps", "m/s", "speed after", &r.foot_speed_after_mps}})
+          if (y->size() == a.times.size()) out.series.push_back({ct + name, unit, r.effector + " " + what, a.times, *y});
       }
     }
   }
+}
+
+Result<IkReport> run_ik(io::Asset& asset, const IkOptions& options, StageReport& out) {
+  auto selected = select_animations(asset.scene, options.animations);
+  if (!selected) return selected.error();
+  const VertexErrorProbe probe = VertexErrorProbe::before(asset, *selected, out);
+  auto report = apply_ik(asset.scene, options);
+  if (!report) return report.error();
+  ik_report_figures(*report, out);
+  out.warnings.insert(out.warnings.end(), report->warnings.begin(), report->warnings.end());
+  if (Status s = probe.report(asset, out); !s) return s.error();
+  return report;
 }
 
 namespace {
@@ -956,10 +1252,8 @@ class IkStage final : public Stage {
 
   Status run(Job& job, RunContext& ctx) const override {
     if (!job.asset) return fail("ik: no scene loaded (the pipeline must start with load)");
-    auto report = apply_ik(job.asset->scene, options_);
+    auto report = run_ik(*job.asset, options_, ctx.report);
     if (!report) return report.error().at(job.input.string());
-    ik_report_figures(*report, ctx.report);
-    ctx.report.warnings.insert(ctx.report.warnings.end(), report->warnings.begin(), report->warnings.end());
     return Status::ok();
   }
 

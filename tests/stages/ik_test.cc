@@ -19,6 +19,7 @@
 #include "skelpipe/math/so3.h"
 #include "skelpipe/model/written_keys.h"
 #include "skelpipe/sample/clip_frames.h"
+#include "skelpipe/sample/pose.h"
 #include "stages/yaml_options.h"
 #include "support/count_allocations.h"
 #include "support/scene_builder.h"
@@ -41,13 +42,13 @@ struct Legs {
 
 Quat about_x(double rad) { return So3::from_angle_axis(rad, Vec3(1, 0, 0)).quat(); }
 
-// Pelvis at 0.85 m, legs of 2 x 0.45 m bent at the knee (hip -20 deg, knee +40 deg about X), so
-// the feet stand at the floor; the pelvis slides 0.1 m forward with the legs' rotations still, so
-// the feet slide with it. A spine with its own rotation keys and an unrelated prop node.
-Legs legs(double slide_m = kSlideM, std::size_t frames = kFrames) {
-  SceneBuilder b;
+// Pelvis at 0.85 m (at x = `x`), legs of 2 x 0.45 m bent at the knee (hip -20 deg, knee +40 deg
+// about X), so the feet stand at the floor; the pelvis slides `slide_m` forward with the legs'
+// rotations still, so the feet slide with it. A spine with its own rotation keys. The nodes, a
+// skin over them named `skin`, and their channels in `a`.
+Legs add_rig(SceneBuilder& b, Animation& a, const std::string& skin, double x, double slide_m, std::size_t frames) {
   Legs out;
-  out.pelvis = b.node("Pelvis", NodeId(), trs(Vec3(0, 0.85, 0)));
+  out.pelvis = b.node("Pelvis", NodeId(), trs(Vec3(x, 0.85, 0)));
   out.spine = b.node("Spine", out.pelvis, trs(Vec3(0, 0.1, 0)));
   const char* side[2] = {"Left", "Right"};
   for (int s = 0; s < 2; ++s) {
@@ -55,19 +56,26 @@ Legs legs(double slide_m = kSlideM, std::size_t frames = kFrames) {
     out.leg[s] = b.node(std::string(side[s]) + "Leg", out.up[s], trs(Vec3(0, -0.45, 0), about_x(0.7)));
     out.foot[s] = b.node(std::string(side[s]) + "Foot", out.leg[s], trs(Vec3(0, -0.45, 0), about_x(-0.35)));
   }
-  out.prop = b.node("Prop", NodeId(), trs(Vec3(0.3, 0.2, 0.4)));
-  b.skin("body", {out.pelvis, out.spine, out.up[0], out.leg[0], out.foot[0], out.up[1], out.leg[1], out.foot[1]});
-  Animation& a = b.animation("walk");
+  b.skin(skin, {out.pelvis, out.spine, out.up[0], out.leg[0], out.foot[0], out.up[1], out.leg[1], out.foot[1]});
   const std::vector<double> times = testing::frame_times(frames, kFps);
   std::vector<double> pelvis, spine;
   for (std::size_t f = 0; f < frames; ++f) {
     const double u = static_cast<double>(f) / static_cast<double>(frames - 1);
-    pelvis.insert(pelvis.end(), {slide_m * u, 0.85, 0});
+    pelvis.insert(pelvis.end(), {x + slide_m * u, 0.85, 0});
     const Quat q = So3::from_angle_axis(0.2 * std::sin(6 * u), Vec3(0, 1, 0)).quat();
     spine.insert(spine.end(), {q.x, q.y, q.z, q.w});
   }
   SceneBuilder::channel(a, out.pelvis, Path::translation, testing::linear(times, pelvis, 3));
   SceneBuilder::channel(a, out.spine, Path::rotation, testing::linear(times, spine, 4));
+  return out;
+}
+
+// The rig of add_rig in animation "walk", skin "body", and an unrelated prop node.
+Legs legs(double slide_m = kSlideM, std::size_t frames = kFrames) {
+  SceneBuilder b;
+  Animation& a = b.animation("walk");
+  Legs out = add_rig(b, a, "body", 0, slide_m, frames);
+  out.prop = b.node("Prop", NodeId(), trs(Vec3(0.3, 0.2, 0.4)));
   out.scene = b.build();
   return out;
 }
@@ -121,6 +129,16 @@ IkConstraint left_foot_reach(IkTargetKind kind) {
   return c;
 }
 
+// `c` solved alone on `s` (the report into `report`), and the left foot of the result sampled.
+ClipFrames left_foot_after(Legs& s, const IkConstraint& c, IkReport& report) {
+  IkOptions o;
+  o.constraints = {c};
+  auto solved = apply_ik(s.scene, o);
+  EXPECT_TRUE(solved) << solved.error().message();
+  if (solved) report = std::move(*solved);
+  return sampled(s.scene, {s.foot[0]});
+}
+
 TEST(Ik, LockingBothFeetHoldsThemWithinAMillimetreDuringTheirContacts) {
   Legs s = legs();
   const ClipFrames before = sampled(s.scene, {s.foot[0], s.foot[1]});
@@ -133,8 +151,9 @@ TEST(Ik, LockingBothFeetHoldsThemWithinAMillimetreDuringTheirContacts) {
   ASSERT_EQ(report->animations.size(), 1u);
   const IkAnimationReport& a = report->animations[0];
   ASSERT_EQ(a.constraints.size(), 2u);
-  EXPECT_EQ(a.constraints[0].frames_constrained, 31u + 4u)
-      << "31 contact frames and 2 blend frames on each side (the window's first frame, 0.1 s out, has w = 0)";
+  EXPECT_EQ(a.constraints[0].frames_constrained, 31u) << "the contact's frames, solved";
+  EXPECT_EQ(a.constraints[0].frames_blended, 4u)
+      << "2 blend frames on each side (the window's first frame, 0.1 s out, has w = 0)";
   EXPECT_GT(a.constraints[0].slide_before_m, 0.04);
   EXPECT_LE(a.constraints[0].slide_after_m, 1e-3);
   EXPECT_EQ(a.constraints[0].frames_out_of_reach, 0u);
@@ -228,14 +247,11 @@ TEST(Ik, AReachTargetFromAnotherFrameConvergesToATenthOfAMillimetre) {
   const double t = 1.0;
   const ClipFrames before = sampled(s.scene, {s.foot[0]});
   const Vec3 goal = before.world_position[before.at(30, 0)];  // frame 30 is t = 1 s
-  IkOptions o;
   IkConstraint c = left_foot_reach(IkTargetKind::joint);
   c.target_name = "LeftFoot";
   c.target_time_s = t;
-  o.constraints = {c};
-  auto report = apply_ik(s.scene, o);
-  ASSERT_TRUE(report) << report.error().message();
-  const ClipFrames after = sampled(s.scene, {s.foot[0]});
+  IkReport report;
+  const ClipFrames after = left_foot_after(s, c, report);
   double worst = 0, moved = 0;
   for (std::size_t f = 0; f < kFrames; ++f) {
     worst = std::max(worst, glm::length(after.world_position[after.at(f, 0)] - goal));
@@ -243,8 +259,8 @@ TEST(Ik, AReachTargetFromAnotherFrameConvergesToATenthOfAMillimetre) {
   }
   EXPECT_GT(moved, 0.04);
   EXPECT_LE(worst, 1e-4);
-  EXPECT_EQ(report->animations[0].constraints[0].frames_constrained, kFrames);
-  EXPECT_TRUE(report->warnings.empty());
+  EXPECT_EQ(report.animations.at(0).constraints[0].frames_constrained, kFrames);
+  EXPECT_TRUE(report.warnings.empty());
 }
 
 IkOptions unreachable(bool strict) {
@@ -384,48 +400,228 @@ TEST(Ik, JointLimitsHoldAtFramesWhereNothingIsSolved) {
   }
 }
 
-// The ease between two contacts of one foot is continuous: at every frame the foot's step is at
-// most the source's step plus that of the eased corrections (held - source at each contact's
-// nearer end, weighted by smoothstep of the time into its window, summed over the windows).
-TEST(Ik, EasingBetweenTwoContactsOfOneFootIsContinuous) {
+// The weight w of a blend window at its frames from `far` (w = 0) to `edge` (w = 1), as the
+// header's schedule puts it: water filling of the edge displacement's largest angle `angle` over
+// the window's intervals, each moving at the source chain's fastest local angular speed there
+// (measured on `src`, nodes 0 .. joints - 1, by the test). Indexed by frame.
+std::vector<double> window_weights(const ClipFrames& src, std::size_t joints, std::size_t edge, std::size_t far,
+                                   double angle) {
+  const double dt = 1 / kFps;
+  const std::size_t n = edge > far ? edge - far : far - edge;
+  std::vector<double> step(n, dt), speed(n, 0.0), dw(n);
+  for (std::size_t k = 0; k < n; ++k) {  // interval k: far end first
+    const std::size_t f0 = edge > far ? far + k : far - k - 1;
+    for (std::size_t j = 0; j < joints; ++j) {
+      const So3 a = So3::from_quat(src.rotation[src.at(f0, j)]), b = So3::from_quat(src.rotation[src.at(f0 + 1, j)]);
+      speed[k] = std::max(speed[k], (b * a.inverse()).angle() / dt);
+    }
+  }
+  ik_release_schedule(step, speed, angle, dw);
+  std::vector<double> w(std::max(edge, far) + 1, 0.0);
+  double sum = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    sum += dw[k];
+    w[edge > far ? far + k + 1 : far - k - 1] = sum;
+  }
+  return w;
+}
+
+// In the blend windows each chain joint eases the displacement solved at the contact's nearer
+// edge e in the tangent space: q(f) = exp(sum_h w_h(f) log d_h) q_src(f), d_h = q(e_h) q_src(e_h)^-1
+// (local rotations), summed where the windows of two contacts overlap. So a joint's turn from
+// frame to frame is at most the source's plus |sum_h (w_h(f+1) - w_h(f)) log d_h|, whatever the
+// leg's extension, and the windows meet the contacts continuously.
+TEST(Ik, BlendWindowsEaseTheEdgesDisplacementsInJointSpace) {
   Legs s = legs(1.6);  // the feet slide 27 mm per frame
   const Scene source = s.scene;
   IkOptions o;
   o.constraints = {lock("LeftFoot", "LeftUpLeg", {{0, 8}, {14, 22}})};
-  o.constraints[0].blend_s = 0.2;  // 6 frames: the windows fill the gap between the contacts
+  o.constraints[0].blend_s = 0.2;  // 6 frames: the windows overlap between the contacts
   auto report = apply_ik(s.scene, o);
   ASSERT_TRUE(report) << report.error().message();
-  const ClipFrames was = sampled(source, {s.foot[0]}), is = sampled(s.scene, {s.foot[0]});
-  auto src = [&](std::size_t f) { return was.world_position[was.at(f, 0)]; };
-  auto out = [&](std::size_t f) { return is.world_position[is.at(f, 0)]; };
-  auto held = [&](std::size_t first, std::size_t last) {
-    Vec3 sum(0.0);
-    for (std::size_t f = first; f <= last; ++f) sum += src(f);
-    return sum / static_cast<double>(last - first + 1);
-  };
-  const double c_a = glm::length(held(0, 8) - src(8)), c_b = glm::length(held(14, 22) - src(14));
-  const double c_b_after = glm::length(held(14, 22) - src(22));
-  ASSERT_GT(c_a, 0.05) << "the corrections are large: the test means something";
-  auto ease = [](double u) {
-    u = std::clamp(u, 0.0, 1.0);
-    return u * u * (3 - 2 * u);
-  };
-  const double dt = 1 / kFps, blend = 0.2;
-  double worst_excess = -1;
-  for (std::size_t f = 8; f + 1 < kFrames; ++f) {
-    const double t = static_cast<double>(f) * dt, t1 = t + dt;
-    const double dwa = std::abs(ease((8 * dt + blend - t1) / blend) - ease((8 * dt + blend - t) / blend));
-    const double dwb = std::abs(ease((t1 - (14 * dt - blend)) / blend) - ease((t - (14 * dt - blend)) / blend));
-    const double dwc = std::abs(ease((22 * dt + blend - t1) / blend) - ease((22 * dt + blend - t) / blend));
-    const bool before_b = f < 14;
-    const double bound = glm::length(src(f + 1) - src(f)) +
-                         (before_b ? dwa * c_a + dwb * c_b : (f >= 22 ? dwc * c_b_after : 0.0));
-    const double step = glm::length(out(f + 1) - out(f));
-    EXPECT_LE(step, bound + 1e-3) << "frames " << f << ".." << f + 1;
-    worst_excess = std::max(worst_excess, step - bound);
+  EXPECT_EQ(report->animations[0].constraints[0].frames_blended, 10u) << "9..13, 23..27";
+  const std::vector<NodeId> chain = {s.up[0], s.leg[0], s.foot[0]};
+  const ClipFrames was = sampled(source, chain), is = sampled(s.scene, chain);
+  auto src = [&](std::size_t f, std::size_t j) { return So3::from_quat(was.rotation[was.at(f, j)]); };
+  auto out = [&](std::size_t f, std::size_t j) { return So3::from_quat(is.rotation[is.at(f, j)]); };
+  // The windows: after contact a (edge 8, far end 14), before contact b (edge 14, far end 8),
+  // after b (edge 22, far end 28: 0.2 s on).
+  const std::size_t edge[3] = {8, 14, 22}, far[3] = {14, 8, 28};
+  Vec3 d[3][3];  // [window][joint]
+  std::vector<double> weights[3];
+  double largest_displacement = 0;
+  for (int h = 0; h < 3; ++h) {
+    double angle = 0;
+    for (std::size_t j = 0; j < chain.size(); ++j) {
+      d[h][j] = (out(edge[h], j) * src(edge[h], j).inverse()).log();
+      angle = std::max(angle, glm::length(d[h][j]));
+    }
+    largest_displacement = std::max(largest_displacement, angle);
+    weights[h] = window_weights(was, chain.size(), edge[h], far[h], angle);
   }
-  EXPECT_LT(worst_excess, 1e-3);
-  EXPECT_LE(max_horizontal_slide(is, 0, 14, 22), 1e-3) << "the second contact is held";
+  auto weight = [&](int h, std::size_t f) {
+    const std::size_t lo = std::min(edge[h], far[h]), hi = std::max(edge[h], far[h]);
+    return f > lo && f < hi ? weights[h][f] : 0.0;
+  };
+  double worst_excess = -1, worst_mismatch = 0;
+  for (std::size_t j = 0; j < chain.size(); ++j) {
+    auto eased = [&](std::size_t f) {  // at a window's frame, or the edges' own displacement
+      Vec3 a(0.0);
+      for (int h = 0; h < 3; ++h) a += f == edge[h] ? d[h][j] : weight(h, f) * d[h][j];
+      return a;
+    };
+    for (std::size_t f = 8; f + 1 < kFrames; ++f) {
+      const bool held = f <= 8 || (f >= 14 && f <= 22);
+      if (!held)  // the window's frames are the eased displacement, exactly (float32 keys)
+        worst_mismatch = std::max(worst_mismatch, (out(f, j) * (So3::exp(eased(f)) * src(f, j)).inverse()).angle());
+      const double source_step = (src(f + 1, j) * src(f, j).inverse()).angle();
+      const double step = (out(f + 1, j) * out(f, j).inverse()).angle();
+      // Held frames have their own solution; the bound is for the steps to, from and in a window.
+      if (held && (f + 1 <= 8 || (f + 1 >= 14 && f + 1 <= 22))) continue;
+      const double bound = source_step + glm::length(eased(f + 1) - eased(f));
+      EXPECT_LE(step, bound + 1e-5) << "joint " << j << ", frames " << f << ".." << f + 1;
+      worst_excess = std::max(worst_excess, step - bound);
+    }
+  }
+  ASSERT_GT(largest_displacement, 0.05) << "the displacements are large: the test means something";
+  EXPECT_LT(worst_mismatch, 1e-5);
+  EXPECT_LT(worst_excess, 1e-5);
+  const ClipFrames feet = sampled(s.scene, {s.foot[0]});
+  EXPECT_LE(max_horizontal_slide(feet, 0, 14, 22), 1e-3) << "the second contact is held";
+}
+
+// The release goes where the source chain moves slowly. The left knee turns fast (0.25 rad in a
+// frame, 7.5 rad/s) in the middle interval of the window after contact 0..8 (8..11 at 0.1 s) and
+// in the last interval of the window before contact 20..28 (17..20), and is still elsewhere; the
+// rest of the leg is still. So each window's two slow intervals take the whole edge turn D, at the
+// water level L = D / (2 dt) (below 7.5 rad/s), and the fast one none: there every joint turns as
+// the source does, and the chain's peak is the source's own. (An ease in time alone, smoothstep,
+// releases 48% and 26% of the turn in those fast intervals.)
+TEST(Ik, TheReleaseGoesIntoTheIntervalsWhereTheSourceChainIsSlow) {
+  Legs s = legs(1.6);
+  {
+    std::vector<double> knee;
+    for (std::size_t f = 0; f < kFrames; ++f) {
+      const Quat q = about_x(0.7 + (f >= 10 ? 0.25 : 0.0) + (f >= 20 ? 0.25 : 0.0));
+      knee.insert(knee.end(), {q.x, q.y, q.z, q.w});
+    }
+    SceneBuilder::channel(s.scene.animations[0], s.leg[0], Path::rotation,
+                          testing::linear(testing::frame_times(kFrames, kFps), knee, 4));
+  }
+  const Scene source = s.scene;
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{0, 8}, {20, 28}})};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const std::vector<NodeId> chain = {s.up[0], s.leg[0], s.foot[0]};
+  const ClipFrames was = sampled(source, chain), is = sampled(s.scene, chain);
+  auto turn = [](const ClipFrames& c, std::size_t f, std::size_t j) {  // joint j's local turn in f..f+1
+    return (So3::from_quat(c.rotation[c.at(f + 1, j)]) * So3::from_quat(c.rotation[c.at(f, j)]).inverse()).angle();
+  };
+  const double dt = 1 / kFps;
+  struct Window {
+    std::size_t edge, fast, slow[2];
+  };
+  for (const Window& win : {Window{8, 9, {8, 10}}, Window{20, 19, {17, 18}}}) {
+    double angle = 0;  // D
+    for (std::size_t j = 0; j < chain.size(); ++j)
+      angle = std::max(angle, (So3::from_quat(is.rotation[is.at(win.edge, j)]) *
+                               So3::from_quat(was.rotation[was.at(win.edge, j)]).inverse()).angle());
+    ASSERT_GT(angle, 0.05) << "a real turn to release at frame " << win.edge;
+    const double level = angle / (2 * dt);
+    ASSERT_LT(level, 0.25 / dt) << "the slow intervals can take it below the source's peak";
+    double source_peak = 0, peak = 0;
+    for (std::size_t j = 0; j < chain.size(); ++j) {
+      EXPECT_NEAR(turn(is, win.fast, j), turn(was, win.fast, j), 1e-5)
+          << "joint " << j << " releases nothing in the fast interval " << win.fast << ".." << win.fast + 1;
+      for (std::size_t f : {win.slow[0], win.slow[1], win.fast}) {
+        source_peak = std::max(source_peak, turn(was, f, j) / dt);
+        peak = std::max(peak, turn(is, f, j) / dt);
+      }
+    }
+    for (std::size_t f : win.slow) {
+      double fastest = 0;  // the joint with the largest displacement turns at exactly L
+      for (std::size_t j = 0; j < chain.size(); ++j) fastest = std::max(fastest, turn(is, f, j) / dt);
+      EXPECT_NEAR(fastest, level, 1e-3 * level) << "the water level in " << f << ".." << f + 1;
+    }
+    EXPECT_LE(peak, source_peak + 1e-4) << "the chain's peak in the window is the source's";
+  }
+  const ClipFrames feet = sampled(s.scene, {s.foot[0]});
+  EXPECT_LE(max_horizontal_slide(feet, 0, 0, 8), 1e-3);
+  EXPECT_LE(max_horizontal_slide(feet, 0, 20, 28), 1e-3);
+}
+
+TEST(IkReleaseSchedule, FillsTheSlowIntervalsToOneLevelAndLeavesTheFastOne) {
+  const std::vector<double> dt = {0.04, 0.02, 0.04, 0.03}, speed = {1, 10, 2, 0.5};
+  std::vector<double> dw(4);
+  const double angle = 0.1;
+  const double level = ik_release_schedule(dt, speed, angle, dw);
+  // By hand: the intervals below 10 rad/s filled together, (0.1 + 0.04 + 0.08 + 0.015) / 0.11.
+  EXPECT_NEAR(level, 0.235 / 0.11, 1e-12);
+  EXPECT_EQ(dw[1], 0) << "the fast interval releases nothing";
+  double sum = 0, peak = 0;
+  for (std::size_t k = 0; k < dt.size(); ++k) {
+    sum += dw[k];
+    const double v = speed[k] + angle * dw[k] / dt[k];
+    peak = std::max(peak, v);
+    if (dw[k] > 0) EXPECT_NEAR(v, level, 1e-12) << "interval " << k << " at the level";
+    else EXPECT_GE(speed[k], level) << "interval " << k;
+  }
+  EXPECT_NEAR(sum, 1, 1e-15);
+  EXPECT_EQ(peak, 10) << "the peak is the source's own";
+}
+
+TEST(IkReleaseSchedule, ALargeTurnFillsEveryIntervalToOneLevelAboveTheSourcesPeak) {
+  const std::vector<double> dt = {0.04, 0.02, 0.04, 0.03}, speed = {1, 10, 2, 0.5};
+  std::vector<double> dw(4);
+  const double level = ik_release_schedule(dt, speed, 1.0, dw);
+  EXPECT_NEAR(level, (1 + 0.04 + 0.2 + 0.08 + 0.015) / 0.13, 1e-12);
+  double sum = 0;
+  for (std::size_t k = 0; k < dt.size(); ++k) {
+    sum += dw[k];
+    EXPECT_NEAR(speed[k] + dw[k] / dt[k], level, 1e-12) << "interval " << k;
+  }
+  EXPECT_NEAR(sum, 1, 1e-15);
+}
+
+TEST(IkReleaseSchedule, NoOtherScheduleHasALowerPeak) {
+  const std::vector<double> dt = {0.01, 0.03, 0.02, 0.02, 0.05}, speed = {4, 0.5, 9, 3, 6};
+  std::vector<double> dw(5), other(5);
+  for (double angle : {0.01, 0.1, 0.3, 1.0}) {
+    const double level = ik_release_schedule(dt, speed, angle, dw);
+    auto peak = [&](const std::vector<double>& part) {
+      double p = 0;
+      for (std::size_t k = 0; k < dt.size(); ++k) p = std::max(p, speed[k] + angle * part[k] / dt[k]);
+      return p;
+    };
+    EXPECT_NEAR(peak(dw), std::max(level, 9.0), 1e-9) << "angle " << angle;
+    unsigned seed = 7;  // a fixed linear congruential draw of schedules (parts summing to 1)
+    for (int draw = 0; draw < 2000; ++draw) {
+      double sum = 0;
+      for (double& x : other) sum += x = static_cast<double>((seed = seed * 1103515245u + 12345u) >> 8);
+      for (double& x : other) x /= sum;
+      EXPECT_GE(peak(other), peak(dw) - 1e-12) << "angle " << angle << ", draw " << draw;
+    }
+  }
+}
+
+TEST(IkReleaseSchedule, AWindowOfOneIntervalReleasesEverythingThere) {
+  std::vector<double> dw(1);
+  EXPECT_NEAR(ik_release_schedule(std::vector<double>{0.05}, std::vector<double>{3}, 0.2, dw), 3 + 0.2 / 0.05, 1e-12);
+  EXPECT_EQ(dw[0], 1);
+}
+
+TEST(IkReleaseSchedule, NothingToReleaseSpreadsEvenlyInTime) {
+  const std::vector<double> dt = {0.01, 0.03}, speed = {2, 5};
+  std::vector<double> dw(2);
+  EXPECT_EQ(ik_release_schedule(dt, speed, 0.0, dw), 5) << "the peak, the source's";
+  EXPECT_NEAR(dw[0], 0.25, 1e-15);
+  EXPECT_NEAR(dw[1], 0.75, 1e-15);
+  // Equal speeds and a turn below their rounding: still a schedule summing to 1.
+  const std::vector<double> same = {3, 3};
+  ik_release_schedule(dt, same, 1e-300, dw);
+  EXPECT_NEAR(dw[0] + dw[1], 1, 1e-15);
+  EXPECT_TRUE(std::isfinite(dw[0]) && std::isfinite(dw[1]));
 }
 
 TEST(Ik, WithFpsTheClipsEndKeyIsKeptAndSolved) {
@@ -450,15 +646,37 @@ TEST(Ik, WithFpsTheClipsEndKeyIsKeptAndSolved) {
   EXPECT_LE(std::hypot(d.x, d.z), 1e-3) << "the foot is held at the end key too";
 }
 
-TEST(Ik, AStepSourceChannelReplacedByLinearKeysIsWarnedAbout) {
+// The largest angle between the local rotations of `node` in the two scenes at `times`.
+double largest_turn(const Scene& a, const Scene& b, NodeId node, const std::vector<double>& times) {
+  ClipFrames x, y;
+  sample_clip(a, &a.animations[0], times, std::vector<NodeId>{node}, x);
+  sample_clip(b, &b.animations[0], times, std::vector<NodeId>{node}, y);
+  double worst = 0;
+  for (std::size_t f = 0; f < times.size(); ++f)
+    worst = std::max(worst, (So3::from_quat(x.rotation[x.at(f, 0)]) * So3::from_quat(y.rotation[y.at(f, 0)]).inverse()).angle());
+  return worst;
+}
+
+// Times every 1/480 s within [t0, t1].
+std::vector<double> dense_times(double t0, double t1) {
+  std::vector<double> t;
+  for (double u = t0; u <= t1 + 1e-12; u += 1.0 / 480) t.push_back(u);
+  return t;
+}
+
+// A STEP source becomes LINEAR keys (warned about), but outside the contact and its windows it
+// still holds each value up to its jump: a key with the held value just before each jump.
+TEST(Ik, AStepSourceIsWarnedAboutAndKeepsItsStepsOutsideTheWindows) {
   Legs s = legs();
   Animation& a = s.scene.animations[0];
-  const Quat q0 = about_x(-0.35), q1 = about_x(-0.30);
+  const Quat q0 = about_x(-0.35), q1 = about_x(-0.30), q2 = about_x(-0.40);
+  const std::vector<double> frames = testing::frame_times(kFrames, kFps);
   SceneBuilder::channel(a, s.up[0], Path::rotation,
-                        testing::step({0, 1}, {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w}, 4));
+                        testing::step({0, frames[9], frames[54]}, {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, q2.x, q2.y, q2.z, q2.w}, 4));
   const std::size_t channel = a.channels.size() - 1;
+  const Scene source = s.scene;
   IkOptions o;
-  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{15, 45}})};
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{15, 45}})};  // windows 0.4 .. 1.6 s
   auto report = apply_ik(s.scene, o);
   ASSERT_TRUE(report) << report.error().message();
   std::vector<IkWarning> changed;
@@ -467,6 +685,48 @@ TEST(Ik, AStepSourceChannelReplacedByLinearKeysIsWarnedAbout) {
   ASSERT_EQ(changed.size(), 1u);
   EXPECT_EQ(changed[0].path, "animations[0].channels[" + std::to_string(channel) + "]");
   EXPECT_NE(changed[0].message.find("\"LeftUpLeg\" rotation: STEP"), std::string::npos) << changed[0].message;
+  ASSERT_NE(channel_of(s.scene.animations[0], s.up[0], Path::rotation), nullptr);
+  // Up to 0.1 ms before each jump (the new key lies 1/30000 s before it) and after it.
+  const double before = 1e-4;
+  for (auto [t0, t1] : {std::pair{0.0, 0.3 - before}, std::pair{0.3, 0.4}, std::pair{1.6, 1.8 - before}, std::pair{1.8, 2.0}})
+    EXPECT_LT(largest_turn(source, s.scene, s.up[0], dense_times(t0, t1)), 1e-6) << t0 << " .. " << t1 << " s";
+}
+
+// A CUBICSPLINE source (the knee swinging 0.3 rad on keys 0.2 s apart) becomes LINEAR keys,
+// cut between the frames outside the contact and its windows as finely as the curve bends:
+// there it stays within the chord tolerance of the source.
+TEST(Ik, ACubicSplineSourceKeepsItsCurveOutsideTheWindows) {
+  Legs s = legs();
+  std::vector<double> times, values;
+  const std::vector<double> frames = testing::frame_times(kFrames, kFps);
+  for (std::size_t k = 0; k <= 10; ++k) {
+    const double t = frames[6 * k], w = 2 * std::numbers::pi / 0.8;  // the frames' own times
+    const double angle = 0.7 + 0.3 * std::sin(w * t), rate = 0.3 * w * std::cos(w * t);
+    const double c = std::cos(angle / 2), sn = std::sin(angle / 2);
+    times.push_back(t);
+    // In-tangent, value, out-tangent: dq/dt = angle' / 2 (cos, 0, 0, -sin).
+    const double tangent[4] = {rate / 2 * c, 0, 0, -rate / 2 * sn};
+    for (int rep = 0; rep < 3; ++rep)
+      if (rep == 1) values.insert(values.end(), {sn, 0, 0, c});
+      else values.insert(values.end(), tangent, tangent + 4);
+  }
+  SceneBuilder::channel(s.scene.animations[0], s.leg[0], Path::rotation, testing::cubic(times, values, 4));
+  // Key times in float32, as a file holds them: a window of 0.1 s then ends on a frame give or
+  // take rounding (the frame outside it stays untouched).
+  for (Sampler& sampler : s.scene.animations[0].samplers)
+    for (std::size_t k = 0; k < sampler.times.size(); ++k) sampler.times.set(k, as_float(sampler.times[k]));
+  const Scene source = s.scene;
+  IkOptions o;
+  o.constraints = {lock("LeftFoot", "LeftUpLeg", {{20, 40}})};  // windows 17/30 .. 43/30 s
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  ASSERT_NE(channel_of(s.scene.animations[0], s.leg[0], Path::rotation), nullptr);
+  const double outside = std::max(largest_turn(source, s.scene, s.leg[0], dense_times(0, 17.0 / 30)),
+                                  largest_turn(source, s.scene, s.leg[0], dense_times(43.0 / 30, 2)));
+  EXPECT_LE(outside, kIkSourceChordRad + 1e-5) << "float32 keys";
+  // Keys at the frames alone would miss the curve by (1/30 s)^2 / 8 x 18.5 rad/s^2 there.
+  EXPECT_GT(largest_turn(source, s.scene, s.leg[0], dense_times(20.0 / 30, 40.0 / 30)), 1e-3)
+      << "the contact moved the knee: the test means something";
 }
 
 // The knee's bend angle: fixed by the hip-foot distance (law of cosines), whatever the solver.
@@ -665,6 +925,269 @@ TEST(Ik, GivenContactFramesReportNoThresholds) {
   EXPECT_FALSE(has("animations[0].constraints[0].max_height_m"));
   EXPECT_TRUE(has("animations[0].constraints[1].max_speed_mps"));
   EXPECT_TRUE(has("animations[0].constraints[1].max_height_m"));
+}
+
+// Two constraints on the same joints, one least-squares problem: with position targets t1, t2
+// of weights w1, w2 on one effector the cost w1 |p - t1|^2 + w2 |p - t2|^2 is least at the
+// weighted mean (w1 t1 + w2 t2) / (w1 + w2), which the two-bone leg reaches.
+TEST(Ik, TwoTargetsOnOneChainMeetAtTheirWeightedMean) {
+  Legs s = legs();
+  const ClipFrames before = sampled(s.scene, {s.foot[0]});
+  const Vec3 p = before.world_position[before.at(0, 0)];
+  const Vec3 t1 = p + Vec3(0.06, 0.04, 0.0), t2 = p + Vec3(-0.04, 0.06, 0.05);
+  IkOptions o;
+  IkConstraint a = left_foot_reach(IkTargetKind::position), b = a;
+  a.target_position = t1, a.weight = 1;
+  b.target_position = t2, b.weight = 3;
+  a.frames_s = b.frames_s = {{0, 0}};  // frame 0, where p was measured
+  o.constraints = {a, b};
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const ClipFrames after = sampled(s.scene, {s.foot[0]});
+  const Vec3 foot = after.world_position[after.at(0, 0)];
+  const Vec3 expected = (1.0 * t1 + 3.0 * t2) / 4.0;
+  EXPECT_LE(glm::length(foot - expected), 1e-4) << "the weighted mean";
+  EXPECT_LT(glm::length(foot - t2), glm::length(foot - t1)) << "closer to the heavier target";
+  EXPECT_EQ(report->animations[0].frames_solved, 1u) << "the two solve together, at frame 0 only";
+}
+
+// A node target is followed frame by frame: a prop circling in front of the left foot.
+TEST(Ik, AReachForANodeFollowsTheNodesTrack) {
+  Legs s = legs();
+  const ClipFrames source = sampled(s.scene, {s.foot[0]});
+  const std::vector<double> times = testing::frame_times(kFrames, kFps);
+  std::vector<double> path;
+  std::vector<Vec3> expected;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    const double angle = 2 * std::numbers::pi * static_cast<double>(f) / static_cast<double>(kFrames - 1);
+    const Vec3 p = source.world_position[source.at(f, 0)] + Vec3(0.03 * std::cos(angle), 0.05 + 0.03 * std::sin(angle), 0.02);
+    expected.push_back(Vec3(glm::vec3(p)));  // as the float32 keys hold it
+    path.insert(path.end(), {p.x, p.y, p.z});
+  }
+  SceneBuilder::channel(s.scene.animations[0], s.prop, Path::translation, testing::linear(times, path, 3));
+  IkConstraint c = left_foot_reach(IkTargetKind::node);
+  c.target_name = "Prop";
+  IkReport report;
+  const ClipFrames after = left_foot_after(s, c, report);
+  double worst = 0, moved = 0;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    worst = std::max(worst, glm::length(after.world_position[after.at(f, 0)] - expected[f]));
+    moved = std::max(moved, glm::length(after.world_position[after.at(f, 0)] - expected[0]));
+  }
+  EXPECT_LE(worst, 1e-4);
+  EXPECT_GT(moved, 0.05) << "the target moved, and the foot with it";
+  EXPECT_EQ(report.animations.at(0).constraints[0].frames_constrained, kFrames);
+}
+
+// Two rigs with the same joint names in one clip, skins "first" and "second".
+struct TwoRigs {
+  Scene scene;
+  Legs first, second;
+};
+
+TwoRigs two_rigs() {
+  SceneBuilder b;
+  Animation& a = b.animation("walk");
+  TwoRigs out;
+  out.first = add_rig(b, a, "first", 0, kSlideM, kFrames);
+  out.second = add_rig(b, a, "second", 2, kSlideM, kFrames);
+  out.scene = b.build();
+  return out;
+}
+
+// The channels of `a` that drive one of `nodes`, as (node, path) -> sampler.
+std::vector<std::pair<Channel, Sampler>> channels_of(const Animation& a, const Legs& rig) {
+  const NodeId nodes[] = {rig.pelvis, rig.spine, rig.up[0], rig.leg[0], rig.foot[0], rig.up[1], rig.leg[1], rig.foot[1]};
+  std::vector<std::pair<Channel, Sampler>> out;
+  for (const Channel& c : a.channels)
+    if (std::find(std::begin(nodes), std::end(nodes), c.node) != std::end(nodes))
+      out.push_back({c, a.samplers[static_cast<std::size_t>(c.sampler)]});
+  std::sort(out.begin(), out.end(), [](const auto& x, const auto& y) {
+    return std::pair(x.first.node.value, int(x.first.path)) < std::pair(y.first.node.value, int(y.first.path));
+  });
+  return out;
+}
+
+TEST(Ik, OnlyTheSelectedSkinChanges) {
+  for (const char* skin : {"second", "1", ""}) {  // by name, by index, and the default (the first)
+    TwoRigs s = two_rigs();
+    const Scene source = s.scene;
+    IkOptions o = two_feet();
+    o.skin = skin;
+    auto report = apply_ik(s.scene, o);
+    ASSERT_TRUE(report) << report.error().message();
+    const bool second = std::string(skin) != "";
+    const Legs& chosen = second ? s.second : s.first;
+    const Legs& other = second ? s.first : s.second;
+    EXPECT_EQ(channels_of(s.scene.animations[0], other), channels_of(source.animations[0], other))
+        << "skin \"" << skin << "\": the other rig's channels are bit-identical, and it has no new ones";
+    EXPECT_NE(channel_of(s.scene.animations[0], chosen.leg[0], Path::rotation), nullptr) << skin;
+    const ClipFrames after = sampled(s.scene, {chosen.foot[0]});
+    EXPECT_LE(max_horizontal_slide(after, 0, 15, 45), 1e-3) << skin;
+  }
+}
+
+TEST(Ik, OnlyTheSelectedAnimationsChange) {
+  for (const char* animation : {"walk_copy", "1"}) {
+    Legs s = legs();
+    s.scene.animations.push_back(s.scene.animations[0]);
+    s.scene.animations[1].name = "walk_copy";
+    const Scene source = s.scene;
+    IkOptions o = two_feet();
+    o.animations = {animation};
+    auto report = apply_ik(s.scene, o);
+    ASSERT_TRUE(report) << report.error().message();
+    ASSERT_EQ(report->animations.size(), 1u);
+    EXPECT_EQ(report->animations[0].animation, 1u);
+    EXPECT_EQ(s.scene.animations[0], source.animations[0]) << animation << ": the other animation is bit-identical";
+    EXPECT_NE(s.scene.animations[1], source.animations[1]) << animation;
+    EXPECT_NE(channel_of(s.scene.animations[1], s.leg[0], Path::rotation), nullptr) << animation;
+  }
+}
+
+// The skating ratio (ik.h): the fraction of the clip's frames at which the effector is below
+// 5 cm x H / 1.8 m above the floor (its lowest source height) and moves horizontally faster than
+// 0.5 m/s x H / 1.8 m (central differences, one-sided at the ends), computed here from the
+// sampled source and output tracks.
+TEST(Ik, TheSkatingRatioIsTheShareOfFramesWhereALowFootMovesFast) {
+  Legs s = legs(1.6);  // 0.8 m/s forward
+  // The pelvis bobs: the feet rise 4 cm, above the 2.6 cm threshold of this 0.95 m rig, at
+  // some frames, so that the height test decides there. From frame 40 on it stops moving forward
+  // but bobs on: near the floor the feet then move fast, but vertically (not skating).
+  Animation& a = s.scene.animations[0];
+  Sampler& pelvis = a.samplers[static_cast<std::size_t>(channel_of(a, s.pelvis, Path::translation)->sampler)];
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    pelvis.values[3 * f] = 1.6 * static_cast<double>(std::min<std::size_t>(f, 40)) / static_cast<double>(kFrames - 1);
+    pelvis.values[3 * f + 1] = 0.85 + 0.04 * std::max(0.0, std::sin(2 * std::numbers::pi * static_cast<double>(f) / 20));
+  }
+  const Scene source = s.scene;
+  IkOptions o = two_feet({{10, 16}}, {{30, 36}});
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  const double scale = skeleton_height(source) / 1.8;
+  ASSERT_GT(scale, 0.5);
+  ASSERT_LT(scale, 0.55);
+  const std::vector<double> t = testing::frame_times(kFrames, kFps);
+  int rising_fast = 0;  // low frames fast in 3D but not horizontally
+  auto ratio = [&](const Scene& scene, std::size_t side, double floor, int& low_but_slow, int& fast_but_high) {
+    const ClipFrames c = sampled(scene, {s.foot[side]});
+    int skating = 0;
+    for (std::size_t f = 0; f < kFrames; ++f) {
+      const std::size_t i = f == 0 ? 0 : f - 1, j = f + 1 == kFrames ? f : f + 1;
+      const Vec3 d = c.world_position[c.at(j, 0)] - c.world_position[c.at(i, 0)];
+      const double speed = std::hypot(d.x, d.z) / (t[j] - t[i]);
+      const bool low = c.world_position[c.at(f, 0)].y - floor < 0.05 * scale, fast = speed > 0.5 * scale;
+      skating += low && fast;
+      low_but_slow += low && !fast;
+      fast_but_high += fast && !low;
+      if (f > 40 && low && !fast) rising_fast += glm::length(d) / (t[j] - t[i]) > 0.5 * scale;
+    }
+    return static_cast<double>(skating) / static_cast<double>(kFrames);
+  };
+  for (std::size_t side = 0; side < 2; ++side) {
+    const ClipFrames src = sampled(source, {s.foot[side]});
+    double floor = 1e9;
+    for (std::size_t f = 0; f < kFrames; ++f) floor = std::min(floor, src.world_position[src.at(f, 0)].y);
+    int slow_before = 0, high_before = 0, slow_after = 0, high_after = 0;
+    const double before = ratio(source, side, floor, slow_before, high_before);
+    const double after = ratio(s.scene, side, floor, slow_after, high_after);
+    const IkConstraintReport& r = report->animations[0].constraints[side];
+    EXPECT_DOUBLE_EQ(r.skating_ratio_before, before) << "side " << side;
+    EXPECT_DOUBLE_EQ(r.skating_ratio_after, after) << "side " << side;
+    EXPECT_GT(high_before, 0) << "the height test decides at some frames";
+    EXPECT_GT(slow_after, 0) << "the speed test decides at some frames (the held ones)";
+    EXPECT_GT(before, after) << "locking lowers it";
+    EXPECT_GT(after, 0);
+  }
+  EXPECT_GT(rising_fast, 0) << "the speed is horizontal: the test tells";
+}
+
+// A lock and a reach sharing the pelvis: in the lock's blend windows the pelvis and the left leg
+// ease the lock's displacements, and the reach is solved on top of that pose, so the right foot
+// reaches its target at every frame, windows included.
+TEST(Ik, AReachIsSolvedOnTopOfAnotherConstraintsBlendWindow) {
+  Legs s = legs();
+  IkOptions o;
+  IkConstraint left = lock("LeftFoot", "Pelvis", {{20, 40}});
+  IkConstraint right = left_foot_reach(IkTargetKind::joint);
+  right.effector = right.target_name = "RightFoot";
+  right.chain_root = "Pelvis";
+  right.target_time_s = 0;  // where the right foot stands at t = 0
+  o.constraints = {left, right};
+  const ClipFrames before = sampled(s.scene, {s.foot[1], s.pelvis});
+  const Vec3 goal = before.world_position[before.at(0, 0)];
+  auto report = apply_ik(s.scene, o);
+  ASSERT_TRUE(report) << report.error().message();
+  EXPECT_EQ(report->animations[0].constraints[0].frames_blended, 4u);
+  const ClipFrames after = sampled(s.scene, {s.foot[1], s.pelvis});
+  double worst = 0, pelvis_turn = 0;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    worst = std::max(worst, glm::length(after.world_position[after.at(f, 0)] - goal));
+    const So3 turn = So3::from_quat(after.rotation[after.at(f, 1)]) * So3::from_quat(before.rotation[before.at(f, 1)]).inverse();
+    if (f >= 17 && f <= 43) pelvis_turn = std::max(pelvis_turn, turn.angle());
+  }
+  EXPECT_GT(pelvis_turn, 1e-3) << "the shared pelvis turned for the lock";
+  EXPECT_LE(worst, 1e-4);
+}
+
+// The stage records, per lock_contacts constraint, the foot's height above the contacts' floor
+// and its horizontal speed at every frame, before (the source) and after, for the report stage's
+// charts: measured here from the clips sampled again.
+TEST(Ik, TheStageRecordsEachFootsHeightAndSpeedBeforeAndAfter) {
+  Legs s = legs(1.6);  // the source feet slide at 0.8 m/s
+  const Scene source = s.scene;
+  Job job;
+  job.input = "legs.gltf";
+  job.asset = io::Asset{"legs.gltf", s.scene, nullptr, {}};
+  StageReport report;
+  RunContext ctx{report, {}};
+  ASSERT_TRUE(make_ik_stage(two_feet({{20, 28}}, {{16, 26}}))->run(job, ctx));  // 0.27 m of slide each: in reach
+  const std::vector<double> t = testing::frame_times(kFrames, kFps);
+  const ClipFrames was = sampled(source, {s.foot[0], s.foot[1]}), is = sampled(job.asset->scene, {s.foot[0], s.foot[1]});
+  auto series = [&](const std::string& name) -> const Series* {
+    for (const Series& x : report.series)
+      if (x.name == name) return &x;
+    ADD_FAILURE() << "no series " << name;
+    return nullptr;
+  };
+  const std::size_t contact[2][2] = {{20, 28}, {16, 26}};
+  for (std::size_t c = 0; c < 2; ++c) {
+    const std::string at = "animations[0].constraints[" + std::to_string(c) + "].";
+    const std::string foot = c == 0 ? "LeftFoot" : "RightFoot";
+    const Series* h0 = series(at + "foot_height_before_m");
+    const Series* h1 = series(at + "foot_height_after_m");
+    const Series* v0 = series(at + "foot_speed_before_mps");
+    const Series* v1 = series(at + "foot_speed_after_mps");
+    ASSERT_TRUE(h0 && h1 && v0 && v1);
+    EXPECT_EQ(h0->label, foot + " height before");
+    EXPECT_EQ(v1->label, foot + " speed after");
+    EXPECT_EQ(h1->unit, "m");
+    EXPECT_EQ(v0->unit, "m/s");
+    double floor = 1e9;
+    for (std::size_t f = 0; f < kFrames; ++f) floor = std::min(floor, was.world_position[was.at(f, c)].y);
+    for (const Series* x : {h0, h1, v0, v1}) {
+      EXPECT_EQ(x->t, t) << x->name << ": the clip's frames";
+      EXPECT_EQ(x->y.size(), kFrames) << x->name;
+    }
+    if (h1->y.size() != kFrames || v1->y.size() != kFrames || v0->y.size() != kFrames) continue;
+    double worst_height = 0, fastest_after = 0, slowest_before = 1e9;
+    for (std::size_t f = 0; f < kFrames; ++f) {
+      worst_height = std::max(worst_height, std::abs(h0->y[f] - (was.world_position[was.at(f, c)].y - floor)));
+      worst_height = std::max(worst_height, std::abs(h1->y[f] - (is.world_position[is.at(f, c)].y - floor)));
+      // Inside the contact (its end frames' central differences reach outside it).
+      if (f > contact[c][0] && f < contact[c][1]) {
+        fastest_after = std::max(fastest_after, v1->y[f]);
+        slowest_before = std::min(slowest_before, v0->y[f]);
+        const Vec3 d = is.world_position[is.at(f + 1, c)] - is.world_position[is.at(f - 1, c)];
+        EXPECT_NEAR(v1->y[f], std::hypot(d.x, d.z) / (t[f + 1] - t[f - 1]), 1e-9) << foot << " frame " << f;
+      }
+    }
+    EXPECT_LT(worst_height, 1e-9) << foot << ": height above the source's lowest point";
+    EXPECT_GT(slowest_before, 0.7) << foot << " slides in the source";
+    EXPECT_LT(fastest_after, 1e-3) << foot << " stands still after";
+  }
+  for (const Figure& f : report.figures)
+    EXPECT_EQ(f.name.find("vertex_error"), std::string::npos) << "no skinned mesh, no vertex error: " << f.name;
 }
 
 TEST(IkOptions, AnUnknownKeyInsideAConstraintIsNamedAtItsPositionWithASuggestion) {

@@ -20,24 +20,45 @@
 //              sole's) mean height over the contact, neither contact detection's floor_m nor a
 //              plane fitted to the ground; and, with `orientation`, its world rotation at the
 //              interval's middle frame. Over `blend_s` before the first and after the last
-//              frame the correction eases in and out: the target is the source track plus the
-//              contact's correction at its nearer end e (e = the first frame before the contact,
-//              the last after it), weighted by w = smoothstep of the time into the window:
-//              target = p(f) + w (held - p(e)), rotation exp(w log(R_held R_src(e)^-1)) R_src(f).
-//              A window stops at the neighbouring contact of the same effector (it is shortened
-//              to the gap), and where the windows of two contacts overlap their corrections are
-//              summed, so the target is continuous: its step from frame to frame is at most the
-//              source's plus the eased corrections'. Outside contacts and windows the constraint
-//              is inactive (w = 0). Without root.adjust_height,
+//              frame the correction eases in and out in joint space (a displacement map: M.
+//              Gleicher, "Motion editing with spacetime constraints", I3D 1997; J. Lee, S. Y.
+//              Shin, "A hierarchical approach to interactive motion editing for human-like
+//              figures", SIGGRAPH 1999): nothing is solved there; each joint j of the chain gets
+//              the displacement solved at the contact's nearer edge frame e (its first frame for
+//              the window before it, its last for the one after), d_j = q_j(e) q_src_j(e)^-1 of
+//              its local rotations, scaled in the tangent space by a weight w of the frame:
+//              q_j(f) = exp(w(f) log d_j) q_src_j(f), w(e) = 1. A window stops at the
+//              neighbouring contact of the same effector (it is shortened to the gap); its far
+//              end is the first frame at least that time (blend_s or the gap) from e, where w = 0
+//              (the frames between are the window's). The release is put where the source moves
+//              slowly (ik_release_schedule): for the window's key intervals k (between
+//              consecutive frames from e to the far end, dt_k), s_k the source's largest local
+//              angular speed over the chain's joints in k and D = max_j |log d_j|, the part dw_k
+//              >= 0 of the release done in k (summing to 1) minimises max_k (s_k + D dw_k /
+//              dt_k), by water filling; w is its sum from the far end (0) to e (1). (A window
+//              that runs past the clip's first or last frame counts the time beyond it as one
+//              more interval, moving as the clip's outermost one: the release is not done by the
+//              clip's end, w > 0 there.) The bound: in interval k each chain joint turns at
+//              most at s_k + D dw_k / dt_k (the source's step, conjugated, keeps its angle; SO(3)'s
+//              exp does not lengthen distances), which is the water level L in every interval the
+//              window releases in and the source's own s_k (>= L) in the others; so the chain's
+//              peak in the window is at most max(L, the source's peak there), the lowest peak any
+//              schedule of the window can promise, and the source's own wherever the slow
+//              intervals can take the whole turn below it. (An ease in time alone, a
+//              smoothstep, put Fox's knee's release where the source knee is fastest.) Where
+//              the windows of two contacts overlap their w log d_j are summed (as are those of
+//              two constraints whose chains share the joint), each scheduled alone: the bound is
+//              then s_k plus the sum of their D dw_k / dt_k. Limits (below) are projected
+//              after, which the bound does not cover. The edges are
+//              solved first, as every held frame: from the source pose, with the constraints
+//              held there (and no other constraint's blend: a joint it shares with a window of
+//              another constraint there would get that window's share again). Outside contacts and windows the constraint is inactive (w = 0).
+//              Without root.adjust_height,
 //              detected contacts (not given `frames`) are fitted to the leg: their ends are
 //              trimmed while the held point is beyond kIkReachMargin x the chain's length from the
 //              chain root's source position (a contact running into the lift-off or starting
 //              before the landing, where the leg would snap straight), the held point taken again
-//              over what is left; and in the blend windows an eased target farther from the
-//              hip than the held point is at the contact's nearest end (at most kIkReachMargin x
-//              the length), and than the source foot is, is pulled towards the hip onto that
-//              distance, so the lock eases out instead of straining the leg (near full extension
-//              the knee turns fast). The figures (slide, contacts) are over the contacts as held
+//              over what is left. The figures (slide, contacts) are over the contacts as held
 //              (so fitted); the frames trimmed and the contacts dropped (nowhere within reach)
 //              are counted (contact_frames_trimmed, contacts_dropped) and each trimmed or dropped
 //              contact gives a warning IK_CONTACT_TRIMMED at its detected first frame, naming the
@@ -48,48 +69,62 @@
 //              Active at every frame (`frames: all`) or at the frames inside the ranges of
 //              `frames` (seconds), with full weight: a reach target switches on and off at the
 //              ranges' bounds without easing (the pose may jump there).
-//   solve      all constraints active at a frame solve together: one IkSolver::solve_dls problem
-//              whose joints are the union of their chains (each joint's parent the nearest
-//              ancestor in the union; the rest of the skeleton is a fixed frame), built from the
-//              sampled frame, each target with its `weight`, started from the frame's source
-//              pose. (Not from the previous frame's solution: a warm start carries the solution's
-//              drift in the chains' null space along, so that when the target has eased back to
-//              the source track the pose has not, and the first unsolved frame snaps back: 128
-//              rad/s at a knee of CMU_01_01. From the source, the solution is the smallest
-//              correction of each frame, and goes to the source pose with the target.)
+//   solve      all constraints held at a frame (w == 1: a contact's frames, a reach's) solve
+//              together: one IkSolver::solve_dls problem whose joints are the union of the chains
+//              of the constraints active there (held or in a blend window; each joint's parent
+//              the nearest ancestor in the union; the rest of the skeleton is a fixed frame),
+//              built from the sampled frame, each target with its `weight`, started from the
+//              frame's source pose with the blend windows' displacements applied (so a reach or
+//              the other foot's contact is solved on top of a blended pose, a shared joint
+//              included). (Not from the previous frame's solution: a warm start carries the
+//              solution's drift in the chains' null space along, so that the pose does not
+//              return to the source where the constraint ends: 128 rad/s at a knee of
+//              CMU_01_01. From the source, the solution is the smallest correction of each
+//              frame.) A frame where only blend windows are active is not solved: its blended
+//              pose, projected onto the limits, is the output.
 //              `solver.method: two_bone` solves each active constraint alone with
 //              solve_two_bone (its chain must be exactly hip, knee, effector; the pole is the
 //              chain root's parent frame's +Z, glTF's forward, used only for a straight leg).
 //   limits     per joint, Euler angles in `sequence` (math/euler.h), degrees; enforced by
 //              projection (project_onto_limit, kin/ik_solver.h: clamped after every step, solved
-//              on from there). A limited joint's source rotation is projected at every frame,
-//              solved or not (the start pose of a solve; the output itself where no constraint
-//              is active), so every output frame of a limited joint is within its limits. The
+//              on from there). A limited joint's source rotation (in a blend window: blended) is
+//              projected at every frame, solved or not (the start pose of a solve; the output
+//              itself where nothing is solved), so every output frame of a limited joint is within its limits. The
 //              limit applies to the joint's rotation relative to its nearest ancestor among the
 //              chains' joints (its local rotation when that is its parent, or it has none).
 //   root       `adjust_height`: the nearest joint above every chain root (the hips) is
 //              lowered along +Y, as little as needed for the planted feet to be reachable
 //              (L. Kovar, J. Schreiner, M. Gleicher, "Footskate cleanup for motion capture
-//              editing", SCA 2002): per frame the largest drop d >= 0 over the active
-//              lock_contacts constraints with |target - (hip - d up)| <= kIkReachMargin x the
+//              editing", SCA 2002): per frame the largest drop d >= 0 over the lock_contacts
+//              constraints held there (w == 1) with |target - (hip - d up)| <= kIkReachMargin x the
 //              chain's length (hip = the chain root's source position), then smoothed in time
 //              (a running maximum over +-h, then a running mean over +-h, h = the largest blend_s
 //              or 0.1 s: never below the per-frame need), and written as the root's translation
 //              channel at the frames. The smoothing spreads the drop up to 2h beyond the frames
-//              where a contact is active: those frames change too (the hips lower).
+//              where a contact is held: those frames change too (the hips lower; in a blend window
+//              the legs keep their eased rotations under the lowered hips).
 //   write-back only joints whose rotation changed at some frame get a new rotation channel
 //              (LINEAR, at the frames, through finish_keys / set_channel); at frames where they
 //              were not solved its keys are the source's samples (equal to float32 rounding).
 //              Every other channel is left as it was (byte for byte). Source channels that were
-//              STEP or CUBICSPLINE are replaced by LINEAR keys at the frames, which changes the
-//              motion between the source's keys: each gives a warning IK_INTERPOLATION_CHANGED
-//              (path animations[i].channels[c], naming the node; no time).
+//              STEP or CUBICSPLINE are replaced by LINEAR keys: each gives a warning
+//              IK_INTERPOLATION_CHANGED (path animations[i].channels[c], naming the node; no
+//              time). With `fps` 0 (the frames hold the source's keys) the keys keep the source's
+//              motion between two frames where the channel is untouched (keys_keeping_source in
+//              ik.cc): a STEP source gets a key with the held value kIkStepLeftFraction of the
+//              segment before each jump; a CUBICSPLINE segment is cut into 2^m equal pieces, the
+//              fewest (m <= log2 kIkMaxSourceSplit) whose chords stay within kIkSourceChordRad
+//              (rotation) or kIkSourceChordRad x H (the root's translation) of the curve at their
+//              middles. Between solved (or blended) frames the keys are LINEAR, so the motion
+//              there changes between the frames; with `fps` > 0 everywhere between them.
 //
 // Report (IkReport; stage figures "animations[i].constraints[c].NAME" and "animations[i].NAME",
 // see ik_report_figures):
-//   frames_constrained   frames at which the constraint was active (w > 0)
-//   residual_{before,after}_{max,mean}_m  |effector - target| over those frames, in the source
-//                        pose / after solving (the target there, eased in windows)
+//   frames_constrained   frames at which the constraint's target was solved for (w == 1)
+//   frames_blended       lock_contacts: frames in its blend windows (eased, not solved; w < 1, and
+//                        0 where the schedule releases nothing before them)
+//   residual_{before,after}_{max,mean}_m  |effector - target| over the frames_constrained, in the
+//                        source pose / after solving
 //   contacts             lock_contacts: the contacts held
 //   slide_{before,after}_m  lock_contacts: over the contacts held, the largest horizontal (orthogonal
 //                        to +Y) distance of the effector from where it is at the contact's first
@@ -99,15 +134,21 @@
 //                        horizontally faster than 0.5 m/s (central differences, as
 //                        effector_speeds); both thresholds scaled by H / 1.8 m, H the rig's
 //                        height (skeleton_height), so a rig in centimetres is measured alike.
-//   frames_out_of_reach  active frames whose residual after solving exceeds
+//   frames_out_of_reach  frames_constrained whose residual after solving exceeds
 //                        kIkOutOfReachFactor x solver.tolerance_m
 //   max_speed_mps, max_height_m  lock_contacts with detected contacts: the contact thresholds
 //                        used (not reported with given `frames`, where none is used)
 //   iterations_mean / iterations_max  per solved frame (dls steps tried; two_bone: 0)
 //   joints_at_limit      joints a limit clamped at some frame (in a step or in the start /
 //                        source pose), their names as the figure's label (limited_joints)
-//   frames_clamped_unsolved  frames where nothing was solved but a limit clamped the source
+//   frames_clamped_unsolved  frames where nothing was solved but a limit clamped the source (or
+//                        blended) pose
 //   contact_frames_trimmed, contacts_dropped  lock_contacts: see lock_contacts
+//   animations[i].vertex_error_{max_m,mean_m,worst_time_s,worst_vertex}  the stage (run_ik) on an
+//                        asset with a skinned mesh: how far the edit moved the skinned vertices
+// Series (for the `report` stage's charts), per lock_contacts constraint at the frames:
+//   foot_height_{before,after}_m  the effector's height above the contacts' floor (floor_m)
+//   foot_speed_{before,after}_mps  its horizontal speed (as skating_ratio measures it)
 // Warnings (IkWarning): IK_UNREACHABLE, one per contiguous run of out-of-reach frames of one
 // constraint, at the run's first frame, "effector LeftFoot, 3.2 cm short" (the largest
 // residual of the run); `strict`: apply_ik fails instead, naming the same. IK_CONTACT_TRIMMED
@@ -117,6 +158,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -134,6 +176,12 @@ namespace skelpipe {
 inline constexpr double kIkOutOfReachFactor = 10;
 // root.adjust_height keeps a planted leg's hip-to-target distance within this part of its length.
 inline constexpr double kIkReachMargin = 0.99;
+// A replaced CUBICSPLINE channel keeps its curve between untouched frames to this chord error
+// (rad; a translation: this x the rig's height), cut into at most kIkMaxSourceSplit pieces.
+inline constexpr double kIkSourceChordRad = 1e-4;
+inline constexpr int kIkMaxSourceSplit = 64;
+// A replaced STEP channel keeps its held value up to this part of a segment before its jump.
+inline constexpr double kIkStepLeftFraction = 1e-3;
 
 enum class IkMethod { dls, two_bone };
 
@@ -186,6 +234,7 @@ struct IkConstraintReport {
   IkConstraintKind kind = IkConstraintKind::lock_contacts;
   std::string effector;  // the joint's name
   std::size_t frames_constrained = 0, frames_out_of_reach = 0, contacts = 0;
+  std::size_t frames_blended = 0;  // lock_contacts: frames in a blend window (eased, not solved)
   std::size_t contact_frames_trimmed = 0, contacts_dropped = 0;  // lock_contacts, detected contacts
   double residual_before_max_m = 0, residual_before_mean_m = 0;
   double residual_after_max_m = 0, residual_after_mean_m = 0;
@@ -193,12 +242,18 @@ struct IkConstraintReport {
   double skating_ratio_before = 0, skating_ratio_after = 0;   // lock_contacts
   double max_speed_mps = 0, max_height_m = 0;                 // lock_contacts: thresholds used
   bool detected = false;  // lock_contacts: contacts detected (not given `frames`), the thresholds used
+  // lock_contacts, per frame (IkAnimationReport::times): the effector's height above the contacts'
+  // floor (floor_m) and its horizontal speed (as skating_ratio measures it), in the source / in
+  // the written clip sampled again.
+  std::vector<double> foot_height_before_m, foot_height_after_m;
+  std::vector<double> foot_speed_before_mps, foot_speed_after_mps;
 };
 
 struct IkAnimationReport {
   std::size_t animation = 0;
   std::string name;
   std::size_t frames = 0, frames_solved = 0;
+  std::vector<double> times;  // the frames' times (s)
   double iterations_mean = 0;
   int iterations_max = 0;
   int joints_at_limit = 0;
@@ -225,13 +280,34 @@ struct IkReport {
 // limit on a joint in no chain, an unknown node target, and with `strict` an unreachable target.
 Result<IkReport> apply_ik(Scene& scene, const IkOptions& options);
 
+// A blend window's release schedule (lock_contacts above). For the window's intervals k,
+// durations dt_s[k] > 0 (s) and the source chain's largest local angular speed there speed[k] >= 0
+// (rad/s), and an edge displacement of largest angle angle_rad: the parts dw[k] >= 0 of the
+// release, summing to 1, that minimise max_k (speed[k] + angle_rad dw[k] / dt_s[k]), by water
+// filling: dw[k] = max(0, (L - speed[k]) dt_s[k] / angle_rad), the level L where they sum to 1.
+// Returns L: every interval with dw[k] > 0 moves at speed[k] + angle_rad dw[k] / dt_s[k] == L,
+// every other has speed[k] >= L; the peak is max(L, max speed). angle_rad 0 (nothing to release):
+// dw[k] = dt_s[k] / sum dt_s (even in time), and it returns max speed, the peak. `dw` has the
+// size of the others; nothing is allocated.
+double ik_release_schedule(std::span<const double> dt_s, std::span<const double> speed, double angle_rad,
+                           std::span<double> dw);
+
 // The verb's --lock EFFECTOR:CHAIN_ROOT, split at the ':' where both sides name joints of the
 // scene's skins (joint names may hold ':', as "mixamorig:LeftFoot"), or node indices. With one
 // ':' and no such split, there; none or several such splits: an error listing the candidates.
 Result<std::pair<std::string, std::string>> split_ik_lock(const Scene& scene, const std::string& text);
 
-// The report as stage figures (names in the header).
+// The report as stage figures (names in the header) and, per lock_contacts constraint, the series
+// "animations[i].constraints[c].foot_height_{before,after}_m" (unit "m", label "LeftFoot height
+// before") and "...foot_speed_{before,after}_mps" ("m/s", "LeftFoot speed after") over the frames,
+// which the `report` stage draws.
 void ik_report_figures(const IkReport& report, StageReport& out);
+
+// The stage's work on a loaded asset: apply_ik, with its figures, series and warnings put into
+// `out`, and the skinned-vertex error of the edit (stages/vertex_error_report.h: taken before,
+// reported after; the figures "animations[i].vertex_error_*" when the asset has a skinned mesh).
+// The `ik` verb and the stage both run this.
+Result<IkReport> run_ik(io::Asset& asset, const IkOptions& options, StageReport& out);
 
 // The stage's options, each declared once (`skelpipe stages ik`); the verb reads its flags
 // through the same declarations.

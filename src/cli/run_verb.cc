@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -149,6 +150,9 @@ class Progress {
       std::fprintf(stderr, "%-7s %s%s%s (%.3f s)\n", std::string(to_string(r.status)).c_str(),
                    r.input.string().c_str(), r.output.empty() ? "" : " -> ",
                    r.output.string().c_str(), r.seconds);
+      for (const StageTiming& s : r.stages)
+        for (const std::filesystem::path& f : s.report.files)
+          std::fprintf(stderr, "        + %s (%s)\n", f.string().c_str(), s.stage.c_str());
       if (verbose_)
         for (const StageTiming& s : r.stages) std::fprintf(stderr, "          %-12s %.4f s\n", s.stage.c_str(), s.seconds);
     }
@@ -167,17 +171,27 @@ class Progress {
  private:
   // Every stage's warnings: what a `validate` stage found as `skelpipe validate` prints it, "FILE:
   // SEVERITY: PATH: MESSAGE [CODE]"; the others' as "FILE: SEVERITY: TEXT" (StageWarning::text()).
-  // Infos with -v only, and under -q only errors.
+  // Infos with -v only, and under -q only errors. A CI log keeps every validate finding; of the
+  // other stages' warnings (one per joint, often) the first kShownPerCode of a code in one stage
+  // of one file, then a line counting the rest, which -v and `--report` keep.
+  static constexpr int kShownPerCode = 3;
   void print_findings(const FileResult& r) {
     for (const StageTiming& s : r.stages) {
+      std::map<std::string, int> seen;
       for (const StageWarning& w : s.report.warnings) {
         if ((w.severity == Severity::info && !verbose_) || (quiet_ && w.severity != Severity::error)) continue;
+        if (s.stage != "validate" && w.severity != Severity::error && !verbose_ && ++seen[w.code] > kShownPerCode)
+          continue;
         clear_bar();
         const std::string line = s.stage == "validate"
                                      ? finding_text(Finding{w.code, w.severity, w.path, w.message})
                                      : std::string(to_string(w.severity)) + ": " + w.text();
         std::fprintf(stderr, "%s: %s\n", r.input.string().c_str(), line.c_str());
       }
+      for (const auto& [code, n] : seen)
+        if (n > kShownPerCode)
+          std::fprintf(stderr, "%s: note: %d more %s warnings from %s (-v shows them, --report keeps them)\n",
+                       r.input.string().c_str(), n - kShownPerCode, code.c_str(), s.stage.c_str());
     }
   }
   void clear_bar() {

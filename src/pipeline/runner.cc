@@ -405,6 +405,11 @@ std::string report_json(const Pipeline& pipeline, const RunSummary& summary) {
                             {"text", w.text()}});
       json stage = {{"stage", s.stage}, {"seconds", s.seconds}, {"figures", figures}, {"warnings", warnings}};
       if (!labels.empty()) stage["labels"] = labels;  // "worst_node": the node's name
+      if (!s.report.files.empty()) {
+        json written = json::array();
+        for (const std::filesystem::path& f : s.report.files) written.push_back(f.string());
+        stage["files"] = std::move(written);  // side files: twists' .npz, report's pages
+      }
       stages.push_back(std::move(stage));
     }
     json keys = json::array();

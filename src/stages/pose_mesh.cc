@@ -160,7 +160,7 @@ class PoseMeshStage final : public Stage {
       ctx.report.warn("POSE_MESH_VERTICES_DUPLICATED", "",
                       std::to_string(duplicated) + " vertices written twice: OpenMesh keeps meshes manifold, and " +
                           std::to_string(duplicated / 3) + " triangles meet others along an edge or vertex it cannot share");
-    if (Status w = files.write(); !w) return w.error().at(file);
+    if (Status w = files.write(ctx.report); !w) return w.error().at(file);
     return Status::ok();
   }
 
@@ -182,7 +182,7 @@ Result<PoseMeshOptions> read_pose_mesh_options(OptionReader& in) {
   in.read("format", format, {.doc = "mesh file format", .choices = {"obj", "ply", "off", "stl"}});
   in.read("output", o.output,
           {.doc = "file template, as the pipeline's `output` plus {animation}, {time} (\"0.500\", or \"rest\") "
-                  "and {format}"});
+                  "and {format}; {output_dir}: the glTF output's folder"});
   in.read("skinning", skinning,
           {.doc = "lbs (linear blend, as glTF defines it) or dqs (dual quaternions, scale and shear apart)",
            .choices = {"lbs", "dqs"}});
@@ -195,7 +195,7 @@ Result<PoseMeshOptions> read_pose_mesh_options(OptionReader& in) {
     if (in.given("rest")) return in.error("rest", "nothing to pose: give times, every_n_frames or rest: true");
     o.rest = true;
   }
-  if (Status s = check_file_template(o.output, kKeys); !s) return in.error("output", s.error().message());
+  if (Status s = check_side_file_template(o.output, kKeys); !s) return in.error("output", s.error().message());
   const std::string ext = "." + format;
   const bool ends = o.output.ends_with(ext) || o.output.ends_with(".{format}");
   if (!ends) return in.error("output", "must end in " + ext + " or .{format} (format: " + format + "), got \"" + o.output + "\"");

@@ -209,9 +209,8 @@ class ReportStage final : public Stage {
     std::vector<std::filesystem::path> sheets(scene.animations.size());
     if (options_.frames > 0 && !meshes->empty())
       for (std::size_t a = 0; a < scene.animations.size(); ++a)
-        sheets[a] = files.plan_path(page->parent_path() / (page->stem().string() + "_" +
-                                                            file_name_part(scene.animations[a].name, a) + ".png"),
-                                    "contact sheet of animations[" + std::to_string(a) + "]");
+        sheets[a] = files.plan_beside(*page, page->stem().string() + "_" + file_name_part(scene.animations[a].name, a) + ".png",
+                                      "contact sheet of animations[" + std::to_string(a) + "]");
     std::optional<std::filesystem::path> index;
     if (!options_.index.empty()) {
       SideFiles at_index = SideFiles::from_job(job, ctx);
@@ -244,7 +243,7 @@ class ReportStage final : public Stage {
     page_html += summary_table(job, row);
     page_html += body + html::page_end();
     files.add(*page, std::move(page_html));
-    if (Status w = files.write(); !w) return w.error().at(file);
+    if (Status w = files.write(ctx.report); !w) return w.error().at(file);
     ctx.report.figures.push_back({"pages_written", 1, "", page->string()});
     if (!std::isnan(row.vertex_error)) ctx.report.figures.push_back({"vertex_error_max_m", row.vertex_error, "m"});
     if (!std::isnan(row.joint_error)) ctx.report.figures.push_back({"joint_error_max_m", row.joint_error, "m"});
@@ -430,11 +429,11 @@ class ReportStage final : public Stage {
 
 Result<ReportOptions> read_report_options(OptionReader& in) {
   ReportOptions o;
-  in.read("output", o.output, {.doc = "page template (.html), as the pipeline's `output`"});
+  in.read("output", o.output, {.doc = "page template (.html), as the pipeline's `output` plus {output_dir} (the glTF output's folder)"});
   in.read("index", o.index, {.doc = "index page of the run (.html), listing every input worst first; empty: none"});
   in.read("frames", o.frames, {.doc = "times in each contact sheet (0: no pictures)", .min = 0, .max = 24});
   if (Status s = in.finish(); !s) return s.error();
-  if (Status s = check_file_template(o.output); !s) return in.error("output", s.error().message());
+  if (Status s = check_side_file_template(o.output); !s) return in.error("output", s.error().message());
   if (!o.output.ends_with(".html")) return in.error("output", "must end in .html, got \"" + o.output + "\"");
   if (!has_placeholder(o.output, "stem") && !has_placeholder(o.output, "name"))
     return in.error("output", "must name the input ({stem} or {name}), so that the inputs of a batch never share "

@@ -135,7 +135,7 @@ Status check_twists_template(std::string_view tpl) {
   if (!ends_with(".npz") && !ends_with(".json"))
     return fail("must end in .npz or .json, got \"", tpl, "\"");
   constexpr std::string_view kKeys[] = {"animation", "skin"};
-  return check_file_template(tpl, kKeys);
+  return check_side_file_template(tpl, kKeys);
 }
 
 Result<std::vector<TwistsExport>> plan_twists_exports(std::string_view tpl, const Scene& scene,
@@ -232,7 +232,7 @@ class TwistsStage final : public Stage {
     }
     // Every clip is checked before anything is written, and the stage's files are one unit: a
     // failed stage leaves none of them.
-    if (Status w = files.write(); !w) return w.error().at(file);
+    if (Status w = files.write(ctx.report); !w) return w.error().at(file);
     return Status::ok();
   }
 
@@ -308,7 +308,7 @@ Result<TwistsOptions> read_twists_options(OptionReader& in) {
           {.doc = "a frame-to-frame turn of a joint above this is counted (steps_over_max_step)",
            .unit = "deg", .min = 0, .max = 180, .min_exclusive = true});  // no turn is larger
   in.read("export", o.export_template,
-          {.doc = "file template (.npz or .json), as `output` plus {animation} and {skin}; "
+          {.doc = "file template (.npz or .json), as `output` plus {animation}, {skin} and {output_dir} (the glTF output's folder); "
                   "empty: figures only"});
   if (Status s = in.finish(); !s) return s.error();
   if (!o.export_template.empty())

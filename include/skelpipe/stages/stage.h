@@ -78,6 +78,7 @@ struct StageReport {
   std::vector<Figure> figures;
   std::vector<StageWarning> warnings;
   std::vector<Series> series;
+  std::vector<std::filesystem::path> files;  // side files the stage wrote (stages/side_files.h)
   // A warning of severity `warning`.
   void warn(std::string code, std::string path, std::string message, std::optional<double> time_s = std::nullopt);
 };

@@ -33,7 +33,6 @@ import html.parser
 import json
 import os
 import re
-import shutil
 import struct
 import subprocess
 import sys
@@ -48,18 +47,13 @@ SOURCE_DIR = os.environ.get("SKELPIPE_SOURCE_DIR") or os.path.dirname(os.path.di
 sys.dont_write_bytecode = True
 sys.path.insert(0, os.path.join(SOURCE_DIR, "tests", "support"))
 import harness  # noqa: E402
+from pages import CHROMIUM, INSTALL_HINT, Opened, decode_png, open_errors, reference_errors, references  # noqa: E402
 
 BIN = os.environ.get("SKELPIPE_BIN") or os.path.join(SOURCE_DIR, "build", "src", "skelpipe")
 CORPUS = os.path.abspath(os.environ.get("SKELPIPE_CORPUS_DIR")
                          or os.path.join(SOURCE_DIR, "..", "shared", "corpus"))
 TMP = None  # set by harness.run_module_in_tmp
 
-CHROMIUM = shutil.which("chromium")
-INSTALL_HINT = ("headless Chromium is needed to open the HTML reports: install Debian's `chromium` "
-                "package (`apt-get install -y --no-install-recommends chromium`, which "
-                "scripts/install-deps.sh does)")
-WINDOW = (1100, 2400)
-CHROMIUM_TIMEOUT = 180
 RUN_TIMEOUT = 600
 SKINNED = ("CesiumMan", "PAB_Walk")
 MESHLESS = "BoxAnimated"
@@ -82,211 +76,9 @@ def stem(path):
     return os.path.splitext(os.path.basename(path))[0]
 
 
-# --------------------------------------------------------------------------------------------
-# PNG decoding (ISO/IEC 15948: chunks, zlib, per-row filters)
-# --------------------------------------------------------------------------------------------
-
-
-def decode_png(data):
-    """(height, width, channels) uint8 of an 8-bit, non-interlaced grey / RGB / RGBA PNG; raises
-    ValueError on anything else or a broken file (signature, chunk CRCs, data size)."""
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        raise ValueError("not a PNG (signature)")
-    at, idat, ihdr, end = 8, [], None, False
-    while at + 12 <= len(data):
-        n, = struct.unpack(">I", data[at:at + 4])
-        kind, body = data[at + 4:at + 8], data[at + 8:at + 8 + n]
-        if at + 12 + n > len(data):
-            raise ValueError(f"{kind!r} chunk runs past the end")
-        crc, = struct.unpack(">I", data[at + 8 + n:at + 12 + n])
-        if zlib.crc32(kind + body) != crc:
-            raise ValueError(f"{kind!r} chunk CRC mismatch")
-        if ihdr is None and kind != b"IHDR":
-            raise ValueError("the first chunk is not IHDR")
-        if kind == b"IHDR":
-            ihdr = struct.unpack(">IIBBBBB", body)
-        elif kind == b"IDAT":
-            idat.append(body)
-        elif kind == b"IEND":
-            end = True
-            break
-        at += 12 + n
-    if not end:
-        raise ValueError("no IEND chunk")
-    w, h, depth, colour, _, _, interlace = ihdr
-    if depth != 8 or interlace != 0 or colour not in (0, 2, 6):
-        raise ValueError(f"unsupported PNG: depth {depth}, colour type {colour}, interlace {interlace}")
-    bpp = {0: 1, 2: 3, 6: 4}[colour]
-    stride = w * bpp
-    raw = zlib.decompress(b"".join(idat))
-    if len(raw) != h * (stride + 1):
-        raise ValueError(f"{len(raw)} bytes of image data, expected {h * (stride + 1)}")
-    out = np.zeros((h, stride), dtype=np.uint8)
-    prior = np.zeros(stride, dtype=np.int64)
-    for y in range(h):
-        kind = raw[y * (stride + 1)]
-        line = np.frombuffer(raw, dtype=np.uint8, count=stride, offset=y * (stride + 1) + 1).astype(np.int64)
-        if kind == 0:
-            cur = line
-        elif kind == 1:  # Sub: a running sum per channel
-            cur = np.cumsum(line.reshape(w, bpp), axis=0).reshape(-1) & 255
-        elif kind == 2:  # Up
-            cur = (line + prior) & 255
-        elif kind in (3, 4):  # Average, Paeth: sequential along the row
-            row, up, filt = bytearray(stride), prior.tolist(), line.tolist()
-            for i in range(stride):
-                a = row[i - bpp] if i >= bpp else 0
-                b = up[i]
-                if kind == 3:
-                    row[i] = (filt[i] + ((a + b) >> 1)) & 255
-                    continue
-                c = up[i - bpp] if i >= bpp else 0
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                row[i] = (filt[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-            cur = np.frombuffer(bytes(row), dtype=np.uint8).astype(np.int64)
-        else:
-            raise ValueError(f"row {y}: unknown filter type {kind}")
-        out[y] = cur
-        prior = cur
-    return out.reshape(h, w, bpp)
-
-
 def near(image, rgb, tolerance=24):
     """Pixels within `tolerance` of `rgb` in every channel."""
     return int((np.abs(image[..., :3].astype(int) - np.array(rgb)).max(axis=-1) <= tolerance).sum())
-
-
-# --------------------------------------------------------------------------------------------
-# what a page refers to
-# --------------------------------------------------------------------------------------------
-
-URL_ATTRIBUTES = {"src", "href", "xlink:href", "srcset", "poster", "data", "action", "formaction",
-                  "background", "cite", "longdesc", "manifest", "ping", "lowsrc", "dynsrc"}
-FORBIDDEN_TAGS = {"script", "iframe", "frame", "object", "embed", "link", "base", "applet", "audio",
-                  "video", "source", "track", "portal"}
-CSS_URL = re.compile(r"url\(\s*(['\"]?)(.*?)\1\s*\)|@import\s+(['\"])(.*?)\3", re.I | re.S)
-
-
-class References(html.parser.HTMLParser):
-    """Every URL an HTML document names (attributes, style attributes and elements), and the
-    tags a self-contained page must not have."""
-
-    def __init__(self):
-        super().__init__(convert_charrefs=True)
-        self.urls, self.forbidden, self.imgs, self.svgs, self.links = [], [], [], 0, []
-        self._in_style = False
-
-    def handle_starttag(self, tag, attrs):
-        if tag in FORBIDDEN_TAGS:
-            self.forbidden.append(tag)
-        if tag == "svg":
-            self.svgs += 1
-        if tag == "style":
-            self._in_style = True
-        for name, value in attrs:
-            if value is None:
-                continue
-            if name.startswith("on"):
-                self.forbidden.append(f"{tag} {name}=")
-            if name in URL_ATTRIBUTES:
-                for v in (value.split(",") if name == "srcset" else [value]):
-                    self.urls.append((tag, name, v.strip().split(" ")[0]))
-            if name == "style":
-                self.css(tag, value)
-        if tag == "img":
-            self.imgs.append(dict(attrs))
-        if tag == "a":
-            self.links.append(dict(attrs).get("href"))
-
-    def handle_endtag(self, tag):
-        if tag == "style":
-            self._in_style = False
-
-    def handle_data(self, data):
-        if self._in_style:
-            self.css("style", data)
-
-    def css(self, tag, text):
-        for m in CSS_URL.finditer(text):
-            self.urls.append((tag, "css", m.group(2) if m.group(2) is not None else m.group(4)))
-
-
-def references(text):
-    r = References()
-    r.feed(text)
-    r.close()
-    return r
-
-
-def reference_errors(text, page_dir, what):
-    """What is wrong with the URLs of one document: anything not data: nor a relative .html /
-    .png that exists beside the page."""
-    r = references(text)
-    errs = [f"{what}: has <{t}>" for t in r.forbidden]
-    for tag, attr, url in r.urls:
-        if url.startswith("data:"):
-            continue
-        parts = urllib.parse.urlsplit(url)
-        if parts.scheme or parts.netloc or url.startswith("/") or url.startswith("\\"):
-            errs.append(f"{what}: <{tag} {attr}> names {url!r}: not relative")
-            continue
-        path = urllib.parse.unquote(parts.path)
-        if not (path.endswith(".html") or path.endswith(".png")):
-            errs.append(f"{what}: <{tag} {attr}> names {url!r}: not an .html or .png file")
-        elif not os.path.isfile(os.path.join(page_dir, path)):
-            errs.append(f"{what}: <{tag} {attr}> names {url!r}, which does not exist")
-    return errs
-
-
-# --------------------------------------------------------------------------------------------
-# Chromium
-# --------------------------------------------------------------------------------------------
-
-
-class Opened:
-    """One page opened in headless Chromium: its DOM, console lines, page-initiated network
-    requests (from the NetLog) and screenshot."""
-
-    def __init__(self, page, work):
-        os.makedirs(work, exist_ok=True)
-        self.screenshot = os.path.join(work, "screenshot.png")
-        netlog = os.path.join(work, "netlog.json")
-        argv = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-                "--enable-logging=stderr", "--v=0",
-                f"--user-data-dir={os.path.join(work, 'profile')}",
-                # Everything over the network goes to a proxy that refuses it, and is logged.
-                "--proxy-server=127.0.0.1:9", f"--log-net-log={netlog}",
-                # Chromium's own background traffic (updates, sync) off, so the log is the page's.
-                "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                "--no-first-run", "--disable-default-apps", "--disable-extensions",
-                f"--window-size={WINDOW[0]},{WINDOW[1]}", f"--screenshot={self.screenshot}",
-                "--dump-dom", "file://" + urllib.parse.quote(os.path.abspath(page))]
-        p = subprocess.run(argv, capture_output=True, text=True, timeout=CHROMIUM_TIMEOUT)
-        self.returncode, self.dom, self.stderr = p.returncode, p.stdout, p.stderr
-        self.console = [line for line in p.stderr.splitlines() if ":CONSOLE" in line]
-        self.requests = page_requests(netlog)
-
-
-def page_requests(netlog):
-    """URLs of the requests a page made (those whose network isolation key is the page's file://
-    site; Chromium's own requests have none), from a NetLog file."""
-    try:
-        with open(netlog) as f:
-            text = f.read()
-    except OSError as e:
-        return [f"(no NetLog: {e})"]
-    try:
-        log = json.loads(text)
-    except json.JSONDecodeError:  # cut short at exit: close it
-        log = json.loads(text.rstrip().rstrip(",") + "]}")
-    types = {v: k for k, v in log["constants"]["logEventTypes"].items()}
-    urls = []
-    for e in log.get("events", []):
-        p = e.get("params") or {}
-        if types.get(e["type"]) == "URL_REQUEST_START_JOB" and "file://" in str(p.get("network_isolation_key", "")):
-            urls.append(p.get("url"))
-    return urls
 
 
 # --------------------------------------------------------------------------------------------
@@ -342,10 +134,10 @@ class Runs:
         return next(s for s in self.files[path]["stages"] if s["stage"] == "report")["figures"]
 
     def opened(self, page):
-        """The page opened in Chromium (once)."""
+        """(errors, Opened, screenshot) of the page opened in Chromium (once): pages.open_errors."""
         if page not in self._opened:
             n = len(self._opened)
-            self._opened[page] = Opened(page, os.path.join(TMP, "chromium", f"{n}_{stem(page)}"))
+            self._opened[page] = open_errors(page, os.path.join(TMP, "chromium", f"{n}_{stem(page)}"))
         return self._opened[page]
 
 
@@ -394,22 +186,10 @@ class Pages(unittest.TestCase):
         self.assertTrue(os.path.isfile(page), page)
         with open(page, encoding="utf-8") as f:
             text = f.read()
-        o = runs.opened(page)
-        self.assertEqual(o.returncode, 0, f"chromium exit {o.returncode}: {o.stderr[-2000:]}")
-        errs = reference_errors(text, os.path.dirname(page), os.path.basename(page))
-        errs += reference_errors(o.dom, os.path.dirname(page), os.path.basename(page) + " (DOM)")
-        if not o.dom.strip():
-            errs.append("chromium dumped an empty DOM")
-        errs += [f"console: {c}" for c in o.console]
-        errs += [f"network request: {u}" for u in o.requests]
-        shot = decode_png(open(o.screenshot, "rb").read())
-        if shot.shape[:2] != (WINDOW[1], WINDOW[0]):
-            errs.append(f"screenshot is {shot.shape[1]} x {shot.shape[0]}, expected {WINDOW[0]} x {WINDOW[1]}")
-        # Ink: pixels that are not (nearly) white; the index, a short table, has ~0.7%; a page
-        # that rendered nothing has none.
-        ink = float((shot[..., :3].min(axis=-1) < 235).mean())
-        if ink < 0.002:
-            errs.append(f"screenshot is blank: {ink:.3%} of its pixels are not white")
+        errs, o, shot = runs.opened(page)
+        if shot is None:
+            self.fail(f"{page}: {errs}")
+        errs = list(errs)
         # The page is 1000 px wide, centred: in a 1100 px window nothing is drawn in the last
         # 40 columns, unless something (a wide table) is wider than the page and cut off.
         if (shot[:, -40:, :3].min(axis=-1) < 235).any():
@@ -523,6 +303,34 @@ class Pages(unittest.TestCase):
         text, _, _ = self.check_opens_clean(runs.single_page, charts=False)
         self.check_contact_sheet(runs.single_page, text)
         self.assertIn("Largest joint error 0 m, largest skinned-vertex error 0 m", text)
+
+
+class RelativePaths(unittest.TestCase):
+    def test_sheets_land_beside_a_page_named_relative_to_a_relative_pipeline(self):
+        # A pipeline named by a relative path whose page is "../pages/..": the contact sheet goes
+        # beside the page, not below the pipeline's folder (it did: pipe/pages/*.png), and `run`
+        # lists where each side file went.
+        work = harness.fresh_dir(TMP, "relative")
+        (work / "pipe").mkdir()
+        (work / "pipe" / "p.yaml").write_text("\n".join([
+            "version: 1",
+            "inputs: " + json.dumps([corpus_file("PAB_Walk")]),
+            'output: "../out/{stem}.glb"',
+            "stages:",
+            "  - load: {}",
+            '  - report: { output: "../pages/{stem}.html", frames: 2 }',
+            "  - write: {}",
+        ]) + "\n")
+        p = subprocess.run([BIN, "run", "pipe/p.yaml", "--report", "r.json"], cwd=work, capture_output=True,
+                           text=True, timeout=RUN_TIMEOUT)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertEqual(sorted(os.listdir(work / "pipe")), ["p.yaml"], "nothing is written below the pipeline")
+        self.assertEqual(sorted(os.listdir(work / "pages")), ["PAB_Walk.html", "PAB_Walk_walk.png"])
+        listed = [ln.strip() for ln in p.stderr.splitlines() if ln.startswith("        + ")]
+        self.assertEqual(listed, ["+ pages/PAB_Walk_walk.png (report)", "+ pages/PAB_Walk.html (report)"], p.stderr)
+        stage = next(s for s in json.loads((work / "r.json").read_text())["files"][0]["stages"]
+                     if s["stage"] == "report")
+        self.assertEqual(stage["files"], ["pages/PAB_Walk_walk.png", "pages/PAB_Walk.html"])
 
 
 class IndexTable(html.parser.HTMLParser):

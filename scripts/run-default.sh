@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Quick start, command 1: install dependencies, build skelpipe, and run the default pipeline
-# (pipeline/default.yaml) on the bundled fixture, writing into out/.
+# (pipeline/default.yaml: validate, twists, resample, foot locking, reduce, report) on the bundled
+# walk fixtures/PAB_Walk/PAB_Walk_skating.glb, writing into out/.
 #
 # build/ is configured exactly as command 2 (scripts/test.sh) configures it, every option given
 # explicitly: the two commands share one build folder in either order, neither undoes the other's
@@ -12,5 +13,6 @@ bash scripts/install-deps.sh
 source scripts/build-options.sh
 cmake -S . -B build "${skelpipe_optimised_options[@]}" >/dev/null
 cmake --build build -j"$(nproc)" --target skelpipe
-build/src/skelpipe inspect fixtures/two_bone_arm.gltf
-build/src/skelpipe run pipeline/default.yaml --force --report out/default-report.json
+build/src/skelpipe run pipeline/default.yaml --force --report out/run-report.json
+echo "out/: the cleaned clip (.glb), its poses as twists (.npz), the report (.html, with its contact"
+echo "sheet .png) and the run report out/run-report.json. Open out/PAB_Walk_skating.html in a browser."

@@ -914,11 +914,13 @@ class InputLists(unittest.TestCase):
 class RepositoryPipelines(unittest.TestCase):
     def test_default_pipeline_runs_from_the_repository(self):
         out = fresh_dir("default")
+        # The .npz and the report follow --output ({output_dir}): nothing lands in the checkout.
         r = run(["run", "pipeline/default.yaml", "--output", f"{out}/{{stem}}.glb"], cwd=SOURCE_DIR)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(error_lines(r.stderr), [])
-        self.assertEqual(outputs(out), ["two_bone_arm.glb"])
-        ok, err = inspect_ok(out / "two_bone_arm.glb")
+        self.assertEqual(out_entries(out), ["PAB_Walk_skating.glb", "PAB_Walk_skating.html",
+                                            "PAB_Walk_skating_walk.npz", "PAB_Walk_skating_walk.png"])
+        ok, err = inspect_ok(out / "PAB_Walk_skating.glb")
         self.assertTrue(ok, err)
         self.assertEqual(temporaries(out), [])
 
@@ -928,15 +930,15 @@ class RepositoryPipelines(unittest.TestCase):
                 cwd=SOURCE_DIR)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(dry_run_listing(r.stdout),
-                         [("fixtures/two_bone_arm.gltf", f"{out}/two_bone_arm.glb")])
+                         [("fixtures/PAB_Walk/PAB_Walk_skating.glb", f"{out}/PAB_Walk_skating.glb")])
         self.assertFalse(out.exists())
 
     def test_default_pipeline_dry_run_without_output_leaves_the_repository_alone(self):
-        target = SOURCE_DIR / "out" / "two_bone_arm.glb"
+        target = SOURCE_DIR / "out" / "PAB_Walk_skating.glb"
         before = target.stat().st_mtime_ns if target.exists() else None
         r = run(["run", "pipeline/default.yaml", "--dry-run", "--force"], cwd=SOURCE_DIR)
         self.assertEqual(r.returncode, 0, r.stderr)
-        self.assertEqual(dry_run_listing(r.stdout), [("fixtures/two_bone_arm.gltf", "out/two_bone_arm.glb")])
+        self.assertEqual(dry_run_listing(r.stdout), [("fixtures/PAB_Walk/PAB_Walk_skating.glb", "out/PAB_Walk_skating.glb")])
         after = target.stat().st_mtime_ns if target.exists() else None
         self.assertEqual(before, after)
 
@@ -967,7 +969,8 @@ class RepositoryPipelines(unittest.TestCase):
         r = run(["run", "pipeline/batch-resample.yaml", "--output", f"{out}/{{stem}}.glb", "-j", "2"],
                 cwd=SOURCE_DIR)
         self.assertEqual(r.returncode, 0, r.stderr)
-        fixtures = sorted(p.stem + ".glb" for p in (SOURCE_DIR / "fixtures").glob("*.gltf"))
+        fixtures = sorted(p.stem + ".glb" for p in (SOURCE_DIR / "fixtures").rglob("*.gl[tb]*"))
+        self.assertIn("PAB_Walk.glb", fixtures)  # fixtures/PAB_Walk/: the folder is searched below
         self.assertEqual(outputs(out), fixtures)
         for name in fixtures:
             with self.subTest(output=name):
@@ -981,7 +984,8 @@ class RepositoryPipelines(unittest.TestCase):
         r = run(["run", "pipeline/ci-validate.yaml", "--report", report, "--force"], cwd=SOURCE_DIR)
         self.assertEqual(r.returncode, 0, r.stderr)
         files = json.loads(report.read_text())["files"]
-        fixtures = sorted(p.name for p in (SOURCE_DIR / "fixtures").glob("*.gltf"))
+        fixtures = sorted(p.name for p in (SOURCE_DIR / "fixtures").rglob("*.gl[tb]*"))
+        self.assertIn("PAB_Walk_skating.glb", fixtures)  # the default pipeline's input passes the gate
         self.assertEqual(sorted(Path(f["input"]).name for f in files), fixtures)
         for f in files:
             with self.subTest(file=f["input"]):

@@ -53,9 +53,13 @@ class QuickStartSequence(unittest.TestCase):
         p = subprocess.run(["bash", "scripts/run-default.sh"], cwd=SOURCE, capture_output=True,
                            text=True, timeout=3000)
         self.assertEqual(p.returncode, 0, p.stderr[-2000:])
-        out = SOURCE / "out" / "two_bone_arm.glb"
-        self.assertTrue(out.is_file(), "command 1 writes out/two_bone_arm.glb")
-        self.assertEqual(out.read_bytes()[:4], b"glTF")
+        # What it leaves (tests/acceptance/test_default_pipeline.py checks what these hold).
+        out = SOURCE / "out"
+        for name in ("PAB_Walk_skating.glb", "PAB_Walk_skating_walk.npz", "PAB_Walk_skating.html",
+                     "PAB_Walk_skating_walk.png", "run-report.json"):
+            self.assertTrue((out / name).is_file(), f"command 1 writes out/{name}")
+            self.assertIn(f"out/{name}", p.stdout + p.stderr, "command 1 says where it wrote it")
+        self.assertEqual((out / "PAB_Walk_skating.glb").read_bytes()[:4], b"glTF")
         # What command 2 finds next: the same configuration, every test still there.
         self.assertEqual(ctest_count(), before)
         for name, value in script_options("skelpipe_optimised_options").items():

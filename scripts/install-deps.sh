@@ -10,10 +10,13 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libglm-dev libeigen3-dev libzip-dev libopenmesh-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-numpy python3-scipy
+  python3-numpy python3-scipy python3-yaml
   chromium
+  slurm-wlm munge
 )
 # chromium: tests/cli/test_report.py opens the report pages headless (console, network, screenshot).
+# slurm-wlm munge: tests/cluster/test_slurm.py starts its own one-node Slurm (daemons in a temporary
+# folder) and runs pipeline/slurm-resample.sh on it; python3-yaml reads pipeline/k8s-resample-job.yaml.
 # Node.js runs the reference tools (Khronos glTF-Validator, three.js). A machine that already has
 # node and npm (e.g. from another repository) keeps them: Debian's npm conflicts with those builds.
 command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)

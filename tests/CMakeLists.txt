@@ -36,13 +36,20 @@ skelpipe_module_tests(pipeline nlohmann_json::nlohmann_json)
 # Node: the Khronos glTF-Validator). They find the binary and the corpus through the environment.
 set(SKELPIPE_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 (has numpy and scipy)")
 file(GLOB skelpipe_py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.py
-                                              ${CMAKE_CURRENT_SOURCE_DIR}/acceptance/test_*.py)
+                                              ${CMAKE_CURRENT_SOURCE_DIR}/acceptance/test_*.py
+                                              ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_*.py)
 foreach(script ${skelpipe_py_tests})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME py.${name} COMMAND ${SKELPIPE_PYTHON} ${script})
   set_tests_properties(py.${name} PROPERTIES
       ENVIRONMENT "SKELPIPE_BIN=$<TARGET_FILE:skelpipe>;SKELPIPE_CORPUS_DIR=${SKELPIPE_CORPUS_DIR};SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR};SKELPIPE_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tests/tools"
       TIMEOUT 900)
+endforeach()
+# tests/cluster start their own daemons (test_slurm.py: a one-node Slurm on free ports): alone.
+file(GLOB skelpipe_cluster_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_*.py)
+foreach(script ${skelpipe_cluster_tests})
+  get_filename_component(name ${script} NAME_WE)
+  set_tests_properties(py.${name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 endforeach()
 
 # A test-only driver of io/array_file.h (read / copy an .npz or .json) for test_npz_numpy.py: numpy on

@@ -941,7 +941,8 @@ class RepositoryPipelines(unittest.TestCase):
         self.assertEqual(before, after)
 
     def test_every_example_pipeline_passes_check(self):
-        files = sorted((SOURCE_DIR / "pipeline").glob("*.yaml"))
+        # k8s-resample-job.yaml is a Kubernetes manifest, not a pipeline (tests/cluster runs it).
+        files = sorted(f for f in (SOURCE_DIR / "pipeline").glob("*.yaml") if f.name != "k8s-resample-job.yaml")
         self.assertIn(SOURCE_DIR / "pipeline" / "default.yaml", files)
         for f in files:
             with self.subTest(pipeline=f.name):

@@ -60,6 +60,7 @@ STATE = ".skelpipe-state"
 TMP = None   # the temporary folder (main)
 CLIPS = None  # TMP/gen/batch: the 200 generated clips
 REF = None   # TMP/ref: the local `-j 1` run of them
+CLUSTERS = []  # every Cluster made, for the SIGTERM handler
 
 
 # ------------------------------------------------------------------------------------------------
@@ -133,10 +134,16 @@ def summary(log):
     return dict(zip(("files", "ok", "failed", "skipped"), map(int, m.groups())))
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("", 0))
-        return s.getsockname()[1]
+def free_ports(n):
+    """n distinct TCP ports free now (all held open until every one is picked)."""
+    socks = [socket.socket() for _ in range(n)]
+    try:
+        for s in socks:
+            s.bind(("", 0))
+        return [s.getsockname()[1] for s in socks]
+    finally:
+        for s in socks:
+            s.close()
 
 
 def tail(path, n=40):
@@ -162,6 +169,7 @@ class Cluster:
         self.socket = self.root / "munge.socket"
         self.node = socket.gethostname().split(".")[0]
         self.procs = {}   # name -> Popen, each in its own session (process group)
+        CLUSTERS.append(self)
         self.logs = []
 
     def env(self, **extra):
@@ -179,8 +187,7 @@ class Cluster:
         key = r / "munge.key"
         key.write_bytes(os.urandom(1024))
         key.chmod(0o600)
-        self.logs.append(r / "munged.log")
-        self._spawn("munged", ["munged", "--foreground", "--force", f"--key-file={key}",
+        self._spawn("munged", ["munged", "--foreground", "--force", f"--key-file={key}",  # logs to stdio
                                f"--socket={self.socket}", f"--pid-file={r}/munged.pid",
                                f"--log-file={r}/munged.log", f"--seed-file={r}/munged.seed"])
         self._wait(lambda: self.socket.exists(), 20, "munged did not create its socket")
@@ -190,11 +197,12 @@ class Cluster:
         (r / "plugstack.conf").write_text("")
         user = subprocess.run(["id", "-un"], capture_output=True, text=True, check=True).stdout.strip()
         cpus = len(os.sched_getaffinity(0))
+        ctld_port, slurmd_port = free_ports(2)   # a second cluster (another checkout's) cannot clash
         self.conf.write_text(f"""\
 ClusterName=skelpipe-test
 SlurmctldHost={self.node}(127.0.0.1)
-SlurmctldPort={free_port()}
-SlurmdPort={free_port()}
+SlurmctldPort={ctld_port}
+SlurmdPort={slurmd_port}
 SlurmUser={user}
 SlurmdUser={user}
 AuthType=auth/munge
@@ -253,49 +261,53 @@ PartitionName=batch Nodes={self.node} Default=YES MaxTime=INFINITE State=UP
 
     def _own_pids(self):
         """Every process whose environment names this cluster's slurm.conf (slurmstepd and the
-        job's processes, which outlive slurmd when it is killed): ours by construction."""
+        job's processes, which outlive slurmd when it is killed) outside the daemons' own process
+        groups: ours by construction."""
         mark = f"SLURM_CONF={self.conf}".encode()
+        daemon_groups = {p.pid for p in self.procs.values()}   # each daemon leads its own group
         pids = []
         for d in Path("/proc").iterdir():
             if d.name.isdigit() and int(d.name) != os.getpid():
                 try:
-                    if mark in (d / "environ").read_bytes().split(b"\0"):
+                    pgid = int((d / "stat").read_text().rsplit(")", 1)[1].split()[2])
+                    if pgid not in daemon_groups and mark in (d / "environ").read_bytes().split(b"\0"):
                         pids.append(int(d.name))
-                except OSError:
+                except (OSError, ValueError, IndexError):
                     pass
         return pids
 
     def stop(self):
+        """Kills what still runs of a job (SIGKILL: slurmstepd ignores SIGTERM), shuts the
+        daemons down (scontrol shutdown, then SIGTERM and SIGKILL to each one's process group),
+        then kills whatever still carries this cluster's SLURM_CONF."""
+        self._kill(self._own_pids, grace=0, signals=(signal.SIGKILL,))
         if self.procs.get("slurmctld") and self.procs["slurmctld"].poll() is None:
-            self.cmd(["scancel", "--full", "--partition=batch"], check=False, timeout=20)
             self.cmd(["scontrol", "shutdown"], check=False, timeout=20)
         for name in ("slurmd", "slurmctld", "munged"):
-            p = self.procs.get(name)
-            if p is None:
-                continue
-            try:
-                p.wait(timeout=10 if name != "munged" else 0.1)
-            except subprocess.TimeoutExpired:
-                pass
-            for sig in (signal.SIGTERM, signal.SIGKILL):
-                if p.poll() is not None:
-                    break
-                try:
-                    os.killpg(p.pid, sig)
-                except ProcessLookupError:
-                    break
-                try:
-                    p.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    pass
-        for pid in self._own_pids():
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+            if name in self.procs:
+                p = self.procs[name]
+                self._kill(lambda: [p.pid] if p.poll() is None else [], group=True,
+                           grace=0 if name == "munged" else 5)   # munged has no shutdown RPC
+        self._kill(self._own_pids)
         left = [n for n, p in self.procs.items() if p.poll() is None] + self._own_pids()
         if left:
             raise AssertionError(f"still running after stop: {left}")
+
+    @staticmethod
+    def _kill(pids, group=False, grace=5, signals=(signal.SIGTERM, signal.SIGKILL)):
+        """Waits up to `grace` s for the processes `pids()` lists to end, then sends each signal
+        in turn, 5 s apart (to their process groups with `group`)."""
+        for sig in (None,) + signals:
+            for pid in pids() if sig else []:
+                try:
+                    (os.killpg if group else os.kill)(pid, sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + (grace if sig is None else 5)
+            while pids() and time.monotonic() < deadline:
+                time.sleep(0.1)
+            if not pids():
+                return
 
 
 # ------------------------------------------------------------------------------------------------
@@ -341,6 +353,9 @@ class SlurmArray(unittest.TestCase):
             states = [re.search(r"JobState=(\S+)", x).group(1) for x in shown]
             if states and all(s not in ("PENDING", "CONFIGURING", "RUNNING", "COMPLETING") for s in states):
                 break
+            node = self.cluster.node_state() or ""
+            if any(bad in node for bad in ("drain", "down", "fail")):   # slurmd could not run a task
+                raise AssertionError(f"node {node} while the array ran:\n{self.cluster.log_text()}")
             if time.monotonic() > deadline:
                 queue = self.cluster.cmd(["squeue"], check=False).stdout
                 raise AssertionError(f"the array did not finish in 240 s:\n{queue}\n{self.cluster.log_text()}")
@@ -498,14 +513,25 @@ def prepare():
                     "--output", f"{REF}/{{stem}}.glb", "-j", "1", "-q"], timeout=600)
 
 
+def on_sigterm(*_):
+    """Killed (a timeout, a cancelled CI job): stop the daemons before going; unittest would
+    otherwise take the SystemExit for one test's error and carry on."""
+    for c in CLUSTERS:
+        try:
+            c.stop()
+        except Exception as e:  # noqa: BLE001 - report and go on stopping the rest
+            print(f"stopping the cluster in {c.root}: {e}", file=sys.stderr)
+    harness.remove_tmp(TMP)
+    os._exit(143)
+
+
 def main():
     global TMP
     if not BIN.exists():
         print(f"skelpipe binary not found: {BIN} (set SKELPIPE_BIN)")
         harness.print_summary(0, 1)
         return 1
-    # ctest's timeout and Ctrl-C end the run through the finally blocks, which stop the daemons.
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    signal.signal(signal.SIGTERM, on_sigterm)
     start = time.monotonic()
     TMP = tempfile.mkdtemp(prefix="skelpipe-cluster-")
     os.chmod(TMP, 0o755)  # munged wants every folder above its socket searchable by all

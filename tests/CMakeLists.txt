@@ -51,6 +51,12 @@ add_executable(skelpipe_array_tool io/array_tool.cc)
 target_link_libraries(skelpipe_array_tool PRIVATE skelpipe::core nlohmann_json::nlohmann_json skelpipe_warnings)
 set_property(TEST py.test_npz_numpy APPEND PROPERTY ENVIRONMENT "SKELPIPE_ARRAY_TOOL=$<TARGET_FILE:skelpipe_array_tool>")
 
+# Every block of docs/*.md runs or is checked (tests/docs/test_docs.py): the tutorials' commands and
+# the output they show. It also starts headless Chromium (docs/make-images.sh), so it runs alone.
+add_test(NAME py.test_docs COMMAND ${SKELPIPE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_docs.py)
+set_tests_properties(py.test_docs PROPERTIES RUN_SERIAL TRUE TIMEOUT 600
+    ENVIRONMENT "SKELPIPE_BIN=$<TARGET_FILE:skelpipe>;SKELPIPE_CORPUS_DIR=${SKELPIPE_CORPUS_DIR};SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
 # The README's two quick-start commands in sequence (tests/scripts/test_quickstart.py). It runs
 # command 1 on this checkout's build/, so it exists only in that build (the optimised one both
 # commands share) and runs alone.

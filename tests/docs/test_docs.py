@@ -475,7 +475,7 @@ class CiGate(unittest.TestCase):
                 self.assertIn("before_script", job, f"{where}: no before_script getting skelpipe")
                 artifacts = job.get("artifacts", {})
                 self.assertEqual(artifacts.get("when"), "always",
-                                 f"{where}: artifacts.when must be always, or a failing job uploads no report")
+                                 f"{where}: artifacts.when must be always, or a failed job keeps no report to download")
                 junit = artifacts.get("reports", {}).get("junit")
                 self.assertEqual(junit, junit_output(job["script"]),
                                  f"{where}: artifacts.reports.junit is not the file `skelpipe validate -o` writes")

@@ -15,10 +15,12 @@ option(SKELPIPE_WERROR "Treat compiler warnings as errors" OFF)
 option(SKELPIPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 include(warnings)
 include(dependencies)
 
 add_subdirectory(src)
+include(install)  # cmake --install, find_package(skelpipe), cpack -G DEB
 if(SKELPIPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -29,7 +29,7 @@ skelpipe_module_tests(io nlohmann_json::nlohmann_json PkgConfig::libzip)  # libz
 skelpipe_module_tests(sample)
 skelpipe_module_tests(kin nlohmann_json::nlohmann_json)
 skelpipe_module_tests(mesh OpenMeshCore)  # OpenMesh: tests read the files back with its readers
-skelpipe_module_tests(stages)
+skelpipe_module_tests(stages yaml-cpp)  # yaml-cpp: nested options read from YAML text
 skelpipe_module_tests(pipeline nlohmann_json::nlohmann_json)
 
 # Tests that run the skelpipe executable against independent references (Python: numpy, scipy;
@@ -63,6 +63,13 @@ set_property(TEST py.test_npz_numpy APPEND PROPERTY ENVIRONMENT "SKELPIPE_ARRAY_
 add_test(NAME py.test_docs COMMAND ${SKELPIPE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_docs.py)
 set_tests_properties(py.test_docs PROPERTIES RUN_SERIAL TRUE TIMEOUT 600
     ENVIRONMENT "SKELPIPE_BIN=$<TARGET_FILE:skelpipe>;SKELPIPE_CORPUS_DIR=${SKELPIPE_CORPUS_DIR};SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# skelpipe as a library (tests/scripts/test_install.py): cmake --install into a temporary prefix,
+# tests/consumer/ built and run against it, the .deb from cpack checked, extracted and installed
+# with dpkg. Installs the whole build, so it runs alone, after everything is built.
+add_test(NAME py.test_install COMMAND ${SKELPIPE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_install.py)
+set_tests_properties(py.test_install PROPERTIES RUN_SERIAL TRUE TIMEOUT 1800
+    ENVIRONMENT "SKELPIPE_SOURCE_DIR=${PROJECT_SOURCE_DIR};SKELPIPE_BUILD_DIR=${PROJECT_BINARY_DIR};SKELPIPE_SANITIZE=${SKELPIPE_SANITIZE}")
 
 # The README's two quick-start commands in sequence (tests/scripts/test_quickstart.py). It runs
 # command 1 on this checkout's build/, so it exists only in that build (the optimised one both

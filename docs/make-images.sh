@@ -48,7 +48,7 @@ write("contact-sheet", style + "<style>img.sheet{width:600px}</style>", img.grou
       width + 2 * PAD + 2, round(width * h / w) + 2 * PAD + 2)
 # The charts the ik stage's curves make (the SVGs titled "ik") at 768 px wide.
 _, text, style = page("feet", "clean/walk_skating.html")
-charts = [s for s in re.findall(r'<svg[^>]*class="chart".*?</svg>', text, re.S) if "<title>ik</title>" in s]
+charts = [s for s in re.findall(r'<svg[^>]*class="chart".*?</svg>', text, re.S) if "<title>ik: foot " in s]
 if len(charts) != 2:
     sys.exit(f"expected two ik charts in clean/walk_skating.html, found {len(charts)}")
 height = 0

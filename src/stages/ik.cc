@@ -1221,12 +1221,13 @@ void ik_report_figures(const IkReport& report, StageReport& out) {
           add("max_speed_mps", r.max_speed_mps, "m/s");
           add("max_height_m", r.max_height_m, "m");
         }
-        for (const auto& [name, unit, what, y] :
-             {std::tuple{"foot_height_before_m", "m", "height before", &r.foot_height_before_m},
-              std::tuple{"foot_height_after_m", "m", "height after", &r.foot_height_after_m},
-              std::tuple{"foot_speed_before_mps", "m/s", "speed before", &r.foot_speed_before_mps},
-              std::tuple{"foot_speed_after_mps", "m/s", "speed after", &r.foot_speed_after_mps}})
-          if (y->size() == a.times.size()) out.series.push_back({ct + name, unit, r.effector + " " + what, a.times, *y});
+        for (const auto& [name, unit, what, chart, y] :
+             {std::tuple{"foot_height_before_m", "m", "height before", "foot height", &r.foot_height_before_m},
+              std::tuple{"foot_height_after_m", "m", "height after", "foot height", &r.foot_height_after_m},
+              std::tuple{"foot_speed_before_mps", "m/s", "speed before", "foot horizontal speed", &r.foot_speed_before_mps},
+              std::tuple{"foot_speed_after_mps", "m/s", "speed after", "foot horizontal speed", &r.foot_speed_after_mps}})
+          if (y->size() == a.times.size())
+            out.series.push_back({ct + name, unit, r.effector + " " + what, chart, a.times, *y});
       }
     }
   }

@@ -305,16 +305,20 @@ class ReportStage final : public Stage {
       h += " (now against " + escape(reference_name_) + ").</p>";
       h += html::svg_chart("error against " + reference_name_, "m", curves);
     }
-    // Curves the stages recorded for this animation, one chart per stage and unit.
+    // Curves the stages recorded for this animation, one chart per stage, chart name and unit
+    // ("ik: foot height", m), in the order the stage recorded them.
     static constexpr const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
     for (const StageRecord& r : job.done) {
-      std::map<std::string, std::vector<html::Curve>> by_unit;
+      std::vector<std::pair<std::pair<std::string, std::string>, std::vector<html::Curve>>> charts;
       for (const Series& s : r.report.series)
         if (s.name.rfind(at + ".", 0) == 0) {
-          std::vector<html::Curve>& c = by_unit[s.unit];
-          c.push_back({s.label, kColours[c.size() % 6], s.t, s.y, s.label.find("before") != std::string::npos});
+          const std::pair<std::string, std::string> key{s.chart.empty() ? r.stage : r.stage + ": " + s.chart, s.unit};
+          auto it = std::find_if(charts.begin(), charts.end(), [&](const auto& c) { return c.first == key; });
+          if (it == charts.end()) it = charts.insert(charts.end(), {key, {}});
+          it->second.push_back({s.label, kColours[it->second.size() % 6], s.t, s.y,
+                                s.label.find("before") != std::string::npos});
         }
-      for (const auto& [unit, curves] : by_unit) h += html::svg_chart(r.stage, unit, curves);
+      for (const auto& [key, curves] : charts) h += html::svg_chart(key.first, key.second, curves);
     }
     if (!sheet.empty()) {
       auto png = contact_sheet(scene, poser, before, after, options_.frames);

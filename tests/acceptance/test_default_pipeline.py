@@ -186,6 +186,19 @@ class Report(unittest.TestCase):
                 self.assertAlmostEqual(shown[at + "slide_after_m"], figures[at + "slide_after_m"],
                                        delta=1e-3 * figures[at + "slide_after_m"] + 1e-12)
 
+    def test_the_foot_curves_are_charted_before_and_after(self):
+        # The ik stage's series: each foot's height and horizontal speed, before and after, one
+        # chart per quantity, named for it (they read only "ik (m)" before).
+        run = the_run()
+        svgs = re.findall(r"<svg\b.*?</svg>", run.page.read_text(encoding="utf-8"), re.S)
+        charts = {m.group(1): svg for svg in svgs if (m := re.search(r"<title>([^<]*)</title>", svg))}
+        for title, what in (("ik: foot height", "height"), ("ik: foot horizontal speed", "speed")):
+            with self.subTest(chart=title):
+                self.assertIn(title, charts, sorted(charts))
+                for foot in FEET:
+                    for when in ("before", "after"):
+                        self.assertIn(f"{foot} {what} {when}", charts[title])
+
     def test_the_planted_feet_stand_still_in_the_written_file(self):
         # Measured by the independent sampler on the files, not by the stage: a contact of n frames
         # has n - 1 frame-to-frame steps, each below 0.1 mm horizontally once the foot is held;

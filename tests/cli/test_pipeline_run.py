@@ -193,7 +193,7 @@ class BrokenPipelines(unittest.TestCase):
 
     def check_case(self, name, line, col, parts, needs):
         if needs and needs not in STAGES:
-            self.skipTest(f"stage '{needs}' is not registered in this build")
+            self.fail(f"stage '{needs}' is not registered in this build")
         folder = broken_copy_dir()
         path = folder / name
         self.assertTrue(path.exists(), path)
@@ -491,7 +491,7 @@ class Batch(unittest.TestCase):
         report path)."""
         cmu = CORPUS_DIR / "CMU_01_01" / "CMU_01_01.glb"
         if not cmu.exists():
-            self.skipTest(f"{cmu} is missing")
+            self.fail(f"{cmu} is missing (the corpus: SKELPIPE_CORPUS_DIR)")
         d = fresh_dir(name)
         (d / "clips").mkdir()
         for i in range(6):
@@ -790,7 +790,7 @@ class UpToDate(unittest.TestCase):
         # below the clip's length: rerun, and the file fails (it silently passed before).
         src = CORPUS_DIR / "SkinnedCylinder"
         if not src.exists():
-            self.skipTest(f"{src} is missing")
+            self.fail(f"{src} is missing (the corpus: SKELPIPE_CORPUS_DIR)")
         d = fresh_dir("bin_and_rules")
         shutil.copytree(src, d / "clips")
         for f in (d / "clips").iterdir():

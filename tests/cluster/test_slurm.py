@@ -393,7 +393,7 @@ class SlurmArray(unittest.TestCase):
 
     def test_2_a_resubmitted_array_rewrites_nothing(self):
         if not self.out.is_dir():
-            self.skipTest("needs test_1's outputs")
+            self.fail("no outputs of test_1 to resubmit over: test_1 failed")
         before = stamps(self.out)
         self.assertEqual(len(before), 2 * BATCH_COUNT, "outputs and their records")
         job, wall, logs = self.submit()

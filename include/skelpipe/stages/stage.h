@@ -27,6 +27,7 @@ struct Series {
   std::string name;   // "animations[0].constraints[0].foot_height_after_m": as a figure is named
   std::string unit;   // "m"
   std::string label;  // for people: "LeftFoot height after"
+  std::string chart;  // the chart it is drawn in with the stage's others of that name: "foot height"
   std::vector<double> t, y;  // times (s) and values, as many of each
 };
 

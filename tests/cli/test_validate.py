@@ -381,8 +381,9 @@ class ExitCodes(Case):
         cls.weights = build_weights(cls.dir / "weights.gltf")
 
     def test_every_fixture_passes_with_no_error(self):
-        fixtures = sorted([p for p in FIXTURES.iterdir() if p.suffix in (".gltf", ".glb")], key=path_key)
-        self.assertGreaterEqual(len(fixtures), 7)
+        # Every glTF below fixtures/ (PAB_Walk/ holds the default pipeline's walk).
+        fixtures = sorted([p for p in FIXTURES.rglob("*") if p.suffix in (".gltf", ".glb")], key=path_key)
+        self.assertGreaterEqual(len(fixtures), 9)
         r = run(["validate", "--format", "json", "fixtures"], cwd=SOURCE_DIR)
         self.assert_clean_exit(r, (0,))
         rep = r.json()

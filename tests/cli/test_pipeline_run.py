@@ -41,10 +41,6 @@ SOURCE_DIR = Path(os.environ.get("SKELPIPE_SOURCE_DIR", HERE.parent.parent)).res
 BIN = Path(os.environ.get("SKELPIPE_BIN", "/work/main/build/src/skelpipe"))
 CORPUS_DIR = Path(os.environ.get("SKELPIPE_CORPUS_DIR", SOURCE_DIR.parent / "shared" / "corpus"))
 BROKEN_DIR = SOURCE_DIR / "tests" / "pipeline" / "broken"
-GEN_STRESS = SOURCE_DIR.parent / "shared" / "bench" / "gen_stress.py"
-if not GEN_STRESS.exists():
-    GEN_STRESS = Path("/work/shared/bench/gen_stress.py")
-PYTHON = "/usr/bin/python3"
 
 BATCH_COUNT = 200
 TMP = None          # the temporary folder, set in main()
@@ -1054,13 +1050,8 @@ def prepare():
         shutil.copy(SOURCE_DIR / "fixtures" / f, Path(TMP) / "src" / "fixtures" / f)
     # 200 small clips: 30 joints, 5 s at 30 fps.
     t0 = time.monotonic()
-    subprocess.run([PYTHON, str(GEN_STRESS), "--out", str(Path(TMP) / "gen"), "--only", "batch"],
-                   check=True, capture_output=True, timeout=600)
-    CLIPS = Path(TMP) / "gen" / "batch"
-    n = len(list(CLIPS.glob("*.glb")))
-    if n != BATCH_COUNT:
-        raise RuntimeError(f"gen_stress.py made {n} clips, expected {BATCH_COUNT}")
-    print(f"generated {n} clips in {time.monotonic() - t0:.1f} s", file=sys.stderr)
+    CLIPS = harness.generate_batch(SOURCE_DIR, Path(TMP) / "gen", BATCH_COUNT)
+    print(f"generated {BATCH_COUNT} clips in {time.monotonic() - t0:.1f} s", file=sys.stderr)
     r = run(["stages"])
     STAGES = {line.split()[0] for line in r.stdout.splitlines() if line.startswith("  ")}
 

@@ -50,10 +50,6 @@ BIN = Path(os.environ.get("SKELPIPE_BIN", SOURCE_DIR / "build" / "src" / "skelpi
 SCRIPT = SOURCE_DIR / "pipeline" / "slurm-resample.sh"
 MANIFEST = SOURCE_DIR / "pipeline" / "k8s-resample-job.yaml"
 PIPELINE = "pipeline/batch-resample.yaml"
-GEN_STRESS = SOURCE_DIR.parent / "shared" / "bench" / "gen_stress.py"
-if not GEN_STRESS.exists():
-    GEN_STRESS = Path("/work/shared/bench/gen_stress.py")
-PYTHON = "/usr/bin/python3"
 BATCH_COUNT = 200
 STATE = ".skelpipe-state"
 
@@ -502,12 +498,7 @@ class JobScript(unittest.TestCase):
 
 def prepare():
     global CLIPS, REF
-    subprocess.run([PYTHON, str(GEN_STRESS), "--out", str(Path(TMP) / "gen"), "--only", "batch"],
-                   check=True, capture_output=True, timeout=600)
-    CLIPS = Path(TMP) / "gen" / "batch"
-    n = len(list(CLIPS.glob("*.glb")))
-    if n != BATCH_COUNT:
-        raise RuntimeError(f"gen_stress.py made {n} clips, expected {BATCH_COUNT}")
+    CLIPS = harness.generate_batch(SOURCE_DIR, Path(TMP) / "gen", BATCH_COUNT)
     REF = Path(TMP) / "ref"
     harness.run_ok([str(BIN), "run", str(SOURCE_DIR / PIPELINE), "--input", str(CLIPS),
                     "--output", f"{REF}/{{stem}}.glb", "-j", "1", "-q"], timeout=600)

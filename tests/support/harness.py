@@ -122,6 +122,24 @@ def run_module_in_tmp(module, argv, prefix):
         remove_tmp(module.TMP)
 
 
+def gen_stress_script(source_dir):
+    """../shared/bench/gen_stress.py beside the checkout (a clone elsewhere: /work/shared's)."""
+    script = pathlib.Path(source_dir).parent / "shared" / "bench" / "gen_stress.py"
+    return script if script.exists() else pathlib.Path("/work/shared/bench/gen_stress.py")
+
+
+def generate_batch(source_dir, out_dir, count):
+    """The benchmarks' batch of small clips (gen_stress.py --only batch) in out_dir/batch; its
+    folder, after checking it holds `count` clips."""
+    subprocess.run(["/usr/bin/python3", str(gen_stress_script(source_dir)), "--out", str(out_dir), "--only", "batch"],
+                   check=True, capture_output=True, timeout=600)
+    clips = pathlib.Path(out_dir) / "batch"
+    n = len(list(clips.glob("*.glb")))
+    if n != count:
+        raise RuntimeError(f"gen_stress.py made {n} clips, expected {count}")
+    return clips
+
+
 def run_validator(files, tools_dir, timeout=900):
     """The Khronos glTF-Validator (tests/tools/validate.mjs, one Node process) on `files`: a dict
     from each file's absolute path to its report (`codes`: code -> severity, `messages`, or
